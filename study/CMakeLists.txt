@@ -1,0 +1,18 @@
+# study/: configuration, (later) seeding, batch runner, aggregation, storage — and the CLI.
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/study/version.hpp @ONLY)
+
+add_library(hinfmc_study
+  cli.cpp
+  config.cpp
+  linearize_command.cpp
+  output.cpp
+  toml_reader.cpp
+)
+target_include_directories(hinfmc_study PUBLIC ${PROJECT_SOURCE_DIR}
+                                        PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(hinfmc_study PUBLIC hinfmc_sim nlohmann_json::nlohmann_json
+                                          CLI11::CLI11 tomlplusplus::tomlplusplus)
+
+add_executable(hinfmc main.cpp)
+target_link_libraries(hinfmc PRIVATE hinfmc_study)
+set_target_properties(hinfmc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

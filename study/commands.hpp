@@ -1,0 +1,11 @@
+#pragma once
+// The hinfmc subcommands. Each `add_*` registers a subcommand, its options and the
+// callback that runs it; errors are thrown (InputError → exit 2, SynthesisFailure →
+// exit 3) and mapped to exit codes in one place, cli.cpp.
+#include <CLI/CLI.hpp>
+
+namespace hinfmc::study {
+
+void add_linearize(CLI::App& app);
+
+}  // namespace hinfmc::study

@@ -1,0 +1,7 @@
+add_executable(study_tests cli_linearize_test.cpp config_test.cpp)
+target_link_libraries(study_tests PRIVATE hinfmc_study GTest::gtest_main)
+target_compile_definitions(study_tests PRIVATE
+  HINFMC_EXECUTABLE="$<TARGET_FILE:hinfmc>"
+  HINFMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(study_tests hinfmc)
+gtest_discover_tests(study_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,65 @@
+// The configuration file: strict, validated, unknown keys rejected, messages name the key.
+#include "study/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include "study/errors.hpp"
+
+namespace hinfmc::study {
+namespace {
+
+std::string message_of(const std::string& text) {
+  try {
+    parse_config(text, "test.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, ExampleFileEqualsBuiltInDefault) {
+  const Config file = load_config(std::string(HINFMC_SOURCE_DIR) + "/examples/arm.toml");
+  const Config builtin = default_config();
+  EXPECT_EQ(file.arm.link_mass, builtin.arm.link_mass);
+  EXPECT_EQ(file.arm.link_length, builtin.arm.link_length);
+  EXPECT_EQ(file.arm.com, builtin.arm.com);
+  EXPECT_EQ(file.arm.inertia_about_com, builtin.arm.inertia_about_com);
+  EXPECT_EQ(file.arm.friction, builtin.arm.friction);
+  EXPECT_EQ(file.arm.payload, builtin.arm.payload);
+  EXPECT_EQ(file.arm.gravity, builtin.arm.gravity);
+  ASSERT_EQ(file.operating_points.size(), builtin.operating_points.size());
+  for (std::size_t i = 0; i < file.operating_points.size(); ++i)
+    EXPECT_EQ(file.operating_points[i], builtin.operating_points[i]);
+}
+
+TEST(Config, ReadsValuesAndKeepsDefaultsForAbsentKeys) {
+  const Config config = parse_config("[arm]\npayload = 1.25\nlink_mass = [3, 2.5]\n", "t.toml");
+  EXPECT_EQ(config.arm.payload, 1.25);
+  EXPECT_EQ(config.arm.link_mass[0], 3.0);
+  EXPECT_EQ(config.arm.link_mass[1], 2.5);
+  EXPECT_EQ(config.arm.gravity, 9.81);
+}
+
+TEST(Config, MessagesNameFileTableKeyAndExpectation) {
+  EXPECT_EQ(message_of("[arm]\npayload = -1\n"),
+            "test.toml: [arm] payload = -1: must be a finite mass >= 0 kg");
+  EXPECT_EQ(message_of("[arm]\npayloda = 1\n"), "test.toml: [arm] payloda: unknown key");
+  EXPECT_EQ(message_of("[arms]\n"), "test.toml: arms: unknown key");
+  EXPECT_EQ(message_of("[arm]\npayload = 'heavy'\n"),
+            "test.toml: [arm] payload = 'heavy': expected a number");
+  EXPECT_EQ(message_of("[arm]\nlink_mass = [1, 2, 3]\n").find("test.toml: [arm] link_mass"), 0u);
+  EXPECT_EQ(message_of("[arm]\ngravity = nan\n"),
+            "test.toml: [arm] gravity = nan: expected a finite number");
+  EXPECT_EQ(message_of("[polytope]\noperating_points = [[0, 0]]\n")
+                .find("test.toml: [polytope] operating_points"),
+            0u);
+  EXPECT_EQ(message_of("[arm\n").find("test.toml:1:"), 0u);
+  EXPECT_EQ(message_of("arm = 3\n"), "test.toml: arm = 3: expected a table");
+}
+
+TEST(Config, MissingFileIsAnInputError) {
+  EXPECT_THROW(load_config("/nonexistent/arm.toml"), InputError);
+}
+
+}  // namespace
+}  // namespace hinfmc::study
