@@ -2,6 +2,8 @@
 add_library(hinfmc_sim
   arm.cpp
   arm_closed_form.cpp
+  estimators.cpp
+  plants.cpp
 )
 target_include_directories(hinfmc_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hinfmc_sim PUBLIC Eigen3::Eigen)

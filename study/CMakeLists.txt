@@ -5,12 +5,16 @@ add_library(hinfmc_study
   cli.cpp
   config.cpp
   linearize_command.cpp
+  metrics.cpp
   output.cpp
+  random_stream.cpp
+  scenario.cpp
+  trial.cpp
   toml_reader.cpp
 )
 target_include_directories(hinfmc_study PUBLIC ${PROJECT_SOURCE_DIR}
                                         PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(hinfmc_study PUBLIC hinfmc_sim nlohmann_json::nlohmann_json
+target_link_libraries(hinfmc_study PUBLIC hinfmc_sim hinfmc_reports nlohmann_json::nlohmann_json
                                           CLI11::CLI11 tomlplusplus::tomlplusplus)
 
 add_executable(hinfmc main.cpp)

@@ -1,0 +1,231 @@
+#include "study/trial.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "study/errors.hpp"
+#include "study/random_stream.hpp"
+
+namespace hinfmc::study {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+
+double sample_payload(const UncertaintyModel& u, RandomStream& stream) {
+  switch (u.payload) {
+    case UncertaintyModel::Payload::Fixed:
+      return u.payload_mean;
+    case UncertaintyModel::Payload::Uniform:
+      return stream.uniform(u.payload_min, u.payload_max);
+    case UncertaintyModel::Payload::TruncatedNormal:
+      // Rejection keeps the exact truncated law; the bounds were validated to hold mass.
+      for (int attempt = 0; attempt < 10000; ++attempt) {
+        const double value = u.payload_mean + u.payload_std * stream.normal();
+        if (value >= u.payload_min && value <= u.payload_max) return value;
+      }
+      return std::clamp(u.payload_mean, u.payload_min, u.payload_max);
+  }
+  return u.payload_mean;
+}
+
+sim::ArmParameters perturb_links(sim::ArmParameters arm, const UncertaintyModel& u,
+                                 RandomStream& stream) {
+  for (int i = 0; i < 2; ++i) {
+    const double mass_scale = 1.0 + u.link_mass_percent / 100.0 * stream.uniform(-1, 1);
+    const double length_scale = 1.0 + u.link_length_percent / 100.0 * stream.uniform(-1, 1);
+    arm.link_mass[i] *= mass_scale;
+    arm.inertia_about_com[i] *= mass_scale * length_scale * length_scale;
+    arm.link_length[i] *= length_scale;
+    arm.com[i] *= length_scale;
+  }
+  return arm;
+}
+
+sim::ModelUncertainty sample_delta_a(const UncertaintyModel& u, RandomStream& stream) {
+  sim::ModelUncertainty delta;
+  if (u.delta_a_bound <= 0) return delta;
+  sim::StateMatrix G;
+  for (int i = 0; i < sim::kStates; ++i)
+    for (int j = 0; j < sim::kStates; ++j) G(i, j) = stream.normal();
+  const double norm = Eigen::JacobiSVD<sim::StateMatrix>(G).singularValues()[0];
+  delta.delta_A = (stream.uniform() * u.delta_a_bound / norm) * G;
+  delta.time_varying = u.delta_a_time_varying;
+  delta.frequency = u.delta_a_frequency;
+  delta.phase = kTwoPi * stream.uniform();
+  return delta;
+}
+
+/// ρ from measured angles: their projection on the segment from vertex point 1 to 2.
+double measured_rho(const TrialSetup& setup, const sim::Output& y) {
+  const sim::Vector2d q = setup.scenario.measurement == Measurement::Full
+                              ? sim::Vector2d(y[0], y[2])
+                              : sim::Vector2d(y[0], y[1]);
+  const sim::Vector2d span = setup.operating_points[1] - setup.operating_points[0];
+  const double along = (q - setup.operating_points[0]).dot(span) / span.squaredNorm();
+  return std::clamp(along, 0.0, 1.0);
+}
+
+bool exploded(const sim::State& x, double threshold) {
+  return !x.allFinite() || x.cwiseAbs().maxCoeff() > threshold;
+}
+
+}  // namespace
+
+PlantKind parse_plant(const std::string& text) {
+  if (text == "nlpv") return PlantKind::Nlpv;
+  if (text == "multibody") return PlantKind::Multibody;
+  throw InputError("plant '" + text + "': expected nlpv or multibody");
+}
+
+std::string to_string(PlantKind plant) {
+  return plant == PlantKind::Nlpv ? "nlpv" : "multibody";
+}
+
+sim::NlpvModel TrialSetup::nominal_model() const {
+  sim::NlpvModel model;
+  model.A1 = A1;
+  model.A2 = A2;
+  model.B = scenario.B;
+  model.phi_gain = scenario.phi_gain;
+  return model;
+}
+
+TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
+                      TrialWorkspace& workspace, const SampleSink& sink) {
+  const Scenario& scenario = setup.scenario;
+  TrialResult result;
+  result.seed = seed;
+  result.index = index;
+
+  RandomStream payload_stream(seed, index, Stream::Payload);
+  RandomStream link_stream(seed, index, Stream::LinkPerturbation);
+  RandomStream delta_stream(seed, index, Stream::DeltaA);
+  RandomStream process_stream(seed, index, Stream::ProcessNoise);
+  RandomStream measurement_stream(seed, index, Stream::MeasurementNoise);
+
+  sim::ArmParameters true_arm = perturb_links(setup.nominal_arm, setup.uncertainty, link_stream);
+  true_arm.payload = sample_payload(setup.uncertainty, payload_stream);
+  result.payload = true_arm.payload;
+  const sim::ModelUncertainty delta = sample_delta_a(setup.uncertainty, delta_stream);
+  result.delta_a_norm = delta.delta_A.isZero(0.0)
+                            ? 0.0
+                            : Eigen::JacobiSVD<sim::StateMatrix>(delta.delta_A).singularValues()[0];
+
+  sim::Arm& arm = workspace.arm;
+  const bool arm_changed = !(arm.parameters().link_mass == true_arm.link_mass &&
+                             arm.parameters().link_length == true_arm.link_length &&
+                             arm.parameters().com == true_arm.com &&
+                             arm.parameters().inertia_about_com == true_arm.inertia_about_com &&
+                             arm.parameters().friction == true_arm.friction &&
+                             arm.parameters().payload == true_arm.payload &&
+                             arm.parameters().gravity == true_arm.gravity);
+  if (arm_changed) arm.set_parameters(true_arm);
+
+  const sim::NlpvModel nominal = setup.nominal_model();
+  std::unique_ptr<sim::Plant> plant;
+  auto schedule = [&scenario](double t) { return scenario.rho(t); };
+  if (setup.plant == PlantKind::Nlpv) {
+    sim::NlpvModel truth = nominal;
+    truth.A1 = arm.linearize(setup.operating_points[0]).A;
+    truth.A2 = arm.linearize(setup.operating_points[1]).A;
+    plant = std::make_unique<sim::NlpvPlant>(truth, delta, schedule, scenario.dt,
+                                             setup.nlpv_integrator);
+  } else {
+    plant =
+        std::make_unique<sim::MultibodyPlant>(arm, scenario.B, delta, scenario.dt, setup.multibody);
+  }
+
+  const sim::OutputMatrix C = output_matrix(scenario.measurement);
+  const Eigen::Index p = C.rows();
+  sim::HinfObserver hinf(nominal, C, setup.L1, setup.L2, scenario.dt);
+  sim::ExtendedKalmanFilter ekf(nominal, C, scenario.dt, setup.ekf);
+  hinf.reset(scenario.x_hat0);
+  ekf.reset(scenario.x_hat0);
+  plant->reset(scenario.x0, 0.0);
+
+  auto measure = [&](const sim::State& x) {
+    sim::Output v(p);
+    for (Eigen::Index i = 0; i < p; ++i)
+      v[i] = scenario.measurement_noise * measurement_stream.normal();
+    return std::make_pair(sim::Output(C * x + v), v);
+  };
+
+  const bool track_l2 = scenario.x_hat0 == scenario.x0;
+  double error_energy = 0, disturbance_energy = 0;
+  MetricsAccumulator hinf_metrics, ekf_metrics;
+  sim::State x = scenario.x0;
+  sim::State hinf_shown = hinf.estimate(), ekf_shown = ekf.estimate();
+  auto [y, v] = measure(x);
+  const int steps = scenario.steps();
+  // A sample enters the metrics when t_k >= burn-in (with a tolerance of Δt/1000 so that
+  // a burn-in on the sample grid is not lost to rounding).
+  const double metrics_from = scenario.burn_in - 1e-3 * scenario.dt;
+
+  for (int k = 0;; ++k) {
+    const double t = k * scenario.dt;
+    const double rho =
+        scenario.schedule == ScheduleKind::Measured ? measured_rho(setup, y) : scenario.rho(t);
+    if (t >= metrics_from) {
+      ++result.samples;
+      if (!result.hinf.diverged) hinf_metrics.add(x, hinf.estimate());
+      if (!result.ekf.diverged) ekf_metrics.add(x, ekf.estimate());
+    }
+    if (sink) sink(Sample{t, rho, x, hinf_shown, ekf_shown, y});
+    if (k == steps) break;
+
+    const sim::Input u = scenario.input(t);
+    sim::State omega;
+    for (int i = 0; i < sim::kStates; ++i)
+      omega[i] = scenario.process_noise * process_stream.normal();
+    if (track_l2) {
+      error_energy += (x - hinf.estimate()).squaredNorm();
+      disturbance_energy +=
+          plant->disturbance(nominal, rho, u, omega).squaredNorm() + v.squaredNorm();
+    }
+    x = plant->step(u, omega);
+    const sim::Output y_now = y;
+    std::tie(y, v) = measure(x);
+    const double t_next = (k + 1) * scenario.dt;
+    if (!result.hinf.diverged) {
+      hinf.step(t, rho, u, y_now, y);
+      if (exploded(hinf.estimate(), setup.divergence_threshold)) {
+        result.hinf.diverged = true;
+        result.hinf.diverged_at = t_next;
+      }
+      hinf_shown = result.hinf.diverged ? sim::State::Constant(kNaN) : hinf.estimate();
+    }
+    if (!result.ekf.diverged) {
+      ekf.step(t, rho, u, y_now, y);
+      if (exploded(ekf.estimate(), setup.divergence_threshold)) {
+        result.ekf.diverged = true;
+        result.ekf.diverged_at = t_next;
+      }
+      ekf_shown = result.ekf.diverged ? sim::State::Constant(kNaN) : ekf.estimate();
+    }
+    if (!x.allFinite())
+      throw std::runtime_error("plant state became non-finite at t = " + std::to_string(t_next) +
+                               " s");
+  }
+
+  result.hinf.metrics = hinf_metrics.result();
+  result.ekf.metrics = ekf_metrics.result();
+  auto invalidate = [](EstimatorOutcome& outcome) {
+    if (!outcome.diverged) return;
+    outcome.metrics.rmse.fill(kNaN);
+    outcome.metrics.nrmse.fill(kNaN);
+    outcome.metrics.r2.fill(kNaN);
+  };
+  invalidate(result.hinf);
+  invalidate(result.ekf);
+  result.l2_gain = track_l2 && disturbance_energy > 0 && !result.hinf.diverged
+                       ? std::sqrt(error_energy / disturbance_energy)
+                       : kNaN;
+  return result;
+}
+
+}  // namespace hinfmc::study

@@ -1,0 +1,111 @@
+#pragma once
+// One seeded trial: sample the trial's uncertainty, simulate a plant, run the H∞ observer
+// and the EKF on its noisy measurements, and measure both (DESIGN.md §4–§8).
+//
+// Algorithm of run_trial(setup, seed, index):
+//   draw payload, link perturbations and ΔA from their streams (seed, index, stream)
+//   build the true plant: nlpv → vertices linearized on the perturbed Simbody arm;
+//                         multibody → the perturbed Simbody arm itself
+//   x₀, x̂₀ from the scenario;  y₀ = C x₀ + v₀
+//   for k = 0 .. N−1, t = kΔt:
+//     u_k = u(t), ρ_k = ρ(t) (or from the measured angles), ω_k ~ σ_ω N(0, I)
+//     x_{k+1} = plant.step(u_k, ω_k);  y_{k+1} = C x_{k+1} + v_{k+1}
+//     H∞: x̂_{k+1} from y_k (Euler);  EKF: predict, correct with y_{k+1}
+//     an estimate that turns non-finite or leaves |x̂| <= divergence_threshold is marked
+//     diverged at t_{k+1} and no longer stepped (its metrics become NaN)
+//   metrics over samples with t_k >= burn-in, accumulated on the fly (nothing stored)
+//
+// Thread safety: `setup` is read-only and may be shared by all threads; a TrialWorkspace
+// (which owns a Simbody Arm) belongs to one thread. Results depend only on
+// (setup, seed, index), never on the thread or on the order trials run in.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "sim/arm.hpp"
+#include "sim/estimators.hpp"
+#include "sim/plants.hpp"
+#include "study/metrics.hpp"
+#include "study/scenario.hpp"
+
+namespace hinfmc::study {
+
+enum class PlantKind { Nlpv, Multibody };
+PlantKind parse_plant(const std::string& text);  // "nlpv" | "multibody"
+std::string to_string(PlantKind plant);
+
+/// Per-trial randomness of the plant (DESIGN.md §4). Estimators always use the nominal model.
+struct UncertaintyModel {
+  enum class Payload { Uniform, TruncatedNormal, Fixed };
+  Payload payload = Payload::Uniform;
+  double payload_min = 0.0;   ///< kg (Uniform, TruncatedNormal bounds)
+  double payload_max = 1.0;   ///< kg
+  double payload_mean = 0.5;  ///< kg (TruncatedNormal; Fixed uses it as the value)
+  double payload_std = 0.2;   ///< kg (TruncatedNormal)
+  /// ΔA₀ = s·L_φ·G/‖G‖₂ with G a 4×4 standard normal matrix and s ~ U(0, 1), so
+  /// ‖ΔA(t)‖₂ ≤ L_φ; 0 disables the extra ΔA term.
+  double delta_a_bound = 0.09;
+  bool delta_a_time_varying = false;  ///< ΔA(t) = ΔA₀ cos(Ω t + φ), φ ~ U(0, 2π)
+  double delta_a_frequency = 1.0;     ///< Ω, rad/s
+  double link_mass_percent = 0.0;     ///< each link mass scaled by 1 + p/100·U(−1, 1)
+  double link_length_percent = 0.0;   ///< each length (and com) scaled likewise
+};
+
+struct TrialSetup {
+  Scenario scenario;
+  PlantKind plant = PlantKind::Nlpv;
+  sim::ArmParameters nominal_arm;
+  std::array<sim::Vector2d, 2> operating_points;
+  /// Nominal vertices (estimators' model and, for nlpv without payload change, the plant).
+  sim::StateMatrix A1 = sim::StateMatrix::Zero(), A2 = sim::StateMatrix::Zero();
+  /// Certified observer gains for the scenario's C (4 × p each).
+  sim::GainMatrix L1, L2;
+  double gamma = 0;
+  sim::EkfOptions ekf;
+  sim::PlantIntegrator nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
+  sim::SimulationOptions multibody;
+  UncertaintyModel uncertainty;
+  double divergence_threshold = 1e3;  ///< |x̂_j| beyond this is divergence
+
+  sim::NlpvModel nominal_model() const;
+};
+
+struct EstimatorOutcome {
+  StateMetrics metrics;
+  bool diverged = false;
+  double diverged_at = 0;  ///< s; meaningful when diverged
+};
+
+struct TrialResult {
+  std::uint64_t seed = 0;
+  std::uint64_t index = 0;
+  double payload = 0;       ///< kg, sampled
+  double delta_a_norm = 0;  ///< ‖ΔA₀‖₂, sampled
+  EstimatorOutcome hinf, ekf;
+  /// √(Σ‖e‖² / Σ(‖w̃‖² + ‖v‖²)) of the H∞ observer when x̂₀ = x₀, NaN otherwise.
+  double l2_gain = 0;
+  std::int64_t samples = 0;  ///< samples that entered the metrics
+};
+
+/// One sample of a trial, for series output (not kept by the trial).
+struct Sample {
+  double t;
+  double rho;
+  const sim::State& x;
+  const sim::State& hinf;  ///< NaN after divergence
+  const sim::State& ekf;
+  const sim::Output& y;
+};
+using SampleSink = std::function<void(const Sample&)>;
+
+/// Per-thread resources of the trial loop (a Simbody arm, rebuilt per trial as needed).
+struct TrialWorkspace {
+  sim::Arm arm;
+};
+
+/// Runs one trial. `sink`, when given, receives every sample k = 0..N in order.
+TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
+                      TrialWorkspace& workspace, const SampleSink& sink = nullptr);
+
+}  // namespace hinfmc::study
