@@ -4,7 +4,10 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/study/versio
 add_library(hinfmc_study
   cli.cpp
   config.cpp
+  design.cpp
   linearize_command.cpp
+  synth_command.cpp
+  trial_command.cpp
   metrics.cpp
   output.cpp
   random_stream.cpp
@@ -14,7 +17,7 @@ add_library(hinfmc_study
 )
 target_include_directories(hinfmc_study PUBLIC ${PROJECT_SOURCE_DIR}
                                         PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(hinfmc_study PUBLIC hinfmc_sim hinfmc_reports nlohmann_json::nlohmann_json
+target_link_libraries(hinfmc_study PUBLIC hinfmc_sim hinfmc_synthesis hinfmc_reports nlohmann_json::nlohmann_json
                                           CLI11::CLI11 tomlplusplus::tomlplusplus)
 
 add_executable(hinfmc main.cpp)

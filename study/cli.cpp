@@ -45,6 +45,8 @@ int run_cli(int argc, char** argv) {
   app.set_version_flag("--version", std::string("hinfmc ") + kVersion);
   app.require_subcommand(1);
   add_linearize(app);
+  add_synth(app);
+  add_trial(app);
 
   // CLI11 would report a mistyped subcommand as "a subcommand is required"; name it.
   if (argc > 1 && argv[1][0] != '-' && !is_subcommand(app, argv[1])) {

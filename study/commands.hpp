@@ -7,5 +7,7 @@
 namespace hinfmc::study {
 
 void add_linearize(CLI::App& app);
+void add_synth(CLI::App& app);
+void add_trial(CLI::App& app);
 
 }  // namespace hinfmc::study

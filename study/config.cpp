@@ -43,6 +43,184 @@ void read_polytope(TomlReader& reader, std::vector<Eigen::Vector2d>& points) {
   reader.reject_unknown_keys();
 }
 
+void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
+  const std::string formulation = reader.string("formulation", "bounded-real");
+  if (formulation == "bounded-real")
+    s.formulation = synthesis::Formulation::BoundedReal;
+  else if (formulation == "paper")
+    s.formulation = synthesis::Formulation::Paper;
+  else
+    reader.fail("formulation", "expected bounded-real or paper");
+  const std::string measure = reader.string("measure", to_string(s.measurement));
+  if (measure != "full" && measure != "angles") reader.fail("measure", "expected full or angles");
+  s.measurement = parse_measurement(measure);
+  s.disk = reader.boolean("disk", s.disk);
+  s.disk_radius = reader.number("disk_radius", s.disk_radius);
+  if (!(s.disk_radius > 0 && s.disk_radius < 1))
+    reader.fail("disk_radius", "expected 0 < r·dt < 1");
+  s.dt = reader.number("dt", s.dt);
+  if (!(s.dt > 0 && s.dt <= 1)) reader.fail("dt", "expected 0 < dt <= 1 s");
+  s.alpha = reader.number("alpha", s.alpha);
+  if (s.alpha < 0) reader.fail("alpha", "expected a decay rate >= 0");
+  if (reader.is_string("L_f")) {
+    if (reader.string("L_f", "") != "estimate")
+      reader.fail("L_f", "expected a Lipschitz constant >= 0 or 'estimate'");
+    s.L_f.reset();
+  } else if (reader.has("L_f")) {
+    s.L_f = reader.number("L_f");
+    if (!(*s.L_f >= 0)) reader.fail("L_f", "expected a Lipschitz constant >= 0 or 'estimate'");
+  }
+  s.L_phi = reader.number("L_phi", s.L_phi);
+  if (s.L_phi < 0) reader.fail("L_phi", "expected a bound >= 0");
+  s.P_at_least_identity = reader.boolean("P_at_least_identity", s.P_at_least_identity);
+  if (reader.has("kappa")) {
+    const double kappa = reader.number("kappa");
+    if (!(kappa > 0)) reader.fail("kappa", "expected a gain bound > 0");
+    s.kappa = kappa;
+  }
+  s.structured = reader.boolean("structured", s.structured);
+  reader.reject_unknown_keys();
+}
+
+void read_ekf(TomlReader& reader, sim::EkfOptions& ekf) {
+  const std::string variant = reader.string("variant", "paper");
+  if (variant == "paper")
+    ekf.variant = sim::EkfVariant::Paper;
+  else if (variant == "consistent")
+    ekf.variant = sim::EkfVariant::Consistent;
+  else
+    reader.fail("variant", "expected paper or consistent");
+  for (auto [key, value] :
+       {std::pair{"q", &ekf.q}, std::pair{"r", &ekf.r}, std::pair{"p0", &ekf.p0},
+        std::pair{"p_max", &ekf.p_max}, std::pair{"clip", &ekf.clip}}) {
+    *value = reader.number(key, *value);
+    if (!(*value > 0)) reader.fail(key, "expected a value > 0");
+  }
+  reader.reject_unknown_keys();
+}
+
+void read_uncertainty(TomlReader& reader, UncertaintyModel& u) {
+  const std::string payload = reader.string("payload", "uniform");
+  if (payload == "uniform")
+    u.payload = UncertaintyModel::Payload::Uniform;
+  else if (payload == "normal-truncated")
+    u.payload = UncertaintyModel::Payload::TruncatedNormal;
+  else if (payload == "fixed")
+    u.payload = UncertaintyModel::Payload::Fixed;
+  else
+    reader.fail("payload", "expected uniform, normal-truncated or fixed");
+  u.payload_min = reader.number("payload_min", u.payload_min);
+  u.payload_max = reader.number("payload_max", u.payload_max);
+  u.payload_mean = reader.number("payload_mean", u.payload_mean);
+  u.payload_std = reader.number("payload_std", u.payload_std);
+  if (u.payload_min < 0) reader.fail("payload_min", "expected a mass >= 0 kg");
+  if (u.payload_max < u.payload_min)
+    reader.fail("payload_max", "expected payload_max >= payload_min");
+  if (u.payload_mean < 0) reader.fail("payload_mean", "expected a mass >= 0 kg");
+  if (!(u.payload_std > 0)) reader.fail("payload_std", "expected a standard deviation > 0 kg");
+  if (u.payload == UncertaintyModel::Payload::TruncatedNormal &&
+      (u.payload_mean < u.payload_min - 3 * u.payload_std ||
+       u.payload_mean > u.payload_max + 3 * u.payload_std))
+    reader.fail("payload_mean",
+                "expected the truncated normal to have mass in [payload_min, payload_max]");
+  u.delta_a_bound = reader.number("delta_a_bound", u.delta_a_bound);
+  if (u.delta_a_bound < 0) reader.fail("delta_a_bound", "expected a norm bound >= 0");
+  const std::string delta_kind =
+      reader.string("delta_a", u.delta_a_time_varying ? "time-varying" : "constant");
+  if (delta_kind != "constant" && delta_kind != "time-varying")
+    reader.fail("delta_a", "expected constant or time-varying");
+  u.delta_a_time_varying = delta_kind == "time-varying";
+  u.delta_a_frequency = reader.number("delta_a_frequency", u.delta_a_frequency);
+  if (!(u.delta_a_frequency > 0))
+    reader.fail("delta_a_frequency", "expected a frequency > 0 rad/s");
+  u.link_mass_percent = reader.number("link_mass_percent", u.link_mass_percent);
+  u.link_length_percent = reader.number("link_length_percent", u.link_length_percent);
+  if (!(u.link_mass_percent >= 0 && u.link_mass_percent < 100))
+    reader.fail("link_mass_percent", "expected 0 <= percent < 100");
+  if (!(u.link_length_percent >= 0 && u.link_length_percent < 100))
+    reader.fail("link_length_percent", "expected 0 <= percent < 100");
+  reader.reject_unknown_keys();
+}
+
+void read_simulation(TomlReader& reader, Config& config) {
+  const std::string nlpv = reader.string("nlpv_integrator", "rk4");
+  if (nlpv == "rk4")
+    config.nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
+  else if (nlpv == "euler")
+    config.nlpv_integrator = sim::PlantIntegrator::Euler;
+  else
+    reader.fail("nlpv_integrator", "expected rk4 or euler");
+  const std::string multibody =
+      reader.string("multibody_integrator", to_string(config.multibody.integrator));
+  try {
+    config.multibody.integrator = sim::parse_integrator(multibody);
+  } catch (const std::invalid_argument&) {
+    reader.fail("multibody_integrator",
+                "expected rk-merson, rk3, rk-feldberg or semi-explicit-euler2");
+  }
+  config.multibody.accuracy = reader.number("multibody_accuracy", config.multibody.accuracy);
+  if (!(config.multibody.accuracy > 0 && config.multibody.accuracy < 1))
+    reader.fail("multibody_accuracy", "expected 0 < accuracy < 1");
+  config.divergence_threshold = reader.number("divergence_threshold", config.divergence_threshold);
+  if (!(config.divergence_threshold > 0))
+    reader.fail("divergence_threshold", "expected a value > 0");
+  reader.reject_unknown_keys();
+}
+
+sim::State read_state(TomlReader& reader, const std::string& key, const sim::State& fallback) {
+  if (!reader.has(key)) return fallback;
+  const std::vector<double> values = reader.numbers(key);
+  if (values.size() != 4) reader.fail(key, "expected 4 numbers [θ1, θ̇1, θ2, θ̇2]");
+  return sim::State(values[0], values[1], values[2], values[3]);
+}
+
+Scenario read_scenario(TomlReader& reader, const std::string& name) {
+  const std::string base = reader.string("base", "paper-1");
+  if (base != "paper-1" && base != "paper-2") reader.fail("base", "expected paper-1 or paper-2");
+  Scenario s = paper_scenario(base == "paper-1" ? 1 : 2);
+  s.name = name;
+  s.duration = reader.number("duration", s.duration);
+  s.dt = reader.number("dt", s.dt);
+  s.x0 = read_state(reader, "x0", s.x0);
+  s.x_hat0 = read_state(reader, "x_hat0", s.x_hat0);
+  if (reader.has("B")) {
+    const auto rows = reader.rows("B", 0);
+    if (rows.size() != 4 || rows[0].size() > static_cast<std::size_t>(sim::kMaxInputs))
+      reader.fail("B", "expected 4 rows of m numbers, 1 <= m <= 4");
+    s.B = sim::InputMatrix(4, static_cast<Eigen::Index>(rows[0].size()));
+    for (int i = 0; i < 4; ++i)
+      for (std::size_t j = 0; j < rows[0].size(); ++j)
+        s.B(i, static_cast<Eigen::Index>(j)) = rows[i][j];
+  }
+  s.input_amplitude = reader.number("input_amplitude", s.input_amplitude);
+  s.input_frequency = reader.number("input_frequency", s.input_frequency);
+  s.input_phase = reader.number("input_phase", s.input_phase);
+  s.process_noise = reader.number("process_noise", s.process_noise);
+  s.measurement_noise = reader.number("measurement_noise", s.measurement_noise);
+  s.phi_gain = reader.number("phi_gain", s.phi_gain);
+  const std::string rho = reader.string("rho", "sine");
+  if (rho == "sine")
+    s.schedule = ScheduleKind::Sine;
+  else if (rho == "constant")
+    s.schedule = ScheduleKind::Constant;
+  else if (rho == "measured")
+    s.schedule = ScheduleKind::Measured;
+  else
+    reader.fail("rho", "expected sine, constant or measured");
+  s.rho_offset = reader.number("rho_offset", s.rho_offset);
+  s.rho_amplitude = reader.number("rho_amplitude", s.rho_amplitude);
+  s.rho_frequency = reader.number("rho_frequency", s.rho_frequency);
+  s.burn_in = reader.number("burn_in", s.burn_in);
+  reader.reject_unknown_keys();
+  try {
+    s.validate();
+  } catch (const InputError& error) {
+    throw InputError(reader.where() + " " +
+                     std::string(error.what()).substr(("scenario " + name + ": ").size()));
+  }
+  return s;
+}
+
 }  // namespace
 
 Config default_config() {
@@ -65,6 +243,33 @@ Config parse_config(const std::string& text, const std::string& name) {
   if (const toml::table* polytope = top.table("polytope")) {
     TomlReader reader(*polytope, name + ": [polytope]");
     read_polytope(reader, config.operating_points);
+  }
+  if (const toml::table* table = top.table("synthesis")) {
+    TomlReader reader(*table, name + ": [synthesis]");
+    read_synthesis(reader, config.synthesis);
+  }
+  if (const toml::table* table = top.table("ekf")) {
+    TomlReader reader(*table, name + ": [ekf]");
+    read_ekf(reader, config.ekf);
+  }
+  if (const toml::table* table = top.table("uncertainty")) {
+    TomlReader reader(*table, name + ": [uncertainty]");
+    read_uncertainty(reader, config.uncertainty);
+  }
+  if (const toml::table* table = top.table("simulation")) {
+    TomlReader reader(*table, name + ": [simulation]");
+    read_simulation(reader, config);
+  }
+  if (const toml::table* table = top.table("scenario")) {
+    TomlReader scenarios(*table, name + ": [scenario]");
+    for (const auto& [key, node] : *table) {
+      const std::string scenario_name(key.str());
+      if (scenario_name == "paper-1" || scenario_name == "paper-2")
+        scenarios.fail(scenario_name, "the paper's scenarios are built in; choose another name");
+      const toml::table* body = scenarios.table(scenario_name);
+      TomlReader reader(*body, name + ": [scenario." + scenario_name + "]");
+      config.scenarios.push_back(read_scenario(reader, scenario_name));
+    }
   }
   top.reject_unknown_keys();
   return config;

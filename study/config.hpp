@@ -2,24 +2,56 @@
 // The hinfmc configuration file (TOML). One format for every subcommand; each reads the
 // tables it needs. Documented in README.md ("Configuration file") and examples/arm.toml.
 //
-//   [arm]       physical parameters of the arm (sim::ArmParameters; SI units)
-//   [polytope]  operating_points = [[θ1, θ2], ...]  (rad) — the vertex configurations at
-//               which the arm is linearized at rest; at least two.
+//   [arm]          physical parameters of the arm (sim::ArmParameters; SI units)
+//   [polytope]     operating_points = [[θ1, θ2], ...]  (rad) — the vertex configurations at
+//                  which the arm is linearized at rest; at least two.
+//   [synthesis]    the observer LMI problem (SynthesisSettings)
+//   [ekf]          the EKF's variant, Q, R, P₀ and guards (sim::EkfOptions)
+//   [uncertainty]  per-trial payload, ΔA and link perturbations (UncertaintyModel)
+//   [simulation]   plant integrators and divergence threshold
+//   [scenario.NAME] user scenarios; each starts from `base` (paper-1 or paper-2)
 //
 // Every value is validated; a message names the file, table and key, and what was
 // expected. Unknown tables and keys are errors.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "sim/arm.hpp"
+#include "sim/estimators.hpp"
+#include "study/scenario.hpp"
+#include "study/trial.hpp"
+#include "synthesis/formulations.hpp"
 
 namespace hinfmc::study {
+
+/// What `hinfmc synth` and every trial solve for the observer gains.
+struct SynthesisSettings {
+  synthesis::Formulation formulation = synthesis::Formulation::BoundedReal;
+  Measurement measurement = Measurement::Full;  ///< C = I or angles only
+  bool disk = true;           ///< Euler-stability disk for the observer's Δt (DESIGN.md §2c)
+  double disk_radius = 0.9;   ///< r·Δt; the disk is |z + 1/Δt| < disk_radius/Δt
+  double dt = 0.01;           ///< s; the observer's step (the scenarios' Δt)
+  double alpha = 0.0;         ///< guaranteed decay rate, 1/s
+  std::optional<double> L_f;  ///< absent: estimated for Φ = a·sin(x) (exactly a)
+  double L_phi = 0.09;  ///< ‖ΔA‖₂ bound (paper formulation; also the trials' ΔA bound)
+  bool P_at_least_identity = false;  ///< paper normalization P ⪰ I
+  std::optional<double> kappa;       ///< paper gain bound ‖Yᵢ‖₂ ≤ κ
+  bool structured = false;  ///< Φ = Gφ acting on the acceleration rows only (G = [e₂ e₄])
+};
 
 struct Config {
   sim::ArmParameters arm;
   /// Vertex configurations (rad). Default: hanging (0, 0) and raised (π/4, π/4).
   std::vector<Eigen::Vector2d> operating_points;
+  SynthesisSettings synthesis;
+  sim::EkfOptions ekf;
+  UncertaintyModel uncertainty;
+  sim::PlantIntegrator nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
+  sim::SimulationOptions multibody;
+  double divergence_threshold = 1e3;
+  std::vector<Scenario> scenarios;  ///< user scenarios ([scenario.NAME])
   /// Where the configuration came from ("built-in default" or the file path).
   std::string source;
   /// The file's text as read (empty for the built-in default), for provenance.

@@ -40,6 +40,7 @@ struct Scenario {
   double input_phase = 0.0;         ///< rad
   double process_noise = 5e-3;      ///< std of ω per sample and state
   double measurement_noise = 3e-3;  ///< std of v per sample and output
+  /// C = I or angles; set from [synthesis] measure for a campaign (the gains' C).
   Measurement measurement = Measurement::Full;
   double phi_gain = 0.5;  ///< a in Φ(x) = a·sin(x)
   ScheduleKind schedule = ScheduleKind::Sine;

@@ -37,6 +37,11 @@ bool TomlReader::has(const std::string& key) const {
   return table_.contains(key);
 }
 
+bool TomlReader::is_string(const std::string& key) const {
+  const toml::node* node = table_.get(key);
+  return node && node->is_string();
+}
+
 const toml::node* TomlReader::find(const std::string& key) {
   used_.push_back(key);
   return table_.get(key);

@@ -16,6 +16,7 @@ class TomlReader {
   TomlReader(const toml::table& table, std::string where);
 
   bool has(const std::string& key) const;
+  bool is_string(const std::string& key) const;
   double number(const std::string& key, double fallback);
   double number(const std::string& key);
   long long integer(const std::string& key, long long fallback);

@@ -1,0 +1,188 @@
+#include "study/design.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "sim/arm.hpp"
+#include "study/errors.hpp"
+#include "synthesis/lipschitz.hpp"
+
+namespace hinfmc::study {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+synthesis::BoxDomain state_box() {
+  synthesis::BoxDomain box;
+  box.lower = Eigen::Vector4d(-kPi, -10, -kPi, -10);
+  box.upper = -box.lower;
+  return box;
+}
+
+}  // namespace
+
+std::vector<sim::StateMatrix> nominal_vertices(const Config& config) {
+  sim::Arm arm(config.arm);
+  std::vector<sim::StateMatrix> vertices;
+  for (const Eigen::Vector2d& q : config.operating_points) vertices.push_back(arm.linearize(q).A);
+  return vertices;
+}
+
+LipschitzReport estimate_lipschitz(const Config& config, double phi_gain) {
+  LipschitzReport report;
+  synthesis::Sampling sampling;
+  sampling.samples = 400;
+  sampling.seed = 2026;
+  const synthesis::BoxDomain box = state_box();
+  const synthesis::VectorField phi = [phi_gain](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+    return phi_gain * x.array().sin();
+  };
+  const synthesis::MatrixField phi_jacobian =
+      [phi_gain](const Eigen::VectorXd& x) -> Eigen::MatrixXd {
+    return (phi_gain * x.array().cos()).matrix().asDiagonal();
+  };
+  report.phi_pairwise = synthesis::lipschitz_pairwise(phi, box, sampling);
+  synthesis::Sampling grid;
+  grid.scheme = synthesis::Sampling::Scheme::Grid;
+  grid.points_per_axis = 5;  // includes x = 0, where |cos| = 1
+  report.phi_jacobian = synthesis::lipschitz_jacobian(phi_jacobian, box, grid);
+
+  // The arm's own nonlinearity about the first vertex: f(x, τ*) − A₁(x − x*).
+  sim::Arm arm(config.arm);
+  const Eigen::Vector2d q1 = config.operating_points.front();
+  const sim::Linearization lin = arm.linearize(q1);
+  const Eigen::Vector4d x_star(q1[0], 0, q1[1], 0);
+  const synthesis::VectorField remainder = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+    const Eigen::Vector4d state = x;
+    return arm.derivative(state, lin.tau) - lin.A * (state - x_star);
+  };
+  synthesis::BoxDomain arm_box;
+  arm_box.lower = Eigen::Vector4d(-kPi / 2, -3, -kPi / 2, -3) + x_star;
+  arm_box.upper = Eigen::Vector4d(kPi / 2, 3, kPi / 2, 3) + x_star;
+  synthesis::Sampling arm_sampling = sampling;
+  arm_sampling.samples = 200;
+  report.arm_pairwise = synthesis::lipschitz_pairwise(remainder, arm_box, arm_sampling);
+  report.arm_jacobian = synthesis::lipschitz_jacobian(remainder, arm_box, arm_sampling, 1e-5);
+
+  // L_φ by eq. (29): A(x) = the arm linearized at configuration (θ1, θ2) of x, A0 = A₁.
+  auto A_of_x = [&](const Eigen::VectorXd& x) -> Eigen::MatrixXd {
+    return arm.linearize(Eigen::Vector2d(x[0], x[2])).A;
+  };
+  synthesis::Sampling few = sampling;
+  few.samples = 50;
+  report.L_phi_eq29 = synthesis::uncertainty_bound_eq29(A_of_x, lin.A, arm_box, few);
+  // The meaningful bound: ‖A(payload) − A(nominal)‖₂ over payloads, worst vertex.
+  synthesis::BoxDomain payloads;
+  payloads.lower = Eigen::VectorXd::Constant(1, config.uncertainty.payload_min);
+  payloads.upper = Eigen::VectorXd::Constant(
+      1, std::max(config.uncertainty.payload_max, config.uncertainty.payload_min + 1e-9));
+  synthesis::Sampling payload_grid;
+  payload_grid.scheme = synthesis::Sampling::Scheme::Grid;
+  payload_grid.points_per_axis = 11;
+  for (const Eigen::Vector2d& q : config.operating_points) {
+    const Eigen::Matrix4d nominal = arm.linearize(q).A;
+    sim::Arm varied(config.arm);
+    auto A_of_payload = [&](const Eigen::VectorXd& payload) -> Eigen::MatrixXd {
+      varied.set_payload(payload[0]);
+      return varied.linearize(q).A;
+    };
+    report.L_phi_spectral = std::max(
+        report.L_phi_spectral,
+        synthesis::uncertainty_bound_spectral(A_of_payload, nominal, payloads, payload_grid));
+  }
+  return report;
+}
+
+nlohmann::json to_json(const LipschitzReport& r) {
+  return {{"phi", {{"pairwise_eq26", r.phi_pairwise}, {"jacobian_norm", r.phi_jacobian}}},
+          {"arm_remainder",
+           {{"pairwise_eq26", r.arm_pairwise},
+            {"jacobian_norm", r.arm_jacobian},
+            {"about", "f(x, tau*) - A1 (x - x1*) over |dtheta| <= pi/2, |dtheta_dot| <= 3"}}},
+          {"L_phi",
+           {{"eq29_as_printed", r.L_phi_eq29},
+            {"spectral_payload", r.L_phi_spectral},
+            {"note",
+             "eq. (29) divides a Frobenius matrix norm by a state norm; the spectral "
+             "bound max ||A(payload) - A(nominal)||_2 is the meaningful one"}}}};
+}
+
+synthesis::SynthesisProblem make_problem(const Config& config, Measurement measurement,
+                                         double phi_gain) {
+  const SynthesisSettings& s = config.synthesis;
+  synthesis::SynthesisProblem problem;
+  for (const sim::StateMatrix& A : nominal_vertices(config)) problem.A.push_back(A);
+  problem.C = output_matrix(measurement);
+  problem.L_f = s.L_f ? *s.L_f : std::abs(phi_gain);  // exact for a·sin(x) (tested)
+  problem.L_phi = s.L_phi;
+  problem.formulation = s.formulation;
+  if (s.disk) {
+    synthesis::DiskRegion disk;
+    disk.dt = s.dt;
+    disk.r = s.disk_radius / s.dt;
+    problem.disk = disk;
+  }
+  problem.alpha = s.alpha;
+  if (s.structured) {
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(4, 2);
+    G(1, 0) = 1;
+    G(3, 1) = 1;
+    problem.G = G;
+  }
+  problem.P_at_least_identity = s.P_at_least_identity;
+  problem.kappa = s.kappa;
+  return problem;
+}
+
+DesignedObserver design_observer(const Config& config, Measurement measurement, double phi_gain) {
+  const synthesis::SynthesisProblem problem = make_problem(config, measurement, phi_gain);
+  DesignedObserver designed;
+  designed.L_f = problem.L_f;
+  designed.result = synthesis::synthesize(problem);
+  const synthesis::SynthesisResult& result = designed.result;
+  if (result.solver.status == synthesis::SolverStatus::InvalidProblem)
+    throw InputError("synthesis problem rejected: " + result.solver.reason);
+  if (!result.certified())
+    throw SynthesisFailure("no certified observer gains (" +
+                           synthesis::to_string(result.solver.status) +
+                           "): " + result.solver.reason);
+  designed.L1 = result.gains()[0];
+  designed.L2 = result.gains()[std::min<std::size_t>(1, result.gains().size() - 1)];
+  designed.gamma = result.gamma;
+  return designed;
+}
+
+TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, PlantKind plant,
+                            const DesignedObserver& observer) {
+  if (config.operating_points.size() != 2)
+    throw InputError(config.source +
+                     ": [polytope] operating_points: trials schedule two "
+                     "vertices with rho(t); expected exactly 2 points");
+  TrialSetup setup;
+  setup.scenario = scenario;
+  // One C per campaign: the gains are certified for [synthesis] measure.
+  setup.scenario.measurement = config.synthesis.measurement;
+  setup.plant = plant;
+  setup.nominal_arm = config.arm;
+  setup.operating_points = {config.operating_points[0], config.operating_points[1]};
+  const std::vector<sim::StateMatrix> vertices = nominal_vertices(config);
+  setup.A1 = vertices[0];
+  setup.A2 = vertices[1];
+  setup.L1 = observer.L1;
+  setup.L2 = observer.L2;
+  setup.gamma = observer.gamma;
+  setup.ekf = config.ekf;
+  setup.nlpv_integrator = config.nlpv_integrator;
+  setup.multibody = config.multibody;
+  setup.uncertainty = config.uncertainty;
+  setup.uncertainty.delta_a_bound = config.synthesis.L_phi;
+  setup.divergence_threshold = config.divergence_threshold;
+  if (std::abs(config.synthesis.dt - scenario.dt) > 1e-12)
+    throw InputError("scenario " + scenario.name + ": dt = " + std::to_string(scenario.dt) +
+                     " differs from [synthesis] dt = " + std::to_string(config.synthesis.dt) +
+                     "; the observer gains are certified for one step");
+  return setup;
+}
+
+}  // namespace hinfmc::study

@@ -1,0 +1,52 @@
+#pragma once
+// From a configuration to certified observer gains: the nominal polytope from the Simbody
+// arm, the LMI problem of the configured formulation, the solve, and the gains — only when
+// the certificate holds. Also the Lipschitz and uncertainty estimates of DESIGN.md §3 for
+// this arm, with Simbody plugged into the synthesis layer's estimators.
+//
+// Thread safety: design_observer() may be called from any thread (Ipopt is serialized
+// inside the synthesis layer); it builds its own Arm.
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "sim/nlpv_model.hpp"
+#include "study/config.hpp"
+#include "study/trial.hpp"
+#include "synthesis/synthesize.hpp"
+
+namespace hinfmc::study {
+
+/// The nominal vertex matrices Aᵢ: the arm linearized at rest at each operating point.
+std::vector<sim::StateMatrix> nominal_vertices(const Config& config);
+
+/// L_f of Φ(x) = a·sin(x) by eq. (26) and by the Jacobian norm, over the box
+/// |θ| ≤ π, |θ̇| ≤ 10 rad/s (both come out at a; the Jacobian estimate is used).
+struct LipschitzReport {
+  double phi_pairwise = 0, phi_jacobian = 0;
+  double arm_pairwise = 0, arm_jacobian = 0;  ///< remainder f(x, τ*) − A₁(x − x₁*) of the arm
+  double L_phi_eq29 = 0, L_phi_spectral = 0;  ///< eq. (29) over configurations; payload samples
+};
+LipschitzReport estimate_lipschitz(const Config& config, double phi_gain);
+nlohmann::json to_json(const LipschitzReport& report);
+
+struct DesignedObserver {
+  synthesis::SynthesisResult result;
+  sim::GainMatrix L1, L2;  ///< certified vertex gains (first two vertices)
+  double gamma = 0;
+  double L_f = 0;  ///< the value the LMI used
+};
+
+/// The LMI problem for `config.synthesis` with measurement `measurement` and Φ gain
+/// `phi_gain` (used when L_f is to be estimated).
+synthesis::SynthesisProblem make_problem(const Config& config, Measurement measurement,
+                                         double phi_gain);
+
+/// Solves and certifies; throws SynthesisFailure with the solver's reason when the result is
+/// not certified (infeasible, unbounded, iteration limit, ...), InputError when malformed.
+DesignedObserver design_observer(const Config& config, Measurement measurement, double phi_gain);
+
+/// Everything a trial of `scenario` on `plant` needs from the configuration and the design.
+TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, PlantKind plant,
+                            const DesignedObserver& observer);
+
+}  // namespace hinfmc::study
