@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 
+#include "sim/arm_closed_form.hpp"
 #include "study/errors.hpp"
 #include "study/random_stream.hpp"
 
@@ -70,6 +71,12 @@ double measured_rho(const TrialSetup& setup, const sim::Output& y) {
   return std::clamp(along, 0.0, 1.0);
 }
 
+bool same_arm(const sim::ArmParameters& a, const sim::ArmParameters& b) {
+  return a.link_mass == b.link_mass && a.link_length == b.link_length && a.com == b.com &&
+         a.inertia_about_com == b.inertia_about_com && a.friction == b.friction &&
+         a.payload == b.payload && a.gravity == b.gravity;
+}
+
 bool exploded(const sim::State& x, double threshold) {
   return !x.allFinite() || x.cwiseAbs().maxCoeff() > threshold;
 }
@@ -116,26 +123,24 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
                             ? 0.0
                             : Eigen::JacobiSVD<sim::StateMatrix>(delta.delta_A).singularValues()[0];
 
-  sim::Arm& arm = workspace.arm;
-  const bool arm_changed = !(arm.parameters().link_mass == true_arm.link_mass &&
-                             arm.parameters().link_length == true_arm.link_length &&
-                             arm.parameters().com == true_arm.com &&
-                             arm.parameters().inertia_about_com == true_arm.inertia_about_com &&
-                             arm.parameters().friction == true_arm.friction &&
-                             arm.parameters().payload == true_arm.payload &&
-                             arm.parameters().gravity == true_arm.gravity);
-  if (arm_changed) arm.set_parameters(true_arm);
-
   const sim::NlpvModel nominal = setup.nominal_model();
   std::unique_ptr<sim::Plant> plant;
   auto schedule = [&scenario](double t) { return scenario.rho(t); };
   if (setup.plant == PlantKind::Nlpv) {
+    // The true vertices: the perturbed arm linearized at the operating points. The exact
+    // closed-form Jacobian (checked against Simbody's linearization in tests/sim) is used
+    // for speed; an unperturbed arm keeps the nominal (Simbody) vertices bit for bit.
     sim::NlpvModel truth = nominal;
-    truth.A1 = arm.linearize(setup.operating_points[0]).A;
-    truth.A2 = arm.linearize(setup.operating_points[1]).A;
+    if (!same_arm(true_arm, setup.nominal_arm)) {
+      const sim::ClosedFormArm closed_form(true_arm);
+      truth.A1 = closed_form.linearize_at_rest(setup.operating_points[0]).A;
+      truth.A2 = closed_form.linearize_at_rest(setup.operating_points[1]).A;
+    }
     plant = std::make_unique<sim::NlpvPlant>(truth, delta, schedule, scenario.dt,
                                              setup.nlpv_integrator);
   } else {
+    sim::Arm& arm = workspace.arm;
+    if (!same_arm(arm.parameters(), true_arm)) arm.set_parameters(true_arm);
     plant =
         std::make_unique<sim::MultibodyPlant>(arm, scenario.B, delta, scenario.dt, setup.multibody);
   }

@@ -1,0 +1,101 @@
+// Per-step and per-trial costs (issue 4 targets: nlpv trial <= 1 ms per core; multibody
+// trial <= 1.25x the bare Simbody integration of the same trajectory).
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "sim/estimators.hpp"
+#include "sim/plants.hpp"
+#include "study/config.hpp"
+#include "study/design.hpp"
+#include "study/trial.hpp"
+
+namespace {
+
+using namespace hinfmc;
+
+/// Designed once per process: the default (bounded-real, disk, C = I) observer.
+const study::DesignedObserver& observer() {
+  static const study::DesignedObserver designed =
+      study::design_observer(study::default_config(), study::Measurement::Full, 0.5);
+  return designed;
+}
+
+study::TrialSetup setup_for(study::PlantKind plant) {
+  return study::make_trial_setup(study::default_config(), study::paper_scenario(1), plant,
+                                 observer());
+}
+
+void BM_NlpvPlantStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  sim::NlpvPlant plant(
+      setup.nominal_model(), sim::ModelUncertainty{},
+      [](double t) { return 0.5 + 0.5 * std::sin(t); }, 0.01);
+  plant.reset(sim::State::Zero(), 0);
+  const sim::Input u = sim::Input::Constant(4, 0.3);
+  const sim::State omega = sim::State::Constant(1e-3);
+  for (auto _ : state) benchmark::DoNotOptimize(plant.step(u, omega));
+}
+BENCHMARK(BM_NlpvPlantStep);
+
+void BM_HinfObserverStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  sim::HinfObserver hinf(setup.nominal_model(), sim::OutputMatrix::Identity(4, 4), setup.L1,
+                         setup.L2, 0.01);
+  hinf.reset(sim::State::Ones());
+  const sim::Output y = sim::Output::Constant(4, 0.1);
+  const sim::Input u = sim::Input::Constant(4, 0.3);
+  for (auto _ : state) {
+    hinf.step(0.0, 0.4, u, y, y);
+    benchmark::DoNotOptimize(hinf.estimate());
+  }
+}
+BENCHMARK(BM_HinfObserverStep);
+
+void BM_EkfStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  sim::ExtendedKalmanFilter ekf(setup.nominal_model(), sim::OutputMatrix::Identity(4, 4), 0.01);
+  ekf.reset(sim::State::Ones());
+  const sim::Output y = sim::Output::Constant(4, 0.1);
+  const sim::Input u = sim::Input::Constant(4, 0.3);
+  for (auto _ : state) {
+    ekf.step(0.0, 0.4, u, y, y);
+    benchmark::DoNotOptimize(ekf.estimate());
+  }
+}
+BENCHMARK(BM_EkfStep);
+
+/// One whole trial (1000 steps, plant + both estimators + noise + metrics); a new payload
+/// per trial, as in a campaign.
+void BM_Trial(benchmark::State& state) {
+  const auto plant = static_cast<study::PlantKind>(state.range(0));
+  const study::TrialSetup setup = setup_for(plant);
+  study::TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
+  std::uint64_t index = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(study::run_trial(setup, 1, index++, workspace));
+  state.SetLabel(study::to_string(plant));
+}
+BENCHMARK(BM_Trial)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Trial)->Arg(1)->Unit(benchmark::kMillisecond);
+
+/// The bare Simbody integration of the trajectory a multibody trial simulates: same
+/// integrator, accuracy, payload and the same joint torques (recorded from a trial's plant).
+void BM_BareSimbodyOfTrialTrajectory(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Multibody);
+  sim::Arm arm(setup.nominal_arm);
+  sim::MultibodyPlant plant(arm, setup.scenario.B, sim::ModelUncertainty{}, 0.01, setup.multibody);
+  plant.reset(setup.scenario.x0, 0);
+  std::vector<sim::Vector2d> torques;
+  for (int k = 0; k < setup.scenario.steps(); ++k) {
+    plant.step(setup.scenario.input(0.01 * k), sim::State::Zero());
+    torques.push_back(plant.last_torque());
+  }
+  sim::Arm bare(setup.nominal_arm);
+  for (auto _ : state) {
+    bare.start(setup.scenario.x0, setup.multibody);
+    for (const sim::Vector2d& tau : torques) benchmark::DoNotOptimize(bare.advance(tau, 0.01));
+  }
+}
+BENCHMARK(BM_BareSimbodyOfTrialTrajectory)->Unit(benchmark::kMillisecond);
+
+}  // namespace
