@@ -9,5 +9,8 @@ namespace hinfmc::study {
 void add_linearize(CLI::App& app);
 void add_synth(CLI::App& app);
 void add_trial(CLI::App& app);
+void add_run(CLI::App& app);
+void add_export(CLI::App& app);
+void add_merge(CLI::App& app);
 
 }  // namespace hinfmc::study

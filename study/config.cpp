@@ -1,5 +1,6 @@
 #include "study/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "study/errors.hpp"
@@ -221,6 +222,55 @@ Scenario read_scenario(TomlReader& reader, const std::string& name) {
   return s;
 }
 
+std::vector<std::string> read_names(TomlReader& reader, const std::string& key,
+                                    const std::vector<std::string>& fallback,
+                                    const std::vector<std::string>& allowed, const char* expected) {
+  if (!reader.has(key)) return fallback;
+  const toml::array* array = reader.array(key);
+  if (!array || array->empty())
+    reader.fail(key, std::string("expected a non-empty array of ") + expected);
+  std::vector<std::string> names;
+  for (const toml::node& node : *array) {
+    const auto* text = node.as_string();
+    if (!text) reader.fail(key, std::string("expected an array of ") + expected);
+    const std::string name = text->get();
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), name) == allowed.end())
+      reader.fail(key, "'" + name + "' is not one of " + expected);
+    if (std::find(names.begin(), names.end(), name) != names.end())
+      reader.fail(key, "'" + name + "' is listed twice");
+    names.push_back(name);
+  }
+  return names;
+}
+
+void read_campaign(TomlReader& reader, CampaignSettings& c) {
+  c.name = reader.string("name", c.name);
+  if (c.name.empty() || c.name.size() > 200) reader.fail("name", "expected 1 to 200 characters");
+  const long long seed = reader.integer("seed", static_cast<long long>(c.seed));
+  if (seed < 0) reader.fail("seed", "expected an integer >= 0");
+  c.seed = static_cast<std::uint64_t>(seed);
+  c.trials = reader.integer("trials", c.trials);
+  if (c.trials <= 0 || c.trials > kMaxTrials)
+    reader.fail("trials", "expected 1 <= trials <= " + std::to_string(kMaxTrials));
+  std::vector<std::string> plant_names;
+  for (PlantKind p : c.plants) plant_names.push_back(to_string(p));
+  plant_names = read_names(reader, "plants", plant_names, {"nlpv", "multibody"}, "nlpv, multibody");
+  c.plants.clear();
+  for (const std::string& name : plant_names) c.plants.push_back(parse_plant(name));
+  c.scenarios = read_names(reader, "scenarios", c.scenarios, {}, "scenario names");
+  c.estimators = read_names(reader, "estimators", c.estimators, {"hinf", "ekf"}, "hinf, ekf");
+  c.block_size = reader.integer("block_size", c.block_size);
+  if (c.block_size < 1 || c.block_size > 100000)
+    reader.fail("block_size", "expected 1 <= block_size <= 100000");
+  reader.reject_unknown_keys();
+}
+
+void read_metrics(TomlReader& reader, CampaignSettings& c) {
+  c.burn_in = reader.number("burn_in", c.burn_in);
+  if (c.burn_in < 0) reader.fail("burn_in", "expected a time >= 0 s");
+  reader.reject_unknown_keys();
+}
+
 }  // namespace
 
 Config default_config() {
@@ -243,6 +293,14 @@ Config parse_config(const std::string& text, const std::string& name) {
   if (const toml::table* polytope = top.table("polytope")) {
     TomlReader reader(*polytope, name + ": [polytope]");
     read_polytope(reader, config.operating_points);
+  }
+  if (const toml::table* table = top.table("campaign")) {
+    TomlReader reader(*table, name + ": [campaign]");
+    read_campaign(reader, config.campaign);
+  }
+  if (const toml::table* table = top.table("metrics")) {
+    TomlReader reader(*table, name + ": [metrics]");
+    read_metrics(reader, config.campaign);
   }
   if (const toml::table* table = top.table("synthesis")) {
     TomlReader reader(*table, name + ": [synthesis]");
@@ -272,11 +330,134 @@ Config parse_config(const std::string& text, const std::string& name) {
     }
   }
   top.reject_unknown_keys();
+  for (const std::string& scenario : config.campaign.scenarios) {
+    try {
+      const Scenario found = find_scenario(scenario, config.scenarios);
+      if (config.campaign.burn_in >= found.duration)
+        throw InputError(name + ": [metrics] burn_in = " + std::to_string(config.campaign.burn_in) +
+                         ": expected less than scenario " + scenario + "'s duration");
+    } catch (const InputError& error) {
+      if (std::string(error.what()).rfind("--scenario", 0) != 0) throw;
+      throw InputError(name + ": [campaign] scenarios: '" + scenario +
+                       "' is neither paper-1, paper-2 nor a [scenario." + scenario + "] table");
+    }
+  }
   return config;
 }
 
 Config load_config(const std::string& path) {
   return parse_config(read_text_file(path, "configuration file"), path);
+}
+
+}  // namespace hinfmc::study
+
+namespace hinfmc::study {
+
+namespace {
+
+nlohmann::json state_json(const sim::State& x) {
+  return {x[0], x[1], x[2], x[3]};
+}
+
+nlohmann::json scenario_json(const Scenario& s) {
+  nlohmann::json B = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < s.B.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < s.B.cols(); ++j) row.push_back(s.B(i, j));
+    B.push_back(row);
+  }
+  const char* schedule = s.schedule == ScheduleKind::Sine       ? "sine"
+                         : s.schedule == ScheduleKind::Constant ? "constant"
+                                                                : "measured";
+  return {{"name", s.name},
+          {"duration", s.duration},
+          {"dt", s.dt},
+          {"x0", state_json(s.x0)},
+          {"x_hat0", state_json(s.x_hat0)},
+          {"B", B},
+          {"input_amplitude", s.input_amplitude},
+          {"input_frequency", s.input_frequency},
+          {"input_phase", s.input_phase},
+          {"process_noise", s.process_noise},
+          {"measurement_noise", s.measurement_noise},
+          {"phi_gain", s.phi_gain},
+          {"rho", schedule},
+          {"rho_offset", s.rho_offset},
+          {"rho_amplitude", s.rho_amplitude},
+          {"rho_frequency", s.rho_frequency},
+          {"burn_in", s.burn_in}};
+}
+
+}  // namespace
+
+nlohmann::json to_json(const Config& config) {
+  nlohmann::json j;
+  const sim::ArmParameters& a = config.arm;
+  j["arm"] = {{"link_mass", a.link_mass},
+              {"link_length", a.link_length},
+              {"com", a.com},
+              {"inertia_about_com", a.inertia_about_com},
+              {"friction", a.friction},
+              {"payload", a.payload},
+              {"gravity", a.gravity}};
+  nlohmann::json points = nlohmann::json::array();
+  for (const Eigen::Vector2d& q : config.operating_points) points.push_back({q[0], q[1]});
+  j["polytope"] = {{"operating_points", points}};
+  const CampaignSettings& c = config.campaign;
+  std::vector<std::string> plants;
+  for (PlantKind p : c.plants) plants.push_back(to_string(p));
+  j["campaign"] = {{"name", c.name},
+                   {"seed", c.seed},
+                   {"trials", c.trials},
+                   {"plants", plants},
+                   {"scenarios", c.scenarios},
+                   {"estimators", c.estimators},
+                   {"block_size", c.block_size}};
+  j["metrics"] = {{"burn_in", c.burn_in}};
+  const SynthesisSettings& s = config.synthesis;
+  j["synthesis"] = {{"formulation", synthesis::to_string(s.formulation)},
+                    {"measure", to_string(s.measurement)},
+                    {"disk", s.disk},
+                    {"disk_radius", s.disk_radius},
+                    {"dt", s.dt},
+                    {"alpha", s.alpha},
+                    {"L_f", s.L_f ? nlohmann::json(*s.L_f) : nlohmann::json("estimate")},
+                    {"L_phi", s.L_phi},
+                    {"P_at_least_identity", s.P_at_least_identity},
+                    {"kappa", s.kappa ? nlohmann::json(*s.kappa) : nlohmann::json(nullptr)},
+                    {"structured", s.structured}};
+  const sim::EkfOptions& e = config.ekf;
+  j["ekf"] = {{"variant", e.variant == sim::EkfVariant::Paper ? "paper" : "consistent"},
+              {"q", e.q},
+              {"r", e.r},
+              {"p0", e.p0},
+              {"p_max", e.p_max},
+              {"clip", e.clip}};
+  const UncertaintyModel& u = config.uncertainty;
+  const char* payload = u.payload == UncertaintyModel::Payload::Uniform ? "uniform"
+                        : u.payload == UncertaintyModel::Payload::Fixed ? "fixed"
+                                                                        : "normal-truncated";
+  j["uncertainty"] = {{"payload", payload},
+                      {"payload_min", u.payload_min},
+                      {"payload_max", u.payload_max},
+                      {"payload_mean", u.payload_mean},
+                      {"payload_std", u.payload_std},
+                      {"delta_a_bound", u.delta_a_bound},
+                      {"delta_a", u.delta_a_time_varying ? "time-varying" : "constant"},
+                      {"delta_a_frequency", u.delta_a_frequency},
+                      {"link_mass_percent", u.link_mass_percent},
+                      {"link_length_percent", u.link_length_percent}};
+  j["simulation"] = {
+      {"nlpv_integrator",
+       config.nlpv_integrator == sim::PlantIntegrator::RungeKutta4 ? "rk4" : "euler"},
+      {"multibody_integrator", sim::to_string(config.multibody.integrator)},
+      {"multibody_accuracy", config.multibody.accuracy},
+      {"divergence_threshold", config.divergence_threshold}};
+  nlohmann::json scenarios = nlohmann::json::object();
+  for (const Scenario& scenario : config.scenarios)
+    scenarios[scenario.name] = scenario_json(scenario);
+  j["scenario"] = scenarios;
+  return j;
 }
 
 }  // namespace hinfmc::study

@@ -14,6 +14,8 @@
 // Every value is validated; a message names the file, table and key, and what was
 // expected. Unknown tables and keys are errors.
 #include <Eigen/Core>
+#include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,10 +43,26 @@ struct SynthesisSettings {
   bool structured = false;  ///< Φ = Gφ acting on the acceleration rows only (G = [e₂ e₄])
 };
 
+/// [campaign] and [metrics]: what a Monte Carlo campaign runs.
+struct CampaignSettings {
+  std::string name = "paper-scenarios";
+  std::uint64_t seed = 1;
+  std::int64_t trials = 100;  ///< trial indices 0..trials−1; each runs every plant × scenario
+  std::vector<PlantKind> plants = {PlantKind::Nlpv, PlantKind::Multibody};
+  std::vector<std::string> scenarios = {"paper-1", "paper-2"};
+  std::vector<std::string> estimators = {"hinf", "ekf"};
+  std::int64_t block_size = 8;  ///< trial indices per database transaction
+  double burn_in = 0.0;         ///< [metrics] burn_in, s, applied to every scenario
+};
+
+/// Upper bound on trials per campaign (a typo guard; 10⁸ nlpv trials is ~1 day on 2 cores).
+constexpr std::int64_t kMaxTrials = 100000000;
+
 struct Config {
   sim::ArmParameters arm;
   /// Vertex configurations (rad). Default: hanging (0, 0) and raised (π/4, π/4).
   std::vector<Eigen::Vector2d> operating_points;
+  CampaignSettings campaign;
   SynthesisSettings synthesis;
   sim::EkfOptions ekf;
   UncertaintyModel uncertainty;
@@ -57,6 +75,10 @@ struct Config {
   /// The file's text as read (empty for the built-in default), for provenance.
   std::string text;
 };
+
+/// Every effective setting as canonical JSON (sorted keys, full precision): stored with a
+/// campaign, compared on --resume and shown in reports.
+nlohmann::json to_json(const Config& config);
 
 /// The built-in default: the nominal arm of sim::ArmParameters and its two vertex points.
 Config default_config();

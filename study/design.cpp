@@ -176,7 +176,6 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.nlpv_integrator = config.nlpv_integrator;
   setup.multibody = config.multibody;
   setup.uncertainty = config.uncertainty;
-  setup.uncertainty.delta_a_bound = config.synthesis.L_phi;
   setup.divergence_threshold = config.divergence_threshold;
   if (std::abs(config.synthesis.dt - scenario.dt) > 1e-12)
     throw InputError("scenario " + scenario.name + ": dt = " + std::to_string(scenario.dt) +

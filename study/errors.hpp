@@ -18,4 +18,9 @@ struct SynthesisFailure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A campaign stopped by SIGINT/SIGTERM after committing its finished blocks (exit 130).
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+
 }  // namespace hinfmc::study

@@ -149,6 +149,14 @@ std::vector<std::vector<double>> TomlReader::rows(const std::string& key, std::s
   return result;
 }
 
+const toml::array* TomlReader::array(const std::string& key) {
+  const toml::node* node = find(key);
+  if (!node) return nullptr;
+  const auto* result = node->as_array();
+  if (!result) fail(key, "expected an array");
+  return result;
+}
+
 const toml::table* TomlReader::table(const std::string& key) {
   const toml::node* node = find(key);
   if (!node) return nullptr;

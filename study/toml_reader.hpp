@@ -27,6 +27,8 @@ class TomlReader {
   /// A list of rows of equal, given length (e.g. operating points [[θ1, θ2], ...] or a
   /// matrix); `columns` = 0 accepts any common length.
   std::vector<std::vector<double>> rows(const std::string& key, std::size_t columns);
+  /// An array; marks the key as used. Returns nullptr when absent; fails when not an array.
+  const toml::array* array(const std::string& key);
   /// A sub-table; marks the key as used. Returns nullptr when absent.
   const toml::table* table(const std::string& key);
 

@@ -1,0 +1,87 @@
+#include "study/mpi_context.hpp"
+
+#include <cstdlib>
+#include <stdexcept>
+
+#ifdef HINFMC_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace hinfmc::study {
+
+MpiContext& MpiContext::instance() {
+  static MpiContext context;
+  return context;
+}
+
+bool built_with_mpi() {
+#ifdef HINFMC_HAVE_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
+#ifdef HINFMC_HAVE_MPI
+
+MpiContext::MpiContext() {
+  if (!std::getenv("OMPI_COMM_WORLD_SIZE") && !std::getenv("PMI_SIZE")) return;
+  int already = 0;
+  MPI_Initialized(&already);
+  if (!already) {
+    int provided = 0;
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+    initialized_here_ = true;
+  }
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+}
+
+MpiContext::~MpiContext() {
+  if (initialized_here_) MPI_Finalize();
+}
+
+void MpiContext::send(int destination, int tag, const std::vector<std::uint8_t>& bytes) const {
+  MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, destination, tag,
+           MPI_COMM_WORLD);
+}
+
+std::vector<std::uint8_t> MpiContext::receive(int source, int tag) const {
+  MPI_Status status;
+  MPI_Probe(source, tag, MPI_COMM_WORLD, &status);
+  int count = 0;
+  MPI_Get_count(&status, MPI_BYTE, &count);
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(count));
+  MPI_Recv(bytes.data(), count, MPI_BYTE, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return bytes;
+}
+
+bool MpiContext::all(bool ok) const {
+  if (!active()) return ok;
+  int local = ok ? 1 : 0, global = 0;
+  MPI_Allreduce(&local, &global, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+  return global != 0;
+}
+
+void MpiContext::barrier() const {
+  if (active()) MPI_Barrier(MPI_COMM_WORLD);
+}
+
+#else
+
+MpiContext::MpiContext() = default;
+MpiContext::~MpiContext() = default;
+void MpiContext::send(int, int, const std::vector<std::uint8_t>&) const {
+  throw std::logic_error("MPI send in a build without MPI");
+}
+std::vector<std::uint8_t> MpiContext::receive(int, int) const {
+  throw std::logic_error("MPI receive in a build without MPI");
+}
+bool MpiContext::all(bool ok) const {
+  return ok;
+}
+void MpiContext::barrier() const {}
+
+#endif
+
+}  // namespace hinfmc::study
