@@ -1,0 +1,91 @@
+#include "synthesis/lmi.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <stdexcept>
+
+#include "instances.hpp"
+#include "synthesis/log_det_barrier.hpp"
+
+namespace hinfmc::synthesis {
+namespace {
+
+TEST(AffineMatrix, BlockEvaluatesToTheMatrixItDescribes) {
+  std::mt19937_64 generator(11);
+  const Eigen::MatrixXd A = testing::uniform_matrix(3, 3, generator);
+  const Eigen::MatrixXd C = testing::uniform_matrix(2, 3, generator);
+  LmiProblem lmi;
+  const AffineMatrix P = lmi.AddSymmetric("P", 3);
+  const AffineMatrix Y = lmi.AddFull("Y", 3, 2);
+  const AffineMatrix mu = lmi.AddScalar("mu");
+  lmi.AddBlock("block",
+               block_matrix({{A.transpose() * P + P * A + Y * C + C.transpose() * Y.transpose(), Y},
+                             {Y.transpose(), -mu.TimesIdentity(2)}}),
+               true);
+
+  Eigen::MatrixXd Pv = testing::uniform_matrix(3, 3, generator);
+  Pv = (Pv + Pv.transpose()).eval();
+  const Eigen::MatrixXd Yv = testing::uniform_matrix(3, 2, generator);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(lmi.num_variables());
+  lmi.Assign("P", Pv, x);
+  lmi.Assign("Y", Yv, x);
+  lmi.Assign("mu", Eigen::MatrixXd::Constant(1, 1, 0.7), x);
+
+  Eigen::MatrixXd expected(5, 5);
+  expected << A.transpose() * Pv + Pv * A + Yv * C + C.transpose() * Yv.transpose(), Yv,
+      Yv.transpose(), -0.7 * Eigen::MatrixXd::Identity(2, 2);
+  EXPECT_LT((lmi.blocks()[0].Evaluate(x) - expected).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_LT((lmi.Value("P", x) - Pv).cwiseAbs().maxCoeff(), 0.0 + 1e-15);
+  EXPECT_LT((lmi.Value("Y", x) - Yv).cwiseAbs().maxCoeff(), 0.0 + 1e-15);
+  EXPECT_EQ(lmi.num_variables(), 6 + 6 + 1);
+}
+
+TEST(AffineMatrix, AsymmetricBlockIsRejectedWithItsName) {
+  LmiProblem lmi;
+  const AffineMatrix Y = lmi.AddFull("Y", 2, 2);
+  try {
+    lmi.AddBlock("not_symmetric", Y, true);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not_symmetric"), std::string::npos);
+  }
+}
+
+TEST(LogDetBarrier, GradientAndHessianMatchFiniteDifferences) {
+  SynthesisProblem problem;
+  problem.A = testing::arm_vertices();
+  problem.C = testing::output_matrix(4, false);
+  problem.L_f = 0.3;
+  problem.disk = DiskRegion{};
+  const LmiProblem lmi = build_lmi(problem);
+  // A negative margin shifts every strict block by +1e3 I, so points near the hint are inside.
+  LogDetBarrier barrier(lmi, -1e3);
+  std::mt19937_64 generator(3);
+  Eigen::VectorXd x = lmi.initial_point();
+  x += 0.3 * testing::uniform_matrix(lmi.num_variables(), 1, generator);
+  const double tau = 0.7;
+  ASSERT_TRUE(barrier.SetPoint(x));
+  const Eigen::VectorXd g = barrier.Gradient(tau);
+  const Eigen::MatrixXd H = barrier.Hessian(tau);
+  const double h = 1e-5;
+  for (int j = 0; j < x.size(); ++j) {
+    Eigen::VectorXd plus = x;
+    Eigen::VectorXd minus = x;
+    plus(j) += h;
+    minus(j) -= h;
+    ASSERT_TRUE(barrier.SetPoint(plus));
+    const double f_plus = barrier.Value(tau);
+    const Eigen::VectorXd g_plus = barrier.Gradient(tau);
+    ASSERT_TRUE(barrier.SetPoint(minus));
+    const double f_minus = barrier.Value(tau);
+    const Eigen::VectorXd g_minus = barrier.Gradient(tau);
+    EXPECT_NEAR((f_plus - f_minus) / (2 * h), g(j), 1e-7 * std::max(1.0, std::abs(g(j))));
+    EXPECT_LT(((g_plus - g_minus) / (2 * h) - H.col(j)).cwiseAbs().maxCoeff(),
+              1e-7 * std::max(1.0, H.cwiseAbs().maxCoeff()));
+  }
+  EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-14 * H.cwiseAbs().maxCoeff());
+}
+
+}  // namespace
+}  // namespace hinfmc::synthesis
