@@ -82,8 +82,8 @@ double lipschitz_pairwise(const VectorField& Phi, const BoxDomain& domain, const
   return L;
 }
 
-double lipschitz_from_jacobian(const MatrixField& jacobian, const BoxDomain& domain,
-                               const Sampling& sampling) {
+double lipschitz_jacobian(const MatrixField& jacobian, const BoxDomain& domain,
+                          const Sampling& sampling) {
   double L = 0.0;
   for (const Eigen::VectorXd& x : sample_box(domain, sampling)) {
     L = std::max(L, spectral_norm(jacobian(x)));
@@ -107,7 +107,7 @@ double lipschitz_jacobian(const VectorField& Phi, const BoxDomain& domain, const
     }
     return J;
   };
-  return lipschitz_from_jacobian(central_differences, domain, sampling);
+  return lipschitz_jacobian(central_differences, domain, sampling);
 }
 
 double uncertainty_bound_eq29(const MatrixField& A_of_x, const Eigen::MatrixXd& A0,

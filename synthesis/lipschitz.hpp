@@ -45,8 +45,8 @@ double lipschitz_pairwise(const VectorField& Phi, const BoxDomain& domain, const
 
 /// max over samples of ‖∂Φ/∂x(x_i)‖₂ with the Jacobian from `jacobian` — on a convex domain
 /// the sup of this norm is the Lipschitz constant itself.
-double lipschitz_from_jacobian(const MatrixField& jacobian, const BoxDomain& domain,
-                               const Sampling& sampling);
+double lipschitz_jacobian(const MatrixField& jacobian, const BoxDomain& domain,
+                          const Sampling& sampling);
 
 /// Same, with the Jacobian by central differences of Φ with step h·max(1, |x_j|) per coordinate.
 double lipschitz_jacobian(const VectorField& Phi, const BoxDomain& domain, const Sampling& sampling,

@@ -21,7 +21,8 @@ TEST(Lipschitz, PairwiseEq26RecoversHalfSineOnAGrid) {
   Sampling grid;
   grid.scheme = Sampling::Scheme::Grid;
   grid.points_per_axis = 11;
-  const double L = lipschitz_pairwise(half_sine, box(4, 1.0), grid);
+  const VectorField Phi = half_sine;
+  const double L = lipschitz_pairwise(Phi, box(4, 1.0), grid);
   EXPECT_LE(L, 0.5);
   EXPECT_GE(L, 0.495);
 }
@@ -30,13 +31,14 @@ TEST(Lipschitz, JacobianNormRecoversHalfSineFromRandomSamples) {
   Sampling random;
   random.samples = 2000;
   random.seed = 42;
-  const double L = lipschitz_jacobian(half_sine, box(4, M_PI), random);
+  const VectorField Phi = half_sine;
+  const double L = lipschitz_jacobian(Phi, box(4, M_PI), random);
   EXPECT_LE(L, 0.5 + 1e-9);
   EXPECT_GE(L, 0.495);
   const MatrixField exact = [](const Eigen::VectorXd& x) {
     return Eigen::MatrixXd((0.5 * x.array().cos()).matrix().asDiagonal());
   };
-  EXPECT_NEAR(lipschitz_from_jacobian(exact, box(4, M_PI), random), L, 1e-8);
+  EXPECT_NEAR(lipschitz_jacobian(exact, box(4, M_PI), random), L, 1e-8);
 }
 
 TEST(Lipschitz, RandomSamplingIsDeterministicAndInsideTheBox) {
