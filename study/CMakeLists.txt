@@ -26,6 +26,7 @@ target_include_directories(hinfmc_study PUBLIC ${PROJECT_SOURCE_DIR}
 target_link_libraries(hinfmc_study PUBLIC hinfmc_sim hinfmc_synthesis hinfmc_reports SQLite::SQLite3 OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
                                           CLI11::CLI11 tomlplusplus::tomlplusplus)
 
+message(STATUS "hinfmc: MPI support ${MPI_CXX_FOUND}")
 if(MPI_CXX_FOUND)
   target_compile_definitions(hinfmc_study PRIVATE HINFMC_HAVE_MPI)
   target_link_libraries(hinfmc_study PRIVATE MPI::MPI_CXX)

@@ -24,47 +24,52 @@ bool built_with_mpi() {
 
 #ifdef HINFMC_HAVE_MPI
 
+// Ipopt's sequential MUMPS (libdmumps_seq, libmumps_common_seq) exports dummy MPI_Init,
+// MPI_Comm_rank, MPI_Finalize and MPI_Wtime, and it is loaded before libmpi, so those four
+// names would silently bind to the dummies (every rank would be rank 0 of 1). Every call
+// here therefore goes through MPI's profiling interface (PMPI_*), which only libmpi defines.
+
 MpiContext::MpiContext() {
   if (!std::getenv("OMPI_COMM_WORLD_SIZE") && !std::getenv("PMI_SIZE")) return;
   int already = 0;
-  MPI_Initialized(&already);
+  PMPI_Initialized(&already);
   if (!already) {
     int provided = 0;
-    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+    PMPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
     initialized_here_ = true;
   }
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  PMPI_Comm_size(MPI_COMM_WORLD, &size_);
 }
 
 MpiContext::~MpiContext() {
-  if (initialized_here_) MPI_Finalize();
+  if (initialized_here_) PMPI_Finalize();
 }
 
 void MpiContext::send(int destination, int tag, const std::vector<std::uint8_t>& bytes) const {
-  MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, destination, tag,
+  PMPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, destination, tag,
            MPI_COMM_WORLD);
 }
 
 std::vector<std::uint8_t> MpiContext::receive(int source, int tag) const {
   MPI_Status status;
-  MPI_Probe(source, tag, MPI_COMM_WORLD, &status);
+  PMPI_Probe(source, tag, MPI_COMM_WORLD, &status);
   int count = 0;
-  MPI_Get_count(&status, MPI_BYTE, &count);
+  PMPI_Get_count(&status, MPI_BYTE, &count);
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(count));
-  MPI_Recv(bytes.data(), count, MPI_BYTE, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  PMPI_Recv(bytes.data(), count, MPI_BYTE, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   return bytes;
 }
 
 bool MpiContext::all(bool ok) const {
   if (!active()) return ok;
   int local = ok ? 1 : 0, global = 0;
-  MPI_Allreduce(&local, &global, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+  PMPI_Allreduce(&local, &global, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
   return global != 0;
 }
 
 void MpiContext::barrier() const {
-  if (active()) MPI_Barrier(MPI_COMM_WORLD);
+  if (active()) PMPI_Barrier(MPI_COMM_WORLD);
 }
 
 #else
