@@ -48,7 +48,7 @@ MpiContext::~MpiContext() {
 
 void MpiContext::send(int destination, int tag, const std::vector<std::uint8_t>& bytes) const {
   PMPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, destination, tag,
-           MPI_COMM_WORLD);
+            MPI_COMM_WORLD);
 }
 
 std::vector<std::uint8_t> MpiContext::receive(int source, int tag) const {

@@ -108,7 +108,7 @@ ResultStore ResultStore::create(const std::string& path, const CampaignRecord& c
   if (std::filesystem::exists(path))
     throw InputError(path + ": already exists; use --resume to continue it or another --out");
   auto db = std::make_unique<Database>(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-  db->exec("PRAGMA synchronous = FULL;");
+  db->exec("PRAGMA synchronous = NORMAL;");
   db->exec("BEGIN");
   db->exec(kSchema);
   db->exec("PRAGMA application_id = " + std::to_string(kApplicationId));

@@ -1,0 +1,293 @@
+// The campaign engine through the executable: bit-identical results for any thread count,
+// shard split, MPI rank count and interruption; failures recorded; bad input refused.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <boost/math/distributions/students_t.hpp>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "cli_runner.hpp"
+
+namespace hinfmc::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CampaignCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("hinfmc_campaign_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name)) << text;
+    return path(name);
+  }
+  /// Runs `arguments` and exports the campaign in `out`; returns the CSV text.
+  std::string run_and_export(const std::string& arguments, const std::string& out) {
+    const CliRun run = run_hinfmc(arguments);
+    EXPECT_EQ(run.exit_code, 0) << arguments << "\n" << run.err;
+    const CliRun exported = run_hinfmc("export " + out + " --csv " + out + "/export.csv");
+    EXPECT_EQ(exported.exit_code, 0) << exported.err;
+    return slurp(out + "/export.csv");
+  }
+  fs::path dir_;
+};
+
+std::string small_campaign() {
+  // Multibody trials are ~40 ms each: keep them short with a 1 s user scenario.
+  return "[campaign]\nname = \"small\"\nseed = 77\ntrials = 24\nblock_size = 5\n"
+         "plants = [\"nlpv\", \"multibody\"]\nscenarios = [\"paper-1\", \"short\"]\n"
+         "[scenario.short]\nbase = \"paper-2\"\nduration = 1.0\n";
+}
+
+TEST_F(CampaignCli, ExportIsByteIdenticalForThreadsShardsMpiAndResume) {
+  const std::string campaign = write("small.toml", small_campaign());
+  const std::string one = run_and_export(
+      "run " + campaign + " --out " + path("t1") + " --threads 1 --quiet", path("t1"));
+  ASSERT_GT(std::count(one.begin(), one.end(), '\n'), 24 * 4 * 8);
+  EXPECT_EQ(run_and_export("run " + campaign + " --out " + path("t2") + " --threads 2 --quiet",
+                           path("t2")),
+            one);
+
+  // Two shards, merged.
+  for (const char* shard : {"0/2", "1/2"}) {
+    const CliRun run =
+        run_hinfmc("run " + campaign + " --out " + path(std::string("s") + shard[0]) + " --shard " +
+                   shard + " --quiet");
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+  }
+  EXPECT_EQ(run_and_export("merge --out " + path("merged") + " " + path("s0") + " " + path("s1"),
+                           path("merged")),
+            one);
+  const auto merged_summary = nlohmann::json::parse(slurp(path("merged/summary.json")));
+  const auto direct_summary = nlohmann::json::parse(slurp(path("t1/summary.json")));
+  EXPECT_EQ(merged_summary["groups"], direct_summary["groups"]);
+  EXPECT_EQ(merged_summary["paired"], direct_summary["paired"]);
+
+  // Resume after a partial run: a shorter first run (the trial count is part of the
+  // configuration, so the partial run is made by a shard that stops early is not allowed;
+  // instead interrupt with SIGINT, which commits finished blocks).
+  const std::string script = "sh -c '" + std::string(HINFMC_EXECUTABLE) + " run " + campaign +
+                             " --out " + path("r") +
+                             " --threads 1 --quiet & pid=$!; sleep 0.3; "
+                             "kill -INT $pid; wait $pid; echo $? > " +
+                             path("r_code") + "'";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  const std::string code = slurp(path("r_code"));
+  EXPECT_TRUE(code == "130\n" || code == "0\n") << code;
+  EXPECT_EQ(
+      run_and_export("run " + campaign + " --out " + path("r") + " --resume --quiet", path("r")),
+      one);
+
+  // MPI ranks (when built with OpenMPI and mpirun is present).
+  if (std::system("command -v mpirun >/dev/null 2>&1") == 0) {
+    const std::string mpi = "mpirun --allow-run-as-root --oversubscribe -n 2 " +
+                            std::string(HINFMC_EXECUTABLE) + " run " + campaign + " --out " +
+                            path("m") + " --threads 1 --quiet > " + path("m.log") + " 2>&1";
+    ASSERT_EQ(std::system(mpi.c_str()), 0) << slurp(path("m.log"));
+    const CliRun exported = run_hinfmc("export " + path("m") + " --csv " + path("m.csv"));
+    ASSERT_EQ(exported.exit_code, 0) << exported.err;
+    EXPECT_EQ(slurp(path("m.csv")), one);
+  }
+}
+
+TEST_F(CampaignCli, SigkillAtARandomPointThenResumeEqualsTheUninterruptedRun) {
+  const std::string campaign = write(
+      "long.toml", "[campaign]\nseed = 5\ntrials = 2000\nblock_size = 4\nplants = [\"nlpv\"]\n");
+  const std::string reference =
+      run_and_export("run " + campaign + " --out " + path("ref") + " --quiet", path("ref"));
+  std::random_device device;
+  const double delay = std::uniform_real_distribution<double>(0.2, 1.2)(device);
+  std::printf("SIGKILL after %.2f s\n", delay);
+  const std::string script = "sh -c '" + std::string(HINFMC_EXECUTABLE) + " run " + campaign +
+                             " --out " + path("k") + " --quiet & pid=$!; sleep " +
+                             std::to_string(delay) + "; kill -KILL $pid; wait $pid; true'";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  ASSERT_TRUE(fs::exists(path("k/results.sqlite")));
+  EXPECT_EQ(
+      run_and_export("run " + campaign + " --out " + path("k") + " --resume --quiet", path("k")),
+      reference);
+}
+
+TEST_F(CampaignCli, FailingAndDivergingTrialsAreRecordedAndTheCampaignCompletes) {
+  // 'wild': a start so large that the nlpv state overflows (the trial throws) — and 'big':
+  // inputs large enough that the estimates pass the divergence threshold.
+  const std::string campaign = write(
+      "faults.toml",
+      "[campaign]\ntrials = 4\nplants = [\"nlpv\"]\nscenarios = [\"wild\", \"big\", \"paper-1\"]\n"
+      "[scenario.wild]\nx0 = [1e308, 1e308, 1e308, 1e308]\nduration = 1.0\n"
+      "[scenario.big]\ninput_amplitude = 3e3\nduration = 2.0\n");
+  const std::string csv =
+      run_and_export("run " + campaign + " --out " + path("f") + " --quiet", path("f"));
+  const auto summary = nlohmann::json::parse(slurp(path("f/summary.json")));
+  EXPECT_EQ(summary["failures"]["failed_trials"], 4);
+  ASSERT_FALSE(summary["failures"]["reasons"].empty());
+  EXPECT_NE(summary["failures"]["reasons"][0]["reason"].get<std::string>().find("non-finite"),
+            std::string::npos);
+  int diverged_big = 0;
+  for (const auto& d : summary["failures"]["diverged"])
+    if (d["scenario"] == "big") diverged_big += d["diverged_trials"].get<int>();
+  EXPECT_GT(diverged_big, 0);
+  EXPECT_NE(csv.find(",wild,failed,"), std::string::npos);
+  EXPECT_NE(csv.find(",paper-1,ok,"), std::string::npos);
+}
+
+/// Splits a CSV line.
+std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+double type7(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const double h = (v.size() - 1) * p;
+  const std::size_t lo = static_cast<std::size_t>(std::floor(h));
+  return lo + 1 < v.size() ? v[lo] + (h - lo) * (v[lo + 1] - v[lo]) : v[lo];
+}
+
+TEST_F(CampaignCli, SummaryStatisticsMatchAnIndependentComputationFromTheExport) {
+  const std::string campaign =
+      write("stats.toml", "[campaign]\nseed = 3\ntrials = 40\nplants = [\"nlpv\"]\n");
+  const std::string csv =
+      run_and_export("run " + campaign + " --out " + path("s") + " --quiet", path("s"));
+  const auto summary = nlohmann::json::parse(slurp(path("s/summary.json")));
+  // Column values per (scenario, estimator, state) from the export.
+  std::map<std::string, std::vector<double>> rmse;
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    const auto c = cells(line);
+    rmse[c[2] + "/" + c[7] + "/" + c[8]].push_back(std::stod(c[9]));
+  }
+  int checked = 0;
+  for (const auto& g : summary["groups"]) {
+    if (g["metric"] != "rmse") continue;
+    const auto& v =
+        rmse[g["scenario"].get<std::string>() + "/" + g["estimator"].get<std::string>() + "/" +
+             std::to_string(g["state"].get<int>())];
+    ASSERT_EQ(g["n"].get<std::size_t>(), v.size());
+    double mean = 0;
+    for (double x : v) mean += x / v.size();
+    double ss = 0;
+    for (double x : v) ss += (x - mean) * (x - mean);
+    const double sd = std::sqrt(ss / (v.size() - 1));
+    const double t = boost::math::quantile(boost::math::students_t(v.size() - 1.0), 0.975);
+    EXPECT_NEAR(g["mean"].get<double>(), mean, 1e-12 * std::abs(mean));
+    EXPECT_NEAR(g["std"].get<double>(), sd, 1e-10 * sd);
+    EXPECT_NEAR(g["ci95"].get<double>(), t * sd / std::sqrt(v.size()), 1e-10 * sd);
+    EXPECT_EQ(g["min"].get<double>(), *std::min_element(v.begin(), v.end()));
+    EXPECT_EQ(g["max"].get<double>(), *std::max_element(v.begin(), v.end()));
+    EXPECT_NEAR(g["median"].get<double>(), type7(v, 0.5), 1e-15);
+    EXPECT_NEAR(g["p05"].get<double>(), type7(v, 0.05), 1e-15);
+    EXPECT_NEAR(g["p95"].get<double>(), type7(v, 0.95), 1e-15);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2 * 2 * 4);
+  for (const auto& p : summary["paired"]) {
+    if (p["metric"] != "rmse") continue;
+    const std::string key = p["scenario"].get<std::string>() + "/";
+    const auto& h = rmse[key + "hinf/" + std::to_string(p["state"].get<int>())];
+    const auto& e = rmse[key + "ekf/" + std::to_string(p["state"].get<int>())];
+    double wins = 0, diff = 0;
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      wins += h[i] < e[i] ? 1 : h[i] == e[i] ? 0.5 : 0;
+      diff += (h[i] - e[i]) / h.size();
+    }
+    EXPECT_NEAR(p["win_rate"].get<double>(), wins / h.size(), 1e-15);
+    EXPECT_NEAR(p["mean_diff"].get<double>(), diff, 1e-12 * std::abs(diff));
+  }
+}
+
+struct BadCampaign {
+  const char* name;
+  const char* file;   // campaign text ({} = none)
+  const char* extra;  // extra arguments
+  const char* named;  // the message must mention this
+};
+
+class CampaignBadInput : public CampaignCli, public ::testing::WithParamInterface<BadCampaign> {};
+
+TEST_P(CampaignBadInput, ExitsTwoWithOneLineAndLeavesExistingResultsAlone) {
+  // An existing, finished campaign that must come out unchanged.
+  const std::string good = write("good.toml", "[campaign]\ntrials = 2\nplants = [\"nlpv\"]\n");
+  ASSERT_EQ(run_hinfmc("run " + good + " --out " + path("existing") + " --quiet").exit_code, 0);
+  const std::string before = slurp(path("existing/results.sqlite"));
+  std::string arguments = "run ";
+  if (std::string(GetParam().file) != "{}") arguments += write("bad.toml", GetParam().file) + " ";
+  arguments += GetParam().extra;
+  for (std::size_t at; (at = arguments.find("{dir}")) != std::string::npos;)
+    arguments.replace(at, 5, dir_.string());
+  const CliRun run = run_hinfmc(arguments);
+  EXPECT_EQ(run.exit_code, 2) << arguments << "\n" << run.err;
+  EXPECT_EQ(count_lines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find(GetParam().named), std::string::npos) << run.err;
+  EXPECT_EQ(slurp(path("existing/results.sqlite")), before);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, CampaignBadInput,
+    ::testing::Values(
+        BadCampaign{"malformed", "[campaign\ntrials = 3\n", "--out {dir}/x", "bad.toml:1"},
+        BadCampaign{"unknown_key", "[campaign]\ntrails = 3\n", "--out {dir}/x",
+                    "trails: unknown key"},
+        BadCampaign{"wrong_type", "[campaign]\ntrials = \"many\"\n", "--out {dir}/x", "trials"},
+        BadCampaign{"zero_trials", "[campaign]\ntrials = 0\n", "--out {dir}/x", "trials"},
+        BadCampaign{"negative_trials", "[campaign]\ntrials = -5\n", "--out {dir}/x", "trials"},
+        BadCampaign{"huge_trials", "[campaign]\ntrials = 99999999999\n", "--out {dir}/x", "trials"},
+        BadCampaign{"unknown_plant", "[campaign]\nplants = [\"rigid\"]\n", "--out {dir}/x",
+                    "plants"},
+        BadCampaign{"unknown_scenario", "[campaign]\nscenarios = [\"paper-9\"]\n", "--out {dir}/x",
+                    "paper-9"},
+        BadCampaign{"cli_trials", "{}", "--trials 0 --out {dir}/x", "--trials"},
+        BadCampaign{"cli_threads", "{}", "--threads two --out {dir}/x", "--threads"},
+        BadCampaign{"cli_shard", "{}", "--shard 2/2 --out {dir}/x", "--shard"},
+        BadCampaign{"existing_out", "{}", "--out {dir}/existing", "already exists"},
+        BadCampaign{"unwritable", "{}", "--out /proc/hinfmc", "--out"},
+        BadCampaign{"resume_missing", "{}", "--resume --out {dir}/nothing", "--resume"},
+        BadCampaign{"resume_mismatch", "[campaign]\ntrials = 2\nplants = [\"nlpv\"]\nseed = 9\n",
+                    "--resume --out {dir}/existing", "different configuration"}),
+    [](const ::testing::TestParamInfo<BadCampaign>& info) { return std::string(info.param.name); });
+
+TEST_F(CampaignCli, CorruptOrForeignDatabaseOnResumeIsRefusedUntouched) {
+  fs::create_directories(path("foreign"));
+  ASSERT_EQ(std::system(("sqlite3 " + path("foreign/results.sqlite") +
+                         " 'CREATE TABLE t(x); INSERT INTO t VALUES (1);'")
+                            .c_str()),
+            0);
+  fs::create_directories(path("garbage"));
+  std::ofstream(path("garbage/results.sqlite")) << std::string(4096, 'x');
+  const std::string good = write("good.toml", "[campaign]\ntrials = 2\nplants = [\"nlpv\"]\n");
+  ASSERT_EQ(run_hinfmc("run " + good + " --out " + path("cut") + " --quiet").exit_code, 0);
+  fs::resize_file(path("cut/results.sqlite"), fs::file_size(path("cut/results.sqlite")) / 2);
+  for (const char* dir : {"foreign", "garbage", "cut"}) {
+    const std::string db = path(std::string(dir) + "/results.sqlite");
+    const std::string before = slurp(db);
+    const CliRun run = run_hinfmc("run " + good + " --resume --out " + path(dir));
+    EXPECT_EQ(run.exit_code, 2) << dir << ": " << run.err;
+    EXPECT_EQ(count_lines(run.err), 1) << run.err;
+    EXPECT_NE(run.err.find("results.sqlite"), std::string::npos) << run.err;
+    EXPECT_EQ(slurp(db), before) << dir;
+  }
+}
+
+}  // namespace
+}  // namespace hinfmc::testing
