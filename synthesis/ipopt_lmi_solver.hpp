@@ -4,12 +4,17 @@
 // Algorithm (DESIGN.md §2, "Solving LMIs with Ipopt"):
 //
 //   phase 1  find a strictly feasible x: minimize s over (x, s) subject to
-//              F_k(x) − s·I ⪯ −m_k·I for every block k and cᵀx ≤ U (U = objective_bound),
-//            starting from the problem's initial point with s large; stop at the first central
-//            point with s < 0. A central point with s − τ·Σ size_k > 0 proves (by its barrier
-//            dual Z_k = τ G_k⁻¹) that no strictly feasible x with cᵀx ≤ U exists: Infeasible.
+//              F_k(x) − s·I ⪯ −m_k·I for every block k and cᵀx ≤ U,
+//            starting from the problem's initial point with s = λmax + 1, along the same kind of
+//            central path as phase 2; stop at the first point met with s < −10⁻³·s₀, or at a
+//            central point with s < 0. A central point whose gap bound is below s proves (by its
+//            barrier dual Z_k = τ G_k⁻¹) that no strictly feasible x with cᵀx ≤ U exists. U
+//            starts at max(10, 10|cᵀx₀|) and grows by 10³ up to objective_bound while the bound
+//            is what stops phase 1 (cᵀx > U/10 there); after that: Infeasible.
 //   phase 2  from that x, follow the central path of φ_τ(x) = cᵀx − τ Σ_k log det G_k(x):
-//              repeat: Ipopt minimizes φ_τ (warm start, tolerance shrinking with τ);
+//              repeat: Ipopt minimizes φ_τ from x, stopped once the Newton decrement of a
+//                      full-step iterate is <= 0.25 (φ_τ is reported relative to the start so
+//                      that its line search sees decreases far below |φ_τ|·10⁻¹⁶);
 //                      stop when the gap bound τ(ν + (δ + √ν)δ/(1 − δ)) <= tolerance·max(|cᵀx|,
 //                      10⁻⁹) (ν = Σ size_k, δ the Newton decrement at x; Nesterov–Nemirovski);
 //                      predictor: τ ← τ/β, x ← x − (1 − 1/β) ∇²φ_τ⁻¹ c with the largest β tried
@@ -62,8 +67,8 @@ struct SolverOptions {
   /// β: the first reduction factor of the barrier weight τ (> 1); later ones adapt (see the
   /// algorithm).
   double barrier_reduction = 10.0;
-  /// Phase 1 bounds the objective by cᵀx <= objective_bound (so that it cannot escape to
-  /// infinity along directions that only increase the objective). Units: the objective's.
+  /// Largest objective bound U of phase 1 (see the algorithm): feasibility is only searched
+  /// for with cᵀx <= objective_bound. Units: the objective's.
   double objective_bound = 1e9;
 };
 
