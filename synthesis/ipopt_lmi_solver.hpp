@@ -95,7 +95,7 @@ struct SolverSummary {
   int centerings = 0;           ///< Ipopt solves (outer barrier iterations), both phases.
   double seconds = 0.0;         ///< Wall time of the whole solve.
   double objective = 0.0;       ///< cᵀx at the returned point (NaN when there is none).
-  double gap_bound = 0.0;       ///< τ·Σ size_k at the returned point.
+  double gap_bound = 0.0;       ///< Duality-gap bound τ(ν + (δ + √ν)δ/(1 − δ)) at x.
   double dual_residual = 0.0;   ///< ‖∇φ_τ(x)‖∞ at the returned point (centering error).
   double barrier_weight = 0.0;  ///< Final τ.
   double phase1_shift = 0.0;    ///< s at the end of phase 1 (< 0: strictly feasible start).
