@@ -39,7 +39,7 @@ find_path(CSDP_INCLUDE_DIR csdp/declarations.h REQUIRED)
 find_package(LAPACK REQUIRED)
 add_library(hinfmc_csdp INTERFACE)
 target_include_directories(hinfmc_csdp SYSTEM INTERFACE ${CSDP_INCLUDE_DIR}/csdp)
-target_compile_definitions(hinfmc_csdp INTERFACE NOSHORTS)
+# No define: CSDP 6.2 headers use int indices unconditionally (NOSHORTS is obsolete) and Debian built libsdp without BIT64.
 target_link_libraries(hinfmc_csdp INTERFACE ${CSDP_LIBRARY} ${LAPACK_LIBRARIES} m)
 if(HINFMC_WITH_MPI)
   find_package(MPI COMPONENTS CXX)

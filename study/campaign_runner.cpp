@@ -75,7 +75,8 @@ std::vector<std::uint8_t> serialize(const std::vector<TrialRecord>& records) {
                  {"l2_gain", r.result.l2_gain},
                  {"samples", r.result.samples},
                  {"hinf", metrics(r.result.hinf)},
-                 {"ekf", metrics(r.result.ekf)}});
+                 {"ekf", metrics(r.result.ekf)},
+                 {"series", r.series}});
   }
   // CBOR keeps every double bit for bit (float64), NaN included.
   return nlohmann::json::to_cbor(j);
@@ -105,6 +106,7 @@ std::vector<TrialRecord> deserialize(const std::vector<std::uint8_t>& bytes) {
       outcome->diverged = m["diverged"];
       outcome->diverged_at = m["diverged_at"];
     }
+    r.series = e["series"].get<std::vector<std::array<double, 13>>>();
     records.push_back(std::move(r));
   }
   return records;
@@ -308,11 +310,25 @@ RunOutcome run_campaign(const Config& config, const RunOptions& options) {
       try {
         if (!workspace)
           workspace = std::make_unique<TrialWorkspace>(TrialWorkspace{sim::Arm(config.arm)});
+        // Trial 0 is the campaign's representative trial: its series is stored for reports.
+        SampleSink sink;
+        if (r.trial == 0)
+          sink = [&r](const Sample& s) {
+            std::array<double, 13> row{};
+            row[0] = s.t;
+            for (int j = 0; j < 4; ++j) {
+              row[static_cast<std::size_t>(1 + j)] = s.x[j];
+              row[static_cast<std::size_t>(5 + j)] = s.hinf[j];
+              row[static_cast<std::size_t>(9 + j)] = s.ekf[j];
+            }
+            r.series.push_back(row);
+          };
         r.result = run_trial(setups[items[k].setup], campaign.seed,
-                             static_cast<std::uint64_t>(r.trial), *workspace);
+                             static_cast<std::uint64_t>(r.trial), *workspace, sink);
       } catch (const std::exception& error) {
         r.failed = true;
         r.reason = error.what();
+        r.series.clear();
         workspace.reset();  // a failed trial may leave Simbody mid-step: rebuild
       }
       r.wall_seconds =

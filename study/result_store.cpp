@@ -33,6 +33,11 @@ CREATE TABLE metrics (
   estimator TEXT NOT NULL, state INTEGER NOT NULL,
   rmse REAL, nrmse REAL, r2 REAL, diverged INTEGER NOT NULL, diverged_at REAL,
   PRIMARY KEY (trial, plant, scenario, estimator, state));
+CREATE TABLE series (
+  plant TEXT NOT NULL, scenario TEXT NOT NULL, trial INTEGER NOT NULL, k INTEGER NOT NULL,
+  t REAL, x1 REAL, x2 REAL, x3 REAL, x4 REAL, hinf_x1 REAL, hinf_x2 REAL, hinf_x3 REAL,
+  hinf_x4 REAL, ekf_x1 REAL, ekf_x2 REAL, ekf_x3 REAL, ekf_x4 REAL,
+  PRIMARY KEY (plant, scenario, k));
 )sql";
 
 std::int64_t pragma_integer(Database& db, const char* pragma) {
@@ -196,7 +201,18 @@ void ResultStore::write_block(const std::vector<TrialRecord>& records) {
     Statement metric(*db_,
                      "INSERT INTO metrics (trial, plant, scenario, estimator, state, rmse, nrmse, "
                      "r2, diverged, diverged_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    Statement series(
+        *db_, "INSERT INTO series VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const TrialRecord& r : records) {
+      for (std::size_t k = 0; k < r.series.size(); ++k) {
+        series.bind(1, r.plant);
+        series.bind(2, r.scenario);
+        series.bind(3, r.trial);
+        series.bind(4, static_cast<std::int64_t>(k));
+        for (int c = 0; c < 13; ++c) series.bind(5 + c, r.series[k][static_cast<std::size_t>(c)]);
+        series.step();
+        series.reset();
+      }
       trial.bind(1, r.trial);
       trial.bind(2, r.plant);
       trial.bind(3, r.scenario);

@@ -8,6 +8,9 @@
 //          l2_gain; PRIMARY KEY (trial, plant, scenario))
 //   metrics(trial, plant, scenario, estimator, state, rmse, nrmse, r2, diverged,
 //           diverged_at; PRIMARY KEY (trial, plant, scenario, estimator, state))
+//   series(plant, scenario, trial, k, t, x1..x4, hinf_x1..4, ekf_x1..4) — the time series
+//          of the representative trial (trial index 0) of each plant and scenario, for the
+//          report's time-series figure; written with trial 0's block
 //
 // PRAGMA application_id marks the file as hinfmc's, so a foreign SQLite file is refused
 // rather than written into. Trials are written a block per transaction: a killed run loses
@@ -16,6 +19,7 @@
 // Thread safety: a ResultStore is used from one thread (the runner's committing thread).
 #include <sqlite3.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -39,6 +43,8 @@ struct TrialRecord {
   std::string reason;  ///< why it failed (empty when it did not)
   double wall_seconds = 0;
   TrialResult result;  ///< meaningful unless failed
+  /// Samples (t, x1..x4, H∞ x1..x4, EKF x1..x4) when this is the representative trial.
+  std::vector<std::array<double, 13>> series;
 };
 
 /// The campaign row.

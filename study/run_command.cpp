@@ -168,7 +168,8 @@ void run_merge(const MergeOptions& o) {
       attach.step();
       db.exec(
           "BEGIN; INSERT INTO trials SELECT * FROM shard.trials; "
-          "INSERT INTO metrics SELECT * FROM shard.metrics; COMMIT;");
+          "INSERT INTO metrics SELECT * FROM shard.metrics; "
+          "INSERT INTO series SELECT * FROM shard.series; COMMIT;");
       db.exec("DETACH DATABASE shard");
     }
     store.set_finished(finished);
