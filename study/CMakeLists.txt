@@ -7,6 +7,7 @@ add_library(hinfmc_study
   cli.cpp
   config.cpp
   design.cpp
+  export_rows.cpp
   linearize_command.cpp
   synth_command.cpp
   trial_command.cpp
@@ -14,6 +15,7 @@ add_library(hinfmc_study
   mpi_context.cpp
   output.cpp
   random_stream.cpp
+  regress_command.cpp
   run_command.cpp
   result_store.cpp
   scenario.cpp

@@ -50,6 +50,7 @@ int run_cli(int argc, char** argv) {
   add_run(app);
   add_export(app);
   add_merge(app);
+  add_regress(app);
 
   // CLI11 would report a mistyped subcommand as "a subcommand is required"; name it.
   if (argc > 1 && argv[1][0] != '-' && !is_subcommand(app, argv[1])) {
@@ -76,6 +77,9 @@ int run_cli(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
     return 2;
+  } catch (const RegressionDrift& e) {
+    std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
+    return 1;
   } catch (const Interrupted&) {
     return 130;
   } catch (const SynthesisFailure& e) {

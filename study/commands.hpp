@@ -12,5 +12,6 @@ void add_trial(CLI::App& app);
 void add_run(CLI::App& app);
 void add_export(CLI::App& app);
 void add_merge(CLI::App& app);
+void add_regress(CLI::App& app);
 
 }  // namespace hinfmc::study

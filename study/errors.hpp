@@ -18,6 +18,11 @@ struct SynthesisFailure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// `hinfmc regress` found values outside tolerance (exit 1); the report is already printed.
+struct RegressionDrift : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// A campaign stopped by SIGINT/SIGTERM after committing its finished blocks (exit 130).
 struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}

@@ -11,6 +11,7 @@
 #include "study/commands.hpp"
 #include "study/config.hpp"
 #include "study/errors.hpp"
+#include "study/export_rows.hpp"
 #include "study/mpi_context.hpp"
 #include "study/output.hpp"
 #include "study/result_store.hpp"
@@ -77,47 +78,10 @@ struct ExportOptions {
   std::string csv_path;
 };
 
-void put(std::ostream& out, double value) {
-  if (!std::isfinite(value)) {
-    out << "nan";
-    return;
-  }
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  out << buffer;
-}
-
 void run_export(const ExportOptions& o) {
   auto db = open_results_read_only((fs::path(o.dir) / "results.sqlite").string());
   require_writable_file(o.csv_path, "--csv");
-  Statement s(
-      *db,
-      "SELECT t.trial, t.plant, t.scenario, t.status, t.payload, t.delta_a_norm, t.l2_gain, "
-      "COALESCE(m.estimator, ''), m.state, m.rmse, m.nrmse, m.r2, m.diverged, "
-      "m.diverged_at FROM trials t LEFT JOIN metrics m ON m.trial = t.trial AND m.plant = "
-      "t.plant AND m.scenario = t.scenario ORDER BY t.trial, t.plant, t.scenario, "
-      "m.estimator, m.state");
-  std::ostringstream csv;
-  csv << "trial,plant,scenario,status,payload,delta_a_norm,l2_gain,estimator,state,rmse,nrmse,r2,"
-         "diverged,diverged_at\n";
-  while (s.step()) {
-    csv << s.integer(0) << ',' << s.text(1) << ',' << s.text(2) << ',' << s.text(3) << ',';
-    put(csv, s.real(4));
-    csv << ',';
-    put(csv, s.real(5));
-    csv << ',';
-    put(csv, s.real(6));
-    csv << ',' << s.text(7) << ',' << (s.text(7).empty() ? "" : std::to_string(s.integer(8)))
-        << ',';
-    for (int column : {9, 10, 11}) {
-      put(csv, s.real(column));
-      csv << ',';
-    }
-    csv << (s.text(7).empty() ? "" : std::to_string(s.integer(12))) << ',';
-    put(csv, s.real(13));
-    csv << '\n';
-  }
-  write_file_atomically(o.csv_path, csv.str(), "--csv");
+  write_file_atomically(o.csv_path, to_csv(read_export_rows(*db)), "--csv");
 }
 
 struct MergeOptions {
