@@ -2,6 +2,7 @@
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/study/version.hpp @ONLY)
 
 add_library(hinfmc_study
+  campaign_report_input.cpp
   campaign_runner.cpp
   campaign_summary.cpp
   cli.cpp
@@ -16,6 +17,7 @@ add_library(hinfmc_study
   output.cpp
   random_stream.cpp
   regress_command.cpp
+  reproduce_command.cpp
   run_command.cpp
   result_store.cpp
   scenario.cpp

@@ -50,6 +50,8 @@ int run_cli(int argc, char** argv) {
   add_run(app);
   add_export(app);
   add_merge(app);
+  add_report(app);
+  add_reproduce(app);
   add_regress(app);
 
   // CLI11 would report a mistyped subcommand as "a subcommand is required"; name it.

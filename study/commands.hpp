@@ -13,5 +13,7 @@ void add_run(CLI::App& app);
 void add_export(CLI::App& app);
 void add_merge(CLI::App& app);
 void add_regress(CLI::App& app);
+void add_report(CLI::App& app);
+void add_reproduce(CLI::App& app);
 
 }  // namespace hinfmc::study

@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 
+#include "study/campaign_report_input.hpp"
 #include "study/campaign_runner.hpp"
 #include "study/campaign_summary.hpp"
 #include "study/commands.hpp"
@@ -67,10 +68,12 @@ void run_run(const RunCommandOptions& o) {
               << "/results.sqlite; continue with --resume\n";
     throw Interrupted();
   }
+  write_report(o.out_dir);
   if (!o.quiet) std::cout << format_tables(summary);
   std::cout << "campaign " << config.campaign.name << ": "
             << summary["campaign"]["trials_stored"].get<std::int64_t>() << " trials in "
-            << o.out_dir << "/results.sqlite; summary in " << o.out_dir << "/summary.json\n";
+            << o.out_dir << "/results.sqlite; summary in " << o.out_dir
+            << "/summary.json; report in " << o.out_dir << "/report.html\n";
 }
 
 struct ExportOptions {
@@ -142,6 +145,7 @@ void run_merge(const MergeOptions& o) {
     throw;
   }
   write_summary(o.out_dir);
+  write_report(o.out_dir);
   std::cout << "merged " << o.inputs.size() << " shards (trials " << merged.first_trial << ".."
             << merged.end_trial - 1 << ") into " << path << '\n';
 }

@@ -1,0 +1,408 @@
+#include "reports/reproduction.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "reports/campaign_report.hpp"
+#include "reports/paper_tables_data.hpp"
+
+namespace hinfmc::reports {
+
+namespace {
+
+/// A minimal document model rendered both as Markdown and as self-contained HTML, so the
+/// two files always carry the same content.
+class Document {
+ public:
+  void heading(int level, const std::string& text) {
+    blocks_.push_back({Kind::Heading, level, {text}, {}});
+  }
+  void paragraph(const std::string& text) { blocks_.push_back({Kind::Paragraph, 0, {text}, {}}); }
+  void bullets(const std::vector<std::string>& items) {
+    blocks_.push_back({Kind::Bullets, 0, items, {}});
+  }
+  void table(const std::vector<std::string>& header,
+             const std::vector<std::vector<std::string>>& rows) {
+    blocks_.push_back({Kind::Table, 0, header, rows});
+  }
+  void preformatted(const std::string& text) { blocks_.push_back({Kind::Pre, 0, {text}, {}}); }
+
+  std::string markdown() const {
+    std::ostringstream out;
+    for (const Block& b : blocks_) {
+      switch (b.kind) {
+        case Kind::Heading:
+          out << std::string(static_cast<std::size_t>(b.level), '#') << ' ' << b.text[0] << "\n\n";
+          break;
+        case Kind::Paragraph:
+          out << b.text[0] << "\n\n";
+          break;
+        case Kind::Bullets:
+          for (const std::string& item : b.text) out << "- " << item << '\n';
+          out << '\n';
+          break;
+        case Kind::Pre:
+          out << "```\n" << b.text[0] << "\n```\n\n";
+          break;
+        case Kind::Table:
+          out << '|';
+          for (const std::string& h : b.text) out << ' ' << h << " |";
+          out << "\n|";
+          for (std::size_t i = 0; i < b.text.size(); ++i) out << "---|";
+          out << '\n';
+          for (const auto& row : b.rows) {
+            out << '|';
+            for (const std::string& cell : row) out << ' ' << cell << " |";
+            out << '\n';
+          }
+          out << '\n';
+          break;
+      }
+    }
+    return out.str();
+  }
+
+  std::string html(const std::string& title) const {
+    std::ostringstream out;
+    out << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
+        << html_escape(title) << "</title>\n<style>\n"
+        << "body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;color:#222}"
+           "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
+           "th,td{border:1px solid #bbb;padding:.25em .5em;text-align:right}"
+           "th{background:#eef}td:first-child,th:first-child{text-align:left}"
+           "pre{background:#f6f6f6;padding:.5em;overflow-x:auto}\n"
+        << "</style>\n</head>\n<body>\n";
+    for (const Block& b : blocks_) {
+      switch (b.kind) {
+        case Kind::Heading:
+          out << "<h" << b.level << '>' << html_escape(b.text[0]) << "</h" << b.level << ">\n";
+          break;
+        case Kind::Paragraph:
+          out << "<p>" << html_escape(b.text[0]) << "</p>\n";
+          break;
+        case Kind::Bullets:
+          out << "<ul>\n";
+          for (const std::string& item : b.text) out << "<li>" << html_escape(item) << "</li>\n";
+          out << "</ul>\n";
+          break;
+        case Kind::Pre:
+          out << "<pre>" << html_escape(b.text[0]) << "</pre>\n";
+          break;
+        case Kind::Table:
+          out << "<table>\n<thead><tr>";
+          for (const std::string& h : b.text) out << "<th>" << html_escape(h) << "</th>";
+          out << "</tr></thead>\n<tbody>\n";
+          for (const auto& row : b.rows) {
+            out << "<tr>";
+            for (const std::string& cell : row) out << "<td>" << html_escape(cell) << "</td>";
+            out << "</tr>\n";
+          }
+          out << "</tbody>\n</table>\n";
+          break;
+      }
+    }
+    out << "</body>\n</html>\n";
+    return out.str();
+  }
+
+ private:
+  enum class Kind { Heading, Paragraph, Bullets, Table, Pre };
+  struct Block {
+    Kind kind;
+    int level;
+    std::vector<std::string> text;
+    std::vector<std::vector<std::string>> rows;
+  };
+  std::vector<Block> blocks_;
+};
+
+std::string fmt(double value, const char* format = "%.4g") {
+  if (!std::isfinite(value)) return "n/a";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, value);
+  return buffer;
+}
+
+double value_of(const OrderedJson& j) {
+  return j.is_number() ? j.get<double>() : NAN;
+}
+
+const OrderedJson* find_group(const OrderedJson& summary, const std::string& scenario,
+                              const std::string& estimator, int state, const std::string& metric) {
+  for (const auto& g : summary["groups"])
+    if (g["plant"] == "nlpv" && g["scenario"] == scenario && g["estimator"] == estimator &&
+        g["state"] == state && g["metric"] == metric)
+      return &g;
+  return nullptr;
+}
+
+const char* const kMetricNames[3] = {"rmse", "nrmse", "r2"};
+const char* const kMetricLabels[3] = {"RMSE", "NRMSE (%)", "R²"};
+
+/// Paper | seeded | MC mean ± CI | inside, for both estimators, one row per state × metric.
+void reproduction_table(Document& doc, const OrderedJson& paper_table,
+                        const ReproducedSettings& settings) {
+  const std::string scenario = paper_table["scenario"];
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& row : paper_table["rows"]) {
+    const int state = row["state"];
+    for (int m = 0; m < 3; ++m) {
+      std::vector<std::string> cells = {"x" + std::to_string(state), kMetricLabels[m]};
+      for (int e = 0; e < 2; ++e) {
+        const std::string estimator = e == 0 ? "hinf" : "ekf";
+        const double paper = row[kMetricNames[m]][static_cast<std::size_t>(e)];
+        const OrderedJson& seeded = settings.seeded_run[scenario][estimator][kMetricNames[m]];
+        const double single =
+            seeded.is_array() ? value_of(seeded[static_cast<std::size_t>(state - 1)]) : NAN;
+        const OrderedJson* g =
+            find_group(settings.summary, scenario, estimator, state, kMetricNames[m]);
+        const double mean = g ? value_of((*g)["mean"]) : NAN;
+        const double ci = g ? value_of((*g)["ci95"]) : NAN;
+        cells.push_back(fmt(paper));
+        cells.push_back(fmt(single));
+        cells.push_back(fmt(mean) + " ± " + fmt(ci, "%.2g"));
+        cells.push_back(std::isfinite(mean) && std::isfinite(ci)
+                            ? (std::abs(paper - mean) <= ci ? "yes" : "no")
+                            : "n/a");
+      }
+      rows.push_back(cells);
+    }
+  }
+  doc.table({"State", "Metric", "H∞ paper", "H∞ seeded run", "H∞ MC mean ± 95 % CI", "H∞ inside",
+             "EKF paper", "EKF seeded run", "EKF MC mean ± 95 % CI", "EKF inside"},
+            rows);
+}
+
+int count_inside(const OrderedJson& paper_table, const ReproducedSettings& settings, int& total) {
+  int inside = 0;
+  for (const auto& row : paper_table["rows"])
+    for (int m = 0; m < 3; ++m)
+      for (int e = 0; e < 2; ++e) {
+        const OrderedJson* g = find_group(settings.summary, paper_table["scenario"],
+                                          e == 0 ? "hinf" : "ekf", row["state"], kMetricNames[m]);
+        if (!g) continue;
+        ++total;
+        const double paper = row[kMetricNames[m]][static_cast<std::size_t>(e)];
+        inside += std::abs(paper - value_of((*g)["mean"])) <= value_of((*g)["ci95"]);
+      }
+  return inside;
+}
+
+std::string matrix_text(const OrderedJson& M) {
+  std::ostringstream out;
+  for (const auto& row : M) {
+    for (const auto& v : row) {
+      char buffer[32];
+      std::snprintf(buffer, sizeof buffer, "%11.4f", v.get<double>());
+      out << buffer;
+    }
+    out << '\n';
+  }
+  return out.str();
+}
+
+double max_gain_norm(const OrderedJson& design) {
+  double worst = NAN;
+  for (const auto& L : design["L"]) {
+    double frobenius = 0;
+    for (const auto& row : L)
+      for (const auto& v : row) frobenius += v.get<double>() * v.get<double>();
+    worst = std::isfinite(worst) ? std::max(worst, std::sqrt(frobenius)) : std::sqrt(frobenius);
+  }
+  return worst;
+}
+
+void write_atomically(const std::string& path, const std::string& content) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << content;
+    if (!out) throw std::runtime_error("cannot write " + temporary);
+  }
+  std::filesystem::rename(temporary, path);
+}
+
+}  // namespace
+
+const OrderedJson& paper_values() {
+  static const OrderedJson values = OrderedJson::parse(kPaperTablesJson);
+  return values;
+}
+
+void write_reproduction(const ReproductionInput& in, const std::string& dir) {
+  const OrderedJson& paper = paper_values();
+  Document doc;
+  doc.heading(1, "Reproduction of the paper's Tables 1 and 2");
+  doc.paragraph(
+      "Seed " + std::to_string(in.seed) + ", " + std::to_string(in.trials) +
+      " Monte Carlo trials per scenario on the nlpv plant (the paper's simulation model), " +
+      fmt(in.seconds, "%.1f") +
+      " s wall time. Paper values: " + paper["source"].get<std::string>() +
+      ". \"Seeded run\" is trial 0 of the campaign; "
+      "\"inside\" says whether the paper's value lies in our 95 % confidence interval "
+      "of the Monte Carlo mean.");
+  for (const ReproducedSettings* settings : {&in.faithful, &in.rigorous}) {
+    doc.heading(2, "Settings: " + settings->label);
+    doc.paragraph(settings->description +
+                  " Campaign database and report: " + settings->campaign_dir + "/.");
+    doc.paragraph("Certified design: formulation " + settings->design.value("formulation", "") +
+                  ", objective " + settings->design.value("objective", "") +
+                  ", γ = " + fmt(value_of(settings->design["gamma"])) + ", max ‖Lᵢ‖_F = " +
+                  fmt(max_gain_norm(settings->design)) + ", certificate feasible: " +
+                  (settings->design["certificate"].value("feasible", false) ? "yes" : "no") +
+                  ". The paper reports γ∞ = " +
+                  fmt(paper["constants"]["gamma_inf"]["value"].get<double>(), "%.5g") + ".");
+    for (const auto& table : paper["tables"]) {
+      doc.heading(3, "Table " + table["table"].dump() + " (" +
+                         table["scenario"].get<std::string>() + "), " + settings->label);
+      reproduction_table(doc, table, *settings);
+      int total = 0;
+      const int inside = count_inside(table, *settings, total);
+      doc.paragraph(std::to_string(inside) + " of " + std::to_string(total) +
+                    " paper values lie inside our 95 % CI.");
+    }
+  }
+
+  doc.heading(2, "The paper's gaps and inconsistencies, and what the suite did");
+  // 1. Vertices.
+  doc.heading(3, "1. A₁, A₂ (and L₁, L₂) are not printed");
+  doc.paragraph(
+      "The paper gives only γ∞ = 0.22512, L_f ≈ 1.289 and L_φ ≈ 0.09. hinfmc builds "
+      "the vertices itself by linearizing the Simbody arm at rest under the "
+      "gravity-compensating torque at documented operating points:");
+  for (const auto& v : in.vertices)
+    doc.preformatted("q = (" + fmt(value_of(v["q"][0])) + ", " + fmt(value_of(v["q"][1])) +
+                     ") rad\nA =\n" + matrix_text(v["A"]));
+  // 2. Unbounded LMI.
+  doc.heading(3,
+              "2. LMI (21) is unbounded as stated with C = I; the noise channel bypasses the gain");
+  const OrderedJson& lmi = in.unnormalized_paper_lmi;
+  doc.paragraph("Solver status of LMI (21) as printed (C = I, no normalization, no disk): " +
+                lmi["solver"].value("status", "") +
+                ". Reason: " + lmi["solver"].value("reason", ""));
+  if (lmi.contains("unboundedness") && lmi["unboundedness"].is_object()) {
+    std::vector<std::vector<std::string>> rows;
+    const auto& u = lmi["unboundedness"];
+    for (std::size_t i = 0; i < u["gamma"].size(); ++i)
+      rows.push_back({fmt(value_of(u["gamma"][i])), fmt(value_of(u["max_gain_norm"][i])),
+                      fmt(value_of(u["max_eigenvalue"][i]))});
+    doc.table({"γ (certified feasible point)", "max ‖Lᵢ‖₂", "largest LMI eigenvalue"}, rows);
+  }
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& k : in.kappa_sweep)
+      rows.push_back({fmt(value_of(k["kappa"])), fmt(value_of(k["gamma"])),
+                      fmt(value_of(k["max_gain_norm"]))});
+    doc.paragraph(
+        "With the normalization P ⪰ I and the gain bound ‖Yᵢ‖₂ ≤ κ (no disk) the "
+        "problem is bounded and γ depends on κ — so the paper's γ∞ depends on a "
+        "normalization it does not state:");
+    doc.table({"κ", "γ", "max ‖Lᵢ‖_F"}, rows);
+  }
+  doc.paragraph(
+      "What the suite did: it refuses to \"solve\" LMI (21) unnormalized; the "
+      "paper-faithful settings add P ⪰ I and the disk region (so the Euler-sampled "
+      "observer is stable); the rigorous settings use the bounded-real LMI, in which "
+      "measurement noise enters through the gain (the Yᵢ column).");
+  // 3. EKF as printed.
+  doc.heading(3, "3. The EKF Jacobian uses 0.1·cos while Φ = 0.5·sin; eq. (31) has no Bu");
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const char* scenario : {"paper-1", "paper-2"})
+      for (int state = 1; state <= 4; ++state) {
+        const OrderedJson* f = find_group(in.faithful.summary, scenario, "ekf", state, "rmse");
+        const OrderedJson* r = find_group(in.rigorous.summary, scenario, "ekf", state, "rmse");
+        rows.push_back({scenario, "x" + std::to_string(state),
+                        f ? fmt(value_of((*f)["mean"])) : "n/a",
+                        r ? fmt(value_of((*r)["mean"])) : "n/a"});
+      }
+    doc.paragraph(
+        "The paper-faithful EKF implements eqs. (31)–(34) exactly as printed (a unit "
+        "test pins the Jacobian and the missing Bu); the rigorous settings use the "
+        "consistent EKF (exact Jacobian, Bu in the prediction). Mean EKF RMSE:");
+    doc.table({"Scenario", "State", "EKF as printed", "consistent EKF"}, rows);
+  }
+  // 4. Identical EKF columns.
+  doc.heading(3, "4. The EKF RMSE columns of Tables 1 and 2 are identical");
+  {
+    const auto& t1 = paper["tables"][0]["rows"];
+    const auto& t2 = paper["tables"][1]["rows"];
+    int identical = 0;
+    std::vector<std::vector<std::string>> rows;
+    for (std::size_t i = 0; i < t1.size(); ++i) {
+      identical += t1[i]["rmse"][1] == t2[i]["rmse"][1];
+      const OrderedJson* a =
+          find_group(in.faithful.summary, "paper-1", "ekf", static_cast<int>(i + 1), "rmse");
+      const OrderedJson* b =
+          find_group(in.faithful.summary, "paper-2", "ekf", static_cast<int>(i + 1), "rmse");
+      rows.push_back({"x" + std::to_string(i + 1), fmt(t1[i]["rmse"][1].get<double>()),
+                      fmt(t2[i]["rmse"][1].get<double>()), a ? fmt(value_of((*a)["mean"])) : "n/a",
+                      b ? fmt(value_of((*b)["mean"])) : "n/a"});
+    }
+    doc.paragraph(std::to_string(identical) +
+                  " of 4 EKF RMSE values are identical between the "
+                  "paper's two tables although B and u differ; in our paper-faithful Monte Carlo "
+                  "they differ:");
+    doc.table({"State", "paper Table 1", "paper Table 2", "ours, paper-1", "ours, paper-2"}, rows);
+  }
+  // 5. NRMSE vs RMSE.
+  doc.heading(3, "5. NRMSE and RMSE disagree within one state");
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& table : paper["tables"])
+      for (const auto& row : table["rows"]) {
+        const double range_h = row["rmse"][0].get<double>() / row["nrmse"][0].get<double>() * 100;
+        const double range_e = row["rmse"][1].get<double>() / row["nrmse"][1].get<double>() * 100;
+        rows.push_back({"Table " + table["table"].dump(), "x" + row["state"].dump(), fmt(range_h),
+                        fmt(range_e),
+                        fmt(std::max(range_h, range_e) / std::min(range_h, range_e), "%.3g")});
+      }
+    doc.paragraph(
+        "NRMSE = RMSE / (max x − min x) uses the true state's range, the same for both "
+        "estimators, so RMSE/NRMSE must agree between the H∞ and EKF columns. The "
+        "ranges implied by the paper's numbers (e.g. Table 1, x₂: H∞ 0.0581 → 2.15 %, "
+        "EKF 0.1457 → 1.54 %):");
+    doc.table({"Table", "State", "implied range from H∞", "implied range from EKF", "ratio"}, rows);
+    doc.paragraph(
+        "hinfmc computes NRMSE from the same true trajectory for both estimators, so "
+        "its implied ranges agree exactly (tested against the series in tests/study).");
+  }
+  // 6. Eq. (24).
+  doc.heading(3, "6. Eq. (24) puts θ̇ in Φ's kinematic rows, which A already contains");
+  doc.paragraph(
+      "The arm's linearization has the kinematic rows [0 1 0 0] and [0 0 0 1] "
+      "(see item 1), so eq. (24) would count θ̇ twice. The suite follows the paper's "
+      "simulation (§3.5, Φ = 0.5·sin(x)) and offers a structured Φ = Gφ acting on the "
+      "acceleration rows only ([synthesis] structured = true). Lipschitz estimates "
+      "(eq. (26) / Jacobian norm): Φ = 0.5 sin(x): " +
+      fmt(value_of(in.lipschitz["phi"]["pairwise_eq26"])) + " / " +
+      fmt(value_of(in.lipschitz["phi"]["jacobian_norm"])) +
+      " (exact 0.5); the arm's own remainder f(x) − A₁x: " +
+      fmt(value_of(in.lipschitz["arm_remainder"]["pairwise_eq26"])) + " / " +
+      fmt(value_of(in.lipschitz["arm_remainder"]["jacobian_norm"])) +
+      " over its documented domain, against the paper's 1.289 (domain not given). "
+      "L_φ by eq. (29) as printed: " +
+      fmt(value_of(in.lipschitz["L_phi"]["eq29_as_printed"])) +
+      "; the spectral bound max ‖A(payload) − A(nominal)‖₂ over payloads: " +
+      fmt(value_of(in.lipschitz["L_phi"]["spectral_payload"])) +
+      ", against the paper's 0.09 (eq. (29) divides a matrix norm by a state norm).");
+  // 7. Algebra.
+  doc.heading(3, "7. Algebra slips in eqs. (15)–(16)");
+  doc.paragraph(
+      "The completion of squares in eqs. (15)–(16) mixes terms (v(t)ᵀω(t), "
+      "2eᵀPᵀPe) and does not lead to (18) as printed. The rigorous settings use the "
+      "bounded-real derivation of DESIGN.md §2b (S-procedure for the Lipschitz term, "
+      "ω + ΔA·x and v as disturbances); its certificate: feasible = " +
+      std::string(in.rigorous.design["certificate"].value("feasible", false) ? "yes" : "no") +
+      ", γ = " + fmt(value_of(in.rigorous.design["gamma"])) +
+      "; the empirical L2 gain never exceeds γ in the tests (tests/study/trial_test.cpp).");
+
+  std::filesystem::create_directories(dir);
+  write_atomically(dir + "/reproduction.md", doc.markdown());
+  write_atomically(dir + "/reproduction.html", doc.html("hinfmc — reproduction of the paper"));
+}
+
+}  // namespace hinfmc::reports
