@@ -57,6 +57,19 @@ TEST(Config, MessagesNameFileTableKeyAndExpectation) {
   EXPECT_EQ(message_of("arm = 3\n"), "test.toml: arm = 3: expected a table");
 }
 
+TEST(Config, ExampleCampaignFileParsesWithEveryTable) {
+  const Config config = load_config(std::string(HINFMC_SOURCE_DIR) + "/examples/campaign.toml");
+  EXPECT_EQ(config.campaign.name, "example-robustness");
+  EXPECT_EQ(config.campaign.trials, 200);
+  EXPECT_EQ(config.campaign.scenarios.size(), 3u);
+  EXPECT_EQ(config.uncertainty.payload, UncertaintyModel::Payload::TruncatedNormal);
+  EXPECT_TRUE(config.uncertainty.delta_a_time_varying);
+  EXPECT_EQ(config.ekf.variant, sim::EkfVariant::Consistent);
+  ASSERT_EQ(config.scenarios.size(), 1u);
+  EXPECT_EQ(config.scenarios[0].schedule, ScheduleKind::Measured);
+  EXPECT_EQ(config.campaign.burn_in, 0.5);
+}
+
 TEST(Config, MissingFileIsAnInputError) {
   EXPECT_THROW(load_config("/nonexistent/arm.toml"), InputError);
 }
