@@ -1,6 +1,21 @@
 # reports/: tables, figures (gnuplot), HTML. Reads results; never runs trials.
 add_library(hinfmc_reports
+  campaign_report.cpp
   gnuplot.cpp
+  report_figures.cpp
+  report_tables.cpp
   trial_figure.cpp
 )
 target_include_directories(hinfmc_reports PUBLIC ${PROJECT_SOURCE_DIR})
+find_package(Threads REQUIRED)
+target_link_libraries(hinfmc_reports PUBLIC nlohmann_json::nlohmann_json
+                                     PRIVATE Boost::headers Threads::Threads)
+
+# The reproduction report. The paper's published values live in one data file,
+# data/paper_tables.json, compiled in so the binary needs no data directory at run time.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/paper_tables.json HINFMC_PAPER_TABLES_JSON)
+configure_file(paper_tables_data.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/reports/paper_tables_data.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS data/paper_tables.json)
+target_sources(hinfmc_reports PRIVATE reproduction.cpp)
+target_include_directories(hinfmc_reports PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -1,0 +1,552 @@
+#include "reports/campaign_report.hpp"
+
+#include <stdlib.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "reports/report_figures.hpp"
+#include "reports/report_tables.hpp"
+
+namespace hinfmc::reports {
+
+namespace {
+
+using detail::Case;
+using detail::FigureFile;
+using detail::number;
+using detail::significant;
+
+// ---- A small document model, rendered once as Markdown and once as HTML, so both pages
+// ---- carry the same content in the same order.
+
+struct Table {
+  std::string caption;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
+struct Block {
+  enum class Kind { Heading, Paragraph, Table, Figure };
+  explicit Block(Kind k) : kind(k) {}
+  Kind kind;
+  int level = 0;
+  std::string text, id;
+  Table table;
+  FigureFile figure;
+  int figure_number = 0;
+};
+
+/// Backslash-escapes the characters CommonMark could read as markup (all are ASCII
+/// punctuation, which CommonMark allows to be escaped anywhere).
+std::string md_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '\\' || c == '`' || c == '*' || c == '_' || c == '[' || c == ']' || c == '<' ||
+        c == '>' || c == '|' || c == '&' || c == '#')
+      out += '\\';
+    out += c == '\n' ? ' ' : c;
+  }
+  return out;
+}
+
+class Document {
+ public:
+  void heading(int level, std::string text, std::string id = "") {
+    Block b{Block::Kind::Heading};
+    b.level = level;
+    b.text = std::move(text);
+    b.id = std::move(id);
+    blocks_.push_back(std::move(b));
+  }
+  void paragraph(std::string text) {
+    Block b{Block::Kind::Paragraph};
+    b.text = std::move(text);
+    blocks_.push_back(std::move(b));
+  }
+  void table(Table table) {
+    Block b{Block::Kind::Table};
+    b.table = std::move(table);
+    blocks_.push_back(std::move(b));
+  }
+  void figure(const FigureFile& figure) {
+    Block b{Block::Kind::Figure};
+    b.figure = figure;
+    b.figure_number = ++figures_;
+    blocks_.push_back(std::move(b));
+  }
+
+  std::string markdown() const {
+    std::ostringstream md;
+    for (const Block& b : blocks_) {
+      switch (b.kind) {
+        case Block::Kind::Heading:
+          md << std::string(b.level, '#') << ' ' << md_escape(b.text) << "\n\n";
+          break;
+        case Block::Kind::Paragraph:
+          md << md_escape(b.text) << "\n\n";
+          break;
+        case Block::Kind::Table: {
+          const Table& t = b.table;
+          if (!t.caption.empty()) md << "**" << md_escape(t.caption) << "**\n\n";
+          md << '|';
+          for (const auto& h : t.header) md << ' ' << md_escape(h) << " |";
+          md << "\n|";
+          for (std::size_t i = 0; i < t.header.size(); ++i) md << " --- |";
+          md << '\n';
+          for (const auto& row : t.rows) {
+            md << '|';
+            for (const auto& cell : row) md << ' ' << md_escape(cell) << " |";
+            md << '\n';
+          }
+          md << '\n';
+          break;
+        }
+        case Block::Kind::Figure:
+          md << "![" << md_escape(b.figure.alt) << "](fig/" << b.figure.stem << ".svg)\n\n"
+             << "*Figure " << b.figure_number << ". " << md_escape(b.figure.caption)
+             << "* (PNG: [fig/" << b.figure.stem << ".png](fig/" << b.figure.stem << ".png))\n\n";
+          break;
+      }
+    }
+    return md.str();
+  }
+
+  std::string html(const std::string& title) const {
+    std::ostringstream h;
+    h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+      << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+      << "<title>" << html_escape(title) << "</title>\n<style>\n"
+      << "body { font-family: system-ui, sans-serif; margin: 0 auto; max-width: 72rem; "
+         "padding: 1rem 2rem; line-height: 1.45; color: #222; }\n"
+      << "h1, h2, h3 { line-height: 1.2; }\nh2 { border-bottom: 1px solid #ccc; margin-top: "
+         "2.5rem; }\n"
+      << ".scroll { overflow-x: auto; margin: 0.8rem 0 1.4rem; }\n"
+      << "table { border-collapse: collapse; font-variant-numeric: tabular-nums; font-size: "
+         "0.9rem; }\n"
+      << "caption { text-align: left; font-weight: 600; padding-bottom: 0.3rem; }\n"
+      << "th, td { border: 1px solid #ccc; padding: 0.2rem 0.55rem; text-align: left; "
+         "vertical-align: top; }\n"
+      << "thead th { background: #f0f2f5; }\ntbody tr:nth-child(even) { background: #fafafa; "
+         "}\n"
+      << "figure { margin: 1.2rem 0 2rem; }\nfigure img { max-width: 100%; height: auto; "
+         "border: 1px solid #ddd; }\n"
+      << "figcaption { font-size: 0.9rem; color: #444; max-width: 60rem; }\n"
+      << "</style>\n</head>\n<body>\n<main>\n";
+    for (const Block& b : blocks_) {
+      switch (b.kind) {
+        case Block::Kind::Heading:
+          h << "<h" << b.level;
+          if (!b.id.empty()) h << " id=\"" << html_escape(b.id) << '"';
+          h << '>' << html_escape(b.text) << "</h" << b.level << ">\n";
+          break;
+        case Block::Kind::Paragraph:
+          h << "<p>" << html_escape(b.text) << "</p>\n";
+          break;
+        case Block::Kind::Table: {
+          const Table& t = b.table;
+          h << "<div class=\"scroll\">\n<table>\n";
+          if (!t.caption.empty()) h << "<caption>" << html_escape(t.caption) << "</caption>\n";
+          h << "<thead>\n<tr>";
+          for (const auto& header : t.header) h << "<th>" << html_escape(header) << "</th>";
+          h << "</tr>\n</thead>\n<tbody>\n";
+          for (const auto& row : t.rows) {
+            h << "<tr>";
+            for (const auto& cell : row) h << "<td>" << html_escape(cell) << "</td>";
+            h << "</tr>\n";
+          }
+          h << "</tbody>\n</table>\n</div>\n";
+          break;
+        }
+        case Block::Kind::Figure: {
+          const std::string stem = html_escape(b.figure.stem);
+          h << "<figure id=\"fig-" << stem << "\">\n<a href=\"fig/" << stem
+            << ".png\"><img src=\"fig/" << stem << ".svg\" alt=\"" << html_escape(b.figure.alt)
+            << '"';
+          if (b.figure.width > 0 && b.figure.height > 0)
+            h << " width=\"" << b.figure.width << "\" height=\"" << b.figure.height << '"';
+          h << "></a>\n<figcaption>Figure " << b.figure_number << ". "
+            << html_escape(b.figure.caption) << "</figcaption>\n</figure>\n";
+          break;
+        }
+      }
+    }
+    h << "</main>\n</body>\n</html>\n";
+    return h.str();
+  }
+
+ private:
+  std::vector<Block> blocks_;
+  int figures_ = 0;
+};
+
+// ---- Content of the report.
+
+const OrderedJson& member(const OrderedJson& object, const char* key) {
+  static const OrderedJson kNull;
+  if (!object.is_object()) return kNull;
+  const auto it = object.find(key);
+  return it == object.end() ? kNull : *it;
+}
+
+std::string text_or(const OrderedJson& value, const std::string& fallback) {
+  return value.is_null() ? fallback : detail::json_text(value);
+}
+
+std::string case_title(const Case& c) {
+  return c.plant + " plant, scenario " + c.scenario;
+}
+
+std::string mean_ci(double mean, double ci95) {
+  if (std::isnan(mean)) return "n/a";
+  return significant(mean) + " ± " + significant(ci95);
+}
+
+std::string median_range(const OrderedJson* g) {
+  const double median = number(g, "median");
+  if (std::isnan(median)) return "n/a";
+  return significant(median) + " [" + significant(number(g, "p05")) + ", " +
+         significant(number(g, "p95")) + "]";
+}
+
+std::string count_text(const OrderedJson* entry, const char* key) {
+  return entry ? text_or(member(*entry, key), "n/a") : "n/a";
+}
+
+/// Flattens the configuration into dotted keys; arrays and empty objects stay one value.
+void flatten(const OrderedJson& value, const std::string& prefix,
+             std::vector<std::vector<std::string>>& rows) {
+  if (value.is_object() && !value.empty()) {
+    for (const auto& [key, child] : value.items())
+      flatten(child, prefix.empty() ? key : prefix + "." + key, rows);
+    return;
+  }
+  rows.push_back({prefix, detail::json_text(value)});
+}
+
+void settings_section(Document& doc, const OrderedJson& summary) {
+  const OrderedJson& campaign = member(summary, "campaign");
+  doc.heading(2, "Campaign settings", "settings");
+  const OrderedJson& range = member(campaign, "trial_range");
+  Table t{"", {"Setting", "Value"}, {}};
+  t.rows = {{"Name", text_or(member(campaign, "name"), "n/a")},
+            {"Seed", text_or(member(campaign, "seed"), "n/a")},
+            {"Trials stored / total", text_or(member(campaign, "trials_stored"), "n/a") + " / " +
+                                          text_or(member(campaign, "trials"), "n/a")},
+            {"Shard (index/count)", text_or(member(campaign, "shard"), "n/a")},
+            {"Trial range",
+             range.is_array() && range.size() == 2
+                 ? "[" + detail::json_text(range[0]) + ", " + detail::json_text(range[1]) + ")"
+                 : "n/a"},
+            {"Version", text_or(member(campaign, "version"), "n/a")},
+            {"Started", text_or(member(campaign, "started_at"), "n/a")},
+            {"Finished", text_or(member(campaign, "finished_at"), "not finished")},
+            {"Configuration source", text_or(member(campaign, "config_source"), "n/a")}};
+  doc.table(std::move(t));
+
+  doc.heading(3, "Effective configuration");
+  Table config{"", {"Setting", "Value"}, {}};
+  flatten(member(campaign, "config"), "", config.rows);
+  doc.table(std::move(config));
+}
+
+Table matrix_table(const std::string& caption, const OrderedJson& matrix) {
+  Table t{caption, {""}, {}};
+  std::size_t columns = 0;
+  for (const auto& row : matrix) columns = std::max(columns, row.is_array() ? row.size() : 0);
+  for (std::size_t j = 0; j < columns; ++j) t.header.push_back("col " + std::to_string(j + 1));
+  std::size_t i = 0;
+  for (const auto& row : matrix) {
+    std::vector<std::string> cells{"row " + std::to_string(++i)};
+    for (std::size_t j = 0; j < columns; ++j)
+      cells.push_back(row.is_array() && j < row.size() && row[j].is_number()
+                          ? significant(row[j].get<double>())
+                          : "n/a");
+    t.rows.push_back(std::move(cells));
+  }
+  return t;
+}
+
+std::string design_number(const OrderedJson& value, int digits = 4) {
+  return value.is_number() ? significant(value.get<double>(), digits) : text_or(value, "n/a");
+}
+
+void design_section(Document& doc, const ReportInput& input) {
+  doc.heading(2, "Certified design", "design");
+  OrderedJson designs = input.design.is_array()    ? input.design
+                        : input.design.is_object() ? OrderedJson::array({input.design})
+                                                   : OrderedJson::array();
+  if (designs.empty()) {
+    doc.paragraph(
+        "No synthesis result is stored with this campaign; the summary lists the designs "
+        "below.");
+    Table t{"", {"Φ gain", "Formulation", "γ", "Certified"}, {}};
+    for (const auto& d : member(input.summary, "design"))
+      t.rows.push_back(
+          {design_number(member(d, "phi_gain")), text_or(member(d, "formulation"), "n/a"),
+           design_number(member(d, "gamma"), 6), text_or(member(d, "certified"), "n/a")});
+    if (t.rows.empty())
+      doc.paragraph("The summary lists no design either.");
+    else
+      doc.table(std::move(t));
+    return;
+  }
+
+  Table overview{"",
+                 {"Φ gain", "Formulation", "γ", "Certified", "Feasible", "min eig P",
+                  "Solver status", "Iterations", "Seconds"},
+                 {}};
+  for (const auto& d : designs) {
+    const OrderedJson& certificate = member(d, "certificate");
+    const OrderedJson& solver = member(d, "solver");
+    overview.rows.push_back(
+        {design_number(member(d, "phi_gain")), text_or(member(d, "formulation"), "n/a"),
+         design_number(member(d, "gamma"), 6), text_or(member(d, "certified"), "n/a"),
+         text_or(member(certificate, "feasible"), "n/a"),
+         design_number(member(certificate, "min_eigenvalue_P")),
+         text_or(member(solver, "status"), "n/a"), text_or(member(solver, "iterations"), "n/a"),
+         design_number(member(solver, "seconds"))});
+  }
+  doc.table(std::move(overview));
+
+  for (const auto& d : designs) {
+    const OrderedJson& certificate = member(d, "certificate");
+    const OrderedJson& solver = member(d, "solver");
+    doc.heading(3, "Φ gain " + design_number(member(d, "phi_gain")) + ": " +
+                       text_or(member(d, "formulation"), "n/a") +
+                       ", γ = " + design_number(member(d, "gamma"), 6));
+    doc.paragraph("Solver: status " + text_or(member(solver, "status"), "n/a") + " (" +
+                  text_or(member(solver, "reason"), "no reason given") + "), " +
+                  text_or(member(solver, "iterations"), "n/a") + " iterations (" +
+                  text_or(member(solver, "phase1_iterations"), "n/a") + " in phase 1), " +
+                  design_number(member(solver, "seconds")) + " s. Certificate: feasible " +
+                  text_or(member(certificate, "feasible"), "n/a") + ", min eigenvalue of P " +
+                  design_number(member(certificate, "min_eigenvalue_P")) + ", required margin " +
+                  design_number(member(certificate, "required_margin")) +
+                  " (met: " + text_or(member(certificate, "meets_required_margin"), "n/a") +
+                  "). L_f = " + design_number(member(d, "L_f")) +
+                  ", L_φ = " + design_number(member(d, "L_phi")) + ".");
+
+    Table blocks{"Certificate: largest eigenvalue of each LMI block (negative = holds)",
+                 {"Block", "Size", "Max eigenvalue", "Holds"},
+                 {}};
+    const OrderedJson& block_list = member(certificate, "blocks");
+    if (block_list.is_array() && !block_list.empty()) {
+      for (const auto& b : block_list)
+        blocks.rows.push_back({text_or(member(b, "name"), "n/a"), text_or(member(b, "size"), "n/a"),
+                               design_number(member(b, "max_eigenvalue")),
+                               text_or(member(b, "holds"), "n/a")});
+    } else {
+      std::size_t i = 0;
+      for (const auto& value : member(certificate, "max_eigenvalues"))
+        blocks.rows.push_back({"block " + std::to_string(++i), "n/a", design_number(value), "n/a"});
+    }
+    if (!blocks.rows.empty()) doc.table(std::move(blocks));
+
+    const OrderedJson& gains = member(d, "L");
+    if (gains.is_array() && !gains.empty()) {
+      std::size_t i = 0;
+      for (const auto& L : gains) {
+        ++i;
+        doc.table(matrix_table(
+            "Observer gain L_" + std::to_string(i) + " (vertex " + std::to_string(i) + ")", L));
+      }
+    } else {
+      doc.paragraph("No observer gains are stored (the design is not certified).");
+    }
+    if (member(d, "P").is_array()) doc.table(matrix_table("Lyapunov matrix P", member(d, "P")));
+  }
+}
+
+void error_section(Document& doc, const OrderedJson& summary, const std::vector<Case>& cases) {
+  doc.heading(2, "Estimation errors", "errors");
+  doc.paragraph(
+      "Per state and metric over the trials where the metric is defined (diverged runs "
+      "excluded): n, mean ± half-width of the 95 % confidence interval of the mean, and "
+      "median [5 %, 95 % quantiles].");
+  for (const Case& c : cases) {
+    doc.heading(3, "Errors: " + case_title(c));
+    Table t{"",
+            {"State", "Metric", "n H∞", "H∞ mean ± CI95", "H∞ median [p05, p95]", "n EKF",
+             "EKF mean ± CI95", "EKF median [p05, p95]"},
+            {}};
+    for (int state = 1; state <= 4; ++state)
+      for (const char* metric : detail::kMetrics) {
+        std::vector<std::string> row{"x" + std::to_string(state), detail::metric_label(metric)};
+        for (const char* estimator : detail::kEstimators) {
+          const OrderedJson* g = detail::find_group(summary, c, estimator, state, metric);
+          row.push_back(count_text(g, "n"));
+          row.push_back(mean_ci(number(g, "mean"), number(g, "ci95")));
+          row.push_back(median_range(g));
+        }
+        t.rows.push_back(std::move(row));
+      }
+    doc.table(std::move(t));
+  }
+}
+
+void paired_section(Document& doc, const OrderedJson& summary, const std::vector<Case>& cases) {
+  doc.heading(2, "Paired comparison H∞ vs EKF", "paired");
+  doc.paragraph(
+      "H∞ − EKF on the same trials: mean difference ± 95 % CI, the share of trials where H∞ "
+      "is better (lower RMSE and NRMSE, higher R²), and the two-sided Wilcoxon signed-rank "
+      "p-value, from the exact null distribution or the normal approximation as marked.");
+  for (const Case& c : cases) {
+    doc.heading(3, "Paired: " + case_title(c));
+    Table t{
+        "",
+        {"State", "Metric", "n", "Mean difference ± CI95", "H∞ win rate", "Wilcoxon p", "p from"},
+        {}};
+    for (int state = 1; state <= 4; ++state)
+      for (const char* metric : detail::kMetrics) {
+        const OrderedJson* p = detail::find_paired(summary, c, state, metric);
+        const OrderedJson exact = p ? member(*p, "wilcoxon_exact") : OrderedJson();
+        t.rows.push_back(
+            {"x" + std::to_string(state), detail::metric_label(metric), count_text(p, "n"),
+             mean_ci(number(p, "mean_diff"), number(p, "ci95")), significant(number(p, "win_rate")),
+             detail::p_value_text(number(p, "wilcoxon_p")),
+             exact.is_boolean() ? (exact.get<bool>() ? "exact" : "normal approx.") : "n/a"});
+      }
+    doc.table(std::move(t));
+  }
+}
+
+void failure_section(Document& doc, const ReportInput& input) {
+  doc.heading(2, "Failures and divergence", "failures");
+  const OrderedJson& failures = member(input.summary, "failures");
+  doc.paragraph("Failed trials: " + text_or(member(failures, "failed_trials"), "n/a") + ".");
+  Table reasons{
+      "Failed trials by reason", {"Plant", "Scenario", "Reason", "Trials", "First trial"}, {}};
+  for (const auto& r : member(failures, "reasons"))
+    reasons.rows.push_back({text_or(member(r, "plant"), "n/a"),
+                            text_or(member(r, "scenario"), "n/a"),
+                            text_or(member(r, "reason"), "n/a"), text_or(member(r, "count"), "n/a"),
+                            text_or(member(r, "first_trial"), "n/a")});
+  if (!reasons.rows.empty()) doc.table(std::move(reasons));
+
+  Table diverged{"Trials in which an estimator diverged",
+                 {"Plant", "Scenario", "Estimator", "Diverged trials"},
+                 {}};
+  for (const auto& d : member(failures, "diverged"))
+    diverged.rows.push_back({text_or(member(d, "plant"), "n/a"),
+                             text_or(member(d, "scenario"), "n/a"),
+                             detail::estimator_label(text_or(member(d, "estimator"), "n/a")),
+                             text_or(member(d, "diverged_trials"), "n/a")});
+  if (!diverged.rows.empty()) doc.table(std::move(diverged));
+
+  std::size_t undefined = 0;
+  for (const MetricRow& row : input.rows) undefined += std::isnan(row.rmse);
+  doc.paragraph(std::to_string(undefined) + " of " + std::to_string(input.rows.size()) +
+                " stored metric rows have no RMSE (diverged estimator); they are counted above "
+                "and left out of every statistic and figure.");
+}
+
+void figure_section(Document& doc, const ReportInput& input, const std::vector<Case>& cases,
+                    const std::vector<FigureFile>& figures) {
+  doc.heading(2, "Figures", "figures");
+  doc.paragraph(
+      "Each figure is drawn by gnuplot from the data file of the same name in fig/ (.dat; "
+      "the representative trial: .csv), as SVG and PNG.");
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    doc.heading(3, "Figures: " + case_title(cases[i]));
+    bool representative = false;
+    for (const FigureFile& f : figures)
+      if (f.case_index == i) {
+        doc.figure(f);
+        representative = representative || f.stem.rfind("series_", 0) == 0;
+      }
+    if (!representative) {
+      bool stored_empty = false;
+      for (const auto& r : input.representative)
+        stored_empty = stored_empty || (r.plant == cases[i].plant &&
+                                        r.scenario == cases[i].scenario && r.rows.empty());
+      doc.paragraph(stored_empty ? "The representative trial of this case has no stored samples."
+                                 : "No representative trial series is stored for this case.");
+    }
+  }
+}
+
+}  // namespace
+
+std::string html_escape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
+    }
+  return out;
+}
+
+void write_campaign_report(const ReportInput& input, const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error)
+    throw std::runtime_error("cannot create the report directory " + dir + ": " + error.message());
+  // Everything is written into a staging directory beside the report and moved into place
+  // only when complete: a failed gnuplot run or a full disk leaves the previous report whole.
+  std::string pattern = dir + "/.report-staging-XXXXXX";
+  if (!::mkdtemp(pattern.data()))
+    throw std::runtime_error("cannot create a staging directory in " + dir + ": " +
+                             std::strerror(errno));
+  const std::string staging = pattern;
+  try {
+    fs::create_directory(staging + "/fig");
+    const std::vector<Case> cases = detail::report_cases(input);
+    const std::vector<FigureFile> figures = detail::draw_figures(input, cases, staging + "/fig");
+    detail::write_text(staging + "/tables.tex", detail::latex_tables(input.summary, cases));
+    detail::write_text(staging + "/tables.csv", detail::csv_tables(input.summary));
+
+    Document doc;
+    const OrderedJson& campaign = member(input.summary, "campaign");
+    doc.heading(1, input.title);
+    doc.paragraph("Campaign " + text_or(member(campaign, "name"), "(unnamed)") + ": " +
+                  text_or(member(campaign, "trials_stored"), "n/a") + " trials stored on " +
+                  std::to_string(cases.size()) +
+                  " plant × scenario cases. Every number below is read from the campaign's "
+                  "stored results.");
+    settings_section(doc, input.summary);
+    design_section(doc, input);
+    error_section(doc, input.summary, cases);
+    paired_section(doc, input.summary, cases);
+    failure_section(doc, input);
+    figure_section(doc, input, cases, figures);
+    detail::write_text(staging + "/report.md", doc.markdown());
+    detail::write_text(staging + "/report.html", doc.html(input.title));
+
+    // Figures first and the pages last, so a page never links a figure not yet in place.
+    fs::create_directories(fs::path(dir) / "fig");
+    for (const auto& entry : fs::directory_iterator(staging + "/fig"))
+      fs::rename(entry.path(), fs::path(dir) / "fig" / entry.path().filename());
+    for (const char* name : {"tables.tex", "tables.csv", "report.md", "report.html"})
+      fs::rename(fs::path(staging) / name, fs::path(dir) / name);
+    fs::remove_all(staging);
+  } catch (...) {
+    fs::remove_all(staging, error);
+    throw;
+  }
+}
+
+}  // namespace hinfmc::reports
