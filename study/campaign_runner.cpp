@@ -350,7 +350,14 @@ RunOutcome run_campaign(const Config& config, const RunOptions& options) {
       mpi.send(0, static_cast<int>(b + 1), serialize(records));
       continue;
     }
-    store->write_block(records);
+    try {
+      store->write_block(records);
+    } catch (const std::exception& error) {
+      throw StorageFailure(db_path + ": cannot commit trials (" + error.what() + "); " +
+                           std::to_string(progress.done()) +
+                           " trials committed before are intact; fix the cause and continue "
+                           "with --resume");
+    }
     progress.advance(
         static_cast<std::int64_t>(records.size() / std::max<std::size_t>(1, setups.size())));
     if (g_interrupted && !mpi.active()) {
@@ -359,7 +366,14 @@ RunOutcome run_campaign(const Config& config, const RunOptions& options) {
     }
   }
   progress.finish();
-  if (root && !interrupted) store->set_finished(utc_now());
+  if (root && !interrupted) {
+    try {
+      store->set_finished(utc_now());
+    } catch (const std::exception& error) {
+      throw StorageFailure(db_path + ": cannot mark the campaign finished (" + error.what() +
+                           "); all trials are committed; run --resume to finish it");
+    }
+  }
   return interrupted ? RunOutcome::Interrupted : RunOutcome::Completed;
 }
 

@@ -82,6 +82,9 @@ int run_cli(int argc, char** argv) {
   } catch (const RegressionDrift& e) {
     std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
     return 1;
+  } catch (const StorageFailure& e) {
+    std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
+    return 1;
   } catch (const Interrupted&) {
     return 130;
   } catch (const SynthesisFailure& e) {

@@ -1,5 +1,6 @@
 #include "study/config.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -29,7 +30,32 @@ void read_arm(TomlReader& reader, sim::ArmParameters& arm) {
   }
 }
 
-void read_polytope(TomlReader& reader, std::vector<Eigen::Vector2d>& points) {
+sim::StateMatrix read_matrix4(TomlReader& reader, const std::string& key, const toml::node& node,
+                              const std::string& what) {
+  const auto* rows = node.as_array();
+  if (!rows || rows->size() != 4) reader.fail(key, what + ": expected 4 rows of 4 numbers");
+  sim::StateMatrix M;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto* row = (*rows)[i].as_array();
+    if (!row || row->size() != 4) reader.fail(key, what + ": expected 4 rows of 4 numbers");
+    for (std::size_t j = 0; j < 4; ++j) {
+      const toml::node& element = (*row)[j];
+      double value;
+      if (const auto* f = element.as_floating_point())
+        value = f->get();
+      else if (const auto* n = element.as_integer())
+        value = static_cast<double>(n->get());
+      else
+        reader.fail(key, what + ": expected numbers");
+      if (!std::isfinite(value)) reader.fail(key, what + ": expected finite numbers");
+      M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = value;
+    }
+  }
+  return M;
+}
+
+void read_polytope(TomlReader& reader, std::vector<Eigen::Vector2d>& points,
+                   std::vector<sim::StateMatrix>& user_vertices) {
   if (reader.has("operating_points")) {
     const auto rows = reader.rows("operating_points", 2);
     if (rows.size() < 2)
@@ -40,6 +66,14 @@ void read_polytope(TomlReader& reader, std::vector<Eigen::Vector2d>& points) {
         reader.fail("operating_points", "expected angles in radians within [-2π, 2π]");
       points.emplace_back(row[0], row[1]);
     }
+  }
+  if (const toml::array* matrices = reader.array("A")) {
+    for (std::size_t i = 0; i < matrices->size(); ++i)
+      user_vertices.push_back(
+          read_matrix4(reader, "A", (*matrices)[i], "vertex " + std::to_string(i + 1)));
+    if (user_vertices.size() != points.size())
+      reader.fail("A", "expected one 4x4 matrix per operating point (" +
+                           std::to_string(points.size()) + ")");
   }
   reader.reject_unknown_keys();
 }
@@ -80,6 +114,15 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
     s.kappa = kappa;
   }
   s.structured = reader.boolean("structured", s.structured);
+  if (reader.has("Q")) {
+    const auto* node = reader.array("Q");
+    const sim::StateMatrix Q = read_matrix4(reader, "Q", *node, "performance weight");
+    if ((Q - Q.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, Q.cwiseAbs().maxCoeff()))
+      reader.fail("Q", "expected a symmetric matrix");
+    if (Eigen::SelfAdjointEigenSolver<sim::StateMatrix>(Q).eigenvalues().minCoeff() <= 0)
+      reader.fail("Q", "expected a positive definite matrix");
+    s.Q = Q;
+  }
   reader.reject_unknown_keys();
 }
 
@@ -282,6 +325,10 @@ Config default_config() {
 
 Config parse_config(const std::string& text, const std::string& name) {
   const toml::table root = parse_toml(text, name);
+  if (root.empty())
+    throw InputError(name +
+                     ": the configuration file is empty; expected at least one table "
+                     "(see examples/campaign.toml)");
   Config config = default_config();
   config.source = name;
   config.text = text;
@@ -292,7 +339,7 @@ Config parse_config(const std::string& text, const std::string& name) {
   }
   if (const toml::table* polytope = top.table("polytope")) {
     TomlReader reader(*polytope, name + ": [polytope]");
-    read_polytope(reader, config.operating_points);
+    read_polytope(reader, config.operating_points, config.user_vertices);
   }
   if (const toml::table* table = top.table("campaign")) {
     TomlReader reader(*table, name + ": [campaign]");
@@ -402,7 +449,13 @@ nlohmann::json to_json(const Config& config) {
               {"gravity", a.gravity}};
   nlohmann::json points = nlohmann::json::array();
   for (const Eigen::Vector2d& q : config.operating_points) points.push_back({q[0], q[1]});
-  j["polytope"] = {{"operating_points", points}};
+  nlohmann::json vertices = nlohmann::json::array();
+  for (const sim::StateMatrix& A : config.user_vertices) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (int r = 0; r < 4; ++r) rows.push_back({A(r, 0), A(r, 1), A(r, 2), A(r, 3)});
+    vertices.push_back(rows);
+  }
+  j["polytope"] = {{"operating_points", points}, {"A", vertices}};
   const CampaignSettings& c = config.campaign;
   std::vector<std::string> plants;
   for (PlantKind p : c.plants) plants.push_back(to_string(p));
@@ -415,17 +468,20 @@ nlohmann::json to_json(const Config& config) {
                    {"block_size", c.block_size}};
   j["metrics"] = {{"burn_in", c.burn_in}};
   const SynthesisSettings& s = config.synthesis;
-  j["synthesis"] = {{"formulation", synthesis::to_string(s.formulation)},
-                    {"measure", to_string(s.measurement)},
-                    {"disk", s.disk},
-                    {"disk_radius", s.disk_radius},
-                    {"dt", s.dt},
-                    {"alpha", s.alpha},
-                    {"L_f", s.L_f ? nlohmann::json(*s.L_f) : nlohmann::json("estimate")},
-                    {"L_phi", s.L_phi},
-                    {"P_at_least_identity", s.P_at_least_identity},
-                    {"kappa", s.kappa ? nlohmann::json(*s.kappa) : nlohmann::json(nullptr)},
-                    {"structured", s.structured}};
+  j["synthesis"] = {
+      {"formulation", synthesis::to_string(s.formulation)},
+      {"measure", to_string(s.measurement)},
+      {"disk", s.disk},
+      {"disk_radius", s.disk_radius},
+      {"dt", s.dt},
+      {"alpha", s.alpha},
+      {"L_f", s.L_f ? nlohmann::json(*s.L_f) : nlohmann::json("estimate")},
+      {"L_phi", s.L_phi},
+      {"P_at_least_identity", s.P_at_least_identity},
+      {"kappa", s.kappa ? nlohmann::json(*s.kappa) : nlohmann::json(nullptr)},
+      {"structured", s.structured},
+      {"Q", s.Q.size() ? nlohmann::json(std::vector<double>(s.Q.data(), s.Q.data() + s.Q.size()))
+                       : nlohmann::json(nullptr)}};
   const sim::EkfOptions& e = config.ekf;
   j["ekf"] = {{"variant", e.variant == sim::EkfVariant::Paper ? "paper" : "consistent"},
               {"q", e.q},

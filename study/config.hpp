@@ -41,6 +41,9 @@ struct SynthesisSettings {
   bool P_at_least_identity = false;  ///< paper normalization P ⪰ I
   std::optional<double> kappa;       ///< paper gain bound ‖Yᵢ‖₂ ≤ κ
   bool structured = false;  ///< Φ = Gφ acting on the acceleration rows only (G = [e₂ e₄])
+  /// Performance weight Q of the paper formulation (symmetric positive definite, 4×4);
+  /// empty: identity.
+  Eigen::MatrixXd Q;
 };
 
 /// [campaign] and [metrics]: what a Monte Carlo campaign runs.
@@ -62,6 +65,9 @@ struct Config {
   sim::ArmParameters arm;
   /// Vertex configurations (rad). Default: hanging (0, 0) and raised (π/4, π/4).
   std::vector<Eigen::Vector2d> operating_points;
+  /// User-given nominal vertex matrices ([polytope] A = [A₁, A₂, ...], each 4×4 rows);
+  /// when present they replace the arm's linearizations (one per operating point).
+  std::vector<sim::StateMatrix> user_vertices;
   CampaignSettings campaign;
   SynthesisSettings synthesis;
   sim::EkfOptions ekf;

@@ -23,6 +23,7 @@ synthesis::BoxDomain state_box() {
 }  // namespace
 
 std::vector<sim::StateMatrix> nominal_vertices(const Config& config) {
+  if (!config.user_vertices.empty()) return config.user_vertices;
   sim::Arm arm(config.arm);
   std::vector<sim::StateMatrix> vertices;
   for (const Eigen::Vector2d& q : config.operating_points) vertices.push_back(arm.linearize(q).A);
@@ -130,6 +131,7 @@ synthesis::SynthesisProblem make_problem(const Config& config, Measurement measu
     G(3, 1) = 1;
     problem.G = G;
   }
+  problem.Q = s.Q;
   problem.P_at_least_identity = s.P_at_least_identity;
   problem.kappa = s.kappa;
   return problem;
@@ -169,6 +171,7 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   const std::vector<sim::StateMatrix> vertices = nominal_vertices(config);
   setup.A1 = vertices[0];
   setup.A2 = vertices[1];
+  setup.vertices_from_arm = config.user_vertices.empty();
   setup.L1 = observer.L1;
   setup.L2 = observer.L2;
   setup.gamma = observer.gamma;

@@ -23,6 +23,12 @@ struct RegressionDrift : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The results database could not be written mid-run (disk full, read-only file system);
+/// the blocks committed before are intact (exit 1).
+struct StorageFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// A campaign stopped by SIGINT/SIGTERM after committing its finished blocks (exit 130).
 struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}

@@ -131,7 +131,7 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
     // closed-form Jacobian (checked against Simbody's linearization in tests/sim) is used
     // for speed; an unperturbed arm keeps the nominal (Simbody) vertices bit for bit.
     sim::NlpvModel truth = nominal;
-    if (!same_arm(true_arm, setup.nominal_arm)) {
+    if (setup.vertices_from_arm && !same_arm(true_arm, setup.nominal_arm)) {
       const sim::ClosedFormArm closed_form(true_arm);
       truth.A1 = closed_form.linearize_at_rest(setup.operating_points[0]).A;
       truth.A2 = closed_form.linearize_at_rest(setup.operating_points[1]).A;

@@ -59,6 +59,10 @@ struct TrialSetup {
   std::array<sim::Vector2d, 2> operating_points;
   /// Nominal vertices (estimators' model and, for nlpv without payload change, the plant).
   sim::StateMatrix A1 = sim::StateMatrix::Zero(), A2 = sim::StateMatrix::Zero();
+  /// True when A1, A2 are the arm's linearizations (then an nlpv trial's true vertices
+  /// follow its sampled arm); false for user-given vertices, which payload changes cannot
+  /// move (only ΔA perturbs them).
+  bool vertices_from_arm = true;
   /// Certified observer gains for the scenario's C (4 × p each).
   sim::GainMatrix L1, L2;
   double gamma = 0;
