@@ -1,6 +1,5 @@
 #include "synthesis/ipopt_lmi_solver.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
@@ -24,49 +23,6 @@ using Clock = std::chrono::steady_clock;
 std::mutex& ipopt_mutex() {
   static std::mutex mutex;
   return mutex;
-}
-
-// A factorization of the barrier Hessian that survives its ill-conditioning near the optimum
-// (condition numbers ~1/τ²): symmetric Jacobi scaling D⁻¹ᐟ² H D⁻¹ᐟ² with D = diag(H), then
-// Cholesky (blocked, fast), falling back to pivoted LDLᵀ. ok() is false when H is not
-// numerically positive definite.
-class HessianFactor {
- public:
-  explicit HessianFactor(const Eigen::MatrixXd& H)
-      : d_(H.diagonal().cwiseMax(std::numeric_limits<double>::min()).cwiseSqrt().cwiseInverse()) {
-    if (!(H.diagonal().array() > 0.0).all() || !H.allFinite()) return;
-    const Eigen::MatrixXd scaled = d_.asDiagonal() * H * d_.asDiagonal();
-    llt_.compute(scaled);
-    if (llt_.info() == Eigen::Success) {
-      ok_ = true;
-      return;
-    }
-    use_ldlt_ = true;
-    ldlt_.compute(scaled);
-    ok_ = ldlt_.info() == Eigen::Success && (ldlt_.vectorD().array() > 0.0).all();
-  }
-  bool ok() const { return ok_; }
-  /// H⁻¹ b.
-  Eigen::VectorXd solve(const Eigen::VectorXd& b) const {
-    const Eigen::VectorXd scaled = d_.asDiagonal() * b;
-    return d_.asDiagonal() *
-           (use_ldlt_ ? Eigen::VectorXd(ldlt_.solve(scaled)) : Eigen::VectorXd(llt_.solve(scaled)));
-  }
-
- private:
-  Eigen::VectorXd d_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
-  Eigen::LDLT<Eigen::MatrixXd> ldlt_;
-  bool use_ldlt_ = false;
-  bool ok_ = false;
-};
-
-// Newton decrement δ(x) = sqrt(∇φ_τᵀ ∇²φ_τ⁻¹ ∇φ_τ / τ) of the self-concordant φ_τ/τ;
-// +inf when the Hessian is not numerically positive definite.
-double newton_decrement(const Eigen::VectorXd& g, const HessianFactor& H, double tau) {
-  if (!H.ok()) return std::numeric_limits<double>::infinity();
-  const double squared = g.dot(H.solve(g)) / tau;
-  return std::sqrt(std::max(0.0, squared));
 }
 
 // One centering problem for Ipopt: minimize φ_τ(x) over x, no constraints, no bounds. The
@@ -107,7 +63,7 @@ class CenteringNlp final : public Ipopt::TNLP {
     n = static_cast<Ipopt::Index>(start_.size());
     m = 0;
     nnz_jac_g = 0;
-    nnz_h_lag = n * (n + 1) / 2;
+    nnz_h_lag = static_cast<Ipopt::Index>(barrier_.hessian_rows().size());
     index_style = C_STYLE;
     return true;
   }
@@ -157,22 +113,15 @@ class CenteringNlp final : public Ipopt::TNLP {
               Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* iRow,
               Ipopt::Index* jCol, Ipopt::Number* values) override {
     if (values == nullptr) {
-      Ipopt::Index k = 0;
-      for (Ipopt::Index i = 0; i < n; ++i) {
-        for (Ipopt::Index j = 0; j <= i; ++j, ++k) {
-          iRow[k] = i;
-          jCol[k] = j;
-        }
-      }
+      std::copy(barrier_.hessian_rows().begin(), barrier_.hessian_rows().end(), iRow);
+      std::copy(barrier_.hessian_cols().begin(), barrier_.hessian_cols().end(), jCol);
       return true;
     }
     if (!Load(n, x, new_x)) return false;
-    const Eigen::MatrixXd H = barrier_.Hessian(tau_);
-    last_decrement_ = newton_decrement(barrier_.Gradient(tau_), HessianFactor(H), tau_);
-    Ipopt::Index k = 0;
-    for (Ipopt::Index i = 0; i < n; ++i) {
-      for (Ipopt::Index j = 0; j <= i; ++j, ++k) values[k] = obj_factor * H(i, j);
-    }
+    const std::vector<double>& H = barrier_.BarrierHessianValues();
+    last_decrement_ = barrier_.NewtonDecrement(tau_);
+    const double scale = obj_factor * tau_;
+    for (size_t k = 0; k < H.size(); ++k) values[k] = scale * H[k];
     return true;
   }
 
@@ -347,8 +296,7 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
     }
     barrier.SetPoint(x);
     const Eigen::VectorXd g = barrier.Gradient(tau);
-    const HessianFactor H(barrier.Hessian(tau));
-    const double delta = newton_decrement(g, H, tau);
+    const double delta = barrier.NewtonDecrement(tau);
     // Gap bound at an approximate central point (Nesterov–Nemirovski): for δ < 1,
     // cᵀx − p* <= τ(ν + (δ + √ν)δ/(1 − δ)) with ν = Σ size_k.
     const double gap = delta < 1.0
@@ -414,17 +362,18 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
     // step β (tried from 3× the last one down by 2× per try, within [1.2, 10⁴]) whose predicted
     // point is strictly feasible and has Newton decrement <= kPredictedDecrement for τ/β, so
     // that Ipopt re-centers in a few Newton steps. Without an acceptable β: τ/2, no predictor.
+    // The accepted point stays loaded in the barrier, so Ipopt's first Hessian is the one
+    // computed here.
     constexpr double kPredictedDecrement = 1.5;
     bool predicted = false;
-    if (H.ok()) {
-      const Eigen::VectorXd tangent = -H.solve(c);
+    Eigen::VectorXd tangent = c;
+    if (barrier.SolveHessian(tau, tangent)) {
+      tangent = -tangent;
       for (double b = std::min(1e4, 3.0 * beta); b >= 1.2 && !predicted; b /= 2.0) {
         const Eigen::VectorXd candidate = x + (1.0 - 1.0 / b) * tangent;
         if (!barrier.SetPoint(candidate)) continue;
         const double candidate_tau = tau / b;
-        const HessianFactor candidate_H(barrier.Hessian(candidate_tau));
-        if (newton_decrement(barrier.Gradient(candidate_tau), candidate_H, candidate_tau) <=
-            kPredictedDecrement) {
+        if (barrier.NewtonDecrement(candidate_tau) <= kPredictedDecrement) {
           x = candidate;
           tau = candidate_tau;
           beta = b;
@@ -560,6 +509,9 @@ LmiSolution solve_lmi(const LmiProblem& lmi, const SolverOptions& options) {
   ipopt_options->SetStringValue("hessian_approximation", "exact");
   ipopt_options->SetStringValue("nlp_scaling_method", "none");
   ipopt_options->SetStringValue("linear_solver", "mumps");
+  // One linear solve per Newton step unless the residual asks for refinement: each MUMPS call
+  // has a fixed overhead comparable to factoring a small Hessian.
+  ipopt_options->SetIntegerValue("min_refinement_steps", 0);
   // Centering ends on the Newton decrement (CenteringNlp); Ipopt's own test is a backstop.
   ipopt_options->SetNumericValue("tol", 1e-14);
   ipopt_options->SetNumericValue("acceptable_tol", 1e-14);

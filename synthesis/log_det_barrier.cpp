@@ -1,17 +1,84 @@
 #include "synthesis/log_det_barrier.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace hinfmc::synthesis {
+namespace {
+
+// Offset of column b in the packed lower triangle (column by column) of an m×m matrix.
+inline int packed_column(int m, int b) {
+  return b * m - b * (b - 1) / 2;
+}
+
+}  // namespace
 
 LogDetBarrier::LogDetBarrier(const LmiProblem& lmi, double margin)
     : lmi_(lmi), margin_(margin), c_(lmi.objective()) {
+  const int n = lmi.num_variables();
   for (const LmiBlock& block : lmi.blocks()) degree_ += block.size;
   R_.resize(lmi.blocks().size());
+
+  // The pattern: rows of every column, from the pairs of terms of each block.
+  std::vector<std::vector<int>> rows_of(static_cast<size_t>(n));
+  for (int j = 0; j < n; ++j) rows_of[static_cast<size_t>(j)].push_back(j);
+  for (const LmiBlock& block : lmi.blocks()) {
+    for (size_t a = 0; a < block.terms.size(); ++a) {
+      for (size_t b = 0; b < a; ++b) {  // Terms are sorted by variable: row > col.
+        rows_of[static_cast<size_t>(block.terms[b].variable)].push_back(block.terms[a].variable);
+      }
+    }
+  }
+  std::vector<int> column_start(static_cast<size_t>(n) + 1, 0);
+  for (int j = 0; j < n; ++j) {
+    std::vector<int>& rows = rows_of[static_cast<size_t>(j)];
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    column_start[static_cast<size_t>(j) + 1] =
+        column_start[static_cast<size_t>(j)] + static_cast<int>(rows.size());
+    for (int i : rows) {
+      hessian_rows_.push_back(i);
+      hessian_cols_.push_back(j);
+    }
+  }
+  auto slot = [&](int row, int col) {
+    const std::vector<int>& rows = rows_of[static_cast<size_t>(col)];
+    return column_start[static_cast<size_t>(col)] +
+           static_cast<int>(std::lower_bound(rows.begin(), rows.end(), row) - rows.begin());
+  };
+  for (int j = 0; j < n; ++j) diagonal_slots_.push_back(slot(j, j));
+  for (const LmiBlock& block : lmi.blocks()) {
+    BlockSlots slots;
+    for (size_t a = 0; a < block.terms.size(); ++a) {
+      for (size_t b = 0; b <= a; ++b) {
+        slots.slots.push_back(slot(block.terms[a].variable, block.terms[b].variable));
+      }
+    }
+    block_slots_.push_back(std::move(slots));
+  }
+  hessian_.assign(hessian_rows_.size(), 0.0);
+
+  // The sparse matrix of the scaled Hessian has exactly this pattern; its ordering and
+  // elimination tree are computed once.
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(hessian_rows_.size());
+  for (size_t s = 0; s < hessian_rows_.size(); ++s) {
+    triplets.emplace_back(hessian_rows_[s], hessian_cols_[s], 1.0);
+  }
+  scaled_.resize(n, n);
+  scaled_.setFromTriplets(triplets.begin(), triplets.end());
+  scaled_.makeCompressed();
+  if (n > 0) sparse_llt_.analyzePattern(scaled_);
 }
 
 bool LogDetBarrier::SetPoint(const Eigen::VectorXd& x) {
+  if (loaded_ && x.size() == x_.size() && x == x_) return true;
   x_ = x;
+  loaded_ = false;
+  have_traces_ = false;
+  have_hessian_ = false;
+  have_factor_ = false;
   log_det_ = 0.0;
   for (size_t k = 0; k < lmi_.blocks().size(); ++k) {
     const LmiBlock& block = lmi_.blocks()[k];
@@ -26,15 +93,17 @@ bool LogDetBarrier::SetPoint(const Eigen::VectorXd& x) {
     R_[k] =
         L.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(block.size, block.size));
   }
-  return std::isfinite(log_det_);
+  loaded_ = std::isfinite(log_det_);
+  return loaded_;
 }
 
 double LogDetBarrier::Value(double tau) const {
   return c_.dot(x_) - tau * log_det_;
 }
 
-Eigen::VectorXd LogDetBarrier::Gradient(double tau) const {
-  Eigen::VectorXd g = c_;
+void LogDetBarrier::ComputeTraces() const {
+  if (have_traces_) return;
+  traces_ = Eigen::VectorXd::Zero(c_.size());
   for (size_t k = 0; k < lmi_.blocks().size(); ++k) {
     const Eigen::MatrixXd W = R_[k].transpose() * R_[k];
     for (const LmiTerm& term : lmi_.blocks()[k].terms) {
@@ -42,59 +111,148 @@ Eigen::VectorXd LogDetBarrier::Gradient(double tau) const {
       for (const SymmetricEntry& e : term.entries) {
         trace += (e.row == e.col ? 1.0 : 2.0) * e.value * W(e.row, e.col);
       }
-      g(term.variable) += tau * trace;
+      traces_(term.variable) += trace;
     }
   }
-  return g;
+  have_traces_ = true;
 }
 
-Eigen::MatrixXd LogDetBarrier::Hessian(double tau) const {
-  const int n = lmi_.num_variables();
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+Eigen::VectorXd LogDetBarrier::Gradient(double tau) const {
+  ComputeTraces();
+  return c_ + tau * traces_;
+}
+
+void LogDetBarrier::ComputeHessian() const {
+  if (have_hessian_) return;
+  std::fill(hessian_.begin(), hessian_.end(), 0.0);
+  Eigen::MatrixXd gram;
   for (size_t k = 0; k < lmi_.blocks().size(); ++k) {
     const LmiBlock& block = lmi_.blocks()[k];
     const int m = block.size;
     const Eigen::MatrixXd& R = R_[k];
-    // Column t of V is svec(R F_kj Rᵀ) for the t-th term: the lower triangle column by column,
-    // off-diagonal entries times √2, so that svec(A)ᵀsvec(B) = ⟨A, B⟩_F. R is lower
-    // triangular, so column i of R is zero above row i.
+    // Column t of packed_ is svec(R F_kj Rᵀ) for the t-th term: the lower triangle column by
+    // column, off-diagonal entries times √2 (applied at the end), so that svec(A)ᵀsvec(B) =
+    // ⟨A, B⟩_F. Column i of R (= r_i) is zero above row i, so an entry at (i, l), i <= l,
+    // touches columns b >= i only.
     const int packed = m * (m + 1) / 2;
-    Eigen::MatrixXd V =
-        Eigen::MatrixXd::Zero(packed, static_cast<Eigen::Index>(block.terms.size()));
-    for (size_t t = 0; t < block.terms.size(); ++t) {
-      double* v = V.col(static_cast<Eigen::Index>(t)).data();
-      for (const SymmetricEntry& e : block.terms[t].entries) {
-        // F has e.value at (i, l) and (l, i): R F Rᵀ gains value·(r_i r_lᵀ + r_l r_iᵀ).
+    const auto terms = static_cast<Eigen::Index>(block.terms.size());
+    packed_.setZero(packed, terms);
+    for (Eigen::Index t = 0; t < terms; ++t) {
+      double* v = packed_.col(t).data();
+      for (const SymmetricEntry& e : block.terms[static_cast<size_t>(t)].entries) {
         const int i = e.row;
         const int l = e.col;
         const double* ri = R.col(i).data();
-        const double* rl = R.col(l).data();
-        const double w = i == l ? e.value : 2.0 * e.value;  // Diagonal: value·r_i r_iᵀ.
-        for (int b = 0, offset = 0; b < m; offset += m - b, ++b) {
-          // Entries (a, b), a >= b, of the symmetric update; nonzero only for b >= i (or l).
-          const double rib = ri[b];
-          const double rlb = rl[b];
-          if (rib == 0.0 && rlb == 0.0) continue;
-          for (int a = b; a < m; ++a) {
-            const double update = i == l ? w * ri[a] * rib : 0.5 * w * (ri[a] * rlb + rl[a] * rib);
-            v[offset + a - b] += a == b ? update : M_SQRT2 * update;
+        if (i == l) {  // value·r_i r_iᵀ.
+          for (int b = i; b < m; ++b) {
+            const double s = e.value * ri[b];
+            double* column = v + packed_column(m, b) - b;
+            for (int a = b; a < m; ++a) column[a] += s * ri[a];
+          }
+        } else {  // value·(r_i r_lᵀ + r_l r_iᵀ); r_l is zero above row l > i.
+          const double* rl = R.col(l).data();
+          for (int b = i; b < l; ++b) {
+            const double s = e.value * ri[b];
+            double* column = v + packed_column(m, b) - b;
+            for (int a = l; a < m; ++a) column[a] += s * rl[a];
+          }
+          for (int b = l; b < m; ++b) {
+            const double si = e.value * ri[b];
+            const double sl = e.value * rl[b];
+            double* column = v + packed_column(m, b) - b;
+            for (int a = b; a < m; ++a) column[a] += sl * ri[a] + si * rl[a];
           }
         }
       }
     }
-    Eigen::MatrixXd gram(V.cols(), V.cols());
-    gram.setZero();
-    gram.selfadjointView<Eigen::Lower>().rankUpdate(V.transpose());
-    for (Eigen::Index a = 0; a < V.cols(); ++a) {
-      const int i = block.terms[static_cast<size_t>(a)].variable;
-      for (Eigen::Index b = 0; b <= a; ++b) {
-        const int j = block.terms[static_cast<size_t>(b)].variable;
-        H(i, j) += tau * gram(a, b);
-        if (i != j) H(j, i) += tau * gram(a, b);
-      }
+    for (int b = 0; b < m; ++b) {
+      const int start = packed_column(m, b);
+      packed_.middleRows(start + 1, m - b - 1) *= M_SQRT2;
+    }
+    gram.setZero(terms, terms);
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(packed_.transpose());
+    const std::vector<int>& slots = block_slots_[k].slots;
+    size_t index = 0;
+    for (Eigen::Index a = 0; a < terms; ++a) {
+      for (Eigen::Index b = 0; b <= a; ++b, ++index)
+        hessian_[static_cast<size_t>(slots[index])] += gram(a, b);
     }
   }
+  have_hessian_ = true;
+}
+
+const std::vector<double>& LogDetBarrier::BarrierHessianValues() const {
+  ComputeHessian();
+  return hessian_;
+}
+
+Eigen::MatrixXd LogDetBarrier::Hessian(double tau) const {
+  ComputeHessian();
+  const auto n = static_cast<Eigen::Index>(c_.size());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (size_t s = 0; s < hessian_.size(); ++s) {
+    H(hessian_rows_[s], hessian_cols_[s]) = tau * hessian_[s];
+    H(hessian_cols_[s], hessian_rows_[s]) = tau * hessian_[s];
+  }
   return H;
+}
+
+// The barrier Hessian is ill-conditioned near the optimum (condition numbers ~1/τ²): symmetric
+// Jacobi scaling D⁻¹ᐟ² H D⁻¹ᐟ² with D = diag(H), then sparse Cholesky, falling back to a dense
+// pivoted LDLᵀ.
+void LogDetBarrier::FactorHessian() const {
+  if (have_factor_) return;
+  ComputeHessian();
+  have_factor_ = true;
+  factor_ok_ = false;
+  factor_dense_ = false;
+  use_ldlt_ = false;
+  const auto n = static_cast<Eigen::Index>(c_.size());
+  jacobi_.resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double d = hessian_[static_cast<size_t>(diagonal_slots_[static_cast<size_t>(j)])];
+    if (!(d > 0.0) || !std::isfinite(d)) return;
+    jacobi_(j) = 1.0 / std::sqrt(d);
+  }
+  double* values = scaled_.valuePtr();
+  for (size_t s = 0; s < hessian_.size(); ++s) {
+    values[s] = hessian_[s] * jacobi_(hessian_rows_[s]) * jacobi_(hessian_cols_[s]);
+    if (!std::isfinite(values[s])) return;
+  }
+  sparse_llt_.factorize(scaled_);
+  if (sparse_llt_.info() == Eigen::Success) {
+    factor_ok_ = true;
+    return;
+  }
+  factor_dense_ = true;
+  const Eigen::MatrixXd lower(scaled_);
+  const Eigen::MatrixXd dense = lower.selfadjointView<Eigen::Lower>();
+  dense_llt_.compute(dense);
+  if (dense_llt_.info() == Eigen::Success) {
+    factor_ok_ = true;
+    return;
+  }
+  use_ldlt_ = true;
+  dense_ldlt_.compute(dense);
+  factor_ok_ = dense_ldlt_.info() == Eigen::Success && (dense_ldlt_.vectorD().array() > 0.0).all();
+}
+
+bool LogDetBarrier::SolveHessian(double tau, Eigen::VectorXd& v) const {
+  FactorHessian();
+  if (!factor_ok_) return false;
+  const Eigen::VectorXd scaled = jacobi_.cwiseProduct(v);
+  const Eigen::VectorXd solved = !factor_dense_ ? Eigen::VectorXd(sparse_llt_.solve(scaled))
+                                 : use_ldlt_    ? Eigen::VectorXd(dense_ldlt_.solve(scaled))
+                                                : Eigen::VectorXd(dense_llt_.solve(scaled));
+  v = jacobi_.cwiseProduct(solved) / tau;
+  return true;
+}
+
+double LogDetBarrier::NewtonDecrement(double tau) const {
+  const Eigen::VectorXd g = Gradient(tau);
+  Eigen::VectorXd step = g;
+  if (!SolveHessian(tau, step)) return std::numeric_limits<double>::infinity();
+  return std::sqrt(std::max(0.0, g.dot(step) / tau));
 }
 
 }  // namespace hinfmc::synthesis

@@ -13,12 +13,21 @@
 // At a minimizer x(τ), Z_k = τ W_k ⪰ 0 is dual feasible up to the gradient residual and the
 // duality gap is τ Σ_k size_k, which is what the path-following solver drives to zero.
 //
-// Thread safety: an instance caches the factorizations of the last point; use one instance per
-// thread.
+// Sparsity: ∂²φ/∂x_i∂x_j can only be nonzero when x_i and x_j appear in a common block (the
+// gains Y_i of different vertices never do), so the Hessian is kept in that fixed pattern and
+// factored by a sparse Cholesky whose ordering is computed once. The τ-independent parts
+// (Σ_k tr(W_k F_kj), the barrier Hessian ∇²(−Σ log det G_k) and its factorization) are computed
+// at most once per loaded point, when first asked for, so that they can be shared by every τ
+// and by every caller at the same point.
+//
+// Thread safety: an instance caches the factorizations of the last point (also from const
+// member functions); use one instance per thread.
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <vector>
 
 #include "synthesis/lmi.hpp"
@@ -31,7 +40,8 @@ class LogDetBarrier {
   LogDetBarrier(const LmiProblem& lmi, double margin);
 
   /// Loads x: factors every G_k(x). Returns false when some G_k(x) is not positive definite
-  /// (x outside the domain); the other accessors then must not be called.
+  /// (x outside the domain); the other accessors then must not be called. Loading the point
+  /// that is already loaded costs a comparison and keeps every cached quantity.
   bool SetPoint(const Eigen::VectorXd& x);
 
   /// Σ_k log det G_k(x) at the loaded point.
@@ -43,19 +53,67 @@ class LogDetBarrier {
   /// ∇²φ_τ at the loaded point (dense, symmetric).
   Eigen::MatrixXd Hessian(double tau) const;
 
+  /// The structural nonzeros of ∇²φ_τ in its lower triangle, column by column (rows ascending
+  /// within a column): every diagonal entry and every pair of variables sharing a block.
+  const std::vector<int>& hessian_rows() const { return hessian_rows_; }
+  const std::vector<int>& hessian_cols() const { return hessian_cols_; }
+  /// ∇²(−Σ_k log det G_k) at the loaded point, entry by entry of the pattern above
+  /// (∇²φ_τ is τ times this).
+  const std::vector<double>& BarrierHessianValues() const;
+
+  /// Newton decrement δ = sqrt(∇φ_τᵀ ∇²φ_τ⁻¹ ∇φ_τ / τ) of the self-concordant φ_τ/τ at the loaded
+  /// point; +inf when the Hessian is not numerically positive definite.
+  double NewtonDecrement(double tau) const;
+  /// ∇²φ_τ⁻¹ v at the loaded point; false (v untouched) when the Hessian is not numerically
+  /// positive definite.
+  bool SolveHessian(double tau, Eigen::VectorXd& v) const;
+
   /// Σ_k size_k: the duality gap of an exact central point is τ times this.
   int barrier_degree() const { return degree_; }
   const Eigen::VectorXd& objective() const { return c_; }
   const Eigen::VectorXd& point() const { return x_; }
 
  private:
+  // Per block: the slot in the Hessian pattern of every pair (a, b), b <= a, of its terms,
+  // stored at a(a+1)/2 + b.
+  struct BlockSlots {
+    std::vector<int> slots;
+  };
+
+  void ComputeTraces() const;
+  void ComputeHessian() const;
+  void FactorHessian() const;
+
   const LmiProblem& lmi_;
   double margin_;
   Eigen::VectorXd c_;
   int degree_ = 0;
+  std::vector<int> hessian_rows_;
+  std::vector<int> hessian_cols_;
+  std::vector<BlockSlots> block_slots_;
+  std::vector<int> diagonal_slots_;  // Slot of (j, j) for every variable j.
+
+  // The loaded point.
   Eigen::VectorXd x_;
+  bool loaded_ = false;
   double log_det_ = 0.0;
   std::vector<Eigen::MatrixXd> R_;  // R_k = L_k⁻¹ (lower triangular), per block.
+
+  // Lazily computed at the loaded point (see the file comment).
+  mutable bool have_traces_ = false;
+  mutable Eigen::VectorXd traces_;  // Σ_k tr(W_k F_kj).
+  mutable bool have_hessian_ = false;
+  mutable std::vector<double> hessian_;
+  mutable bool have_factor_ = false;
+  mutable bool factor_ok_ = false;
+  mutable bool factor_dense_ = false;  // A dense fallback is in use: LLT, else pivoted LDLT.
+  mutable bool use_ldlt_ = false;
+  mutable Eigen::VectorXd jacobi_;              // D⁻¹ᐟ² with D = diag of the barrier Hessian.
+  mutable Eigen::SparseMatrix<double> scaled_;  // D⁻¹ᐟ² H D⁻¹ᐟ², lower triangle, fixed pattern.
+  mutable Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> sparse_llt_;
+  mutable Eigen::LLT<Eigen::MatrixXd> dense_llt_;
+  mutable Eigen::LDLT<Eigen::MatrixXd> dense_ldlt_;
+  mutable Eigen::MatrixXd packed_;  // Scratch: the svec(V_kj) of one block, column by column.
 };
 
 }  // namespace hinfmc::synthesis
