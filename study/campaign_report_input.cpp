@@ -13,6 +13,7 @@
 namespace hinfmc::study {
 
 reports::ReportInput read_report_input(Database& db) {
+  // Tables come from the summary (all trials); the per-trial rows feed only the figures.
   reports::ReportInput input;
   input.summary = summarize_campaign(db);
   const CampaignRecord campaign = read_campaign(db);
@@ -23,8 +24,9 @@ reports::ReportInput read_report_input(Database& db) {
     Statement s(db,
                 "SELECT m.trial, m.plant, m.scenario, m.estimator, m.state, t.payload, "
                 "t.delta_a_norm, m.rmse, m.nrmse, m.r2 FROM metrics m JOIN trials t ON t.trial = "
-                "m.trial AND t.plant = m.plant AND t.scenario = m.scenario ORDER BY m.trial, "
-                "m.plant, m.scenario, m.estimator, m.state");
+                "m.trial AND t.plant = m.plant AND t.scenario = m.scenario WHERE m.trial < ? "
+                "ORDER BY m.trial, m.plant, m.scenario, m.estimator, m.state");
+    s.bind(1, kReportFigureTrials);
     while (s.step()) {
       reports::MetricRow row;
       row.trial = s.integer(0);

@@ -5,13 +5,17 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "study/design.hpp"
 #include "study/errors.hpp"
@@ -141,6 +145,76 @@ class Progress {
   std::int64_t total_, done_, start_done_;
   bool enabled_;
   std::chrono::steady_clock::time_point start_;
+};
+
+/// Commits blocks on its own thread, in the order they were pushed; at most two blocks wait.
+/// The store and the progress line are touched only by this thread until finish().
+class BlockWriter {
+ public:
+  BlockWriter(ResultStore& store, Progress& progress, std::size_t items_per_trial)
+      : store_(store),
+        progress_(progress),
+        items_per_trial_(std::max<std::size_t>(1, items_per_trial)),
+        thread_([this] { loop(); }) {}
+  ~BlockWriter() {
+    if (thread_.joinable()) finish();
+  }
+  void push(std::vector<TrialRecord> records) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    space_.wait(lock, [this] { return queue_.size() < 2 || !error_.empty(); });
+    if (!error_.empty()) return;
+    queue_.push_back(std::move(records));
+    ready_.notify_one();
+  }
+  bool failed() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return !error_.empty();
+  }
+  /// Commits what is queued, stops the thread, and returns the first error ("" when none).
+  std::string finish() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      closing_ = true;
+    }
+    ready_.notify_one();
+    thread_.join();
+    return error_;
+  }
+
+ private:
+  void loop() {
+    for (;;) {
+      std::vector<TrialRecord> records;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        ready_.wait(lock, [this] { return !queue_.empty() || closing_; });
+        if (queue_.empty()) return;
+        records = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      try {
+        store_.write_block(records);
+        progress_.advance(static_cast<std::int64_t>(records.size() / items_per_trial_));
+      } catch (const std::exception& error) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        error_ = error.what();
+        queue_.clear();
+        space_.notify_all();
+        return;
+      }
+      space_.notify_all();
+    }
+  }
+
+  ResultStore& store_;
+  Progress& progress_;
+  std::size_t items_per_trial_;
+  std::mutex mutex_;
+  std::condition_variable ready_, space_;
+  std::deque<std::vector<TrialRecord>> queue_;
+  bool closing_ = false;
+  std::string error_;
+  std::thread thread_;
 };
 
 }  // namespace
@@ -337,10 +411,21 @@ RunOutcome run_campaign(const Config& config, const RunOptions& options) {
     return records;
   };
 
+  // Rank 0 commits on a writer thread, so the OpenMP team computes block b + 1 while block b
+  // is written (SQLite inserts are otherwise a serial share of every block).
+  std::unique_ptr<BlockWriter> writer;
+  if (root) writer = std::make_unique<BlockWriter>(*store, progress, setups.size());
+  auto storage_failure = [&](const std::string& reason) {
+    return StorageFailure(db_path + ": cannot commit trials (" + reason + "); " +
+                          std::to_string(progress.done()) +
+                          " trials committed before are intact; fix the cause and continue "
+                          "with --resume");
+  };
   bool interrupted = false;
   for (std::int64_t b = 0; b < blocks; ++b) {
     const int owner = static_cast<int>(b % mpi.size());
     if (owner != mpi.rank() && !root) continue;
+    if (writer && writer->failed()) break;
     std::vector<TrialRecord> records;
     if (owner == mpi.rank())
       records = compute_block(b);
@@ -350,19 +435,17 @@ RunOutcome run_campaign(const Config& config, const RunOptions& options) {
       mpi.send(0, static_cast<int>(b + 1), serialize(records));
       continue;
     }
-    try {
-      store->write_block(records);
-    } catch (const std::exception& error) {
-      throw StorageFailure(db_path + ": cannot commit trials (" + error.what() + "); " +
-                           std::to_string(progress.done()) +
-                           " trials committed before are intact; fix the cause and continue "
-                           "with --resume");
-    }
-    progress.advance(
-        static_cast<std::int64_t>(records.size() / std::max<std::size_t>(1, setups.size())));
+    writer->push(std::move(records));
     if (g_interrupted && !mpi.active()) {
       interrupted = b + 1 < blocks;
       break;
+    }
+  }
+  if (writer) {
+    const std::string failure = writer->finish();
+    if (!failure.empty()) {
+      progress.finish();
+      throw storage_failure(failure);
     }
   }
   progress.finish();
