@@ -1,6 +1,7 @@
 # reports/: tables, figures (gnuplot), HTML. Reads results; never runs trials.
 add_library(hinfmc_reports
   campaign_report.cpp
+  document.cpp
   gnuplot.cpp
   report_figures.cpp
   report_tables.cpp

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
 
+#include "reports/document.hpp"
 #include "reports/report_figures.hpp"
 #include "reports/report_tables.hpp"
 
@@ -22,171 +22,6 @@ using detail::Case;
 using detail::FigureFile;
 using detail::number;
 using detail::significant;
-
-// ---- A small document model, rendered once as Markdown and once as HTML, so both pages
-// ---- carry the same content in the same order.
-
-struct Table {
-  std::string caption;
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-};
-
-struct Block {
-  enum class Kind { Heading, Paragraph, Table, Figure };
-  explicit Block(Kind k) : kind(k) {}
-  Kind kind;
-  int level = 0;
-  std::string text, id;
-  Table table;
-  FigureFile figure;
-  int figure_number = 0;
-};
-
-/// Backslash-escapes the characters CommonMark could read as markup (all are ASCII
-/// punctuation, which CommonMark allows to be escaped anywhere).
-std::string md_escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '\\' || c == '`' || c == '*' || c == '_' || c == '[' || c == ']' || c == '<' ||
-        c == '>' || c == '|' || c == '&' || c == '#')
-      out += '\\';
-    out += c == '\n' ? ' ' : c;
-  }
-  return out;
-}
-
-class Document {
- public:
-  void heading(int level, std::string text, std::string id = "") {
-    Block b{Block::Kind::Heading};
-    b.level = level;
-    b.text = std::move(text);
-    b.id = std::move(id);
-    blocks_.push_back(std::move(b));
-  }
-  void paragraph(std::string text) {
-    Block b{Block::Kind::Paragraph};
-    b.text = std::move(text);
-    blocks_.push_back(std::move(b));
-  }
-  void table(Table table) {
-    Block b{Block::Kind::Table};
-    b.table = std::move(table);
-    blocks_.push_back(std::move(b));
-  }
-  void figure(const FigureFile& figure) {
-    Block b{Block::Kind::Figure};
-    b.figure = figure;
-    b.figure_number = ++figures_;
-    blocks_.push_back(std::move(b));
-  }
-
-  std::string markdown() const {
-    std::ostringstream md;
-    for (const Block& b : blocks_) {
-      switch (b.kind) {
-        case Block::Kind::Heading:
-          md << std::string(b.level, '#') << ' ' << md_escape(b.text) << "\n\n";
-          break;
-        case Block::Kind::Paragraph:
-          md << md_escape(b.text) << "\n\n";
-          break;
-        case Block::Kind::Table: {
-          const Table& t = b.table;
-          if (!t.caption.empty()) md << "**" << md_escape(t.caption) << "**\n\n";
-          md << '|';
-          for (const auto& h : t.header) md << ' ' << md_escape(h) << " |";
-          md << "\n|";
-          for (std::size_t i = 0; i < t.header.size(); ++i) md << " --- |";
-          md << '\n';
-          for (const auto& row : t.rows) {
-            md << '|';
-            for (const auto& cell : row) md << ' ' << md_escape(cell) << " |";
-            md << '\n';
-          }
-          md << '\n';
-          break;
-        }
-        case Block::Kind::Figure:
-          md << "![" << md_escape(b.figure.alt) << "](fig/" << b.figure.stem << ".svg)\n\n"
-             << "*Figure " << b.figure_number << ". " << md_escape(b.figure.caption)
-             << "* (PNG: [fig/" << b.figure.stem << ".png](fig/" << b.figure.stem << ".png))\n\n";
-          break;
-      }
-    }
-    return md.str();
-  }
-
-  std::string html(const std::string& title) const {
-    std::ostringstream h;
-    h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-      << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-      << "<title>" << html_escape(title) << "</title>\n<style>\n"
-      << "body { font-family: system-ui, sans-serif; margin: 0 auto; max-width: 72rem; "
-         "padding: 1rem 2rem; line-height: 1.45; color: #222; }\n"
-      << "h1, h2, h3 { line-height: 1.2; }\nh2 { border-bottom: 1px solid #ccc; margin-top: "
-         "2.5rem; }\n"
-      << ".scroll { overflow-x: auto; margin: 0.8rem 0 1.4rem; }\n"
-      << "table { border-collapse: collapse; font-variant-numeric: tabular-nums; font-size: "
-         "0.9rem; }\n"
-      << "caption { text-align: left; font-weight: 600; padding-bottom: 0.3rem; }\n"
-      << "th, td { border: 1px solid #ccc; padding: 0.2rem 0.55rem; text-align: left; "
-         "vertical-align: top; }\n"
-      << "thead th { background: #f0f2f5; }\ntbody tr:nth-child(even) { background: #fafafa; "
-         "}\n"
-      << "figure { margin: 1.2rem 0 2rem; }\nfigure img { max-width: 100%; height: auto; "
-         "border: 1px solid #ddd; }\n"
-      << "figcaption { font-size: 0.9rem; color: #444; max-width: 60rem; }\n"
-      << "</style>\n</head>\n<body>\n<main>\n";
-    for (const Block& b : blocks_) {
-      switch (b.kind) {
-        case Block::Kind::Heading:
-          h << "<h" << b.level;
-          if (!b.id.empty()) h << " id=\"" << html_escape(b.id) << '"';
-          h << '>' << html_escape(b.text) << "</h" << b.level << ">\n";
-          break;
-        case Block::Kind::Paragraph:
-          h << "<p>" << html_escape(b.text) << "</p>\n";
-          break;
-        case Block::Kind::Table: {
-          const Table& t = b.table;
-          h << "<div class=\"scroll\">\n<table>\n";
-          if (!t.caption.empty()) h << "<caption>" << html_escape(t.caption) << "</caption>\n";
-          h << "<thead>\n<tr>";
-          for (const auto& header : t.header) h << "<th>" << html_escape(header) << "</th>";
-          h << "</tr>\n</thead>\n<tbody>\n";
-          for (const auto& row : t.rows) {
-            h << "<tr>";
-            for (const auto& cell : row) h << "<td>" << html_escape(cell) << "</td>";
-            h << "</tr>\n";
-          }
-          h << "</tbody>\n</table>\n</div>\n";
-          break;
-        }
-        case Block::Kind::Figure: {
-          const std::string stem = html_escape(b.figure.stem);
-          h << "<figure id=\"fig-" << stem << "\">\n<a href=\"fig/" << stem
-            << ".png\"><img src=\"fig/" << stem << ".svg\" alt=\"" << html_escape(b.figure.alt)
-            << '"';
-          if (b.figure.width > 0 && b.figure.height > 0)
-            h << " width=\"" << b.figure.width << "\" height=\"" << b.figure.height << '"';
-          h << "></a>\n<figcaption>Figure " << b.figure_number << ". "
-            << html_escape(b.figure.caption) << "</figcaption>\n</figure>\n";
-          break;
-        }
-      }
-    }
-    h << "</main>\n</body>\n</html>\n";
-    return h.str();
-  }
-
- private:
-  std::vector<Block> blocks_;
-  int figures_ = 0;
-};
-
-// ---- Content of the report.
 
 const OrderedJson& member(const OrderedJson& object, const char* key) {
   static const OrderedJson kNull;
@@ -458,7 +293,7 @@ void figure_section(Document& doc, const ReportInput& input, const std::vector<C
     bool representative = false;
     for (const FigureFile& f : figures)
       if (f.case_index == i) {
-        doc.figure(f);
+        doc.figure({f.stem, f.alt, f.caption, f.width, f.height});
         representative = representative || f.stem.rfind("series_", 0) == 0;
       }
     if (!representative) {
@@ -473,31 +308,6 @@ void figure_section(Document& doc, const ReportInput& input, const std::vector<C
 }
 
 }  // namespace
-
-std::string html_escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  return out;
-}
 
 void write_campaign_report(const ReportInput& input, const std::string& dir) {
   namespace fs = std::filesystem;

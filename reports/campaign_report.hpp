@@ -16,6 +16,10 @@
 #include <string>
 #include <vector>
 
+// The page model the report is built with; it declares html_escape(), which callers of this
+// header have always been able to use.
+#include "reports/document.hpp"
+
 namespace hinfmc::reports {
 
 using OrderedJson = nlohmann::ordered_json;
@@ -57,8 +61,5 @@ struct ReportInput {
 /// inside it). Existing report files are replaced atomically. Throws std::runtime_error
 /// when a file cannot be written or gnuplot fails.
 void write_campaign_report(const ReportInput& input, const std::string& dir);
-
-/// HTML-escapes text (&, <, >, ", ').
-std::string html_escape(const std::string& text);
 
 }  // namespace hinfmc::reports

@@ -1,123 +1,22 @@
 #include "reports/reproduction.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
-#include "reports/campaign_report.hpp"
+#include "reports/document.hpp"
 #include "reports/paper_tables_data.hpp"
 
 namespace hinfmc::reports {
 
 namespace {
-
-/// A minimal document model rendered both as Markdown and as self-contained HTML, so the
-/// two files always carry the same content.
-class Document {
- public:
-  void heading(int level, const std::string& text) {
-    blocks_.push_back({Kind::Heading, level, {text}, {}});
-  }
-  void paragraph(const std::string& text) { blocks_.push_back({Kind::Paragraph, 0, {text}, {}}); }
-  void bullets(const std::vector<std::string>& items) {
-    blocks_.push_back({Kind::Bullets, 0, items, {}});
-  }
-  void table(const std::vector<std::string>& header,
-             const std::vector<std::vector<std::string>>& rows) {
-    blocks_.push_back({Kind::Table, 0, header, rows});
-  }
-  void preformatted(const std::string& text) { blocks_.push_back({Kind::Pre, 0, {text}, {}}); }
-
-  std::string markdown() const {
-    std::ostringstream out;
-    for (const Block& b : blocks_) {
-      switch (b.kind) {
-        case Kind::Heading:
-          out << std::string(static_cast<std::size_t>(b.level), '#') << ' ' << b.text[0] << "\n\n";
-          break;
-        case Kind::Paragraph:
-          out << b.text[0] << "\n\n";
-          break;
-        case Kind::Bullets:
-          for (const std::string& item : b.text) out << "- " << item << '\n';
-          out << '\n';
-          break;
-        case Kind::Pre:
-          out << "```\n" << b.text[0] << "\n```\n\n";
-          break;
-        case Kind::Table:
-          out << '|';
-          for (const std::string& h : b.text) out << ' ' << h << " |";
-          out << "\n|";
-          for (std::size_t i = 0; i < b.text.size(); ++i) out << "---|";
-          out << '\n';
-          for (const auto& row : b.rows) {
-            out << '|';
-            for (const std::string& cell : row) out << ' ' << cell << " |";
-            out << '\n';
-          }
-          out << '\n';
-          break;
-      }
-    }
-    return out.str();
-  }
-
-  std::string html(const std::string& title) const {
-    std::ostringstream out;
-    out << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
-        << html_escape(title) << "</title>\n<style>\n"
-        << "body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;color:#222}"
-           "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
-           "th,td{border:1px solid #bbb;padding:.25em .5em;text-align:right}"
-           "th{background:#eef}td:first-child,th:first-child{text-align:left}"
-           "pre{background:#f6f6f6;padding:.5em;overflow-x:auto}\n"
-        << "</style>\n</head>\n<body>\n";
-    for (const Block& b : blocks_) {
-      switch (b.kind) {
-        case Kind::Heading:
-          out << "<h" << b.level << '>' << html_escape(b.text[0]) << "</h" << b.level << ">\n";
-          break;
-        case Kind::Paragraph:
-          out << "<p>" << html_escape(b.text[0]) << "</p>\n";
-          break;
-        case Kind::Bullets:
-          out << "<ul>\n";
-          for (const std::string& item : b.text) out << "<li>" << html_escape(item) << "</li>\n";
-          out << "</ul>\n";
-          break;
-        case Kind::Pre:
-          out << "<pre>" << html_escape(b.text[0]) << "</pre>\n";
-          break;
-        case Kind::Table:
-          out << "<table>\n<thead><tr>";
-          for (const std::string& h : b.text) out << "<th>" << html_escape(h) << "</th>";
-          out << "</tr></thead>\n<tbody>\n";
-          for (const auto& row : b.rows) {
-            out << "<tr>";
-            for (const std::string& cell : row) out << "<td>" << html_escape(cell) << "</td>";
-            out << "</tr>\n";
-          }
-          out << "</tbody>\n</table>\n";
-          break;
-      }
-    }
-    out << "</body>\n</html>\n";
-    return out.str();
-  }
-
- private:
-  enum class Kind { Heading, Paragraph, Bullets, Table, Pre };
-  struct Block {
-    Kind kind;
-    int level;
-    std::vector<std::string> text;
-    std::vector<std::vector<std::string>> rows;
-  };
-  std::vector<Block> blocks_;
-};
 
 std::string fmt(double value, const char* format = "%.4g") {
   if (!std::isfinite(value)) return "n/a";
@@ -146,7 +45,10 @@ const char* const kMetricLabels[3] = {"RMSE", "NRMSE (%)", "R²"};
 void reproduction_table(Document& doc, const OrderedJson& paper_table,
                         const ReproducedSettings& settings) {
   const std::string scenario = paper_table["scenario"];
-  std::vector<std::vector<std::string>> rows;
+  Table t{"",
+          {"State", "Metric", "H∞ paper", "H∞ seeded run", "H∞ MC mean ± 95 % CI", "H∞ inside",
+           "EKF paper", "EKF seeded run", "EKF MC mean ± 95 % CI", "EKF inside"},
+          {}};
   for (const auto& row : paper_table["rows"]) {
     const int state = row["state"];
     for (int m = 0; m < 3; ++m) {
@@ -168,12 +70,10 @@ void reproduction_table(Document& doc, const OrderedJson& paper_table,
                             ? (std::abs(paper - mean) <= ci ? "yes" : "no")
                             : "n/a");
       }
-      rows.push_back(cells);
+      t.rows.push_back(std::move(cells));
     }
   }
-  doc.table({"State", "Metric", "H∞ paper", "H∞ seeded run", "H∞ MC mean ± 95 % CI", "H∞ inside",
-             "EKF paper", "EKF seeded run", "EKF MC mean ± 95 % CI", "EKF inside"},
-            rows);
+  doc.table(std::move(t));
 }
 
 int count_inside(const OrderedJson& paper_table, const ReproducedSettings& settings, int& total) {
@@ -284,46 +184,47 @@ void write_reproduction(const ReproductionInput& in, const std::string& dir) {
                 lmi["solver"].value("status", "") +
                 ". Reason: " + lmi["solver"].value("reason", ""));
   if (lmi.contains("unboundedness") && lmi["unboundedness"].is_object()) {
-    std::vector<std::vector<std::string>> rows;
+    Table t{"", {"γ (certified feasible point)", "max ‖Lᵢ‖₂", "largest LMI eigenvalue"}, {}};
     const auto& u = lmi["unboundedness"];
     for (std::size_t i = 0; i < u["gamma"].size(); ++i)
-      rows.push_back({fmt(value_of(u["gamma"][i])), fmt(value_of(u["max_gain_norm"][i])),
-                      fmt(value_of(u["max_eigenvalue"][i]))});
-    doc.table({"γ (certified feasible point)", "max ‖Lᵢ‖₂", "largest LMI eigenvalue"}, rows);
+      t.rows.push_back({fmt(value_of(u["gamma"][i])), fmt(value_of(u["max_gain_norm"][i])),
+                        fmt(value_of(u["max_eigenvalue"][i]))});
+    doc.table(std::move(t));
   }
   {
-    std::vector<std::vector<std::string>> rows;
+    Table t{"", {"κ", "γ", "max ‖Lᵢ‖_F"}, {}};
     for (const auto& k : in.kappa_sweep)
-      rows.push_back({fmt(value_of(k["kappa"])), fmt(value_of(k["gamma"])),
-                      fmt(value_of(k["max_gain_norm"]))});
+      t.rows.push_back({fmt(value_of(k["kappa"])), fmt(value_of(k["gamma"])),
+                        fmt(value_of(k["max_gain_norm"]))});
     doc.paragraph(
         "With the normalization P ⪰ I and the gain bound ‖Yᵢ‖₂ ≤ κ (no disk) the "
         "problem is bounded and γ depends on κ — so the paper's γ∞ depends on a "
         "normalization it does not state:");
-    doc.table({"κ", "γ", "max ‖Lᵢ‖_F"}, rows);
+    doc.table(std::move(t));
   }
-  doc.paragraph(
-      "What the suite did: it refuses to \"solve\" LMI (21) unnormalized; the "
-      "paper-faithful settings add P ⪰ I and the disk region (so the Euler-sampled "
-      "observer is stable); the rigorous settings use the bounded-real LMI, in which "
-      "measurement noise enters through the gain (the Yᵢ column).");
+  doc.paragraph("What the suite did:");
+  doc.bullets({"it refuses to \"solve\" LMI (21) unnormalized;",
+               "the paper-faithful settings add P ⪰ I and the disk region (so the "
+               "Euler-sampled observer is stable);",
+               "the rigorous settings use the bounded-real LMI, in which measurement noise "
+               "enters through the gain (the Yᵢ column)."});
   // 3. EKF as printed.
   doc.heading(3, "3. The EKF Jacobian uses 0.1·cos while Φ = 0.5·sin; eq. (31) has no Bu");
   {
-    std::vector<std::vector<std::string>> rows;
+    Table t{"", {"Scenario", "State", "EKF as printed", "consistent EKF"}, {}};
     for (const char* scenario : {"paper-1", "paper-2"})
       for (int state = 1; state <= 4; ++state) {
         const OrderedJson* f = find_group(in.faithful.summary, scenario, "ekf", state, "rmse");
         const OrderedJson* r = find_group(in.rigorous.summary, scenario, "ekf", state, "rmse");
-        rows.push_back({scenario, "x" + std::to_string(state),
-                        f ? fmt(value_of((*f)["mean"])) : "n/a",
-                        r ? fmt(value_of((*r)["mean"])) : "n/a"});
+        t.rows.push_back({scenario, "x" + std::to_string(state),
+                          f ? fmt(value_of((*f)["mean"])) : "n/a",
+                          r ? fmt(value_of((*r)["mean"])) : "n/a"});
       }
     doc.paragraph(
         "The paper-faithful EKF implements eqs. (31)–(34) exactly as printed (a unit "
         "test pins the Jacobian and the missing Bu); the rigorous settings use the "
         "consistent EKF (exact Jacobian, Bu in the prediction). Mean EKF RMSE:");
-    doc.table({"Scenario", "State", "EKF as printed", "consistent EKF"}, rows);
+    doc.table(std::move(t));
   }
   // 4. Identical EKF columns.
   doc.heading(3, "4. The EKF RMSE columns of Tables 1 and 2 are identical");
@@ -331,41 +232,42 @@ void write_reproduction(const ReproductionInput& in, const std::string& dir) {
     const auto& t1 = paper["tables"][0]["rows"];
     const auto& t2 = paper["tables"][1]["rows"];
     int identical = 0;
-    std::vector<std::vector<std::string>> rows;
+    Table t{"", {"State", "paper Table 1", "paper Table 2", "ours, paper-1", "ours, paper-2"}, {}};
     for (std::size_t i = 0; i < t1.size(); ++i) {
       identical += t1[i]["rmse"][1] == t2[i]["rmse"][1];
       const OrderedJson* a =
           find_group(in.faithful.summary, "paper-1", "ekf", static_cast<int>(i + 1), "rmse");
       const OrderedJson* b =
           find_group(in.faithful.summary, "paper-2", "ekf", static_cast<int>(i + 1), "rmse");
-      rows.push_back({"x" + std::to_string(i + 1), fmt(t1[i]["rmse"][1].get<double>()),
-                      fmt(t2[i]["rmse"][1].get<double>()), a ? fmt(value_of((*a)["mean"])) : "n/a",
-                      b ? fmt(value_of((*b)["mean"])) : "n/a"});
+      t.rows.push_back({"x" + std::to_string(i + 1), fmt(t1[i]["rmse"][1].get<double>()),
+                        fmt(t2[i]["rmse"][1].get<double>()),
+                        a ? fmt(value_of((*a)["mean"])) : "n/a",
+                        b ? fmt(value_of((*b)["mean"])) : "n/a"});
     }
     doc.paragraph(std::to_string(identical) +
                   " of 4 EKF RMSE values are identical between the "
                   "paper's two tables although B and u differ; in our paper-faithful Monte Carlo "
                   "they differ:");
-    doc.table({"State", "paper Table 1", "paper Table 2", "ours, paper-1", "ours, paper-2"}, rows);
+    doc.table(std::move(t));
   }
   // 5. NRMSE vs RMSE.
   doc.heading(3, "5. NRMSE and RMSE disagree within one state");
   {
-    std::vector<std::vector<std::string>> rows;
+    Table t{"", {"Table", "State", "implied range from H∞", "implied range from EKF", "ratio"}, {}};
     for (const auto& table : paper["tables"])
       for (const auto& row : table["rows"]) {
         const double range_h = row["rmse"][0].get<double>() / row["nrmse"][0].get<double>() * 100;
         const double range_e = row["rmse"][1].get<double>() / row["nrmse"][1].get<double>() * 100;
-        rows.push_back({"Table " + table["table"].dump(), "x" + row["state"].dump(), fmt(range_h),
-                        fmt(range_e),
-                        fmt(std::max(range_h, range_e) / std::min(range_h, range_e), "%.3g")});
+        t.rows.push_back({"Table " + table["table"].dump(), "x" + row["state"].dump(), fmt(range_h),
+                          fmt(range_e),
+                          fmt(std::max(range_h, range_e) / std::min(range_h, range_e), "%.3g")});
       }
     doc.paragraph(
         "NRMSE = RMSE / (max x − min x) uses the true state's range, the same for both "
         "estimators, so RMSE/NRMSE must agree between the H∞ and EKF columns. The "
         "ranges implied by the paper's numbers (e.g. Table 1, x₂: H∞ 0.0581 → 2.15 %, "
         "EKF 0.1457 → 1.54 %):");
-    doc.table({"Table", "State", "implied range from H∞", "implied range from EKF", "ratio"}, rows);
+    doc.table(std::move(t));
     doc.paragraph(
         "hinfmc computes NRMSE from the same true trajectory for both estimators, so "
         "its implied ranges agree exactly (tested against the series in tests/study).");
