@@ -1,6 +1,11 @@
 #include "reports/gnuplot.hpp"
 
+#include <pthread.h>
+#include <signal.h>
+
+#include <csignal>
 #include <cstdio>
+#include <ctime>
 #include <stdexcept>
 
 namespace hinfmc::reports {
@@ -21,10 +26,16 @@ void plot(const std::string& script, const std::string& stem, int width, int hei
       {"set terminal pngcairo size " + size + " enhanced font 'Helvetica,10'", ".png"}};
   for (const auto& terminal : terminals) {
     const std::string output = stem + terminal[1];
-    FILE* gnuplot = ::popen("gnuplot 2>&1", "w");
-    if (!gnuplot) throw std::runtime_error("cannot start gnuplot");
     const std::string full =
         terminal[0] + "\nset output " + quoted(output) + "\n" + script + "\nunset output\n";
+    // If gnuplot is missing or dies early, writing to the pipe raises SIGPIPE, whose default
+    // action kills the process without a word (figures are drawn from several threads, so a
+    // per-thread mask is not enough). Ignoring it process-wide turns that into a failed
+    // write, reported below through gnuplot's exit status.
+    static const bool sigpipe_ignored = (std::signal(SIGPIPE, SIG_IGN), true);
+    (void)sigpipe_ignored;
+    FILE* gnuplot = ::popen("gnuplot 2>&1", "w");
+    if (!gnuplot) throw std::runtime_error("cannot start gnuplot");
     std::fwrite(full.data(), 1, full.size(), gnuplot);
     const int status = ::pclose(gnuplot);
     if (status != 0)

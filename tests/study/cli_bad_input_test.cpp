@@ -1,0 +1,193 @@
+// The bad-input suite: hostile configuration files, malformed matrices, bad arguments,
+// unusable paths and damaged databases, through every subcommand that reads them. Each
+// must exit 2 with one line naming the input, never crash, and leave existing outputs alone.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "cli_runner.hpp"
+
+namespace hinfmc::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+class BadInputSuite : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("hinfmc_bad_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // An existing campaign and outputs that no failing command may touch.
+    std::ofstream(path("good.toml")) << "[campaign]\ntrials = 2\nplants = [\"nlpv\"]\n";
+    const CliRun run =
+        run_hinfmc("run " + path("good.toml") + " --out " + path("existing") + " --quiet");
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    std::ofstream(path("out.json")) << "keep me\n";
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static std::string path(const std::string& name) { return (dir_ / name).string(); }
+  static std::string file(const std::string& name, const std::string& content) {
+    std::ofstream(path(name), std::ios::binary) << content;
+    return path(name);
+  }
+  /// Snapshot of every file that must survive.
+  static std::vector<std::string> snapshot() {
+    return {slurp(path("existing/results.sqlite")), slurp(path("existing/summary.json")),
+            slurp(path("out.json"))};
+  }
+  static void expect_refused(const std::string& arguments, const std::string& named) {
+    const auto before = snapshot();
+    const CliRun run = run_hinfmc(arguments);
+    EXPECT_EQ(run.exit_code, 2) << arguments << "\n" << run.err;
+    EXPECT_EQ(count_lines(run.err), 1) << arguments << "\n" << run.err;
+    EXPECT_NE(run.err.find(named), std::string::npos) << arguments << "\n" << run.err;
+    EXPECT_EQ(snapshot(), before) << arguments;
+  }
+  static fs::path dir_;
+};
+fs::path BadInputSuite::dir_;
+
+TEST_F(BadInputSuite, HostileConfigurationFiles) {
+  std::string deep = "x = ";
+  for (int i = 0; i < 5000; ++i) deep += "[";
+  std::string deep_tables;
+  for (int i = 0; i < 300; ++i) deep_tables += (i ? "." : "[") + std::string("t");
+  deep_tables += "]\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"[campaign]\ntrials = \"ten\"\n", "trials"},
+      {"[campaign]\ntrials = 10.5\n", "trials"},
+      {"[arm]\npayload = nan\n", "payload"},
+      {"[arm]\ngravity = inf\n", "gravity"},
+      {"[arm]\nlink_mass = [1, -inf]\n", "link_mass"},
+      {"[uncertainty]\ndelta_a_bound = -nan\n", "delta_a_bound"},
+      {"[campaign]\ntrials = 9223372036854775807\n", "trials"},
+      {"[campaign]\ntrials = 100000001\n", "trials"},
+      {deep, "deep.toml"},
+      {deep_tables, "deep.toml"},
+      {"[campaign]\nseed = 1\nfoo = 2\n", "foo: unknown key"},
+      {"[campaign]\nname = \"\xff\xfe\xfd\"\n", "deep.toml"},
+      {"\xef\xbb\xbf[campaign]\ntrials = \x80\n", "deep.toml"},
+      {"", "empty"},
+      {"   \n# only a comment\n", "empty"},
+      {"[campaign]\n[campaign]\n", "deep.toml"},
+      {"[scenario.x]\ndt = 0\n", "dt"},
+      {"[scenario.x]\nB = [[1], [2]]\n", "B"},
+      {"[ekf]\nvariant = \"unscented\"\n", "variant"},
+  };
+  for (const auto& [content, named] : cases) {
+    const std::string campaign = file("deep.toml", content);
+    expect_refused("run " + campaign + " --out " + path("fresh"), named);
+    EXPECT_FALSE(fs::exists(path("fresh/results.sqlite")));
+  }
+}
+
+TEST_F(BadInputSuite, MalformedMatrices) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"[polytope]\nA = [[[0,1,0],[0,0,1],[1,1,1]], [[0,1,0],[0,0,1],[1,1,1]]]\n", "A"},
+      {"[polytope]\nA = [[[0,1,0,0],[0,0,1,0],[0,0,0,1],[1,1,1,1]]]\n", "A"},
+      {"[polytope]\nA = [[[0,1,0,0],[0,0,1,0],[0,0,0,1],[1,1,1,nan]], "
+       "[[0,1,0,0],[0,0,1,0],[0,0,0,1],[1,1,1,1]]]\n",
+       "A"},
+      {"[polytope]\nA = [[[0,1,0,0],[0,0,1,0],[0,0,0,1],[1,1,1,\"x\"]], "
+       "[[0,1,0,0],[0,0,1,0],[0,0,0,1],[1,1,1,1]]]\n",
+       "A"},
+      {"[synthesis]\nQ = [[1,2,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]\n", "symmetric"},
+      {"[synthesis]\nQ = [[-1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]\n", "positive definite"},
+      {"[synthesis]\nQ = [[1,0,0],[0,1,0],[0,0,1]]\n", "Q"},
+      {"[polytope]\noperating_points = [[0, 0, 0], [1, 1, 1]]\n", "operating_points"},
+  };
+  for (const auto& [content, named] : cases) {
+    const std::string config = file("matrix.toml", content);
+    expect_refused("synth --config " + config + " --json " + path("out.json"), named);
+    expect_refused("run " + config + " --out " + path("fresh"), named);
+  }
+}
+
+TEST_F(BadInputSuite, BadArgumentsAndPaths) {
+  const std::string good = path("good.toml");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"run " + good + " --out " + path("x") + " --threads 0", "--threads"},
+      {"run " + good + " --out " + path("x") + " --threads -2", "--threads"},
+      {"run " + good + " --out " + path("x") + " --trials 1e3", "--trials"},
+      {"run " + good + " --out " + path("x") + " --shard 1", "--shard"},
+      {"run " + good + " --out " + path("x") + " --shard -1/2", "--shard"},
+      {"run " + good + " --out " + path("x") + " --bogus", "--bogus"},
+      {"run " + path("missing.toml") + " --out " + path("x"), "missing.toml"},
+      {"run " + good + " --out " + path("out.json"), "--out"},
+      {"run " + good + " --out /proc/version/x", "--out"},
+      {"synth --lf -1 --json " + path("out.json"), "--lf"},
+      {"synth --formulation lmi --json " + path("out.json"), "--formulation"},
+      {"synth --disk maybe --json " + path("out.json"), "--disk"},
+      {"synth --kappa 0 --json " + path("out.json"), "--kappa"},
+      {"synth --json /proc/version/out.json", "--json"},
+      {"trial --scenario paper-1 --out " + path("out.json"), "--out"},
+      {"export " + path("existing") + " --csv /proc/version/x.csv", "--csv"},
+      {"export " + path("nothing") + " --csv " + path("x.csv"), "results.sqlite"},
+      {"report " + path("nothing"), "results.sqlite"},
+      {"merge --out " + path("m") + " " + path("nothing"), "results.sqlite"},
+      {"reproduce --out " + path("r") + " --trials 1", "--trials"},
+      {"reproduce --out " + path("r") + " --seed x", "--seed"},
+  };
+  for (const auto& [arguments, named] : cases) expect_refused(arguments, named);
+}
+
+TEST_F(BadInputSuite, TruncatedOrForeignDatabasesForEveryReader) {
+  fs::create_directories(path("foreign"));
+  ASSERT_EQ(
+      std::system(("sqlite3 " + path("foreign/results.sqlite") + " 'CREATE TABLE x(y);'").c_str()),
+      0);
+  fs::create_directories(path("truncated"));
+  fs::copy_file(path("existing/results.sqlite"), path("truncated/results.sqlite"));
+  fs::resize_file(path("truncated/results.sqlite"), 1000);
+  fs::create_directories(path("text"));
+  file("text/results.sqlite", "this is not a database at all, just text\n");
+  for (const char* dir : {"foreign", "truncated", "text"}) {
+    const std::string db = path(std::string(dir) + "/results.sqlite");
+    const std::string before = slurp(db);
+    expect_refused("export " + path(dir) + " --csv " + path("x.csv"), "results.sqlite");
+    expect_refused("report " + path(dir), "results.sqlite");
+    expect_refused("regress " + path(dir) + " --write-baseline " + path("b.json"),
+                   "results.sqlite");
+    expect_refused("merge --out " + path(std::string("merged_") + dir) + " " + path(dir),
+                   "results.sqlite");
+    expect_refused("run " + path("good.toml") + " --resume --out " + path(dir), "results.sqlite");
+    EXPECT_EQ(slurp(db), before) << dir;
+  }
+}
+
+TEST_F(BadInputSuite, NumericalGuardsSurfaceAsStatuses) {
+  // A huge L_f makes the LMI infeasible: synth and run exit 3 with the reason, no gains.
+  const std::string infeasible = file("infeasible.toml", "[synthesis]\nL_f = 1e4\n");
+  const CliRun synth = run_hinfmc("synth --config " + infeasible + " --json " + path("inf.json"));
+  EXPECT_EQ(synth.exit_code, 3) << synth.err;
+  EXPECT_NE(synth.err.find("infeasible"), std::string::npos) << synth.err;
+  const std::string json = slurp(path("inf.json"));
+  EXPECT_NE(json.find("\"status\": \"infeasible\""), std::string::npos);
+  EXPECT_NE(json.find("\"L\": []"), std::string::npos);
+  const CliRun run = run_hinfmc("run " + infeasible + " --out " + path("inf_run") + " --quiet");
+  EXPECT_EQ(run.exit_code, 3) << run.err;
+  EXPECT_EQ(count_lines(run.err), 1) << run.err;
+  EXPECT_FALSE(fs::exists(path("inf_run/results.sqlite")));
+  // Badly conditioned vertices (entries ~1e7): a clean status either way, never a crash,
+  // and gains only with a certificate.
+  const std::string stiff =
+      file("stiff.toml",
+           "[polytope]\nA = [[[0,1,0,0],[-1e7,-1,5,0],[0,0,0,1],[1e7,0,-3e7,-2]], "
+           "[[0,1,0,0],[-2e7,-1,4,0],[0,0,0,1],[1e7,0,-3e7,-2]]]\n");
+  const CliRun conditioned =
+      run_hinfmc("synth --config " + stiff + " --json " + path("stiff.json"));
+  EXPECT_TRUE(conditioned.exit_code == 0 || conditioned.exit_code == 3) << conditioned.err;
+  const std::string stiff_json = slurp(path("stiff.json"));
+  if (conditioned.exit_code == 0)
+    EXPECT_NE(stiff_json.find("\"feasible\": true"), std::string::npos);
+  else
+    EXPECT_NE(stiff_json.find("\"L\": []"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hinfmc::testing
