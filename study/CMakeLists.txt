@@ -2,6 +2,7 @@
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/study/version.hpp @ONLY)
 
 add_library(hinfmc_study
+  argument_parsing.cpp
   campaign_report_input.cpp
   campaign_runner.cpp
   campaign_summary.cpp

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "sim/arm.hpp"
+#include "study/argument_parsing.hpp"
 #include "study/commands.hpp"
 #include "study/config.hpp"
 #include "study/errors.hpp"
@@ -21,25 +22,12 @@ struct LinearizeOptions {
   std::string json_path;
 };
 
-double parse_finite(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
-  double value = 0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(value))
-    throw InputError(what + " '" + text + "': expected a finite number");
-  return value;
-}
-
 Eigen::Vector2d parse_point(const std::string& text) {
   const std::size_t comma = text.find(',');
   if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
     throw InputError("--at '" + text + "': expected TH1,TH2 in radians");
-  return Eigen::Vector2d(parse_finite(text.substr(0, comma), "--at TH1"),
-                         parse_finite(text.substr(comma + 1), "--at TH2"));
+  return Eigen::Vector2d(parse_real(text.substr(0, comma), "--at TH1"),
+                         parse_real(text.substr(comma + 1), "--at TH2"));
 }
 
 Json arm_to_json(const sim::ArmParameters& arm) {
@@ -61,10 +49,7 @@ Json arm_to_json(const sim::ArmParameters& arm) {
 void run_linearize(const LinearizeOptions& options) {
   Config config = options.config_path.empty() ? default_config() : load_config(options.config_path);
   if (!options.payload_text.empty()) {
-    const double payload = parse_finite(options.payload_text, "--payload");
-    if (payload < 0)
-      throw InputError("--payload " + options.payload_text + ": expected a mass >= 0 kg");
-    config.arm.payload = payload;
+    config.arm.payload = parse_real(options.payload_text, "--payload", 0.0);
   }
   std::vector<Eigen::Vector2d> points = config.operating_points;
   if (!options.points.empty()) {

@@ -12,6 +12,7 @@
 #include <memory>
 #include <sstream>
 
+#include "study/argument_parsing.hpp"
 #include "study/campaign_summary.hpp"
 #include "study/commands.hpp"
 #include "study/errors.hpp"
@@ -60,20 +61,6 @@ OrderedJson build_baseline(const std::string& dir) {
             "rmse", "nrmse", "r2", "diverged"}},
           {"rows", rows},
           {"summary", {{"groups", summary["groups"]}, {"paired", summary["paired"]}}}};
-}
-
-double parse_tolerance(const std::string& text, const std::string& option, double fallback) {
-  if (text.empty()) return fallback;
-  std::size_t used = 0;
-  double value = -1;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !(value >= 0) || !std::isfinite(value))
-    throw InputError(option + " '" + text + "': expected a finite tolerance >= 0");
-  return value;
 }
 
 /// Collects drift messages; prints the first ones.
@@ -156,8 +143,8 @@ void run_regress(const RegressOptions& o) {
   }
   if (o.baseline.empty())
     throw InputError("regress: expected --baseline FILE or --write-baseline FILE");
-  const double rtol = parse_tolerance(o.rtol_text, "--rtol", 1e-9);
-  const double atol = parse_tolerance(o.atol_text, "--atol", 1e-12);
+  const double rtol = o.rtol_text.empty() ? 1e-9 : parse_real(o.rtol_text, "--rtol", 0.0);
+  const double atol = o.atol_text.empty() ? 1e-12 : parse_real(o.atol_text, "--atol", 0.0);
   OrderedJson then;
   try {
     then = OrderedJson::parse(read_text_file(o.baseline, "baseline file"));

@@ -17,6 +17,7 @@
 #include <memory>
 
 #include "reports/reproduction.hpp"
+#include "study/argument_parsing.hpp"
 #include "study/campaign_report_input.hpp"
 #include "study/campaign_runner.hpp"
 #include "study/campaign_summary.hpp"
@@ -39,21 +40,6 @@ struct ReproduceOptions {
   std::string seed_text = "1";
   std::string threads_text;
 };
-
-std::int64_t parse_integer(const std::string& text, const std::string& option, std::int64_t min,
-                           std::int64_t max) {
-  std::size_t used = 0;
-  long long value = 0;
-  try {
-    value = std::stoll(text, &used, 10);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || value < min || value > max)
-    throw InputError(option + " '" + text + "': expected an integer " + std::to_string(min) + ".." +
-                     std::to_string(max));
-  return value;
-}
 
 Config base_config(std::int64_t trials, std::uint64_t seed) {
   Config config = default_config();
@@ -135,8 +121,7 @@ double max_gain_norm(const synthesis::SynthesisResult& result) {
 void run_reproduce(const ReproduceOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   const std::int64_t trials = parse_integer(o.trials_text, "--trials", 2, 1000000);
-  const auto seed = static_cast<std::uint64_t>(
-      parse_integer(o.seed_text, "--seed", 0, std::numeric_limits<std::int64_t>::max()));
+  const std::uint64_t seed = parse_seed(o.seed_text, "--seed");
   const int threads = o.threads_text.empty()
                           ? 0
                           : static_cast<int>(parse_integer(o.threads_text, "--threads", 1, 1024));

@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 
+#include "study/argument_parsing.hpp"
 #include "study/campaign_report_input.hpp"
 #include "study/campaign_runner.hpp"
 #include "study/campaign_summary.hpp"
@@ -33,29 +34,16 @@ struct RunCommandOptions {
   bool quiet = false;
 };
 
-std::int64_t parse_count(const std::string& text, const std::string& option, std::int64_t max) {
-  std::size_t used = 0;
-  long long value = 0;
-  try {
-    value = std::stoll(text, &used, 10);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || value < 1 || value > max)
-    throw InputError(option + " '" + text + "': expected an integer 1.." + std::to_string(max));
-  return value;
-}
-
 void run_run(const RunCommandOptions& o) {
   Config config = o.campaign_path.empty() ? default_config() : load_config(o.campaign_path);
   if (!o.trials_text.empty())
-    config.campaign.trials = parse_count(o.trials_text, "--trials", kMaxTrials);
+    config.campaign.trials = parse_integer(o.trials_text, "--trials", 1, kMaxTrials);
   RunOptions options;
   options.out_dir = o.out_dir;
   options.resume = o.resume;
   options.quiet = o.quiet;
   if (!o.threads_text.empty())
-    options.threads = static_cast<int>(parse_count(o.threads_text, "--threads", 1024));
+    options.threads = static_cast<int>(parse_integer(o.threads_text, "--threads", 1, 1024));
   if (!o.shard_text.empty()) options.shard = parse_shard(o.shard_text);
 
   const RunOutcome outcome = run_campaign(config, options);

@@ -5,6 +5,7 @@
 #include <memory>
 #include <sstream>
 
+#include "study/argument_parsing.hpp"
 #include "study/commands.hpp"
 #include "study/config.hpp"
 #include "study/design.hpp"
@@ -29,20 +30,6 @@ struct SynthOptions {
   std::string alpha;
   bool normalize = false;
 };
-
-double parse_number(const std::string& text, const std::string& option, double minimum) {
-  std::size_t used = 0;
-  double value = 0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(value) || value < minimum)
-    throw InputError(option + " '" + text + "': expected a finite number >= " +
-                     std::to_string(minimum).substr(0, std::to_string(minimum).find('.') + 2));
-  return value;
-}
 
 void run_synth(const SynthOptions& options) {
   Config config = options.config_path.empty() ? default_config() : load_config(options.config_path);
@@ -70,10 +57,14 @@ void run_synth(const SynthOptions& options) {
     if (options.lf == "estimate")
       s.L_f.reset();
     else
-      s.L_f = parse_number(options.lf, "--lf", 0.0);
+      s.L_f = parse_real(options.lf, "--lf", 0.0);
   }
-  if (!options.kappa.empty()) s.kappa = parse_number(options.kappa, "--kappa", 1e-12);
-  if (!options.alpha.empty()) s.alpha = parse_number(options.alpha, "--alpha", 0.0);
+  if (!options.kappa.empty()) {
+    s.kappa = parse_real(options.kappa, "--kappa", 0.0);
+    if (*s.kappa == 0)
+      throw InputError("--kappa '" + options.kappa + "': expected a gain bound > 0");
+  }
+  if (!options.alpha.empty()) s.alpha = parse_real(options.alpha, "--alpha", 0.0);
   if (options.normalize) s.P_at_least_identity = true;
   require_writable_file(options.json_path, "--json");
   if (!options.sdpa_path.empty()) require_writable_file(options.sdpa_path, "--export-sdpa");

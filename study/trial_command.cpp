@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "reports/trial_figure.hpp"
+#include "study/argument_parsing.hpp"
 #include "study/commands.hpp"
 #include "study/config.hpp"
 #include "study/design.hpp"
@@ -28,19 +29,6 @@ struct TrialOptions {
   std::string config_path;
   std::string out_dir;
 };
-
-std::uint64_t parse_seed(const std::string& text) {
-  std::size_t used = 0;
-  unsigned long long value = 0;
-  try {
-    if (!text.empty() && text[0] != '-') value = std::stoull(text, &used, 10);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size())
-    throw InputError("--seed '" + text + "': expected an integer in [0, 2^64)");
-  return value;
-}
 
 /// Full precision: 17 significant digits round-trip every double.
 void put(std::ostream& out, double value) {
@@ -84,7 +72,7 @@ void run_trial_command(const TrialOptions& options) {
   } catch (const InputError&) {
     throw InputError("--plant '" + options.plant + "': expected nlpv or multibody");
   }
-  const std::uint64_t seed = parse_seed(options.seed_text);
+  const std::uint64_t seed = parse_seed(options.seed_text, "--seed");
   if (options.out_dir.empty()) throw InputError("--out: expected a directory path");
   std::error_code error;
   fs::create_directories(options.out_dir, error);
