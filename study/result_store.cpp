@@ -27,17 +27,17 @@ CREATE TABLE trials (
   trial INTEGER NOT NULL, plant TEXT NOT NULL, scenario TEXT NOT NULL,
   payload REAL, delta_a_norm REAL, status TEXT NOT NULL, reason TEXT NOT NULL,
   wall_seconds REAL NOT NULL, l2_gain REAL,
-  PRIMARY KEY (trial, plant, scenario));
+  PRIMARY KEY (trial, plant, scenario)) WITHOUT ROWID;
 CREATE TABLE metrics (
   trial INTEGER NOT NULL, plant TEXT NOT NULL, scenario TEXT NOT NULL,
   estimator TEXT NOT NULL, state INTEGER NOT NULL,
   rmse REAL, nrmse REAL, r2 REAL, diverged INTEGER NOT NULL, diverged_at REAL,
-  PRIMARY KEY (trial, plant, scenario, estimator, state));
+  PRIMARY KEY (trial, plant, scenario, estimator, state)) WITHOUT ROWID;
 CREATE TABLE series (
   plant TEXT NOT NULL, scenario TEXT NOT NULL, trial INTEGER NOT NULL, k INTEGER NOT NULL,
   t REAL, x1 REAL, x2 REAL, x3 REAL, x4 REAL, hinf_x1 REAL, hinf_x2 REAL, hinf_x3 REAL,
   hinf_x4 REAL, ekf_x1 REAL, ekf_x2 REAL, ekf_x3 REAL, ekf_x4 REAL,
-  PRIMARY KEY (plant, scenario, k));
+  PRIMARY KEY (plant, scenario, k)) WITHOUT ROWID;
 )sql";
 
 std::int64_t pragma_integer(Database& db, const char* pragma) {
