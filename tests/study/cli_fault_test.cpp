@@ -22,10 +22,7 @@ namespace fs = std::filesystem;
 class StorageFault : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("hinfmc_fault_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
+    dir_ = scratch_directory("fault");
     fs::create_directories(dir_ / "mnt");
   }
   void TearDown() override {

@@ -15,12 +15,7 @@ namespace fs = std::filesystem;
 
 class RegressCli : public ::testing::TestWithParam<const char*> {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("hinfmc_regress_" + std::to_string(::getpid()) + "_" + std::string(GetParam()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = scratch_directory(std::string("regress_") + GetParam()); }
   void TearDown() override { fs::remove_all(dir_); }
   std::string baseline() const {
     return std::string(HINFMC_SOURCE_DIR) + "/tests/baselines/" + GetParam() + ".baseline.json";

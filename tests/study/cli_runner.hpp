@@ -1,10 +1,12 @@
 #pragma once
 // Runs the real hinfmc executable, as a user would, and captures what it printed.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -44,6 +46,21 @@ inline CliRun run_hinfmc(const std::string& arguments) {
   std::remove(out.c_str());
   std::remove(err.c_str());
   return run;
+}
+
+/// A fresh, empty directory for the running test:
+/// <tmp>/hinfmc_<prefix>_<pid>_<test name>, so parallel ctest runs never collide.
+inline std::filesystem::path scratch_directory(const std::string& prefix) {
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info ? info->name() : "suite";
+  for (char& c : name)
+    if (c == '/') c = '_';
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("hinfmc_" + prefix + "_" + std::to_string(::getpid()) + "_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
 }
 
 inline int count_lines(const std::string& text) {

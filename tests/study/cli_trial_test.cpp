@@ -38,12 +38,7 @@ Series read_csv(const std::string& text) {
 
 class TrialCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("hinfmc_trial_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-  }
+  void SetUp() override { dir_ = scratch_directory("trial"); }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };
