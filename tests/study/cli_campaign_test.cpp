@@ -76,11 +76,12 @@ TEST_F(CampaignCli, ExportIsByteIdenticalForThreadsShardsMpiAndResume) {
   // Resume after a partial run: a shorter first run (the trial count is part of the
   // configuration, so the partial run is made by a shard that stops early is not allowed;
   // instead interrupt with SIGINT, which commits finished blocks).
-  const std::string script = "sh -c '" + std::string(HINFMC_EXECUTABLE) + " run " + campaign +
-                             " --out " + path("r") +
-                             " --threads 1 --quiet & pid=$!; sleep 0.3; "
-                             "kill -INT $pid; wait $pid; echo $? > " +
-                             path("r_code") + "'";
+  const std::string script =
+      "sh -c '" + std::string(HINFMC_EXECUTABLE) + " run " + campaign + " --out " + path("r") +
+      " --threads 1 --quiet & pid=$!; while [ ! -s " + path("r/results.sqlite") +
+      " ]; do sleep 0.02; done; sleep 0.3; "
+      "kill -INT $pid; wait $pid; echo $? > " +
+      path("r_code") + "'";
   ASSERT_EQ(std::system(script.c_str()), 0);
   const std::string code = slurp(path("r_code"));
   EXPECT_TRUE(code == "130\n" || code == "0\n") << code;
@@ -109,7 +110,8 @@ TEST_F(CampaignCli, SigkillAtARandomPointThenResumeEqualsTheUninterruptedRun) {
   const double delay = std::uniform_real_distribution<double>(0.2, 1.2)(device);
   std::printf("SIGKILL after %.2f s\n", delay);
   const std::string script = "sh -c '" + std::string(HINFMC_EXECUTABLE) + " run " + campaign +
-                             " --out " + path("k") + " --quiet & pid=$!; sleep " +
+                             " --out " + path("k") + " --quiet & pid=$!; while [ ! -s " +
+                             path("k/results.sqlite") + " ]; do sleep 0.02; done; sleep " +
                              std::to_string(delay) + "; kill -KILL $pid; wait $pid; true'";
   ASSERT_EQ(std::system(script.c_str()), 0);
   ASSERT_TRUE(fs::exists(path("k/results.sqlite")));
