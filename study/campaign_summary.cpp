@@ -15,10 +15,6 @@ namespace {
 
 const char* const kMetrics[3] = {"rmse", "nrmse", "r2"};
 
-OrderedJson number(double value) {
-  return std::isfinite(value) ? OrderedJson(value) : OrderedJson(nullptr);
-}
-
 struct Group {
   std::string plant, scenario;
 };
@@ -109,14 +105,14 @@ OrderedJson summarize_campaign(Database& db) {
                             {"state", state},
                             {"metric", metric},
                             {"n", s.n},
-                            {"mean", number(s.mean)},
-                            {"std", number(s.std)},
-                            {"ci95", number(s.ci95)},
-                            {"min", number(s.min)},
-                            {"p05", number(s.p05)},
-                            {"median", number(s.median)},
-                            {"p95", number(s.p95)},
-                            {"max", number(s.max)}});
+                            {"mean", json_number(s.mean)},
+                            {"std", json_number(s.std)},
+                            {"ci95", json_number(s.ci95)},
+                            {"min", json_number(s.min)},
+                            {"p05", json_number(s.p05)},
+                            {"median", json_number(s.median)},
+                            {"p95", json_number(s.p95)},
+                            {"max", json_number(s.max)}});
         }
     for (int state = 1; state <= 4; ++state)
       for (const char* metric : kMetrics) {
@@ -128,10 +124,10 @@ OrderedJson summarize_campaign(Database& db) {
                           {"state", state},
                           {"metric", metric},
                           {"n", p.n},
-                          {"mean_diff", number(p.mean_diff)},
-                          {"ci95", number(p.ci95)},
-                          {"win_rate", number(p.win_rate)},
-                          {"wilcoxon_p", number(p.wilcoxon_p)},
+                          {"mean_diff", json_number(p.mean_diff)},
+                          {"ci95", json_number(p.ci95)},
+                          {"win_rate", json_number(p.win_rate)},
+                          {"wilcoxon_p", json_number(p.wilcoxon_p)},
                           {"wilcoxon_exact", p.wilcoxon_exact}});
       }
   }

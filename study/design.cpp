@@ -168,9 +168,9 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.plant = plant;
   setup.nominal_arm = config.arm;
   setup.operating_points = {config.operating_points[0], config.operating_points[1]};
-  const std::vector<sim::StateMatrix> vertices = nominal_vertices(config);
-  setup.A1 = vertices[0];
-  setup.A2 = vertices[1];
+  // The vertices the gains were certified for (no second linearization of the arm).
+  setup.A1 = observer.result.problem.A[0];
+  setup.A2 = observer.result.problem.A[1];
   setup.vertices_from_arm = config.user_vertices.empty();
   setup.L1 = observer.L1;
   setup.L2 = observer.L2;

@@ -4,21 +4,9 @@
 #include <cstdio>
 #include <sstream>
 
+#include "study/output.hpp"
+
 namespace hinfmc::study {
-
-namespace {
-
-void put(std::ostream& out, double value) {
-  if (!std::isfinite(value)) {
-    out << "nan";
-    return;
-  }
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  out << buffer;
-}
-
-}  // namespace
 
 std::string ExportRow::label() const {
   std::string text = "trial " + std::to_string(trial) + " " + plant + "/" + scenario;
@@ -62,18 +50,18 @@ std::string to_csv(const std::vector<ExportRow>& rows) {
   for (const ExportRow& r : rows) {
     const bool has_metrics = !r.estimator.empty();
     csv << r.trial << ',' << r.plant << ',' << r.scenario << ',' << r.status << ',';
-    put(csv, r.payload);
+    csv << full_precision(r.payload);
     csv << ',';
-    put(csv, r.delta_a_norm);
+    csv << full_precision(r.delta_a_norm);
     csv << ',';
-    put(csv, r.l2_gain);
+    csv << full_precision(r.l2_gain);
     csv << ',' << r.estimator << ',' << (has_metrics ? std::to_string(r.state) : "") << ',';
     for (double v : {r.rmse, r.nrmse, r.r2}) {
-      put(csv, v);
+      csv << full_precision(v);
       csv << ',';
     }
     csv << (has_metrics ? std::to_string(r.diverged) : "") << ',';
-    put(csv, r.diverged_at);
+    csv << full_precision(r.diverged_at);
     csv << '\n';
   }
   return csv.str();

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -28,6 +29,16 @@ Json vector_to_json(const Eigen::VectorXd& vector) {
   Json values = Json::array();
   for (Eigen::Index i = 0; i < vector.size(); ++i) values.push_back(vector[i]);
   return values;
+}
+
+Json json_number(double value) {
+  return std::isfinite(value) ? Json(value) : Json(nullptr);
+}
+
+std::string full_precision(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
 }
 
 void require_writable_file(const std::string& path, const std::string& option) {

@@ -14,6 +14,13 @@ using Json = nlohmann::ordered_json;
 Json to_json(const Eigen::MatrixXd& matrix);
 Json vector_to_json(const Eigen::VectorXd& vector);
 
+/// A number for JSON: the value when finite, null otherwise (JSON has no NaN or infinity).
+Json json_number(double value);
+
+/// 17 significant digits, which round-trip every double ("nan" for NaN): the format of every
+/// CSV this project writes, so two runs can be compared byte for byte.
+std::string full_precision(double value);
+
 /// Atomically replaces `path` with `content`. InputError naming `option` (e.g. "--json")
 /// and the path when the directory does not exist or is not writable.
 void write_file_atomically(const std::string& path, const std::string& content,

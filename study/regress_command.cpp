@@ -35,14 +35,19 @@ struct RegressOptions {
   std::string rtol_text, atol_text;
 };
 
-OrderedJson number(double v) {
-  return std::isfinite(v) ? OrderedJson(v) : OrderedJson(nullptr);
-}
-
 OrderedJson row_json(const ExportRow& r) {
-  return {r.trial,        r.plant,         r.scenario,        r.status,
-          r.estimator,    r.state,         number(r.payload), number(r.delta_a_norm),
-          number(r.rmse), number(r.nrmse), number(r.r2),      r.diverged};
+  return {r.trial,
+          r.plant,
+          r.scenario,
+          r.status,
+          r.estimator,
+          r.state,
+          json_number(r.payload),
+          json_number(r.delta_a_norm),
+          json_number(r.rmse),
+          json_number(r.nrmse),
+          json_number(r.r2),
+          r.diverged};
 }
 
 const char* const kRowValues[] = {"payload", "delta_a_norm", "rmse", "nrmse", "r2"};

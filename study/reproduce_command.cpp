@@ -25,6 +25,7 @@
 #include "study/config.hpp"
 #include "study/design.hpp"
 #include "study/errors.hpp"
+#include "study/output.hpp"
 #include "study/result_store.hpp"
 #include "synthesis/json.hpp"
 
@@ -104,9 +105,9 @@ reports::ReproducedSettings run_settings(const Config& config, const std::string
     OrderedJson& cell = settings.seeded_run[s.text(0)][s.text(1)];
     for (const char* metric : {"rmse", "nrmse", "r2"})
       if (!cell.contains(metric)) cell[metric] = OrderedJson::array();
-    cell["rmse"].push_back(std::isfinite(s.real(3)) ? OrderedJson(s.real(3)) : OrderedJson());
-    cell["nrmse"].push_back(std::isfinite(s.real(4)) ? OrderedJson(s.real(4)) : OrderedJson());
-    cell["r2"].push_back(std::isfinite(s.real(5)) ? OrderedJson(s.real(5)) : OrderedJson());
+    cell["rmse"].push_back(json_number(s.real(3)));
+    cell["nrmse"].push_back(json_number(s.real(4)));
+    cell["r2"].push_back(json_number(s.real(5)));
   }
   return settings;
 }

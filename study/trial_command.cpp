@@ -30,17 +30,10 @@ struct TrialOptions {
   std::string out_dir;
 };
 
-/// Full precision: 17 significant digits round-trip every double.
-void put(std::ostream& out, double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  out << buffer;
-}
-
 Json metrics_json(const EstimatorOutcome& outcome) {
   auto array = [](const std::array<double, 4>& values) {
     Json a = Json::array();
-    for (double v : values) a.push_back(std::isfinite(v) ? Json(v) : Json(nullptr));
+    for (double v : values) a.push_back(json_number(v));
     return a;
   };
   return {{"rmse", array(outcome.metrics.rmse)},
@@ -93,17 +86,17 @@ void run_trial_command(const TrialOptions& options) {
   for (Eigen::Index i = 0; i < p; ++i) csv << ",y" << i + 1;
   csv << '\n';
   const TrialResult result = run_trial(setup, seed, 0, workspace, [&](const Sample& s) {
-    put(csv, s.t);
+    csv << full_precision(s.t);
     for (const sim::State* v : {&s.x, &s.hinf, &s.ekf})
       for (int j = 0; j < 4; ++j) {
         csv << ',';
-        put(csv, (*v)[j]);
+        csv << full_precision((*v)[j]);
       }
     csv << ',';
-    put(csv, s.rho);
+    csv << full_precision(s.rho);
     for (Eigen::Index i = 0; i < s.y.size(); ++i) {
       csv << ',';
-      put(csv, s.y[i]);
+      csv << full_precision(s.y[i]);
     }
     csv << '\n';
   });
@@ -126,7 +119,7 @@ void run_trial_command(const TrialOptions& options) {
   };
   out["diverged"] = {{"hinf", result.hinf.diverged}, {"ekf", result.ekf.diverged}};
   out["diverged_at"] = {{"hinf", divergence(result.hinf)}, {"ekf", divergence(result.ekf)}};
-  out["l2_gain"] = std::isfinite(result.l2_gain) ? Json(result.l2_gain) : Json(nullptr);
+  out["l2_gain"] = json_number(result.l2_gain);
   out["config"] = config.source;
 
   write_file_atomically(dir + "/series.csv", csv.str(), "--out");
