@@ -1,5 +1,7 @@
 #include "study/result_store.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -45,6 +47,16 @@ std::int64_t pragma_integer(Database& db, const char* pragma) {
   return s.step() ? s.integer(0) : -1;
 }
 
+/// A read-only connection met the journal of a transaction that was interrupted (a killed
+/// run, or a commit that failed on a full disk or a locked directory): only a writable
+/// connection can roll it back.
+struct HotJournal : InputError {
+  explicit HotJournal(const std::string& path)
+      : InputError(path + ": holds an interrupted transaction's journal (" + path +
+                   "-journal) that only a writable connection can roll back; make the file and "
+                   "its directory writable, then run the command again") {}
+};
+
 /// Refuses (InputError, nothing written) anything that is not an intact hinfmc database.
 void validate_database(Database& db) {
   const std::string& path = db.path();
@@ -52,7 +64,11 @@ void validate_database(Database& db) {
   try {
     id = pragma_integer(db, "PRAGMA application_id");
   } catch (const std::exception&) {
-    throw InputError(path + ": not an SQLite database (" + sqlite3_errmsg(db.handle()) + ")");
+    const int code = sqlite3_extended_errcode(db.handle());
+    if (code == SQLITE_READONLY_ROLLBACK) throw HotJournal(path);
+    if (code == SQLITE_NOTADB)
+      throw InputError(path + ": not an SQLite database (" + sqlite3_errmsg(db.handle()) + ")");
+    throw InputError(path + ": cannot read the database (" + sqlite3_errmsg(db.handle()) + ")");
   }
   if (id != kApplicationId)
     throw InputError(path + ": not an hinfmc results database (foreign SQLite file)");
@@ -153,7 +169,15 @@ ResultStore ResultStore::open_existing(const std::string& path) {
 std::unique_ptr<Database> open_results_read_only(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such results database");
   auto db = std::make_unique<Database>(path, SQLITE_OPEN_READONLY);
-  validate_database(*db);
+  try {
+    validate_database(*db);
+  } catch (const HotJournal&) {
+    // Rolling the journal back restores the last committed state (SQLite's own recovery,
+    // what any writer would do first); a reader has to permit it to see the rows at all.
+    if (::access(path.c_str(), W_OK) != 0) throw;
+    db = std::make_unique<Database>(path, SQLITE_OPEN_READWRITE);
+    validate_database(*db);
+  }
   return db;
 }
 

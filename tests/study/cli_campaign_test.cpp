@@ -1,6 +1,8 @@
 // The campaign engine through the executable: bit-identical results for any thread count,
 // shard split, MPI rank count and interruption; failures recorded; bad input refused.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <boost/math/distributions/students_t.hpp>
@@ -283,6 +285,44 @@ TEST_F(CampaignCli, CorruptOrForeignDatabaseOnResumeIsRefusedUntouched) {
     EXPECT_NE(run.err.find("results.sqlite"), std::string::npos) << run.err;
     EXPECT_EQ(slurp(db), before) << dir;
   }
+}
+
+TEST_F(CampaignCli, ReadersRollBackTheJournalOfAnInterruptedTransaction) {
+  // A process that dies inside a write transaction leaves a hot journal (a killed run, or a
+  // commit that failed on a locked directory). Readers (export, report) open read-only, which
+  // cannot roll it back; they must recover the last committed state, not call the file
+  // "not an SQLite database".
+  const std::string config = write("c.toml", "[campaign]\ntrials = 6\nplants = [\"nlpv\"]\n");
+  const std::string committed =
+      run_and_export("run " + config + " --out " + path("run") + " --quiet", path("run"));
+  const std::string db = path("run/results.sqlite");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    sqlite3* handle = nullptr;
+    if (sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK ||
+        sqlite3_exec(
+            handle,
+            "PRAGMA cache_size = 1; BEGIN IMMEDIATE; DELETE FROM metrics; DELETE FROM trials;",
+            nullptr, nullptr, nullptr) != SQLITE_OK)
+      ::_exit(1);
+    ::_exit(0);  // dies inside the transaction, like a SIGKILL
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  {  // the journal is hot: a plain read-only connection cannot read past it
+    sqlite3* handle = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+    EXPECT_NE(sqlite3_exec(handle, "SELECT COUNT(*) FROM trials", nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    EXPECT_EQ(sqlite3_extended_errcode(handle), SQLITE_READONLY_ROLLBACK);
+    sqlite3_close(handle);
+  }
+  const CliRun exported = run_hinfmc("export " + path("run") + " --csv " + path("after.csv"));
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  EXPECT_EQ(slurp(path("after.csv")), committed);
+  EXPECT_FALSE(fs::exists(db + "-journal"));
 }
 
 }  // namespace
