@@ -31,15 +31,18 @@ std::mutex& ipopt_mutex() {
 // cᵀ(x − x₀) − τ(log det(x) − log det(x₀)), so that decreases far below |φ_τ|·10⁻¹⁶ (the
 // situation at small τ) remain visible to the line search.
 //
-// Ipopt stops on our criterion, not on its gradient tolerance: once the Newton decrement of an
-// iterate is <= kCenteredDecrement and the step from it was a full one, the next iterate has
-// δ <= (δ/(1 − δ))² and the centering is done (intermediate_callback returns false).
+// Ipopt stops on our criterion, not on its gradient tolerance: the Newton decrement of every
+// accepted iterate is computed where Ipopt asks for its gradient (the Hessian and its factor
+// are cached there for the eval_h that follows), and the centering is done at the first
+// iterate after the start with δ <= kCenteredDecrement (intermediate_callback returns false).
+// Testing the iterate itself, not its predecessor and the step length, ends most centerings
+// after one Newton step.
 //
 // Early stop (phase 1): when x[watch_index] < watch_threshold at a point inside the domain,
 // that point is kept and Ipopt is stopped after the current iteration.
 class CenteringNlp final : public Ipopt::TNLP {
  public:
-  static constexpr double kCenteredDecrement = 0.25;
+  static constexpr double kCenteredDecrement = 0.4;
 
   CenteringNlp(LogDetBarrier& barrier, int watch_index, double watch_threshold)
       : barrier_(barrier), watch_index_(watch_index), watch_threshold_(watch_threshold) {}
@@ -52,7 +55,7 @@ class CenteringNlp final : public Ipopt::TNLP {
     barrier_.SetPoint(start_);
     start_log_det_ = barrier_.LogDet();
     loaded_ = false;
-    last_decrement_ = std::numeric_limits<double>::infinity();
+    decrement_ = std::numeric_limits<double>::infinity();
     centered_ = false;
     status_ = Ipopt::INTERNAL_ERROR;
     iterations_ = 0;
@@ -97,6 +100,7 @@ class CenteringNlp final : public Ipopt::TNLP {
     if (!Load(n, x, new_x)) return false;
     const Eigen::VectorXd g = barrier_.Gradient(tau_);
     std::copy(g.data(), g.data() + n, grad_f);
+    decrement_ = barrier_.NewtonDecrement(tau_);
     return true;
   }
 
@@ -119,7 +123,6 @@ class CenteringNlp final : public Ipopt::TNLP {
     }
     if (!Load(n, x, new_x)) return false;
     const std::vector<double>& H = barrier_.BarrierHessianValues();
-    last_decrement_ = barrier_.NewtonDecrement(tau_);
     const double scale = obj_factor * tau_;
     for (size_t k = 0; k < H.size(); ++k) values[k] = scale * H[k];
     return true;
@@ -127,10 +130,10 @@ class CenteringNlp final : public Ipopt::TNLP {
 
   bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number, Ipopt::Number,
                              Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
-                             Ipopt::Number, Ipopt::Number alpha_pr, Ipopt::Index,
-                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+                             Ipopt::Number, Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = static_cast<int>(iter);
-    centered_ = iter > 0 && alpha_pr == 1.0 && last_decrement_ <= kCenteredDecrement;
+    centered_ = iter > 0 && decrement_ <= kCenteredDecrement;
     return watched_.size() == 0 && !centered_;
   }
 
@@ -167,7 +170,7 @@ class CenteringNlp final : public Ipopt::TNLP {
   int watch_index_;
   double watch_threshold_;
   Eigen::VectorXd watched_;
-  double last_decrement_ = std::numeric_limits<double>::infinity();
+  double decrement_ = std::numeric_limits<double>::infinity();  // At the last gradient point.
   bool centered_ = false;
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
   int iterations_ = 0;
@@ -512,6 +515,12 @@ LmiSolution solve_lmi(const LmiProblem& lmi, const SolverOptions& options) {
   // One linear solve per Newton step unless the residual asks for refinement: each MUMPS call
   // has a fixed overhead comparable to factoring a small Hessian.
   ipopt_options->SetIntegerValue("min_refinement_steps", 0);
+  ipopt_options->SetStringValue("fast_step_computation", "yes");
+  // Ipopt's default (1000 %) makes MUMPS allocate and touch ten times the workspace it
+  // estimates on every factorization; on small Hessians that costs more than the Newton steps
+  // (30 % of the 2-vertex arm solve). With 5 %, a factorization that needs more is retried by
+  // Ipopt with the percentage doubled (MUMPS INFO(1) = -8/-9), so nothing fails for it.
+  ipopt_options->SetIntegerValue("mumps_mem_percent", 5);
   // Centering ends on the Newton decrement (CenteringNlp); Ipopt's own test is a backstop.
   ipopt_options->SetNumericValue("tol", 1e-14);
   ipopt_options->SetNumericValue("acceptable_tol", 1e-14);

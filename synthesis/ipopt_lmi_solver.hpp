@@ -12,14 +12,14 @@
 //            starts at max(10, 10|cᵀx₀|) and grows by 10³ up to objective_bound while the bound
 //            is what stops phase 1 (cᵀx > U/10 there); after that: Infeasible.
 //   phase 2  from that x, follow the central path of φ_τ(x) = cᵀx − τ Σ_k log det G_k(x):
-//              repeat: Ipopt minimizes φ_τ from x, stopped once the Newton decrement of a
-//                      full-step iterate is <= 0.25 (φ_τ is reported relative to the start so
-//                      that its line search sees decreases far below |φ_τ|·10⁻¹⁶);
-//                      stop when the gap bound τ(ν + (δ + √ν)δ/(1 − δ)) <= tolerance·max(|cᵀx|,
-//                      10⁻⁹) (ν = Σ size_k, δ the Newton decrement at x; Nesterov–Nemirovski);
-//                      predictor: τ ← τ/β, x ← x − (1 − 1/β) ∇²φ_τ⁻¹ c with the largest β tried
-//                      (3× the last one, then down by 2×) whose point is strictly feasible and
-//                      nearly central (Newton decrement <= 1.5); otherwise τ ← τ/2.
+//              repeat: Ipopt minimizes φ_τ from x, stopped at the first iterate (after the
+//                      start) whose Newton decrement is <= 0.4 (φ_τ is reported relative to the
+//                      start so that its line search sees decreases far below |φ_τ|·10⁻¹⁶); stop
+//                      when the gap bound τ(ν + (δ + √ν)δ/(1 − δ)) <= tolerance·max(|cᵀx|, 10⁻⁹) (ν
+//                      = Σ size_k, δ the Newton decrement at x; Nesterov–Nemirovski); predictor: τ
+//                      ← τ/β, x ← x − (1 − 1/β) ∇²φ_τ⁻¹ c with the largest β tried (3× the last
+//                      one, then down by 2×) whose point is strictly feasible and nearly central
+//                      (Newton decrement <= 1.5); otherwise τ ← τ/2.
 //            An objective below −1e12 or diverging Ipopt iterates mean Unbounded.
 //
 // Why not Benson–Vanderbei factor slacks (−F_k(x) − m I = S_k S_kᵀ)? Their Newton systems carry
