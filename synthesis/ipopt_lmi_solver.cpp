@@ -280,6 +280,18 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
                        std::to_string(options.max_seconds) + " s reached";
       break;
     }
+    if (early.index >= 0 && x(early.index) < early.threshold) {
+      // The predictor already reached the early-stop region (phase 1: a strictly feasible
+      // point with room); a centering would stop at its start point.
+      outcome.x = x;
+      outcome.tau = tau;
+      outcome.gap = std::numeric_limits<double>::infinity();
+      barrier.SetPoint(x);
+      outcome.residual = barrier.Gradient(tau).lpNorm<Eigen::Infinity>();
+      outcome.status = SolverStatus::Optimal;
+      outcome.reason = std::string(phase) + ": stop condition met by the predictor";
+      break;
+    }
     ipopt.Options()->SetIntegerValue("max_iter", budget.iterations_left());
     ipopt.Options()->SetNumericValue("max_cpu_time", std::max(1e-3, budget.seconds_left()));
     nlp->Reset(x, tau);

@@ -69,7 +69,9 @@ LogDetBarrier::LogDetBarrier(const LmiProblem& lmi, double margin)
   scaled_.resize(n, n);
   scaled_.setFromTriplets(triplets.begin(), triplets.end());
   scaled_.makeCompressed();
-  if (n > 0) sparse_llt_.analyzePattern(scaled_);
+  const double lower_entries = 0.5 * static_cast<double>(n) * (n + 1);
+  dense_pattern_ = static_cast<double>(hessian_rows_.size()) >= 0.5 * lower_entries;
+  if (n > 0 && !dense_pattern_) sparse_llt_.analyzePattern(scaled_);
 }
 
 bool LogDetBarrier::SetPoint(const Eigen::VectorXd& x) {
@@ -198,8 +200,8 @@ Eigen::MatrixXd LogDetBarrier::Hessian(double tau) const {
 }
 
 // The barrier Hessian is ill-conditioned near the optimum (condition numbers ~1/τ²): symmetric
-// Jacobi scaling D⁻¹ᐟ² H D⁻¹ᐟ² with D = diag(H), then sparse Cholesky, falling back to a dense
-// pivoted LDLᵀ.
+// Jacobi scaling D⁻¹ᐟ² H D⁻¹ᐟ² with D = diag(H), then sparse Cholesky (dense when the pattern
+// is), falling back to a dense LLᵀ and then a dense pivoted LDLᵀ.
 void LogDetBarrier::FactorHessian() const {
   if (have_factor_) return;
   ComputeHessian();
@@ -219,10 +221,12 @@ void LogDetBarrier::FactorHessian() const {
     values[s] = hessian_[s] * jacobi_(hessian_rows_[s]) * jacobi_(hessian_cols_[s]);
     if (!std::isfinite(values[s])) return;
   }
-  sparse_llt_.factorize(scaled_);
-  if (sparse_llt_.info() == Eigen::Success) {
-    factor_ok_ = true;
-    return;
+  if (!dense_pattern_) {
+    sparse_llt_.factorize(scaled_);
+    if (sparse_llt_.info() == Eigen::Success) {
+      factor_ok_ = true;
+      return;
+    }
   }
   factor_dense_ = true;
   const Eigen::MatrixXd lower(scaled_);

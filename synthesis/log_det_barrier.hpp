@@ -110,6 +110,10 @@ class LogDetBarrier {
   mutable bool use_ldlt_ = false;
   mutable Eigen::VectorXd jacobi_;              // D⁻¹ᐟ² with D = diag of the barrier Hessian.
   mutable Eigen::SparseMatrix<double> scaled_;  // D⁻¹ᐟ² H D⁻¹ᐟ², lower triangle, fixed pattern.
+  // The pattern fills at least half of the lower triangle (every variable of the arm's
+  // problems shares a block with every other): a dense Cholesky factors it several times
+  // faster than the simplicial sparse one, so the sparse path is skipped.
+  bool dense_pattern_ = false;
   mutable Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> sparse_llt_;
   mutable Eigen::LLT<Eigen::MatrixXd> dense_llt_;
   mutable Eigen::LDLT<Eigen::MatrixXd> dense_ldlt_;
