@@ -528,6 +528,9 @@ LmiSolution solve_lmi(const LmiProblem& lmi, const SolverOptions& options) {
   // has a fixed overhead comparable to factoring a small Hessian.
   ipopt_options->SetIntegerValue("min_refinement_steps", 0);
   ipopt_options->SetStringValue("fast_step_computation", "yes");
+  // Second-order corrections repair constraint violation; centering has no constraints, and a
+  // rejected trial point is one outside the domain, for which a shorter step is the remedy.
+  ipopt_options->SetIntegerValue("max_soc", 0);
   // Ipopt's default (1000 %) makes MUMPS allocate and touch ten times the workspace it
   // estimates on every factorization; on small Hessians that costs more than the Newton steps
   // (30 % of the 2-vertex arm solve). With 5 %, a factorization that needs more is retried by
@@ -564,12 +567,13 @@ LmiSolution solve_lmi(const LmiProblem& lmi, const SolverOptions& options) {
     return point(s_index) < 0.0 || point(s_index) - gap > 0.0;
   };
   // The objective bound starts small (a far bound makes the centering walk the objective out
-  // along its recession direction, one Newton step per doubling) and grows by 10³ while it is
-  // what keeps phase 1 from finding a feasible point.
+  // along its recession direction, one Newton step per doubling) and grows by 10×, 100×, 1000×, ...
+  // while it is what keeps phase 1 from finding a feasible point.
   const double start_bound =
       std::max({10.0, 10.0 * std::abs(c0), c0 + std::max(1.0, std::abs(c0))});
   double bound = std::min(start_bound, std::max(options.objective_bound, c0 + 1.0));
   PathOutcome first;
+  double growth = 1.0;  // 10, 100, 1000, ... : few restarts near the optimum, few to the limit
   for (;;) {
     const LmiProblem phase1 = phase1_problem(lmi, bound);
     first = follow_central_path(*ipopt, phase1, options, z, budget, "phase 1", early);
@@ -582,7 +586,8 @@ LmiSolution solve_lmi(const LmiProblem& lmi, const SolverOptions& options) {
     }
     const double objective = lmi.objective().dot(first.x.head(lmi.num_variables()));
     if (bound < options.objective_bound && objective > 0.1 * bound) {
-      bound = std::min(options.objective_bound, 1e3 * bound);
+      growth *= 10.0;
+      bound = std::min(options.objective_bound, growth * bound);
       z = first.x;
       continue;
     }

@@ -9,8 +9,8 @@
 //            central path as phase 2; stop at the first point met with s < −10⁻³·s₀, or at a
 //            central point with s < 0. A central point whose gap bound is below s proves (by its
 //            barrier dual Z_k = τ G_k⁻¹) that no strictly feasible x with cᵀx ≤ U exists. U
-//            starts at max(10, 10|cᵀx₀|) and grows by 10³ up to objective_bound while the bound
-//            is what stops phase 1 (cᵀx > U/10 there); after that: Infeasible.
+//            starts at max(10, 10|cᵀx₀|) and grows by 10×, 100×, ... up to objective_bound while
+//            the bound is what stops phase 1 (cᵀx > U/10 there); after that: Infeasible.
 //   phase 2  from that x, follow the central path of φ_τ(x) = cᵀx − τ Σ_k log det G_k(x):
 //              repeat: Ipopt minimizes φ_τ from x, stopped at the first iterate (after the
 //                      start) whose Newton decrement is <= 0.4 (φ_τ is reported relative to the
