@@ -1,6 +1,6 @@
 #include "sim/estimators.hpp"
 
-#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <stdexcept>
 
 namespace hinfmc::sim {
@@ -24,6 +24,7 @@ ExtendedKalmanFilter::ExtendedKalmanFilter(NlpvModel model, OutputMatrix C, doub
   if (!(options_.q > 0 && options_.r > 0 && options_.p0 > 0 && options_.p_max > 0 &&
         options_.clip > 0))
     throw std::invalid_argument("EKF q, r, p0, p_max and clip must be > 0");
+  if (C_.rows() < 1) throw std::invalid_argument("EKF needs at least one measured output");
 }
 
 void ExtendedKalmanFilter::reset(const State& x_hat0) {
@@ -43,6 +44,39 @@ State ExtendedKalmanFilter::predict(const State& x_hat, double rho, const Input&
   return x_hat + dt_ * model_.derivative(x_hat, rho, u);
 }
 
+namespace {
+
+// K = P⁻Cᵀ S⁻¹ with S = C P⁻ Cᵀ + rI, in fixed-size types with Eigen's closed-form inverse of
+// the p×p S (p <= 4). A Cholesky solve with the matrix right-hand side C P⁻ goes through
+// Eigen's blocked triangular solver even at these sizes and cost more than the rest of the
+// EKF step. S is symmetric positive definite with eigenvalues >= r, and the diagonal of P
+// is capped at p_max, so λmax(C P⁻ Cᵀ) <= about 4 p_max and cond(S) <= about (4 p_max + r)/r:
+// 8·10⁴ for the defaults, so the cofactor inverse is accurate to about 1e-11 relative.
+template <int P>
+GainMatrix fixed_size_gain(const StateMatrix& P_pred, const OutputMatrix& C, double r) {
+  const Eigen::Matrix<double, P, kStates> Cp = C;
+  const Eigen::Matrix<double, P, P> S =
+      Cp * P_pred * Cp.transpose() + r * Eigen::Matrix<double, P, P>::Identity();
+  const Eigen::Matrix<double, P, kStates> Kt = S.inverse() * (Cp * P_pred);
+  return Kt.transpose();
+}
+
+}  // namespace
+
+GainMatrix ExtendedKalmanFilter::kalman_gain(const StateMatrix& P_pred) const {
+  static_assert(kMaxOutputs == 4, "kalman_gain dispatches on p = 1..4");
+  switch (C_.rows()) {
+    case 1:
+      return fixed_size_gain<1>(P_pred, C_, options_.r);
+    case 2:
+      return fixed_size_gain<2>(P_pred, C_, options_.r);
+    case 3:
+      return fixed_size_gain<3>(P_pred, C_, options_.r);
+    default:
+      return fixed_size_gain<4>(P_pred, C_, options_.r);
+  }
+}
+
 void ExtendedKalmanFilter::step(double /*t*/, double rho, const Input& u, const Output& /*y_now*/,
                                 const Output& y_next) {
   const StateMatrix F = jacobian(x_hat_, rho);
@@ -50,12 +84,7 @@ void ExtendedKalmanFilter::step(double /*t*/, double rho, const Input& u, const 
   const StateMatrix P_pred =
       P_ + dt_ * (F * P_ + P_ * F.transpose() + options_.q * StateMatrix::Identity());
 
-  using OutputSquare =
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxOutputs, kMaxOutputs>;
-  const Eigen::Index p = C_.rows();
-  const OutputSquare S = C_ * P_pred * C_.transpose() + options_.r * OutputSquare::Identity(p, p);
-  // K = P⁻Cᵀ S⁻¹, through a Cholesky solve of S Kᵀ = C P⁻ (S is symmetric positive definite).
-  const GainMatrix K = S.llt().solve(C_ * P_pred).transpose();
+  const GainMatrix K = kalman_gain(P_pred);
   x_hat_ = x_pred + K * (y_next - C_ * x_pred);
   P_ = (StateMatrix::Identity() - K * C_) * P_pred;
 
