@@ -49,9 +49,11 @@ namespace {
 // K = P⁻Cᵀ S⁻¹ with S = C P⁻ Cᵀ + rI, in fixed-size types with Eigen's closed-form inverse of
 // the p×p S (p <= 4). A Cholesky solve with the matrix right-hand side C P⁻ goes through
 // Eigen's blocked triangular solver even at these sizes and cost more than the rest of the
-// EKF step. S is symmetric positive definite with eigenvalues >= r, and the diagonal of P
-// is capped at p_max, so λmax(C P⁻ Cᵀ) <= about 4 p_max and cond(S) <= about (4 p_max + r)/r:
-// 8·10⁴ for the defaults, so the cofactor inverse is accurate to about 1e-11 relative.
+// EKF step. S is symmetric positive definite with eigenvalues >= r. C selects measured states
+// (0/1 rows, ‖C‖₂ = 1) and the diagonal of P is capped at p_max after every step (P⁻ adds
+// one step of dt(FP + PFᵀ + qI) to it), so λmax(C P⁻ Cᵀ) <= about 4 p_max and
+// cond(S) <= about (4 p_max + r)/r: 8·10⁴ for the defaults, so the cofactor inverse is
+// accurate to about 1e-11 relative. A general C would scale that bound by ‖C‖₂².
 template <int P>
 GainMatrix fixed_size_gain(const StateMatrix& P_pred, const OutputMatrix& C, double r) {
   const Eigen::Matrix<double, P, kStates> Cp = C;

@@ -83,6 +83,7 @@ class ExtendedKalmanFilter final : public Estimator {
   StateMatrix jacobian(const State& x_hat, double rho) const;
   /// The predicted state x̂⁻ (eq. 31 for Paper).
   State predict(const State& x_hat, double rho, const Input& u) const;
+  /// K = P⁻Cᵀ(C P⁻ Cᵀ + rI)⁻¹ for the predicted covariance P⁻ (see estimators.cpp).
   GainMatrix kalman_gain(const StateMatrix& P_pred) const;
 
  private:

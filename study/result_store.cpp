@@ -171,11 +171,27 @@ std::unique_ptr<Database> open_results_read_only(const std::string& path) {
   auto db = std::make_unique<Database>(path, SQLITE_OPEN_READONLY);
   try {
     validate_database(*db);
-  } catch (const HotJournal&) {
+  } catch (const HotJournal& hot) {
     // Rolling the journal back restores the last committed state (SQLite's own recovery,
-    // what any writer would do first); a reader has to permit it to see the rows at all.
-    if (::access(path.c_str(), W_OK) != 0) throw;
-    db = std::make_unique<Database>(path, SQLITE_OPEN_READWRITE);
+    // what any writer would do first); a reader has to permit it to see the rows at all. It
+    // rewrites the database file and deletes the journal, so both the file and its directory
+    // must be writable (as root, only chattr +i or a read-only mount says no).
+    const std::string directory = std::filesystem::path(path).parent_path().string();
+    if (::access(path.c_str(), W_OK) != 0 ||
+        ::access(directory.empty() ? "." : directory.c_str(), W_OK | X_OK) != 0)
+      throw;
+    db.reset();
+    try {
+      Database recovery(path, SQLITE_OPEN_READWRITE);
+      validate_database(recovery);
+    } catch (const std::exception&) {
+      // The rollback itself failed when the journal is still there: the same advice holds.
+      // Otherwise the recovered file failed validation and says why.
+      if (std::filesystem::exists(path + "-journal")) throw hot;
+      throw;
+    }
+    // Readers never write: read on a read-only connection again, now past the journal.
+    db = std::make_unique<Database>(path, SQLITE_OPEN_READONLY);
     validate_database(*db);
   }
   return db;

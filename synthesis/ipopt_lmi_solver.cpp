@@ -32,9 +32,10 @@ std::mutex& ipopt_mutex() {
 // situation at small τ) remain visible to the line search.
 //
 // Ipopt stops on our criterion, not on its gradient tolerance: the Newton decrement of every
-// accepted iterate is computed where Ipopt asks for its gradient (the Hessian and its factor
-// are cached there for the eval_h that follows), and the centering is done at the first
-// iterate after the start with δ <= kCenteredDecrement (intermediate_callback returns false).
+// accepted iterate is computed where Ipopt asks for its gradient (its convergence check does,
+// before intermediate_callback; the Hessian computed there is cached for the eval_h that
+// follows, the factor for the predictor after the centering), and the centering is done at the
+// first iterate after the start with δ <= kCenteredDecrement (intermediate_callback returns false).
 // Testing the iterate itself, not its predecessor and the step length, ends most centerings
 // after one Newton step.
 //
@@ -268,18 +269,6 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
   double beta = options.barrier_reduction;  // The last reduction factor of τ.
 
   for (;;) {
-    if (budget.iterations_left() <= 0) {
-      outcome.status = SolverStatus::IterationLimit;
-      outcome.reason = std::string(phase) + ": " + std::to_string(options.max_iterations) +
-                       " Ipopt iterations used before the tolerance was reached";
-      break;
-    }
-    if (budget.seconds_left() <= 0.0) {
-      outcome.status = SolverStatus::TimeLimit;
-      outcome.reason = std::string(phase) + ": time limit of " +
-                       std::to_string(options.max_seconds) + " s reached";
-      break;
-    }
     if (early.index >= 0 && x(early.index) < early.threshold) {
       // The predictor already reached the early-stop region (phase 1: a strictly feasible
       // point with room); a centering would stop at its start point.
@@ -290,6 +279,18 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
       outcome.residual = barrier.Gradient(tau).lpNorm<Eigen::Infinity>();
       outcome.status = SolverStatus::Optimal;
       outcome.reason = std::string(phase) + ": stop condition met by the predictor";
+      break;
+    }
+    if (budget.iterations_left() <= 0) {
+      outcome.status = SolverStatus::IterationLimit;
+      outcome.reason = std::string(phase) + ": " + std::to_string(options.max_iterations) +
+                       " Ipopt iterations used before the tolerance was reached";
+      break;
+    }
+    if (budget.seconds_left() <= 0.0) {
+      outcome.status = SolverStatus::TimeLimit;
+      outcome.reason = std::string(phase) + ": time limit of " +
+                       std::to_string(options.max_seconds) + " s reached";
       break;
     }
     ipopt.Options()->SetIntegerValue("max_iter", budget.iterations_left());

@@ -296,6 +296,7 @@ TEST_F(CampaignCli, ReadersRollBackTheJournalOfAnInterruptedTransaction) {
   const std::string committed =
       run_and_export("run " + config + " --out " + path("run") + " --quiet", path("run"));
   const std::string db = path("run/results.sqlite");
+  const std::string before = slurp(db);
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
@@ -311,6 +312,9 @@ TEST_F(CampaignCli, ReadersRollBackTheJournalOfAnInterruptedTransaction) {
   int status = 0;
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  // The child's deletions reached the database file (cache_size = 1 spills them), so only the
+  // rollback can bring the committed rows back.
+  EXPECT_NE(slurp(db), before);
   {  // the journal is hot: a plain read-only connection cannot read past it
     sqlite3* handle = nullptr;
     ASSERT_EQ(sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
@@ -318,6 +322,17 @@ TEST_F(CampaignCli, ReadersRollBackTheJournalOfAnInterruptedTransaction) {
               SQLITE_OK);
     EXPECT_EQ(sqlite3_extended_errcode(handle), SQLITE_READONLY_ROLLBACK);
     sqlite3_close(handle);
+  }
+  // With the directory locked (chattr +i binds root too) the rollback cannot delete the
+  // journal: exit 2 with the advice, and the rows come back once the directory is writable.
+  const std::string lock = "chattr +i " + path("run") + " 2>/dev/null";
+  if (std::system(lock.c_str()) == 0) {
+    const CliRun locked = run_hinfmc("export " + path("run") + " --csv " + path("locked.csv"));
+    ASSERT_EQ(std::system(("chattr -i " + path("run")).c_str()), 0);
+    EXPECT_EQ(locked.exit_code, 2) << locked.err;
+    EXPECT_EQ(count_lines(locked.err), 1) << locked.err;
+    EXPECT_NE(locked.err.find("interrupted transaction's journal"), std::string::npos)
+        << locked.err;
   }
   const CliRun exported = run_hinfmc("export " + path("run") + " --csv " + path("after.csv"));
   ASSERT_EQ(exported.exit_code, 0) << exported.err;
