@@ -63,7 +63,7 @@ reports::ReportInput read_report_input(Database& db) {
 }
 
 void write_report(const std::string& dir) {
-  auto db = open_results_read_only((std::filesystem::path(dir) / "results.sqlite").string());
+  auto db = open_results_read_only(results_database_path(dir));
   const reports::ReportInput input = read_report_input(*db);
   if (::access(dir.c_str(), W_OK) != 0)
     throw InputError(dir + ": the directory is not writable; cannot write the report");

@@ -247,7 +247,7 @@ RunOutcome run_campaign(const Config& config, const RunOptions& options) {
   const MpiContext& mpi = MpiContext::instance();
   const CampaignSettings& campaign = config.campaign;
   const fs::path dir(options.out_dir);
-  const std::string db_path = (dir / "results.sqlite").string();
+  const std::string db_path = results_database_path(options.out_dir);
   const bool root = mpi.rank() == 0;
 
   // --- Validate everything before any work or any write -------------------------------

@@ -228,7 +228,7 @@ std::string format_tables(const OrderedJson& summary) {
 }
 
 OrderedJson write_summary(const std::string& dir) {
-  auto db = open_results_read_only(dir + "/results.sqlite");
+  auto db = open_results_read_only(results_database_path(dir));
   OrderedJson summary = summarize_campaign(*db);
   write_file_atomically(dir + "/summary.json", summary.dump(2) + "\n", "--out");
   return summary;

@@ -53,7 +53,7 @@ OrderedJson row_json(const ExportRow& r) {
 const char* const kRowValues[] = {"payload", "delta_a_norm", "rmse", "nrmse", "r2"};
 
 OrderedJson build_baseline(const std::string& dir) {
-  auto db = open_results_read_only((fs::path(dir) / "results.sqlite").string());
+  auto db = open_results_read_only(results_database_path(dir));
   const CampaignRecord c = read_campaign(*db);
   OrderedJson rows = OrderedJson::array();
   for (const ExportRow& r : read_export_rows(*db)) rows.push_back(row_json(r));

@@ -94,7 +94,7 @@ reports::ReproducedSettings run_settings(const Config& config, const std::string
   settings.label = label;
   settings.description = description;
   settings.campaign_dir = dir.filename().string();
-  auto db = open_results_read_only((dir / "results.sqlite").string());
+  auto db = open_results_read_only(results_database_path(dir.string()));
   settings.summary = summarize_campaign(*db);
   const CampaignRecord campaign = read_campaign(*db);
   settings.design = OrderedJson::parse(campaign.design_json).at(0);

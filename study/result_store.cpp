@@ -197,6 +197,10 @@ std::unique_ptr<Database> open_results_read_only(const std::string& path) {
   return db;
 }
 
+std::string results_database_path(const std::string& dir) {
+  return (std::filesystem::path(dir) / "results.sqlite").string();
+}
+
 CampaignRecord read_campaign(Database& db) {
   Statement s(db,
               "SELECT name, seed, trials, shard_index, shard_count, first_trial, end_trial, "

@@ -149,6 +149,9 @@ class ResultStore {
 /// Read-only view of a campaign database for export, statistics, reports and merge.
 /// InputError (naming the path) for a missing, foreign or corrupt file.
 std::unique_ptr<Database> open_results_read_only(const std::string& path);
+
+/// DIR/results.sqlite: the campaign database of an output directory.
+std::string results_database_path(const std::string& dir);
 CampaignRecord read_campaign(Database& db);
 
 /// Current UTC time, ISO 8601.

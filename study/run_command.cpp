@@ -70,7 +70,7 @@ struct ExportOptions {
 };
 
 void run_export(const ExportOptions& o) {
-  auto db = open_results_read_only((fs::path(o.dir) / "results.sqlite").string());
+  auto db = open_results_read_only(results_database_path(o.dir));
   require_writable_file(o.csv_path, "--csv");
   write_file_atomically(o.csv_path, to_csv(read_export_rows(*db)), "--csv");
 }
@@ -84,7 +84,7 @@ void run_merge(const MergeOptions& o) {
   if (o.inputs.size() < 1) throw InputError("merge: expected at least one shard directory");
   std::vector<CampaignRecord> shards;
   for (const std::string& dir : o.inputs) {
-    auto db = open_results_read_only((fs::path(dir) / "results.sqlite").string());
+    auto db = open_results_read_only(results_database_path(dir));
     shards.push_back(read_campaign(*db));
   }
   std::vector<std::pair<std::int64_t, std::int64_t>> ranges;
@@ -103,7 +103,7 @@ void run_merge(const MergeOptions& o) {
   fs::create_directories(o.out_dir, error);
   if (error || !fs::is_directory(o.out_dir))
     throw InputError("--out " + o.out_dir + ": cannot create the directory");
-  const std::string path = (fs::path(o.out_dir) / "results.sqlite").string();
+  const std::string path = results_database_path(o.out_dir);
   CampaignRecord merged = shards[0];
   merged.shard_index = 0;
   merged.shard_count = 1;
@@ -119,7 +119,7 @@ void run_merge(const MergeOptions& o) {
   try {
     for (const std::string& dir : o.inputs) {
       Statement attach(db, "ATTACH DATABASE ? AS shard");
-      attach.bind(1, (fs::path(dir) / "results.sqlite").string());
+      attach.bind(1, results_database_path(dir));
       attach.step();
       db.exec(
           "BEGIN; INSERT INTO trials SELECT * FROM shard.trials; "
