@@ -1,8 +1,8 @@
 // LMI solve times: the Ipopt log-det barrier solver (solve_lmi) next to CSDP (linked library,
 // default parameters: relative gap 1e-8) on the same instance, exported through write_sdpa.
 // Both are reported as wall time of the solve alone (the LmiProblem and the CSDP input are
-// built outside the timing). Counters: objective, Ipopt iterations, and the relative
-// difference of the two optima.
+// built outside the timing). Counters: objective, Ipopt iterations, and, for both solvers,
+// the relative difference from CSDP run with 1e-10 tolerances (the accuracy each reached).
 //
 // Instances: the 2-vertex arm stand-in (4 states, C = I, bounded-real, disk dt = 0.01) and a
 // 16-vertex 8-state random polytope (A_i = A0 + 0.2Δ_i, A0 shifted to rightmost eigenvalue
@@ -18,6 +18,10 @@
 
 namespace hinfmc::synthesis {
 namespace {
+
+// Equal accuracy: our relative gap tolerance is set to CSDP's default (its objtol/gaptol 1e-8);
+// both solvers' errors against a 1e-10 CSDP solve are reported next to the times.
+constexpr double kCsdpDefaultGap = 1e-8;
 
 LmiProblem arm_instance() {
   SynthesisProblem problem;
@@ -37,7 +41,8 @@ LmiProblem random_instance() {
 }
 
 void ipopt_solve(benchmark::State& state, const LmiProblem& lmi) {
-  const SolverOptions options;
+  SolverOptions options;
+  options.tolerance = kCsdpDefaultGap;
   LmiSolution solution;
   for (auto _ : state) {
     solution = solve_lmi(lmi, options);
@@ -64,8 +69,11 @@ void csdp_solve(benchmark::State& state, const LmiProblem& lmi) {
     result = testing::solve_sdpa_file_with_csdp(scratch.path() / "problem.dat-s");
     state.SetIterationTime(result.seconds);
   }
+  const testing::CsdpResult tight = testing::solve_with_csdp(lmi, options.margin, true);
   state.counters["objective"] = result.objective;
   state.counters["code"] = result.code;
+  state.counters["rel_diff_vs_tight_csdp"] =
+      std::abs(result.objective - tight.objective) / std::abs(tight.objective);
 }
 
 void BM_IpoptArm(benchmark::State& state) {

@@ -264,6 +264,23 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
     return outcome;
   }
   double tau = std::max(1.0, std::abs(c.dot(x))) / degree;
+  if (budget.centerings == 0) {
+    // The very first path starts from the caller's hint, which can be far from its central
+    // path: take the weight whose Newton decrement there is smallest. With g = ∇B and
+    // H = ∇²B, δ_τ(x)² = cᵀH⁻¹c/τ + 2cᵀH⁻¹g + τ gᵀH⁻¹g, least at τ = √(cᵀH⁻¹c / gᵀH⁻¹g).
+    // (Later paths start from a central point of the one before; there the rule above is the
+    // better one: measured over the CSDP agreement instances, this rule on every path costs 25 %
+    // more iterations, on the first one only it saves 3 of the arm's 29.)
+    Eigen::VectorXd gradient = barrier.Gradient(1.0) - c;
+    Eigen::VectorXd h_c = c;
+    Eigen::VectorXd h_g = gradient;
+    if (barrier.SolveHessian(1.0, h_c) && barrier.SolveHessian(1.0, h_g)) {
+      const double least_decrement_tau = std::sqrt(c.dot(h_c) / gradient.dot(h_g));
+      if (std::isfinite(least_decrement_tau) && least_decrement_tau > 0.0) {
+        tau = least_decrement_tau;
+      }
+    }
+  }
   const double start_objective = std::abs(c.dot(x));
   PathOutcome last_good;                    // The last well-centered point.
   double beta = options.barrier_reduction;  // The last reduction factor of τ.
@@ -374,19 +391,34 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
 
     last_good = outcome;
 
-    // Predictor along the central path, x(τ/β) ≈ x(τ) − (1 − 1/β) ∇²φ_τ⁻¹ c, with the longest
-    // step β (tried from 3× the last one down by 2× per try, within [1.2, 10⁴]) whose predicted
-    // point is strictly feasible and has Newton decrement <= kPredictedDecrement for τ/β, so
-    // that Ipopt re-centers in a few Newton steps. Without an acceptable β: τ/2, no predictor.
-    // The accepted point stays loaded in the barrier, so Ipopt's first Hessian is the one
-    // computed here.
-    constexpr double kPredictedDecrement = 1.5;
+    // Predictor: the second-order Taylor expansion of the central path x(τ), defined by
+    // c + τ∇B(x(τ)) = 0 with B = −Σ log det G_k. Differentiating once and twice,
+    //   x' = ∇²B⁻¹c / τ²,   x'' = −2x'/τ − ∇²B⁻¹ D³B[x', x'],
+    // and x(τ/β) ≈ x + Δx' + ½Δ²x'' with Δ = −τ(1 − 1/β). The longest step β (tried from 3× the
+    // last one down by 2× per try, within [1.2, 10⁴]) whose predicted point is strictly feasible
+    // and has Newton decrement <= kPredictedDecrement for τ/β is taken, so that Ipopt re-centers
+    // in a few Newton steps. Without an acceptable β: τ/2, no predictor. The accepted point
+    // stays loaded in the barrier, so Ipopt's first Hessian is the one computed here.
+    // The second-order term costs one third-derivative evaluation and one more solve with the
+    // factor at hand. It matters where the path bends: with the tangent alone, β stayed near 3
+    // mid-path; with it, the arm's phase 2 takes 10 centerings instead of 16, and the 22 CSDP
+    // agreement instances need 25 % fewer Ipopt iterations in all. kPredictedDecrement was
+    // swept over 0.9–3 on those instances: 2–3 give the arm's fewest iterations, and the total
+    // varies by ±3 % over 1.5–3.
+    constexpr double kPredictedDecrement = 2.0;
     bool predicted = false;
-    Eigen::VectorXd tangent = c;
-    if (barrier.SolveHessian(tau, tangent)) {
-      tangent = -tangent;
+    Eigen::VectorXd velocity = c;
+    if (barrier.SolveHessian(tau, velocity)) {
+      velocity /= tau;  // SolveHessian applies (τ∇²B)⁻¹: velocity = ∇²B⁻¹c/τ² = x'.
+      Eigen::VectorXd acceleration = barrier.ThirdDerivative(velocity);
+      if (barrier.SolveHessian(tau, acceleration)) {
+        acceleration = -2.0 * velocity / tau - tau * acceleration;
+      } else {
+        acceleration.setZero();
+      }
       for (double b = std::min(1e4, 3.0 * beta); b >= 1.2 && !predicted; b /= 2.0) {
-        const Eigen::VectorXd candidate = x + (1.0 - 1.0 / b) * tangent;
+        const double step = -tau * (1.0 - 1.0 / b);
+        const Eigen::VectorXd candidate = x + step * velocity + (0.5 * step * step) * acceleration;
         if (!barrier.SetPoint(candidate)) continue;
         const double candidate_tau = tau / b;
         if (barrier.NewtonDecrement(candidate_tau) <= kPredictedDecrement) {

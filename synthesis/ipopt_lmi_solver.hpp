@@ -17,9 +17,13 @@
 //                      start so that its line search sees decreases far below |φ_τ|·10⁻¹⁶); stop
 //                      when the gap bound τ(ν + (δ + √ν)δ/(1 − δ)) <= tolerance·max(|cᵀx|, 10⁻⁹) (ν
 //                      = Σ size_k, δ the Newton decrement at x; Nesterov–Nemirovski); predictor: τ
-//                      ← τ/β, x ← x − (1 − 1/β) ∇²φ_τ⁻¹ c with the largest β tried (3× the last
-//                      one, then down by 2×) whose point is strictly feasible and nearly central
-//                      (Newton decrement <= 1.5); otherwise τ ← τ/2.
+//                      ← τ/β, x ← the second-order Taylor point of the central path,
+//                      x + Δx' + ½Δ²x'' with Δ = −τ(1 − 1/β), x' = ∇²B⁻¹c/τ² and
+//                      x'' = −2x'/τ − ∇²B⁻¹D³B[x', x'] (B the barrier), with the largest β tried
+//                      (3× the last one, then down by 2×) whose point is strictly feasible and
+//                      nearly central (Newton decrement <= 2); otherwise τ ← τ/2.
+//            Both phases start with τ = max(1, |cᵀx|)/ν, except the very first path, which
+//            starts at the τ that makes its (arbitrary) start point most central.
 //            An objective below −1e12 or diverging Ipopt iterates mean Unbounded.
 //
 // Why not Benson–Vanderbei factor slacks (−F_k(x) − m I = S_k S_kᵀ)? Their Newton systems carry

@@ -51,6 +51,12 @@ Eigen::MatrixXd LmiBlock::Evaluate(const Eigen::VectorXd& x) const {
   return F;
 }
 
+Eigen::MatrixXd LmiBlock::EvaluateLinear(const Eigen::VectorXd& u) const {
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(size, size);
+  for (const LmiTerm& term : terms) add_entries(term.entries, u(term.variable), F);
+  return F;
+}
+
 AffineMatrix::AffineMatrix(int rows, int cols)
     : rows_(rows), cols_(cols), constant_(Eigen::MatrixXd::Zero(rows, cols)) {}
 

@@ -65,6 +65,8 @@ struct LmiBlock {
 
   /// The dense symmetric matrix F(x).
   Eigen::MatrixXd Evaluate(const Eigen::VectorXd& x) const;
+  /// The dense symmetric matrix of the linear part, F(u) − F0 = Σ_j u_j F_j (a direction).
+  Eigen::MatrixXd EvaluateLinear(const Eigen::VectorXd& u) const;
 };
 
 /// An affine matrix expression M(x) = M0 + Σ_j x_j M_j (dense coefficients), used to assemble

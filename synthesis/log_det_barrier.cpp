@@ -103,20 +103,39 @@ double LogDetBarrier::Value(double tau) const {
   return c_.dot(x_) - tau * log_det_;
 }
 
-void LogDetBarrier::ComputeTraces() const {
-  if (have_traces_) return;
-  traces_ = Eigen::VectorXd::Zero(c_.size());
+void LogDetBarrier::AddTraces(const std::vector<Eigen::MatrixXd>& M, double weight,
+                              Eigen::VectorXd& out) const {
   for (size_t k = 0; k < lmi_.blocks().size(); ++k) {
-    const Eigen::MatrixXd W = R_[k].transpose() * R_[k];
     for (const LmiTerm& term : lmi_.blocks()[k].terms) {
-      double trace = 0.0;  // tr(W F_kj) from the upper-triangle entries of F_kj.
+      double trace = 0.0;  // tr(M_k F_kj) from the upper-triangle entries of F_kj.
       for (const SymmetricEntry& e : term.entries) {
-        trace += (e.row == e.col ? 1.0 : 2.0) * e.value * W(e.row, e.col);
+        trace += (e.row == e.col ? 1.0 : 2.0) * e.value * M[k](e.row, e.col);
       }
-      traces_(term.variable) += trace;
+      out(term.variable) += weight * trace;
     }
   }
+}
+
+void LogDetBarrier::ComputeTraces() const {
+  if (have_traces_) return;
+  std::vector<Eigen::MatrixXd> W(R_.size());
+  for (size_t k = 0; k < R_.size(); ++k) W[k] = R_[k].transpose() * R_[k];
+  traces_ = Eigen::VectorXd::Zero(c_.size());
+  AddTraces(W, 1.0, traces_);
   have_traces_ = true;
+}
+
+Eigen::VectorXd LogDetBarrier::ThirdDerivative(const Eigen::VectorXd& u) const {
+  // With V = R F(u) Rᵀ: W F(u) W F(u) W = Rᵀ V² R.
+  std::vector<Eigen::MatrixXd> M(R_.size());
+  for (size_t k = 0; k < R_.size(); ++k) {
+    const Eigen::MatrixXd& R = R_[k];
+    const Eigen::MatrixXd V = R * lmi_.blocks()[k].EvaluateLinear(u) * R.transpose();
+    M[k] = R.transpose() * (V * V) * R;
+  }
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(c_.size());
+  AddTraces(M, 2.0, out);
+  return out;
 }
 
 Eigen::VectorXd LogDetBarrier::Gradient(double tau) const {

@@ -67,6 +67,11 @@ class LogDetBarrier {
   /// ∇²φ_τ⁻¹ v at the loaded point; false (v untouched) when the Hessian is not numerically
   /// positive definite.
   bool SolveHessian(double tau, Eigen::VectorXd& v) const;
+  /// The third derivative of the barrier in direction u twice, as a vector:
+  /// entry j is D³(−Σ_k log det G_k)[u, u, e_j] = 2 Σ_k tr(W_k F_k(u) W_k F_k(u) W_k F_kj), where
+  /// F_k(u) is the linear part of block k. It is what the second derivative of the central path
+  /// needs (the path-following predictor).
+  Eigen::VectorXd ThirdDerivative(const Eigen::VectorXd& u) const;
 
   /// Σ_k size_k: the duality gap of an exact central point is τ times this.
   int barrier_degree() const { return degree_; }
@@ -81,6 +86,8 @@ class LogDetBarrier {
   };
 
   void ComputeTraces() const;
+  // Adds Σ_k weight·tr(M_k F_kj) to out(j) for every variable j (M_k symmetric, per block).
+  void AddTraces(const std::vector<Eigen::MatrixXd>& M, double weight, Eigen::VectorXd& out) const;
   void ComputeHessian() const;
   void FactorHessian() const;
 

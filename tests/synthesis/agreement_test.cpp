@@ -108,8 +108,9 @@ TEST_P(CsdpAgreement, ObjectiveMatchesCsdpAndCertificateHolds) {
   ASSERT_EQ(result.solver.status, SolverStatus::Optimal) << result.solver.FullReport();
   // Well below the iteration limit (400): a solve that needs most of it is one perturbation
   // away from failing (a phase-1 bound growing by 10³ per restart took 335 on
-  // random_n6_half_bounded_real_disk; 10×, 100×, ... takes 203).
-  EXPECT_LT(result.solver.iterations, 250) << result.solver.FullReport();
+  // random_n6_half_bounded_real_disk; 10×, 100×, ... took 203, and with the second-order
+  // predictor 152).
+  EXPECT_LT(result.solver.iterations, 200) << result.solver.FullReport();
   RecordProperty("ipopt_iterations", result.solver.iterations);
   EXPECT_TRUE(result.certificate.feasible) << result.certificate.failures;
   EXPECT_TRUE(result.certificate.meets_required_margin);

@@ -87,5 +87,37 @@ TEST(LogDetBarrier, GradientAndHessianMatchFiniteDifferences) {
   EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-14 * H.cwiseAbs().maxCoeff());
 }
 
+// D³B[u, u, e_j] is the derivative of uᵀ∇²B(x)u along e_j: central differences of the
+// (already checked) Hessian.
+TEST(LogDetBarrier, ThirdDerivativeMatchesFiniteDifferencesOfTheHessian) {
+  SynthesisProblem problem;
+  problem.A = testing::arm_vertices();
+  problem.C = testing::output_matrix(4, false);
+  problem.L_f = 0.3;
+  problem.disk = DiskRegion{};
+  const LmiProblem lmi = build_lmi(problem);
+  LogDetBarrier barrier(lmi, -1e3);
+  std::mt19937_64 generator(5);
+  Eigen::VectorXd x = lmi.initial_point();
+  x += 0.3 * testing::uniform_matrix(lmi.num_variables(), 1, generator);
+  const Eigen::VectorXd u = testing::uniform_matrix(lmi.num_variables(), 1, generator);
+  ASSERT_TRUE(barrier.SetPoint(x));
+  const Eigen::VectorXd T = barrier.ThirdDerivative(u);
+  const double h = 1e-5;
+  for (int j = 0; j < x.size(); ++j) {
+    Eigen::VectorXd plus = x;
+    Eigen::VectorXd minus = x;
+    plus(j) += h;
+    minus(j) -= h;
+    ASSERT_TRUE(barrier.SetPoint(plus));
+    const double q_plus = u.dot(barrier.Hessian(1.0) * u);
+    ASSERT_TRUE(barrier.SetPoint(minus));
+    const double q_minus = u.dot(barrier.Hessian(1.0) * u);
+    EXPECT_NEAR((q_plus - q_minus) / (2 * h), T(j), 1e-6 * std::max(1.0, T.cwiseAbs().maxCoeff()))
+        << "variable " << j;
+  }
+  EXPECT_GT(T.cwiseAbs().maxCoeff(), 0.0);
+}
+
 }  // namespace
 }  // namespace hinfmc::synthesis
