@@ -1,15 +1,21 @@
 // LMI solve times: the Ipopt log-det barrier solver (solve_lmi) next to CSDP (linked library,
 // default parameters: relative gap 1e-8) on the same instance, exported through write_sdpa.
-// Both are reported as wall time of the solve alone (the LmiProblem and the CSDP input are
-// built outside the timing). Counters: objective, Ipopt iterations, and, for both solvers,
-// the relative difference from CSDP run with 1e-10 tolerances (the accuracy each reached).
+// Both are wall times of the solve alone (the LmiProblem and the CSDP input are built outside
+// the timing). Counters: both medians, the median ratio of back-to-back pairs, Ipopt's
+// iterations, and, for both solvers, the relative difference from CSDP run with 1e-10
+// tolerances (the accuracy each reached).
 //
 // Instances: the 2-vertex arm stand-in (4 states, C = I, bounded-real, disk dt = 0.01) and a
 // 16-vertex 8-state random polytope (A_i = A0 + 0.2Δ_i, A0 shifted to rightmost eigenvalue
 // −0.5, C = first 4 states, L_f = 0.2, bounded-real, no disk).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
 
 #include "synthesis/formulations.hpp"
 #include "synthesis/ipopt_lmi_solver.hpp"
@@ -40,72 +46,65 @@ LmiProblem random_instance() {
   return build_lmi(problem);
 }
 
-void ipopt_solve(benchmark::State& state, const LmiProblem& lmi) {
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+// Each iteration solves the instance with Ipopt and then with CSDP, back to back, `pairs`
+// times; the ratio of a pair is taken within the pair, and the counters are medians over the
+// pairs. On this shared machine a solver's time moves by 40 % over minutes (CSDP's arm solve
+// measured 5.5–8.0 ms in separate runs), so times taken in separate benchmarks a minute apart
+// compare the neighbours' load as much as the solvers.
+void BM_IpoptVsCsdp(benchmark::State& state) {
+  const bool arm = state.range(0) == 0;
+  const LmiProblem lmi = arm ? arm_instance() : random_instance();
+  const int pairs = arm ? 15 : 1;
   SolverOptions options;
   options.tolerance = kCsdpDefaultGap;
+  testing::ScratchDirectory scratch;  // No param.csdp: CSDP defaults.
+  const std::filesystem::path sdpa = scratch.path() / "problem.dat-s";
+  testing::write_sdpa_file(lmi, options.margin, sdpa);
+  testing::WorkingDirectory cd(scratch.path());
+  std::vector<double> ipopt_ms, csdp_ms, ratios;
   LmiSolution solution;
+  testing::CsdpResult csdp;
   for (auto _ : state) {
-    solution = solve_lmi(lmi, options);
-    benchmark::DoNotOptimize(solution.x.data());
+    for (int pair = 0; pair < pairs; ++pair) {
+      const auto start = std::chrono::steady_clock::now();
+      solution = solve_lmi(lmi, options);
+      const double ipopt_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      csdp = testing::solve_sdpa_file_with_csdp(sdpa);
+      ipopt_ms.push_back(1e3 * ipopt_seconds);
+      csdp_ms.push_back(1e3 * csdp.seconds);
+      ratios.push_back(ipopt_seconds / csdp.seconds);
+    }
   }
-  if (solution.summary.status != SolverStatus::Optimal) {
-    state.SkipWithError(solution.summary.reason.c_str());
+  if (solution.summary.status != SolverStatus::Optimal || csdp.code != 0) {
+    state.SkipWithError(
+        ("Ipopt: " + solution.summary.reason + "; CSDP code " + std::to_string(csdp.code)).c_str());
     return;
   }
-  const testing::CsdpResult csdp = testing::solve_with_csdp(lmi, options.margin, true);
-  state.counters["objective"] = solution.summary.objective;
-  state.counters["iterations"] = solution.summary.iterations;
-  state.counters["rel_diff_vs_tight_csdp"] =
-      std::abs(solution.summary.objective - csdp.objective) / std::abs(csdp.objective);
-}
-
-void csdp_solve(benchmark::State& state, const LmiProblem& lmi) {
-  const SolverOptions options;
-  testing::ScratchDirectory scratch;  // No param.csdp: CSDP defaults.
-  testing::write_sdpa_file(lmi, options.margin, scratch.path() / "problem.dat-s");
-  testing::WorkingDirectory cd(scratch.path());
-  testing::CsdpResult result;
-  for (auto _ : state) {
-    result = testing::solve_sdpa_file_with_csdp(scratch.path() / "problem.dat-s");
-    state.SetIterationTime(result.seconds);
-  }
   const testing::CsdpResult tight = testing::solve_with_csdp(lmi, options.margin, true);
-  state.counters["objective"] = result.objective;
-  state.counters["code"] = result.code;
-  state.counters["rel_diff_vs_tight_csdp"] =
-      std::abs(result.objective - tight.objective) / std::abs(tight.objective);
+  auto relative_error = [&](double objective) {
+    return std::abs(objective - tight.objective) / std::abs(tight.objective);
+  };
+  state.counters["ipopt_ms"] = median(ipopt_ms);
+  state.counters["csdp_ms"] = median(csdp_ms);
+  state.counters["ratio"] = median(ratios);
+  state.counters["ipopt_iterations"] = solution.summary.iterations;
+  state.counters["ipopt_rel_error"] = relative_error(solution.summary.objective);
+  state.counters["csdp_rel_error"] = relative_error(csdp.objective);
+  state.SetLabel(arm ? "2-vertex arm" : "16-vertex 8-state random");
 }
-
-void BM_IpoptArm(benchmark::State& state) {
-  ipopt_solve(state, arm_instance());
-}
-void BM_CsdpArm(benchmark::State& state) {
-  csdp_solve(state, arm_instance());
-}
-void BM_IpoptRandom16x8(benchmark::State& state) {
-  ipopt_solve(state, random_instance());
-}
-void BM_CsdpRandom16x8(benchmark::State& state) {
-  csdp_solve(state, random_instance());
-}
-
-BENCHMARK(BM_IpoptArm)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly();
-BENCHMARK(BM_CsdpArm)
+BENCHMARK(BM_IpoptVsCsdp)
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
-    ->UseManualTime()
-    ->Repetitions(5)
-    ->ReportAggregatesOnly();
-BENCHMARK(BM_IpoptRandom16x8)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly();
-BENCHMARK(BM_CsdpRandom16x8)
-    ->Unit(benchmark::kMillisecond)
-    ->UseManualTime()
-    ->Iterations(1)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly();
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace hinfmc::synthesis

@@ -269,7 +269,7 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
     // path: take the weight whose Newton decrement there is smallest. With g = ∇B and
     // H = ∇²B, δ_τ(x)² = cᵀH⁻¹c/τ + 2cᵀH⁻¹g + τ gᵀH⁻¹g, least at τ = √(cᵀH⁻¹c / gᵀH⁻¹g).
     // (Later paths start from a central point of the one before; there the rule above is the
-    // better one: measured over the CSDP agreement instances, this rule on every path costs 25 %
+    // better one: measured over the CSDP agreement instances, this rule on every path costs 28 %
     // more iterations, on the first one only it saves 3 of the arm's 29.)
     Eigen::VectorXd gradient = barrier.Gradient(1.0) - c;
     Eigen::VectorXd h_c = c;
@@ -400,9 +400,9 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
     // in a few Newton steps. Without an acceptable β: τ/2, no predictor. The accepted point
     // stays loaded in the barrier, so Ipopt's first Hessian is the one computed here.
     // The second-order term costs one third-derivative evaluation and one more solve with the
-    // factor at hand. It matters where the path bends: with the tangent alone, β stayed near 3
+    // factor at hand. It matters where the path bends: with the tangent alone, β stayed near 2–3
     // mid-path; with it, the arm's phase 2 takes 10 centerings instead of 16, and the 22 CSDP
-    // agreement instances need 25 % fewer Ipopt iterations in all. kPredictedDecrement was
+    // agreement instances need 23 % fewer Ipopt iterations in all. kPredictedDecrement was
     // swept over 0.9–3 on those instances: 2–3 give the arm's fewest iterations, and the total
     // varies by ±3 % over 1.5–3.
     constexpr double kPredictedDecrement = 2.0;
