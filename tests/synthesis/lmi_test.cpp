@@ -52,32 +52,43 @@ TEST(AffineMatrix, AsymmetricBlockIsRejectedWithItsName) {
   }
 }
 
-TEST(LogDetBarrier, GradientAndHessianMatchFiniteDifferences) {
+// The arm's angles-only LMI with the disk, and a barrier on it with a margin of −1e3: that
+// shifts every strict block by +1e3 I, so points near the hint are inside the domain.
+LmiProblem arm_angles_lmi() {
   SynthesisProblem problem;
   problem.A = testing::arm_vertices();
   problem.C = testing::output_matrix(4, false);
   problem.L_f = 0.3;
   problem.disk = DiskRegion{};
-  const LmiProblem lmi = build_lmi(problem);
-  // A negative margin shifts every strict block by +1e3 I, so points near the hint are inside.
-  LogDetBarrier barrier(lmi, -1e3);
+  return build_lmi(problem);
+}
+constexpr double kShiftingMargin = -1e3;
+
+Eigen::VectorXd point_near_hint(const LmiProblem& lmi, std::mt19937_64& generator) {
+  return lmi.initial_point() + 0.3 * testing::uniform_matrix(lmi.num_variables(), 1, generator);
+}
+
+// x + h e_j.
+Eigen::VectorXd moved(Eigen::VectorXd x, int j, double h) {
+  x(j) += h;
+  return x;
+}
+
+TEST(LogDetBarrier, GradientAndHessianMatchFiniteDifferences) {
+  const LmiProblem lmi = arm_angles_lmi();
+  LogDetBarrier barrier(lmi, kShiftingMargin);
   std::mt19937_64 generator(3);
-  Eigen::VectorXd x = lmi.initial_point();
-  x += 0.3 * testing::uniform_matrix(lmi.num_variables(), 1, generator);
+  const Eigen::VectorXd x = point_near_hint(lmi, generator);
   const double tau = 0.7;
   ASSERT_TRUE(barrier.SetPoint(x));
   const Eigen::VectorXd g = barrier.Gradient(tau);
   const Eigen::MatrixXd H = barrier.Hessian(tau);
   const double h = 1e-5;
   for (int j = 0; j < x.size(); ++j) {
-    Eigen::VectorXd plus = x;
-    Eigen::VectorXd minus = x;
-    plus(j) += h;
-    minus(j) -= h;
-    ASSERT_TRUE(barrier.SetPoint(plus));
+    ASSERT_TRUE(barrier.SetPoint(moved(x, j, h)));
     const double f_plus = barrier.Value(tau);
     const Eigen::VectorXd g_plus = barrier.Gradient(tau);
-    ASSERT_TRUE(barrier.SetPoint(minus));
+    ASSERT_TRUE(barrier.SetPoint(moved(x, j, -h)));
     const double f_minus = barrier.Value(tau);
     const Eigen::VectorXd g_minus = barrier.Gradient(tau);
     EXPECT_NEAR((f_plus - f_minus) / (2 * h), g(j), 1e-7 * std::max(1.0, std::abs(g(j))));
@@ -90,28 +101,18 @@ TEST(LogDetBarrier, GradientAndHessianMatchFiniteDifferences) {
 // D³B[u, u, e_j] is the derivative of uᵀ∇²B(x)u along e_j: central differences of the
 // (already checked) Hessian.
 TEST(LogDetBarrier, ThirdDerivativeMatchesFiniteDifferencesOfTheHessian) {
-  SynthesisProblem problem;
-  problem.A = testing::arm_vertices();
-  problem.C = testing::output_matrix(4, false);
-  problem.L_f = 0.3;
-  problem.disk = DiskRegion{};
-  const LmiProblem lmi = build_lmi(problem);
-  LogDetBarrier barrier(lmi, -1e3);
+  const LmiProblem lmi = arm_angles_lmi();
+  LogDetBarrier barrier(lmi, kShiftingMargin);
   std::mt19937_64 generator(5);
-  Eigen::VectorXd x = lmi.initial_point();
-  x += 0.3 * testing::uniform_matrix(lmi.num_variables(), 1, generator);
+  const Eigen::VectorXd x = point_near_hint(lmi, generator);
   const Eigen::VectorXd u = testing::uniform_matrix(lmi.num_variables(), 1, generator);
   ASSERT_TRUE(barrier.SetPoint(x));
   const Eigen::VectorXd T = barrier.ThirdDerivative(u);
   const double h = 1e-5;
   for (int j = 0; j < x.size(); ++j) {
-    Eigen::VectorXd plus = x;
-    Eigen::VectorXd minus = x;
-    plus(j) += h;
-    minus(j) -= h;
-    ASSERT_TRUE(barrier.SetPoint(plus));
+    ASSERT_TRUE(barrier.SetPoint(moved(x, j, h)));
     const double q_plus = u.dot(barrier.Hessian(1.0) * u);
-    ASSERT_TRUE(barrier.SetPoint(minus));
+    ASSERT_TRUE(barrier.SetPoint(moved(x, j, -h)));
     const double q_minus = u.dot(barrier.Hessian(1.0) * u);
     EXPECT_NEAR((q_plus - q_minus) / (2 * h), T(j), 1e-6 * std::max(1.0, T.cwiseAbs().maxCoeff()))
         << "variable " << j;
