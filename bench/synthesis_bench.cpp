@@ -55,7 +55,7 @@ double median(std::vector<double> values) {
 // Each iteration solves the instance with Ipopt and then with CSDP, back to back, `pairs`
 // times; the ratio of a pair is taken within the pair, and the counters are medians over the
 // pairs. On this shared machine a solver's time moves by 40 % over minutes (CSDP's arm solve
-// measured 5.5–8.0 ms in separate runs), so times taken in separate benchmarks a minute apart
+// measured 5.5–8.7 ms in separate runs), so times taken in separate benchmarks a minute apart
 // compare the neighbours' load as much as the solvers.
 void BM_IpoptVsCsdp(benchmark::State& state) {
   const bool arm = state.range(0) == 0;
@@ -63,7 +63,8 @@ void BM_IpoptVsCsdp(benchmark::State& state) {
   const int pairs = arm ? 15 : 1;
   SolverOptions options;
   options.tolerance = kCsdpDefaultGap;
-  testing::ScratchDirectory scratch;  // No param.csdp: CSDP defaults.
+  options.acceptable_tolerance = kCsdpDefaultGap;  // No fallback to a looser gap.
+  testing::ScratchDirectory scratch;               // No param.csdp: CSDP defaults.
   const std::filesystem::path sdpa = scratch.path() / "problem.dat-s";
   testing::write_sdpa_file(lmi, options.margin, sdpa);
   testing::WorkingDirectory cd(scratch.path());
@@ -77,6 +78,7 @@ void BM_IpoptVsCsdp(benchmark::State& state) {
       const double ipopt_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       csdp = testing::solve_sdpa_file_with_csdp(sdpa);
+      if (solution.summary.status != SolverStatus::Optimal || csdp.code != 0) break;
       ipopt_ms.push_back(1e3 * ipopt_seconds);
       csdp_ms.push_back(1e3 * csdp.seconds);
       ratios.push_back(ipopt_seconds / csdp.seconds);

@@ -266,18 +266,20 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
   double tau = std::max(1.0, std::abs(c.dot(x))) / degree;
   if (budget.centerings == 0) {
     // The very first path starts from the caller's hint, which can be far from its central
-    // path: take the weight whose Newton decrement there is smallest. With g = ∇B and
-    // H = ∇²B, δ_τ(x)² = cᵀH⁻¹c/τ + 2cᵀH⁻¹g + τ gᵀH⁻¹g, least at τ = √(cᵀH⁻¹c / gᵀH⁻¹g).
-    // (Later paths start from a central point of the one before; there the rule above is the
-    // better one: measured over the CSDP agreement instances, this rule on every path costs 28 %
-    // more iterations, on the first one only it saves 3 of the arm's 29.)
+    // path: take the weight that minimizes ∇φ_τᵀ∇²φ_τ⁻¹∇φ_τ (= τδ², the Newton step's length
+    // in the metric of ∇²φ_τ) at x. With g = ∇B and H = ∇²B that is cᵀH⁻¹c/τ + 2cᵀH⁻¹g + τgᵀH⁻¹g,
+    // least at τ = √(cᵀH⁻¹c / gᵀH⁻¹g), kept within 10^±4 of the default weight above. Measured
+    // over the CSDP agreement instances: this saves 3 of the arm's 29 iterations; the minimizer
+    // of δ itself (−cᵀH⁻¹c / cᵀH⁻¹g when that is positive) costs 5 % more iterations in all,
+    // and this rule on every path (later paths start from a central point of the one before)
+    // costs 28 % more.
     Eigen::VectorXd gradient = barrier.Gradient(1.0) - c;
     Eigen::VectorXd h_c = c;
     Eigen::VectorXd h_g = gradient;
     if (barrier.SolveHessian(1.0, h_c) && barrier.SolveHessian(1.0, h_g)) {
-      const double least_decrement_tau = std::sqrt(c.dot(h_c) / gradient.dot(h_g));
-      if (std::isfinite(least_decrement_tau) && least_decrement_tau > 0.0) {
-        tau = least_decrement_tau;
+      const double shortest_step_tau = std::sqrt(c.dot(h_c) / gradient.dot(h_g));
+      if (std::isfinite(shortest_step_tau) && shortest_step_tau > 0.0) {
+        tau = std::clamp(shortest_step_tau, 1e-4 * tau, 1e4 * tau);
       }
     }
   }
@@ -407,15 +409,9 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
     // varies by ±3 % over 1.5–3.
     constexpr double kPredictedDecrement = 2.0;
     bool predicted = false;
-    Eigen::VectorXd velocity = c;
-    if (barrier.SolveHessian(tau, velocity)) {
-      velocity /= tau;  // SolveHessian applies (τ∇²B)⁻¹: velocity = ∇²B⁻¹c/τ² = x'.
-      Eigen::VectorXd acceleration = barrier.ThirdDerivative(velocity);
-      if (barrier.SolveHessian(tau, acceleration)) {
-        acceleration = -2.0 * velocity / tau - tau * acceleration;
-      } else {
-        acceleration.setZero();
-      }
+    Eigen::VectorXd velocity;
+    Eigen::VectorXd acceleration;
+    if (barrier.CentralPathDerivatives(tau, velocity, acceleration)) {
       for (double b = std::min(1e4, 3.0 * beta); b >= 1.2 && !predicted; b /= 2.0) {
         const double step = -tau * (1.0 - 1.0 / b);
         const Eigen::VectorXd candidate = x + step * velocity + (0.5 * step * step) * acceleration;

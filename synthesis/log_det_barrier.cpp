@@ -1,6 +1,7 @@
 #include "synthesis/log_det_barrier.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -126,6 +127,7 @@ void LogDetBarrier::ComputeTraces() const {
 }
 
 Eigen::VectorXd LogDetBarrier::ThirdDerivative(const Eigen::VectorXd& u) const {
+  assert(loaded_);
   // With V = R F(u) Rᵀ: W F(u) W F(u) W = Rᵀ V² R.
   std::vector<Eigen::MatrixXd> M(R_.size());
   for (size_t k = 0; k < R_.size(); ++k) {
@@ -268,6 +270,18 @@ bool LogDetBarrier::SolveHessian(double tau, Eigen::VectorXd& v) const {
                                  : use_ldlt_    ? Eigen::VectorXd(dense_ldlt_.solve(scaled))
                                                 : Eigen::VectorXd(dense_llt_.solve(scaled));
   v = jacobi_.cwiseProduct(solved) / tau;
+  return true;
+}
+
+bool LogDetBarrier::CentralPathDerivatives(double tau, Eigen::VectorXd& velocity,
+                                           Eigen::VectorXd& acceleration) const {
+  // SolveHessian applies (τ∇²B)⁻¹, so ∇²B⁻¹v = τ·SolveHessian(v).
+  velocity = c_;
+  if (!SolveHessian(tau, velocity)) return false;
+  velocity /= tau;
+  acceleration = ThirdDerivative(velocity);
+  SolveHessian(tau, acceleration);  // The same factor: cannot fail now.
+  acceleration = -2.0 * velocity / tau - tau * acceleration;
   return true;
 }
 

@@ -72,6 +72,13 @@ class LogDetBarrier {
   /// F_k(u) is the linear part of block k. It is what the second derivative of the central path
   /// needs (the path-following predictor).
   Eigen::VectorXd ThirdDerivative(const Eigen::VectorXd& u) const;
+  /// At the loaded point taken as the central point x(τ) (c + τ∇B(x) = 0, B the barrier): the
+  /// path's derivatives in τ, velocity x' = ∇²B⁻¹c/τ² and acceleration
+  /// x'' = −2x'/τ − ∇²B⁻¹D³B[x', x'] (differentiate c + τ∇B(x(τ)) = 0 once and twice). At an
+  /// approximately central point they are those of the path through it. False when the
+  /// Hessian is not numerically positive definite.
+  bool CentralPathDerivatives(double tau, Eigen::VectorXd& velocity,
+                              Eigen::VectorXd& acceleration) const;
 
   /// Σ_k size_k: the duality gap of an exact central point is τ times this.
   int barrier_degree() const { return degree_; }

@@ -36,7 +36,7 @@ struct CsdpResult {
   double objective = 0.0;  ///< cᵀy, CSDP's "dual objective" = the LMI objective.
   double primal_objective = 0.0;
   Eigen::VectorXd y;     ///< The LMI decision vector x.
-  double seconds = 0.0;  ///< easy_sdp only (reading the file excluded).
+  double seconds = 0.0;  ///< initsoln + easy_sdp (reading the file excluded).
 };
 
 /// A private temporary directory, removed on destruction.
@@ -129,8 +129,9 @@ inline CsdpResult solve_sdpa_file_with_csdp(const std::filesystem::path& path) {
     if (read_prob(name.data(), &n, &k, &C, &a, &constraints, 0) != 0) {
       throw std::runtime_error("CSDP cannot read " + name);
     }
-    initsoln(n, k, C, a, constraints, &X, &y, &Z);
+    // Timed from its starting point on, as solve_lmi is timed from its phase 1 on.
     const auto start = std::chrono::steady_clock::now();
+    initsoln(n, k, C, a, constraints, &X, &y, &Z);
     result.code = easy_sdp(n, k, C, a, constraints, 0.0, &X, &y, &Z, &pobj, &dobj);
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
