@@ -23,7 +23,8 @@
 //                      (3× the last one, then down by 2×) whose point is strictly feasible and
 //                      nearly central (Newton decrement <= 2); otherwise τ ← τ/2.
 //            Both phases start with τ = max(1, |cᵀx|)/ν, except the very first path, which
-//            starts at the τ that makes its (arbitrary) start point most central.
+//            starts at the τ whose Newton step from its (arbitrary) start point is shortest
+//            (least ∇φ_τᵀ∇²φ_τ⁻¹∇φ_τ).
 //            An objective below −1e12 or diverging Ipopt iterates mean Unbounded.
 //
 // Why not Benson–Vanderbei factor slacks (−F_k(x) − m I = S_k S_kᵀ)? Their Newton systems carry
