@@ -55,7 +55,7 @@ double median(std::vector<double> values) {
 // Each iteration solves the instance with Ipopt and then with CSDP, back to back, `pairs`
 // times; the ratio of a pair is taken within the pair, and the counters are medians over the
 // pairs. On this shared machine a solver's time moves by 40 % over minutes (CSDP's arm solve
-// measured 5.5–8.7 ms in separate runs), so times taken in separate benchmarks a minute apart
+// measured 5.5–9.4 ms in separate runs), so times taken in separate benchmarks a minute apart
 // compare the neighbours' load as much as the solvers.
 void BM_IpoptVsCsdp(benchmark::State& state) {
   const bool arm = state.range(0) == 0;
