@@ -10,13 +10,13 @@
 // −0.5, C = first 4 states, L_f = 0.2, bounded-real, no disk).
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "study/statistics.hpp"
 #include "synthesis/formulations.hpp"
 #include "synthesis/ipopt_lmi_solver.hpp"
 #include "tests/synthesis/csdp_reference.hpp"
@@ -44,12 +44,6 @@ LmiProblem random_instance() {
   problem.C = testing::output_matrix(8, false);
   problem.L_f = 0.2;
   return build_lmi(problem);
-}
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 // Each iteration solves the instance with Ipopt and then with CSDP, back to back, `pairs`
@@ -93,9 +87,9 @@ void BM_IpoptVsCsdp(benchmark::State& state) {
   auto relative_error = [&](double objective) {
     return std::abs(objective - tight.objective) / std::abs(tight.objective);
   };
-  state.counters["ipopt_ms"] = median(ipopt_ms);
-  state.counters["csdp_ms"] = median(csdp_ms);
-  state.counters["ratio"] = median(ratios);
+  state.counters["ipopt_ms"] = study::summarize(ipopt_ms).median;
+  state.counters["csdp_ms"] = study::summarize(csdp_ms).median;
+  state.counters["ratio"] = study::summarize(ratios).median;
   state.counters["ipopt_iterations"] = solution.summary.iterations;
   state.counters["ipopt_rel_error"] = relative_error(solution.summary.objective);
   state.counters["csdp_rel_error"] = relative_error(csdp.objective);
