@@ -402,7 +402,7 @@ PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem
     // in a few Newton steps. Without an acceptable β: τ/2, no predictor. The accepted point
     // stays loaded in the barrier, so Ipopt's first Hessian is the one computed here.
     // The second-order term costs one third-derivative evaluation and one more solve with the
-    // factor at hand. It matters where the path bends: with the tangent alone, β stayed near 2–3
+    // factor at hand. It matters where the path bends: with the tangent alone, β was 1.5–4
     // mid-path; with it, the arm's phase 2 takes 10 centerings instead of 16, and the 22 CSDP
     // agreement instances need 23 % fewer Ipopt iterations in all. kPredictedDecrement was
     // swept over 0.9–3 on those instances: 2–3 give the arm's fewest iterations, and the total
