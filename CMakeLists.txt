@@ -62,10 +62,15 @@ function(hinfmc_uses_simbody target)
   target_include_directories(${target} SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 endfunction()
 
+# Layers, lowest first: statistics → vocabulary → {reports, study}; sim, synthesis → study;
+# study, reports → cli (the executable). README.md ("Layout") draws the picture.
+add_subdirectory(statistics)
+add_subdirectory(vocabulary)
 add_subdirectory(sim)
 add_subdirectory(synthesis)
 add_subdirectory(reports)
 add_subdirectory(study)
+add_subdirectory(cli)
 
 if(HINFMC_FUZZ)
   add_subdirectory(tests/fuzz)

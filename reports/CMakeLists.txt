@@ -1,4 +1,5 @@
-# reports/: tables, figures (gnuplot), HTML. Reads results; never runs trials.
+# reports/: tables, figures (gnuplot), HTML from the typed results vocabulary; never runs
+# trials and never reads the database (cli/ hands it what study/ read).
 add_library(hinfmc_reports
   campaign_report.cpp
   document.cpp
@@ -9,8 +10,8 @@ add_library(hinfmc_reports
 )
 target_include_directories(hinfmc_reports PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
-target_link_libraries(hinfmc_reports PUBLIC nlohmann_json::nlohmann_json
-                                     PRIVATE Boost::headers Threads::Threads)
+target_link_libraries(hinfmc_reports PUBLIC hinfmc_vocabulary nlohmann_json::nlohmann_json
+                                     PRIVATE hinfmc_statistics Threads::Threads)
 
 # The reproduction report. The paper's published values live in one data file,
 # data/paper_tables.json, compiled in so the binary needs no data directory at run time.

@@ -20,8 +20,8 @@ namespace {
 
 using detail::Case;
 using detail::FigureFile;
-using detail::number;
 using detail::significant;
+using vocabulary::info;
 
 const OrderedJson& member(const OrderedJson& object, const char* key) {
   static const OrderedJson kNull;
@@ -43,15 +43,17 @@ std::string mean_ci(double mean, double ci95) {
   return significant(mean) + " ± " + significant(ci95);
 }
 
-std::string median_range(const OrderedJson* g) {
-  const double median = number(g, "median");
-  if (std::isnan(median)) return "n/a";
-  return significant(median) + " [" + significant(number(g, "p05")) + ", " +
-         significant(number(g, "p95")) + "]";
+std::string median_range(const vocabulary::GroupCell* g) {
+  if (!g || std::isnan(g->stats.median)) return "n/a";
+  return significant(g->stats.median) + " [" + significant(g->stats.p05) + ", " +
+         significant(g->stats.p95) + "]";
 }
 
-std::string count_text(const OrderedJson* entry, const char* key) {
-  return entry ? text_or(member(*entry, key), "n/a") : "n/a";
+std::string estimator_list(const std::vector<vocabulary::EstimatorId>& estimators) {
+  std::string text;
+  for (vocabulary::EstimatorId e : estimators)
+    text += (text.empty() ? "" : ", ") + std::string(info(e).label);
+  return text.empty() ? "none" : text;
 }
 
 /// Flattens the configuration into dotted keys; arrays and empty objects stay one value.
@@ -65,29 +67,28 @@ void flatten(const OrderedJson& value, const std::string& prefix,
   rows.push_back({prefix, detail::json_text(value)});
 }
 
-void settings_section(Document& doc, const OrderedJson& summary) {
-  const OrderedJson& campaign = member(summary, "campaign");
+void settings_section(Document& doc, const vocabulary::CampaignSummary& summary) {
+  const vocabulary::CampaignInfo& campaign = summary.campaign;
   doc.heading(2, "Campaign settings", "settings");
-  const OrderedJson& range = member(campaign, "trial_range");
   Table t{"", {"Setting", "Value"}, {}};
-  t.rows = {{"Name", text_or(member(campaign, "name"), "n/a")},
-            {"Seed", text_or(member(campaign, "seed"), "n/a")},
-            {"Trials stored / total", text_or(member(campaign, "trials_stored"), "n/a") + " / " +
-                                          text_or(member(campaign, "trials"), "n/a")},
-            {"Shard (index/count)", text_or(member(campaign, "shard"), "n/a")},
-            {"Trial range",
-             range.is_array() && range.size() == 2
-                 ? "[" + detail::json_text(range[0]) + ", " + detail::json_text(range[1]) + ")"
-                 : "n/a"},
-            {"Version", text_or(member(campaign, "version"), "n/a")},
-            {"Started", text_or(member(campaign, "started_at"), "n/a")},
-            {"Finished", text_or(member(campaign, "finished_at"), "not finished")},
-            {"Configuration source", text_or(member(campaign, "config_source"), "n/a")}};
+  t.rows = {{"Name", campaign.name},
+            {"Seed", std::to_string(campaign.seed)},
+            {"Trials stored / total",
+             std::to_string(campaign.trials_stored) + " / " + std::to_string(campaign.trials)},
+            {"Shard (index/count)",
+             std::to_string(campaign.shard_index) + "/" + std::to_string(campaign.shard_count)},
+            {"Trial range", "[" + std::to_string(campaign.first_trial) + ", " +
+                                std::to_string(campaign.end_trial) + ")"},
+            {"Estimators", estimator_list(campaign.estimators)},
+            {"Version", campaign.version},
+            {"Started", campaign.started_at},
+            {"Finished", campaign.finished_at.empty() ? "not finished" : campaign.finished_at},
+            {"Configuration source", campaign.config_source}};
   doc.table(std::move(t));
 
   doc.heading(3, "Effective configuration");
   Table config{"", {"Setting", "Value"}, {}};
-  flatten(member(campaign, "config"), "", config.rows);
+  flatten(campaign.config, "", config.rows);
   doc.table(std::move(config));
 }
 
@@ -122,10 +123,9 @@ void design_section(Document& doc, const ReportInput& input) {
         "No synthesis result is stored with this campaign; the summary lists the designs "
         "below.");
     Table t{"", {"Φ gain", "Formulation", "γ", "Certified"}, {}};
-    for (const auto& d : member(input.summary, "design"))
-      t.rows.push_back(
-          {design_number(member(d, "phi_gain")), text_or(member(d, "formulation"), "n/a"),
-           design_number(member(d, "gamma"), 6), text_or(member(d, "certified"), "n/a")});
+    for (const vocabulary::DesignInfo& d : input.summary.design)
+      t.rows.push_back({significant(d.phi_gain), d.formulation, significant(d.gamma, 6),
+                        d.certified ? "true" : "false"});
     if (t.rows.empty())
       doc.paragraph("The summary lists no design either.");
     else
@@ -199,25 +199,29 @@ void design_section(Document& doc, const ReportInput& input) {
   }
 }
 
-void error_section(Document& doc, const OrderedJson& summary, const std::vector<Case>& cases) {
+void error_section(Document& doc, const vocabulary::CampaignSummary& summary,
+                   const std::vector<Case>& cases) {
   doc.heading(2, "Estimation errors", "errors");
   doc.paragraph(
       "Per state and metric over the trials where the metric is defined (diverged runs "
       "excluded): n, mean ± half-width of the 95 % confidence interval of the mean, and "
       "median [5 %, 95 % quantiles].");
+  std::vector<std::string> header{"State", "Metric"};
+  for (vocabulary::EstimatorId e : summary.campaign.estimators) {
+    const std::string label = info(e).label;
+    header.insert(header.end(),
+                  {"n " + label, label + " mean ± CI95", label + " median [p05, p95]"});
+  }
   for (const Case& c : cases) {
     doc.heading(3, "Errors: " + case_title(c));
-    Table t{"",
-            {"State", "Metric", "n H∞", "H∞ mean ± CI95", "H∞ median [p05, p95]", "n EKF",
-             "EKF mean ± CI95", "EKF median [p05, p95]"},
-            {}};
+    Table t{"", header, {}};
     for (int state = 1; state <= 4; ++state)
-      for (const char* metric : detail::kMetrics) {
-        std::vector<std::string> row{"x" + std::to_string(state), detail::metric_label(metric)};
-        for (const char* estimator : detail::kEstimators) {
-          const OrderedJson* g = detail::find_group(summary, c, estimator, state, metric);
-          row.push_back(count_text(g, "n"));
-          row.push_back(mean_ci(number(g, "mean"), number(g, "ci95")));
+      for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+        std::vector<std::string> row{"x" + std::to_string(state), m.label};
+        for (vocabulary::EstimatorId e : summary.campaign.estimators) {
+          const vocabulary::GroupCell* g = summary.group(c.id(), e, state, m.id);
+          row.push_back(g ? std::to_string(g->stats.n) : "n/a");
+          row.push_back(g ? mean_ci(g->stats.mean, g->stats.ci95) : "n/a");
           row.push_back(median_range(g));
         }
         t.rows.push_back(std::move(row));
@@ -226,60 +230,73 @@ void error_section(Document& doc, const OrderedJson& summary, const std::vector<
   }
 }
 
-void paired_section(Document& doc, const OrderedJson& summary, const std::vector<Case>& cases) {
-  doc.heading(2, "Paired comparison H∞ vs EKF", "paired");
-  doc.paragraph(
-      "H∞ − EKF on the same trials: mean difference ± 95 % CI, the share of trials where H∞ "
-      "is better (lower RMSE and NRMSE, higher R²), and the two-sided Wilcoxon signed-rank "
-      "p-value, from the exact null distribution or the normal approximation as marked.");
-  for (const Case& c : cases) {
-    doc.heading(3, "Paired: " + case_title(c));
-    Table t{
-        "",
-        {"State", "Metric", "n", "Mean difference ± CI95", "H∞ win rate", "Wilcoxon p", "p from"},
-        {}};
-    for (int state = 1; state <= 4; ++state)
-      for (const char* metric : detail::kMetrics) {
-        const OrderedJson* p = detail::find_paired(summary, c, state, metric);
-        const OrderedJson exact = p ? member(*p, "wilcoxon_exact") : OrderedJson();
-        t.rows.push_back(
-            {"x" + std::to_string(state), detail::metric_label(metric), count_text(p, "n"),
-             mean_ci(number(p, "mean_diff"), number(p, "ci95")), significant(number(p, "win_rate")),
-             detail::p_value_text(number(p, "wilcoxon_p")),
-             exact.is_boolean() ? (exact.get<bool>() ? "exact" : "normal approx.") : "n/a"});
-      }
-    doc.table(std::move(t));
+void paired_section(Document& doc, const vocabulary::CampaignSummary& summary,
+                    const std::vector<Case>& cases) {
+  for (const auto& [estimator, reference] : summary.comparisons()) {
+    const std::string a = info(estimator).label, b = info(reference).label;
+    const std::string anchor =
+        std::string("paired-") + info(estimator).name + "-" + info(reference).name;
+    doc.heading(2, "Paired comparison " + detail::comparison_label(estimator, reference), anchor);
+    doc.paragraph(a + " − " + b +
+                  " on the same trials: mean difference ± 95 % CI, the share of "
+                  "trials where " +
+                  a +
+                  " is better (lower RMSE and NRMSE, higher R²), and the "
+                  "two-sided Wilcoxon signed-rank p-value, from the exact null distribution or "
+                  "the normal approximation as marked.");
+    for (const Case& c : cases) {
+      doc.heading(
+          3, "Paired " + detail::comparison_label(estimator, reference) + ": " + case_title(c));
+      Table t{"",
+              {"State", "Metric", "n", "Mean difference ± CI95", a + " win rate", "Wilcoxon p",
+               "p from"},
+              {}};
+      for (int state = 1; state <= 4; ++state)
+        for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+          const vocabulary::PairedCell* p = summary.pair(c.id(), estimator, reference, state, m.id);
+          if (!p) {
+            t.rows.push_back(
+                {"x" + std::to_string(state), m.label, "n/a", "n/a", "n/a", "n/a", "n/a"});
+            continue;
+          }
+          const statistics::PairedComparison& cmp = p->comparison;
+          t.rows.push_back({"x" + std::to_string(state), m.label, std::to_string(cmp.n),
+                            mean_ci(cmp.mean_diff, cmp.ci95), significant(cmp.win_rate),
+                            detail::p_value_text(cmp.wilcoxon_p),
+                            cmp.wilcoxon_exact ? "exact" : "normal approx."});
+        }
+      doc.table(std::move(t));
+    }
   }
 }
 
 void failure_section(Document& doc, const ReportInput& input) {
+  const vocabulary::CampaignSummary& summary = input.summary;
   doc.heading(2, "Failures and divergence", "failures");
-  const OrderedJson& failures = member(input.summary, "failures");
-  doc.paragraph("Failed trials: " + text_or(member(failures, "failed_trials"), "n/a") + ".");
+  doc.paragraph("Failed trials: " + std::to_string(summary.failed_trials) + ".");
   Table reasons{
       "Failed trials by reason", {"Plant", "Scenario", "Reason", "Trials", "First trial"}, {}};
-  for (const auto& r : member(failures, "reasons"))
-    reasons.rows.push_back({text_or(member(r, "plant"), "n/a"),
-                            text_or(member(r, "scenario"), "n/a"),
-                            text_or(member(r, "reason"), "n/a"), text_or(member(r, "count"), "n/a"),
-                            text_or(member(r, "first_trial"), "n/a")});
+  for (const vocabulary::FailureReason& r : summary.failure_reasons)
+    reasons.rows.push_back({r.where.plant, r.where.scenario, r.reason, std::to_string(r.count),
+                            std::to_string(r.first_trial)});
   if (!reasons.rows.empty()) doc.table(std::move(reasons));
 
   Table diverged{"Trials in which an estimator diverged",
                  {"Plant", "Scenario", "Estimator", "Diverged trials"},
                  {}};
-  for (const auto& d : member(failures, "diverged"))
-    diverged.rows.push_back({text_or(member(d, "plant"), "n/a"),
-                             text_or(member(d, "scenario"), "n/a"),
-                             detail::estimator_label(text_or(member(d, "estimator"), "n/a")),
-                             text_or(member(d, "diverged_trials"), "n/a")});
+  for (const vocabulary::DivergenceCount& d : summary.diverged)
+    diverged.rows.push_back(
+        {d.where.plant, d.where.scenario, info(d.estimator).label, std::to_string(d.trials)});
   if (!diverged.rows.empty()) doc.table(std::move(diverged));
 
+  const vocabulary::MetricInfo& headline = info(vocabulary::kHeadlineMetric);
   std::size_t undefined = 0;
-  for (const MetricRow& row : input.rows) undefined += std::isnan(row.rmse);
+  for (const vocabulary::TrialRow& row : input.rows)
+    undefined += std::isnan(row.value(vocabulary::kHeadlineMetric));
   doc.paragraph(std::to_string(undefined) + " of " + std::to_string(input.rows.size()) +
-                " stored metric rows have no RMSE (diverged estimator); they are counted above "
-                "and left out of every statistic and figure.");
+                " stored metric rows have no " + headline.label +
+                " (diverged estimator); they are counted above and left out of every statistic "
+                "and figure.");
 }
 
 void figure_section(Document& doc, const ReportInput& input, const std::vector<Case>& cases,
@@ -330,10 +347,10 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
     detail::write_text(staging + "/tables.csv", detail::csv_tables(input.summary));
 
     Document doc;
-    const OrderedJson& campaign = member(input.summary, "campaign");
+    const vocabulary::CampaignInfo& campaign = input.summary.campaign;
     doc.heading(1, input.title);
-    doc.paragraph("Campaign " + text_or(member(campaign, "name"), "(unnamed)") + ": " +
-                  text_or(member(campaign, "trials_stored"), "n/a") + " trials stored on " +
+    doc.paragraph("Campaign " + (campaign.name.empty() ? std::string("(unnamed)") : campaign.name) +
+                  ": " + std::to_string(campaign.trials_stored) + " trials stored on " +
                   std::to_string(cases.size()) +
                   " plant × scenario cases. Every number below is read from the campaign's "
                   "stored results.");

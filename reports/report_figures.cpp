@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <boost/math/distributions/students_t.hpp>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +18,7 @@
 
 #include "reports/gnuplot.hpp"
 #include "reports/trial_figure.hpp"
+#include "statistics/statistics.hpp"
 
 namespace hinfmc::reports::detail {
 
@@ -26,8 +26,13 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-const char* const kPlotLabels[2] = {"H∞", "EKF"};
-const char* const kColours[2] = {"#c0392b", "#27ae60"};
+using vocabulary::EstimatorId;
+using vocabulary::info;
+
+/// The headline metric's names, as the figures print them.
+const vocabulary::MetricInfo& headline() {
+  return info(vocabulary::kHeadlineMetric);
+}
 
 /// Names from the campaign must print literally, but gnuplot's enhanced text mode reads
 /// ^ _ @ & ~ { } as markup; in a single-quoted string a backslash makes each one literal.
@@ -108,34 +113,45 @@ struct Range {
   static constexpr double kLogSpan = 30;
 };
 
-/// The RMSE of one trial of a case, indexed [estimator][state − 1]; NaN where not stored
-/// or diverged.
-struct TrialRmse {
+/// The headline metric of one trial of a case, indexed [estimator position][state − 1]
+/// (positions as in the campaign's estimator list); NaN where not stored or diverged.
+struct TrialValues {
   long long trial = 0;
   double payload = kNaN, delta_a_norm = kNaN;
-  double rmse[2][4];
+  std::vector<std::array<double, 4>> value;
 };
 
-std::vector<TrialRmse> trial_rmse(const std::vector<MetricRow>& rows, const Case& c) {
-  std::map<long long, TrialRmse> by_trial;  // ordered: the convergence figure needs trial order
-  for (const MetricRow& row : rows) {
-    if (row.plant != c.plant || row.scenario != c.scenario || row.state < 1 || row.state > 4)
+/// What every figure of one case draws from: the estimators and each trial's values.
+struct CaseData {
+  std::vector<EstimatorId> estimators;
+  std::vector<TrialValues> trials;
+};
+
+CaseData case_data(const std::vector<vocabulary::TrialRow>& rows, const Case& c,
+                   const std::vector<EstimatorId>& estimators) {
+  CaseData data{estimators, {}};
+  std::map<long long, TrialValues> by_trial;  // ordered: the convergence figure needs trial order
+  for (const vocabulary::TrialRow& row : rows) {
+    if (row.plant != c.plant || row.scenario != c.scenario || row.state < 1 || row.state > 4 ||
+        !row.estimator)
       continue;
-    const int e = row.estimator == kEstimators[0] ? 0 : row.estimator == kEstimators[1] ? 1 : -1;
-    if (e < 0) continue;
+    const auto at = std::find(estimators.begin(), estimators.end(), *row.estimator);
+    if (at == estimators.end()) continue;
     auto [it, inserted] = by_trial.try_emplace(row.trial);
-    TrialRmse& t = it->second;
+    TrialValues& t = it->second;
     if (inserted) {
       t.trial = row.trial;
-      std::fill(&t.rmse[0][0], &t.rmse[0][0] + 8, kNaN);
+      std::array<double, 4> none;
+      none.fill(kNaN);
+      t.value.assign(estimators.size(), none);
     }
     t.payload = row.payload;
     t.delta_a_norm = row.delta_a_norm;
-    t.rmse[e][row.state - 1] = row.rmse;
+    t.value[static_cast<std::size_t>(at - estimators.begin())][row.state - 1] =
+        row.value(vocabulary::kHeadlineMetric);
   }
-  std::vector<TrialRmse> trials;
-  for (auto& entry : by_trial) trials.push_back(entry.second);
-  return trials;
+  for (auto& entry : by_trial) data.trials.push_back(entry.second);
+  return data;
 }
 
 std::string where(const Case& c) {
@@ -162,86 +178,122 @@ double median_of(std::vector<double> values) {
   return n % 2 ? values[m] : 0.5 * (values[m - 1] + values[m]);
 }
 
-std::size_t skipped_values(const std::vector<TrialRmse>& trials) {
+std::size_t skipped_values(const std::vector<TrialValues>& trials) {
   std::size_t count = 0;
-  for (const TrialRmse& t : trials)
-    for (const auto& estimator : t.rmse)
+  for (const TrialValues& t : trials)
+    for (const auto& estimator : t.value)
       for (double v : estimator) count += std::isnan(v);
   return count;
 }
 
-std::string drawn_from(const std::vector<TrialRmse>& trials) {
+std::string drawn_from(const std::vector<TrialValues>& trials) {
   return "Drawn from " + std::to_string(trials.size()) + " trials; " +
-         std::to_string(skipped_values(trials)) +
-         " RMSE values that are NaN (diverged or not stored) are left out.";
+         std::to_string(skipped_values(trials)) + " " + headline().label +
+         " values that are NaN (diverged or not stored) are left out.";
 }
 
-FigureFile box_figure(const Case& c, const std::vector<TrialRmse>& trials,
-                      const std::string& fig_dir, std::size_t case_index) {
-  const std::string stem = "box_rmse_" + c.key;
+/// "H∞ (red) and EKF (green)": the estimators with their figure colours, for captions.
+std::string colour_legend(const std::vector<EstimatorId>& estimators) {
+  static const std::map<std::string, std::string> kColourNames = {{"#c0392b", "red"},
+                                                                  {"#27ae60", "green"}};
+  std::string text;
+  for (std::size_t e = 0; e < estimators.size(); ++e) {
+    const auto name = kColourNames.find(info(estimators[e]).colour);
+    text += std::string(e == 0                       ? ""
+                        : e + 1 == estimators.size() ? " and "
+                                                     : ", ") +
+            info(estimators[e]).label + " (" +
+            (name == kColourNames.end() ? info(estimators[e]).colour : name->second) + ")";
+  }
+  return text;
+}
+
+FigureFile box_figure(const Case& c, const CaseData& data_in, const std::string& fig_dir,
+                      std::size_t case_index) {
+  const std::vector<TrialValues>& trials = data_in.trials;
+  const std::size_t count = data_in.estimators.size();
+  const std::string metric = headline().label;
+  const std::string stem = "box_" + std::string(headline().name) + "_" + c.key;
   DataFile data(fig_dir + "/" + stem + ".dat");
+  std::string tics;
+  for (std::size_t e = 0; e < count; ++e)
+    tics += (e ? ", '" : "'") + std::string(info(data_in.estimators[e]).label) + "' " +
+            std::to_string(e + 1);
   std::ostringstream s;
   s << kScriptHead << "set multiplot layout 1,4 title "
-    << quoted(literal("RMSE per state, " + where(c))) << "\n"
+    << quoted(literal(metric + " per state, " + where(c))) << "\n"
     << "set style boxplot outliers pointtype 7\nset pointsize 0.4\n"
-    << "set style fill solid 0.35 border -1\nset boxwidth 0.6\nset xrange [0.4:2.6]\n"
-    << "set xtics ('H∞' 1, 'EKF' 2)\nunset key\nset ylabel 'RMSE'\n";
+    << "set style fill solid 0.35 border -1\nset boxwidth 0.6\nset xrange [0.4:"
+    << num(static_cast<double>(count) + 0.6) << "]\n"
+    << "set xtics (" << tics << ")\nunset key\nset ylabel " << quoted(metric) << "\n";
   for (int j = 0; j < 4; ++j) {
     Range y;
     std::vector<std::string> clauses;
-    for (int e = 0; e < 2; ++e) {
+    for (std::size_t e = 0; e < count; ++e) {
       std::vector<std::vector<double>> values;
-      for (const TrialRmse& t : trials)
-        if (std::isfinite(t.rmse[e][j])) {
-          values.push_back({t.rmse[e][j]});
-          y.add(t.rmse[e][j]);
+      for (const TrialValues& t : trials)
+        if (std::isfinite(t.value[e][j])) {
+          values.push_back({t.value[e][j]});
+          y.add(t.value[e][j]);
         }
-      const int index =
-          data.add(std::string(kEstimators[e]) + " x" + std::to_string(j + 1) + " rmse", values);
+      const int index = data.add(std::string(info(data_in.estimators[e]).name) + " x" +
+                                     std::to_string(j + 1) + " " + headline().name,
+                                 values);
       if (index >= 0)
         clauses.push_back(data.source(index) + " using (" + std::to_string(e + 1) +
-                          "):1 with boxplot lc rgb '" + kColours[e] + "'");
+                          "):1 with boxplot lc rgb '" + info(data_in.estimators[e]).colour + "'");
     }
     s << "set title 'x_" << j + 1 << "'\n";
     if (clauses.empty())
-      s << empty_panel("no finite RMSE");
+      s << empty_panel("no finite " + metric);
     else
       s << y.y_axis() << "plot " << join(clauses) << "\n";
   }
   s << "unset multiplot\n";
   data.write();
   plot(s.str(), fig_dir + "/" + stem, 1200, 450);
-  return {
-      stem, "Box plots of RMSE per state, H∞ vs EKF, " + where(c),
-      "RMSE of each state estimate on the " + where(c) +
-          ": H∞ (red) and EKF (green) box plots over the trials (box: quartiles; whiskers: "
-          "1.5 interquartile ranges; points: outliers; log RMSE axis where a panel's values span "
-          "more than a factor " +
-          significant(Range::kLogSpan, 2) + "). " + drawn_from(trials),
-      case_index};
+  return {stem, "Box plots of " + metric + " per state and estimator, " + where(c),
+          metric + " of each state estimate on the " + where(c) + ": " +
+              colour_legend(data_in.estimators) +
+              " box plots over the trials (box: quartiles; whiskers: 1.5 interquartile ranges; "
+              "points: outliers; log " +
+              metric + " axis where a panel's values span more than a factor " +
+              significant(Range::kLogSpan, 2) + "). " + drawn_from(trials),
+          case_index};
 }
 
-FigureFile difference_figure(const Case& c, const std::vector<TrialRmse>& trials,
+FigureFile difference_figure(const Case& c, const CaseData& data_in, std::size_t a, std::size_t b,
                              const std::string& fig_dir, std::size_t case_index) {
-  const std::string stem = "hist_diff_" + c.key;
+  const std::vector<TrialValues>& trials = data_in.trials;
+  const vocabulary::EstimatorInfo &first = info(data_in.estimators[a]),
+                                  &second = info(data_in.estimators[b]);
+  const std::string metric = headline().label;
+  const std::string stem = "hist_diff_" + std::string(first.name) + "-" + second.name + "_" + c.key;
+  const std::string lower = headline().better == statistics::Better::Lower ? "lower" : "higher";
   DataFile data(fig_dir + "/" + stem + ".dat");
   std::ostringstream s;
   s << kScriptHead << "set multiplot layout 2,2 title "
-    << quoted(literal("Paired RMSE difference H∞ − EKF, " + where(c))) << "\n"
+    << quoted(literal("Paired " + metric + " difference " + first.label + " − " + second.label +
+                      ", " + where(c)))
+    << "\n"
     << "set style fill solid 0.5 border -1\nunset key\nset ylabel 'trials'\n"
-    << "set xlabel 'RMSE_{H∞} − RMSE_{EKF}'\n";
+    << "set xlabel "
+    << quoted(metric + "_{" + first.label + "} − " + metric + "_{" + second.label + "}") << "\n";
   std::string counts;
   for (int j = 0; j < 4; ++j) {
     std::vector<double> d;
-    for (const TrialRmse& t : trials)
-      if (std::isfinite(t.rmse[0][j]) && std::isfinite(t.rmse[1][j]))
-        d.push_back(t.rmse[0][j] - t.rmse[1][j]);
-    const std::size_t wins = std::count_if(d.begin(), d.end(), [](double v) { return v < 0; });
-    counts += std::string(j ? "; " : "") + "x" + std::to_string(j + 1) + ": H∞ lower in " +
-              std::to_string(wins) + " of " + std::to_string(d.size());
-    s << "set title 'x_" << j + 1 << ": H∞ lower in " << wins << " of " << d.size() << " trials'\n";
+    for (const TrialValues& t : trials)
+      if (std::isfinite(t.value[a][j]) && std::isfinite(t.value[b][j]))
+        d.push_back(t.value[a][j] - t.value[b][j]);
+    const bool lower_better = headline().better == statistics::Better::Lower;
+    const std::size_t wins = std::count_if(
+        d.begin(), d.end(), [lower_better](double v) { return lower_better ? v < 0 : v > 0; });
+    const std::string tally = std::string(first.label) + " " + lower + " in " +
+                              std::to_string(wins) + " of " + std::to_string(d.size());
+    counts += std::string(j ? "; " : "") + "x" + std::to_string(j + 1) + ": " + tally;
+    s << "set title " << quoted("x_" + std::to_string(j + 1) + ": " + tally + " trials") << "\n";
     if (d.empty()) {
-      s << empty_panel("no trial with both RMSE finite");
+      s << empty_panel("no trial with both " + metric + " finite");
       continue;
     }
     const auto [lo_it, hi_it] = std::minmax_element(d.begin(), d.end());
@@ -254,8 +306,8 @@ FigureFile difference_figure(const Case& c, const std::vector<TrialRmse>& trials
     for (double v : d)
       ++count[hi > lo ? std::min(bins - 1, static_cast<int>((v - lo) / width)) : 0];
     std::vector<std::vector<double>> rows;
-    for (int b = 0; b < bins; ++b)
-      rows.push_back({hi > lo ? lo + (b + 0.5) * width : lo, count[b], width});
+    for (int k = 0; k < bins; ++k)
+      rows.push_back({hi > lo ? lo + (k + 0.5) * width : lo, count[k], width});
     const int index = data.add("x" + std::to_string(j + 1) + " bin_centre count width", rows);
     Range x;
     x.add(lo - (hi > lo ? 0 : width));
@@ -270,20 +322,25 @@ FigureFile difference_figure(const Case& c, const std::vector<TrialRmse>& trials
   s << "unset multiplot\n";
   data.write();
   plot(s.str(), fig_dir + "/" + stem, 1000, 750);
-  return {stem, "Histograms of the paired RMSE difference H∞ minus EKF, " + where(c),
-          "Paired difference RMSE(H∞) − RMSE(EKF) on the same trial, per state, on the " +
-              where(c) + " (negative: H∞ better; dashed line at 0 when inside the range; " +
-              counts + ").",
+  return {stem,
+          "Histograms of the paired " + metric + " difference " + first.label + " minus " +
+              second.label + ", " + where(c),
+          "Paired difference " + metric + "(" + first.label + ") − " + metric + "(" + second.label +
+              ") on the same trial, per state, on the " + where(c) + " (" +
+              (lower == "lower" ? "negative" : "positive") + ": " + first.label +
+              " better; dashed line at 0 when inside the range; " + counts + ").",
           case_index};
 }
 
-FigureFile robustness_figure(const Case& c, const std::vector<TrialRmse>& trials,
-                             const std::string& fig_dir, std::size_t case_index, bool payload) {
+FigureFile robustness_figure(const Case& c, const CaseData& data_in, const std::string& fig_dir,
+                             std::size_t case_index, bool payload) {
+  const std::vector<TrialValues>& trials = data_in.trials;
+  const std::string metric = headline().label;
   const std::string stem = std::string(payload ? "robust_payload_" : "robust_delta_a_") + c.key;
   const std::string axis = payload ? "sampled payload mass (kg)" : "‖ΔA‖";
-  auto x_of = [payload](const TrialRmse& t) { return payload ? t.payload : t.delta_a_norm; };
+  auto x_of = [payload](const TrialValues& t) { return payload ? t.payload : t.delta_a_norm; };
   Range x;
-  for (const TrialRmse& t : trials) x.add(x_of(t));
+  for (const TrialValues& t : trials) x.add(x_of(t));
   const int bins = x.empty() || x.hi == x.lo ? 1 : kRobustnessBins;
   const double width = bins > 1 ? (x.hi - x.lo) / bins : 0;
   auto bin_of = [&](double v) {
@@ -295,41 +352,44 @@ FigureFile robustness_figure(const Case& c, const std::vector<TrialRmse>& trials
   // One legend for the four panels, below them, so it never hides a point.
   s << kScriptHead << "set multiplot layout 2,2 margins 0.08,0.98,0.13,0.92 spacing 0.08,0.12 "
     << "title "
-    << quoted(literal("RMSE vs " + std::string(payload ? "payload" : "‖ΔA‖") + ", " + where(c)))
+    << quoted(
+           literal(metric + " vs " + std::string(payload ? "payload" : "‖ΔA‖") + ", " + where(c)))
     << "\n"
-    << "set xlabel " << quoted(axis) << "\nset ylabel 'RMSE'\nset xrange " << x.padded() << "\n"
+    << "set xlabel " << quoted(axis) << "\nset ylabel " << quoted(metric) << "\nset xrange "
+    << x.padded() << "\n"
     << "set key at screen 0.5, screen 0.01 center bottom horizontal maxrows 1 font ',10'\n";
   bool key_drawn = false;
   for (int j = 0; j < 4; ++j) {
     Range y;
     std::vector<std::string> clauses;
-    for (int e = 0; e < 2; ++e) {
+    for (std::size_t e = 0; e < data_in.estimators.size(); ++e) {
+      const vocabulary::EstimatorInfo& estimator = info(data_in.estimators[e]);
       std::vector<std::vector<double>> points;
       std::vector<std::vector<double>> in_bin(bins);
-      for (const TrialRmse& t : trials)
-        if (std::isfinite(x_of(t)) && std::isfinite(t.rmse[e][j])) {
-          points.push_back({x_of(t), t.rmse[e][j]});
-          in_bin[bin_of(x_of(t))].push_back(t.rmse[e][j]);
-          y.add(t.rmse[e][j]);
+      for (const TrialValues& t : trials)
+        if (std::isfinite(x_of(t)) && std::isfinite(t.value[e][j])) {
+          points.push_back({x_of(t), t.value[e][j]});
+          in_bin[bin_of(x_of(t))].push_back(t.value[e][j]);
+          y.add(t.value[e][j]);
         }
       std::vector<std::vector<double>> medians;
-      for (int b = 0; b < bins; ++b)
-        if (!in_bin[b].empty())
-          medians.push_back({bins > 1 ? x.lo + (b + 0.5) * width : x.lo, median_of(in_bin[b])});
-      const std::string name = std::string(kEstimators[e]) + " x" + std::to_string(j + 1);
-      const int point_index = data.add(name + " points: x rmse", points);
+      for (int k = 0; k < bins; ++k)
+        if (!in_bin[k].empty())
+          medians.push_back({bins > 1 ? x.lo + (k + 0.5) * width : x.lo, median_of(in_bin[k])});
+      const std::string name = std::string(estimator.name) + " x" + std::to_string(j + 1);
+      const int point_index = data.add(name + " points: x " + headline().name, points);
       const int median_index = data.add(name + " binned median: bin_centre median", medians);
       if (point_index >= 0)
         clauses.push_back(data.source(point_index) + " using 1:2 with points pt 6 ps 0.6 lc rgb '" +
-                          kColours[e] + "' title '" + kPlotLabels[e] + " (one trial)'");
+                          estimator.colour + "' title '" + estimator.label + " (one trial)'");
       if (median_index >= 0)
         clauses.push_back(data.source(median_index) +
-                          " using 1:2 with linespoints lw 2.5 pt 7 ps 0.9 lc rgb '" + kColours[e] +
-                          "' title '" + kPlotLabels[e] + " binned median'");
+                          " using 1:2 with linespoints lw 2.5 pt 7 ps 0.9 lc rgb '" +
+                          estimator.colour + "' title '" + estimator.label + " binned median'");
     }
     s << "set title 'x_" << j + 1 << "'\n";
     if (clauses.empty()) {
-      s << empty_panel("no finite RMSE");
+      s << empty_panel("no finite " + metric);
       continue;
     }
     s << y.y_axis() << "plot " << join(clauses) << "\n";
@@ -342,61 +402,60 @@ FigureFile robustness_figure(const Case& c, const std::vector<TrialRmse>& trials
   const std::string span = x.empty() ? std::string("no finite value")
                                      : "[" + significant(x.lo) + ", " + significant(x.hi) + "]";
   return {stem,
-          "Scatter of RMSE against " + std::string(payload ? "payload mass" : "‖ΔA‖") +
+          "Scatter of " + metric + " against " + std::string(payload ? "payload mass" : "‖ΔA‖") +
               " with binned medians, " + where(c),
-          "RMSE of each state against the trial's " + axis + " on the " + where(c) +
-              ": one point per trial, H∞ red and EKF green, with the median in " +
-              std::to_string(bins) + " equal-width bin" + (bins > 1 ? "s" : "") + " over " + span +
-              " (bins without a trial are skipped; log RMSE axis where a panel's values span more "
-              "than a factor " +
+          metric + " of each state against the trial's " + axis + " on the " + where(c) +
+              ": one point per trial, " + colour_legend(data_in.estimators) +
+              ", with the median in " + std::to_string(bins) + " equal-width bin" +
+              (bins > 1 ? "s" : "") + " over " + span + " (bins without a trial are skipped; log " +
+              metric + " axis where a panel's values span more than a factor " +
               significant(Range::kLogSpan, 2) + "). " + drawn_from(trials),
           case_index};
 }
 
-FigureFile convergence_figure(const Case& c, const std::vector<TrialRmse>& trials,
-                              const std::string& fig_dir, std::size_t case_index) {
+FigureFile convergence_figure(const Case& c, const CaseData& data_in, const std::string& fig_dir,
+                              std::size_t case_index) {
+  const std::vector<TrialValues>& trials = data_in.trials;
+  const std::size_t count = data_in.estimators.size();
+  const std::string metric = headline().label;
   const std::string stem = "convergence_" + c.key;
   DataFile data(fig_dir + "/" + stem + ".dat");
   // The first bands (t quantile 12.7 at two trials) would flatten the rest of the curve,
   // so the y range covers the running mean and the band from this many trials on.
   constexpr long kBandRangeFrom = 5;
   std::ostringstream s;
-  // One panel per state (rows) and estimator (columns): the two estimators' errors can
-  // differ by orders of magnitude, and each band must be readable on its own scale.
-  s << kScriptHead << "set multiplot layout 4,2 title "
-    << quoted(literal("Monte Carlo mean of RMSE with running 95 % CI, " + where(c))) << "\n"
-    << "unset key\nset ylabel 'mean RMSE'\n";
+  // One panel per state (rows) and estimator (columns): the estimators' errors can differ by
+  // orders of magnitude, and each band must be readable on its own scale.
+  s << kScriptHead << "set multiplot layout 4," << count << " title "
+    << quoted(literal("Monte Carlo mean of " + metric + " with running 95 % CI, " + where(c)))
+    << "\n"
+    << "unset key\nset ylabel " << quoted("mean " + metric) << "\n";
   for (int j = 0; j < 4; ++j)
-    for (int e = 0; e < 2; ++e) {
-      const long finite = std::count_if(trials.begin(), trials.end(), [&](const TrialRmse& t) {
-        return std::isfinite(t.rmse[e][j]);
+    for (std::size_t e = 0; e < count; ++e) {
+      const vocabulary::EstimatorInfo& estimator = info(data_in.estimators[e]);
+      const long finite = std::count_if(trials.begin(), trials.end(), [&](const TrialValues& t) {
+        return std::isfinite(t.value[e][j]);
       });
-      // Welford's update: the running mean and variance in one pass, in trial order.
+      // The running mean and its confidence band in trial order, from the statistics library.
       std::vector<std::vector<double>> means, band;
       Range y;
-      double mean = 0, m2 = 0;
-      long k = 0;
-      for (const TrialRmse& t : trials) {
-        const double v = t.rmse[e][j];
+      statistics::RunningMoments moments;
+      for (const TrialValues& t : trials) {
+        const double v = t.value[e][j];
         if (!std::isfinite(v)) continue;
-        ++k;
-        const double delta = v - mean;
-        mean += delta / static_cast<double>(k);
-        m2 += delta * (v - mean);
-        means.push_back({static_cast<double>(k), mean});
-        y.add(mean);
-        if (k < 2) continue;
-        const boost::math::students_t_distribution<double> student(static_cast<double>(k - 1));
-        const double half = boost::math::quantile(student, 0.975) *
-                            std::sqrt(m2 / static_cast<double>(k - 1)) /
-                            std::sqrt(static_cast<double>(k));
-        band.push_back({static_cast<double>(k), mean - half, mean + half});
-        if (k >= kBandRangeFrom || finite < kBandRangeFrom) {
-          y.add(mean - half);
-          y.add(mean + half);
+        moments.add(v);
+        const auto k = static_cast<double>(moments.n());
+        means.push_back({k, moments.mean()});
+        y.add(moments.mean());
+        if (moments.n() < 2) continue;
+        const double half = statistics::ci95_half_width(moments);
+        band.push_back({k, moments.mean() - half, moments.mean() + half});
+        if (moments.n() >= kBandRangeFrom || finite < kBandRangeFrom) {
+          y.add(moments.mean() - half);
+          y.add(moments.mean() + half);
         }
       }
-      const std::string name = std::string(kEstimators[e]) + " x" + std::to_string(j + 1);
+      const std::string name = std::string(estimator.name) + " x" + std::to_string(j + 1);
       const int band_index = data.add(name + " trials mean-ci95 mean+ci95", band);
       const int mean_index = data.add(name + " trials running_mean", means);
       std::vector<std::string> clauses;
@@ -404,53 +463,69 @@ FigureFile convergence_figure(const Case& c, const std::vector<TrialRmse>& trial
         clauses.push_back(data.source(band_index) +
                           " using 1:2:3 with filledcurves fs transparent solid 0.25 noborder lc "
                           "rgb '" +
-                          kColours[e] + "'");
+                          estimator.colour + "'");
       if (mean_index >= 0)
         clauses.push_back(data.source(mean_index) + " using 1:2 with " +
                           (means.size() > 1 ? "lines lw 2" : "points pt 7") + " lc rgb '" +
-                          kColours[e] + "'");
-      s << "set title 'x_" << j + 1 << ", " << kPlotLabels[e] << "'\n"
-        << (j == 3 ? "set xlabel 'trials with finite RMSE (trial order)'\n" : "unset xlabel\n");
+                          estimator.colour + "'");
+      s << "set title " << quoted("x_" + std::to_string(j + 1) + ", " + estimator.label) << "\n"
+        << (j == 3
+                ? "set xlabel " + quoted("trials with finite " + metric + " (trial order)") + "\n"
+                : std::string("unset xlabel\n"));
       if (clauses.empty()) {
-        s << empty_panel("no finite RMSE");
+        s << empty_panel("no finite " + metric);
         continue;
       }
+      const std::int64_t k = moments.n();
       s << "set xrange " << (k > 1 ? "[1:" + std::to_string(k) + "]" : std::string("[0.5:1.5]"))
         << "\nset yrange " << y.padded() << "\nplot " << join(clauses) << "\n";
     }
   s << "unset multiplot\n";
   data.write();
   plot(s.str(), fig_dir + "/" + stem, 1000, 1200);
-  return {stem, "Convergence of the Monte Carlo mean of RMSE with its 95 % CI, " + where(c),
-          "Running mean of the RMSE of each state (rows) for H∞ (left, red) and the EKF (right, "
-          "green) over the trials in trial order on the " +
-              where(c) +
+  return {stem,
+          "Convergence of the Monte Carlo mean of " + metric + " with its 95 % CI, " + where(c),
+          "Running mean of the " + metric + " of each state (rows) for " +
+              colour_legend(data_in.estimators) +
+              " (columns, in that order) over the trials in trial order on the " + where(c) +
               ", with the running 95 % confidence interval of the mean (shaded; Student t, from "
               "two trials on). The y range covers the band from " +
               std::to_string(kBandRangeFrom) + " trials on. " + drawn_from(trials),
           case_index};
 }
 
-FigureFile series_figure(const Case& c, const RepresentativeTrial& r, const std::string& stem,
+FigureFile series_figure(const Case& c, const vocabulary::RepresentativeTrial& r,
+                         const std::vector<EstimatorId>& estimators, const std::string& stem,
                          const std::string& fig_dir, std::size_t case_index) {
   std::ostringstream csv;
-  csv << "t,x1,x2,x3,x4,hinf_x1,hinf_x2,hinf_x3,hinf_x4,ekf_x1,ekf_x2,ekf_x3,ekf_x4\n";
-  for (const SeriesRow& row : r.rows) {
-    csv << num(row.t);
-    for (const double* column : {row.x, row.hinf, row.ekf})
-      for (int j = 0; j < 4; ++j) csv << ',' << num(column[j]);
+  const std::vector<std::string>& names = vocabulary::series_columns();
+  csv << names[vocabulary::kSeriesTime];
+  for (int j = 0; j < 4; ++j) csv << ',' << names[vocabulary::series_truth(j)];
+  for (EstimatorId e : estimators)
+    for (int j = 0; j < 4; ++j) csv << ',' << names[vocabulary::series_estimate(e, j)];
+  csv << '\n';
+  for (const vocabulary::SeriesRow& row : r.rows) {
+    csv << num(row[vocabulary::kSeriesTime]);
+    for (int j = 0; j < 4; ++j) csv << ',' << num(row[vocabulary::series_truth(j)]);
+    for (EstimatorId e : estimators)
+      for (int j = 0; j < 4; ++j) csv << ',' << num(row[vocabulary::series_estimate(e, j)]);
     csv << '\n';
   }
   const std::string csv_path = fig_dir + "/" + stem + ".csv";
   write_text(csv_path, csv.str());
   const std::string title = where(c) + ", trial " + std::to_string(r.trial);
-  plot_trial_series(csv_path, fig_dir + "/" + stem, literal(title));
-  return {stem, "Time series of trial " + std::to_string(r.trial) + ": true state, H∞ and EKF",
+  plot_trial_series(csv_path, fig_dir + "/" + stem, literal(title), estimators);
+  std::string legend;
+  for (std::size_t e = 0; e < estimators.size(); ++e)
+    legend +=
+        std::string(e ? ", " : "") + info(estimators[e]).label + " (" + trial_series_style(e) + ")";
+  return {stem,
+          "Time series of trial " + std::to_string(r.trial) + ": the true state and the estimates",
           "Representative trial " + std::to_string(r.trial) + " on the " + where(c) +
-              ": the true state (blue) against the H∞ (red, dashed) and EKF (green, dotted) "
-              "estimates, one panel per state, " +
-              std::to_string(r.rows.size()) + " samples from t = " + significant(r.rows.front().t) +
-              " s to " + significant(r.rows.back().t) + " s.",
+              ": the true state (blue) against the estimates of " + legend +
+              ", one panel per state, " + std::to_string(r.rows.size()) +
+              " samples from t = " + significant(r.rows.front()[vocabulary::kSeriesTime]) +
+              " s to " + significant(r.rows.back()[vocabulary::kSeriesTime]) + " s.",
           case_index};
 }
 
@@ -482,26 +557,37 @@ std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector
                                      const std::string& fig_dir) {
   // Each figure is an independent gnuplot process writing its own files, so the figures are
   // drawn by a few worker threads (most of the report's time is spent in gnuplot).
-  std::vector<std::vector<TrialRmse>> trials(cases.size());
+  const std::vector<EstimatorId>& estimators = input.summary.campaign.estimators;
+  std::vector<CaseData> data(cases.size());
   std::vector<std::function<FigureFile()>> jobs;
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
-    trials[i] = trial_rmse(input.rows, c);
-    const std::vector<TrialRmse>& t = trials[i];
-    if (!t.empty()) {
-      jobs.push_back([&c, &t, &fig_dir, i] { return box_figure(c, t, fig_dir, i); });
-      jobs.push_back([&c, &t, &fig_dir, i] { return difference_figure(c, t, fig_dir, i); });
-      jobs.push_back([&c, &t, &fig_dir, i] { return robustness_figure(c, t, fig_dir, i, true); });
-      jobs.push_back([&c, &t, &fig_dir, i] { return robustness_figure(c, t, fig_dir, i, false); });
-      jobs.push_back([&c, &t, &fig_dir, i] { return convergence_figure(c, t, fig_dir, i); });
+    data[i] = case_data(input.rows, c, estimators);
+    const CaseData& d = data[i];
+    if (!d.trials.empty()) {
+      jobs.push_back([&c, &d, &fig_dir, i] { return box_figure(c, d, fig_dir, i); });
+      for (const auto& [a, b] : vocabulary::comparisons_of(estimators)) {
+        const auto position = [&d](EstimatorId e) {
+          return static_cast<std::size_t>(std::find(d.estimators.begin(), d.estimators.end(), e) -
+                                          d.estimators.begin());
+        };
+        jobs.push_back([&c, &d, &fig_dir, i, pa = position(a), pb = position(b)] {
+          return difference_figure(c, d, pa, pb, fig_dir, i);
+        });
+      }
+      jobs.push_back([&c, &d, &fig_dir, i] { return robustness_figure(c, d, fig_dir, i, true); });
+      jobs.push_back([&c, &d, &fig_dir, i] { return robustness_figure(c, d, fig_dir, i, false); });
+      jobs.push_back([&c, &d, &fig_dir, i] { return convergence_figure(c, d, fig_dir, i); });
     }
     int copies = 0;
-    for (const RepresentativeTrial& r : input.representative) {
+    for (const vocabulary::RepresentativeTrial& r : input.representative) {
       if (r.plant != c.plant || r.scenario != c.scenario || r.rows.empty()) continue;
       std::string stem =
           "series_" + c.key + (copies ? "-" + std::to_string(copies + 1) : std::string());
       ++copies;
-      jobs.push_back([&c, &r, stem, &fig_dir, i] { return series_figure(c, r, stem, fig_dir, i); });
+      jobs.push_back([&c, &r, &estimators, stem, &fig_dir, i] {
+        return series_figure(c, r, estimators, stem, fig_dir, i);
+      });
     }
   }
 

@@ -23,26 +23,6 @@ std::string file_safe(const std::string& text) {
   return out;
 }
 
-std::string text_of(const OrderedJson& entry, const char* key) {
-  const auto it = entry.find(key);
-  return it != entry.end() && it->is_string() ? it->get<std::string>() : std::string();
-}
-
-bool same_case(const OrderedJson& entry, const Case& c) {
-  return text_of(entry, "plant") == c.plant && text_of(entry, "scenario") == c.scenario;
-}
-
-bool flag(const OrderedJson* entry, const char* key) {
-  if (!entry || !entry->is_object()) return false;
-  const auto it = entry->find(key);
-  return it != entry->end() && it->is_boolean() && it->get<bool>();
-}
-
-int state_of(const OrderedJson& entry) {
-  const auto it = entry.find("state");
-  return it != entry.end() && it->is_number_integer() ? it->get<int>() : 0;
-}
-
 std::string latex_escape(const std::string& text) {
   std::string out;
   for (char c : text) switch (c) {
@@ -99,12 +79,6 @@ std::string latex_cell(double mean, double ci95) {
   return "$" + latex_number(mean) + " \\pm " + latex_number(ci95) + "$";
 }
 
-std::string latex_metric(const std::string& metric) {
-  if (metric == "rmse") return "RMSE";
-  if (metric == "nrmse") return "NRMSE (\\%)";
-  return "$R^2$";
-}
-
 std::string csv_field(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
   std::string out = "\"";
@@ -116,17 +90,11 @@ std::string csv_field(const std::string& text) {
 }
 
 /// Full precision, so tables.csv reads back bit-exact; empty for an undefined value.
-std::string csv_number(const OrderedJson& entry, const char* key) {
-  const double value = number(&entry, key);
+std::string csv_number(double value) {
   if (std::isnan(value)) return "";
   char buffer[40];
   std::snprintf(buffer, sizeof buffer, "%.17g", value);
   return buffer;
-}
-
-std::string csv_integer(const OrderedJson& entry, const char* key) {
-  const auto it = entry.find(key);
-  return it != entry.end() && it->is_number() ? it->dump() : std::string();
 }
 
 }  // namespace
@@ -137,11 +105,9 @@ std::vector<Case> report_cases(const ReportInput& input) {
     if (std::find(pairs.begin(), pairs.end(), std::make_pair(plant, scenario)) == pairs.end())
       pairs.emplace_back(plant, scenario);
   };
-  const auto groups = input.summary.find("groups");
-  if (groups != input.summary.end() && groups->is_array())
-    for (const auto& g : *groups) add(text_of(g, "plant"), text_of(g, "scenario"));
-  for (const MetricRow& row : input.rows) add(row.plant, row.scenario);
-  for (const RepresentativeTrial& r : input.representative) add(r.plant, r.scenario);
+  for (const vocabulary::Case& c : input.summary.cases()) add(c.plant, c.scenario);
+  for (const vocabulary::TrialRow& row : input.rows) add(row.plant, row.scenario);
+  for (const vocabulary::RepresentativeTrial& r : input.representative) add(r.plant, r.scenario);
 
   std::vector<Case> cases;
   std::set<std::string> keys;
@@ -155,30 +121,8 @@ std::vector<Case> report_cases(const ReportInput& input) {
   return cases;
 }
 
-const OrderedJson* find_group(const OrderedJson& summary, const Case& c,
-                              const std::string& estimator, int state, const std::string& metric) {
-  const auto groups = summary.find("groups");
-  if (groups == summary.end() || !groups->is_array()) return nullptr;
-  for (const auto& g : *groups)
-    if (same_case(g, c) && text_of(g, "estimator") == estimator && state_of(g) == state &&
-        text_of(g, "metric") == metric)
-      return &g;
-  return nullptr;
-}
-
-const OrderedJson* find_paired(const OrderedJson& summary, const Case& c, int state,
-                               const std::string& metric) {
-  const auto paired = summary.find("paired");
-  if (paired == summary.end() || !paired->is_array()) return nullptr;
-  for (const auto& p : *paired)
-    if (same_case(p, c) && state_of(p) == state && text_of(p, "metric") == metric) return &p;
-  return nullptr;
-}
-
-double number(const OrderedJson* entry, const char* key) {
-  if (!entry || !entry->is_object()) return kNaN;
-  const auto it = entry->find(key);
-  return it != entry->end() && it->is_number() ? it->get<double>() : kNaN;
+double mean_of(const vocabulary::GroupCell* cell) {
+  return cell ? cell->stats.mean : kNaN;
 }
 
 std::string significant(double value, int digits) {
@@ -202,33 +146,26 @@ std::string json_text(const OrderedJson& value) {
   return value.is_string() ? value.get<std::string>() : value.dump();
 }
 
-std::string metric_label(const std::string& metric) {
-  if (metric == "rmse") return "RMSE";
-  if (metric == "nrmse") return "NRMSE (%)";
-  if (metric == "r2") return "R²";
-  return metric;
+std::string comparison_label(vocabulary::EstimatorId estimator, vocabulary::EstimatorId reference) {
+  return std::string(vocabulary::info(estimator).label) + " vs " +
+         vocabulary::info(reference).label;
 }
 
-std::string estimator_label(const std::string& estimator) {
-  if (estimator == "hinf") return "H∞";
-  if (estimator == "ekf") return "EKF";
-  return estimator;
-}
-
-std::string latex_tables(const OrderedJson& summary, const std::vector<Case>& cases) {
+std::string latex_tables(const vocabulary::CampaignSummary& summary,
+                         const std::vector<Case>& cases) {
+  using vocabulary::info;
+  const std::vector<vocabulary::EstimatorId>& estimators = summary.campaign.estimators;
   std::ostringstream tex;
   tex << "% Generated by hinfmc from the campaign summary; requires \\usepackage{booktabs}.\n";
   for (const Case& c : cases) {
     // The caption states the trial count; cells can differ when an estimator diverged.
     std::int64_t n_min = std::numeric_limits<std::int64_t>::max(), n_max = 0;
-    for (const char* estimator : kEstimators)
+    for (vocabulary::EstimatorId estimator : estimators)
       for (int state = 1; state <= 4; ++state)
-        for (const char* metric : kMetrics)
-          if (const double count = number(find_group(summary, c, estimator, state, metric), "n");
-              !std::isnan(count)) {
-            const auto n = static_cast<std::int64_t>(count);
-            n_min = std::min(n_min, n);
-            n_max = std::max(n_max, n);
+        for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)
+          if (const vocabulary::GroupCell* g = summary.group(c.id(), estimator, state, m.id)) {
+            n_min = std::min(n_min, g->stats.n);
+            n_max = std::max(n_max, g->stats.n);
           }
     if (n_max == 0) n_min = 0;
     const std::string trials =
@@ -236,76 +173,85 @@ std::string latex_tables(const OrderedJson& summary, const std::vector<Case>& ca
                        : std::to_string(n_min) + " to " + std::to_string(n_max) + " trials";
     const std::string where = "the \\texttt{" + latex_escape(c.plant) +
                               "} plant, scenario \\texttt{" + latex_escape(c.scenario) + "}";
+    const std::size_t width = estimators.size();
 
     tex << "\n\\begin{table}[htbp]\n  \\centering\n"
         << "  \\caption{Estimation errors on " << where << ": mean $\\pm$ 95\\,\\% CI over "
         << trials << ".}\n"
         << "  \\label{tab:errors-" << c.key << "}\n"
-        << "  \\begin{tabular}{lcccccc}\n    \\toprule\n"
-        << "    & \\multicolumn{2}{c}{RMSE} & \\multicolumn{2}{c}{NRMSE (\\%)} & "
-           "\\multicolumn{2}{c}{$R^2$} \\\\\n"
-        << "    \\cmidrule(lr){2-3} \\cmidrule(lr){4-5} \\cmidrule(lr){6-7}\n"
-        << "    State & $H_\\infty$ & EKF & $H_\\infty$ & EKF & $H_\\infty$ & EKF \\\\\n"
-        << "    \\midrule\n";
+        << "  \\begin{tabular}{l" << std::string(width * vocabulary::kMetricCount, 'c')
+        << "}\n    \\toprule\n   ";
+    std::size_t column = 2;
+    std::string rules;
+    for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+      tex << " & \\multicolumn{" << width << "}{c}{" << m.latex << "}";
+      rules += (rules.empty() ? "" : " ") + std::string("\\cmidrule(lr){") +
+               std::to_string(column) + "-" + std::to_string(column + width - 1) + "}";
+      column += width;
+    }
+    tex << " \\\\\n    " << rules << "\n    State";
+    for (std::size_t m = 0; m < vocabulary::kMetricCount; ++m)
+      for (vocabulary::EstimatorId estimator : estimators) tex << " & " << info(estimator).latex;
+    tex << " \\\\\n    \\midrule\n";
     for (int state = 1; state <= 4; ++state) {
       tex << "    $x_" << state << "$";
-      for (const char* metric : kMetrics)
-        for (const char* estimator : kEstimators) {
-          const OrderedJson* g = find_group(summary, c, estimator, state, metric);
-          tex << " & " << latex_cell(number(g, "mean"), number(g, "ci95"));
+      for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)
+        for (vocabulary::EstimatorId estimator : estimators) {
+          const vocabulary::GroupCell* g = summary.group(c.id(), estimator, state, m.id);
+          tex << " & " << latex_cell(g ? g->stats.mean : kNaN, g ? g->stats.ci95 : kNaN);
         }
       tex << " \\\\\n";
     }
     tex << "    \\bottomrule\n  \\end{tabular}\n\\end{table}\n";
 
-    tex << "\n\\begin{table}[htbp]\n  \\centering\n"
-        << "  \\caption{Paired comparison on " << where
-        << ": difference $H_\\infty - \\mathrm{EKF}$ on the same trials (mean $\\pm$ 95\\,\\% "
-           "CI), share of trials where $H_\\infty$ is better, two-sided Wilcoxon signed-rank "
-           "$p$ (${}^{*}$: exact null distribution, otherwise normal approximation).}\n"
-        << "  \\label{tab:paired-" << c.key << "}\n"
-        << "  \\begin{tabular}{llrcrr}\n    \\toprule\n"
-        << "    State & Metric & $n$ & Difference & Win rate & $p$ \\\\\n    \\midrule\n";
-    for (int state = 1; state <= 4; ++state)
-      for (const char* metric : kMetrics) {
-        const OrderedJson* p = find_paired(summary, c, state, metric);
-        const double n = number(p, "n");
-        const bool exact = flag(p, "wilcoxon_exact");
-        tex << "    $x_" << state << "$ & " << latex_metric(metric) << " & "
-            << (std::isnan(n) ? std::string("n/a") : std::to_string(static_cast<long long>(n)))
-            << " & " << latex_cell(number(p, "mean_diff"), number(p, "ci95")) << " & "
-            << significant(number(p, "win_rate")) << " & "
-            << latex_p(number(p, "wilcoxon_p"), exact) << " \\\\\n";
-      }
-    tex << "    \\bottomrule\n  \\end{tabular}\n\\end{table}\n";
+    for (const auto& [estimator, reference] : summary.comparisons()) {
+      const std::string a = info(estimator).latex, b = info(reference).latex;
+      tex << "\n\\begin{table}[htbp]\n  \\centering\n"
+          << "  \\caption{Paired comparison on " << where << ": difference " << a << " $-$ " << b
+          << " on the same trials (mean $\\pm$ 95\\,\\% CI), share of trials where " << a
+          << " is better, two-sided Wilcoxon signed-rank $p$ (${}^{*}$: exact null "
+             "distribution, otherwise normal approximation).}\n"
+          << "  \\label{tab:paired-" << c.key << "-" << info(estimator).name << "-"
+          << info(reference).name << "}\n"
+          << "  \\begin{tabular}{llrcrr}\n    \\toprule\n"
+          << "    State & Metric & $n$ & Difference & Win rate & $p$ \\\\\n    \\midrule\n";
+      for (int state = 1; state <= 4; ++state)
+        for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+          const vocabulary::PairedCell* p = summary.pair(c.id(), estimator, reference, state, m.id);
+          const statistics::PairedComparison cmp =
+              p ? p->comparison : statistics::PairedComparison{};
+          tex << "    $x_" << state << "$ & " << m.latex << " & "
+              << (p ? std::to_string(static_cast<long long>(cmp.n)) : std::string("n/a")) << " & "
+              << latex_cell(cmp.mean_diff, cmp.ci95) << " & " << significant(cmp.win_rate) << " & "
+              << latex_p(cmp.wilcoxon_p, cmp.wilcoxon_exact) << " \\\\\n";
+        }
+      tex << "    \\bottomrule\n  \\end{tabular}\n\\end{table}\n";
+    }
   }
   return tex.str();
 }
 
-std::string csv_tables(const OrderedJson& summary) {
+std::string csv_tables(const vocabulary::CampaignSummary& summary) {
+  using vocabulary::info;
   std::ostringstream csv;
   csv << "plant,scenario,estimator,state,metric,n,mean,ci95,std,min,p05,median,p95,max,win_rate,"
          "wilcoxon_p,wilcoxon_exact\n";
-  const auto groups = summary.find("groups");
-  if (groups != summary.end() && groups->is_array())
-    for (const auto& g : *groups) {
-      csv << csv_field(text_of(g, "plant")) << ',' << csv_field(text_of(g, "scenario")) << ','
-          << csv_field(text_of(g, "estimator")) << ',' << state_of(g) << ','
-          << csv_field(text_of(g, "metric")) << ',' << csv_integer(g, "n");
-      for (const char* key : {"mean", "ci95", "std", "min", "p05", "median", "p95", "max"})
-        csv << ',' << csv_number(g, key);
-      csv << ",,,\n";
-    }
-  const auto paired = summary.find("paired");
-  if (paired != summary.end() && paired->is_array())
-    for (const auto& p : *paired) {
-      csv << csv_field(text_of(p, "plant")) << ',' << csv_field(text_of(p, "scenario"))
-          << ",hinf-ekf," << state_of(p) << ',' << csv_field(text_of(p, "metric")) << ','
-          << csv_integer(p, "n") << ',' << csv_number(p, "mean_diff") << ','
-          << csv_number(p, "ci95") << ",,,,,,," << csv_number(p, "win_rate") << ','
-          << csv_number(p, "wilcoxon_p") << ',' << (flag(&p, "wilcoxon_exact") ? "true" : "false")
-          << '\n';
-    }
+  for (const vocabulary::GroupCell& g : summary.groups) {
+    const statistics::Summary& st = g.stats;
+    csv << csv_field(g.where.plant) << ',' << csv_field(g.where.scenario) << ','
+        << info(g.estimator).name << ',' << g.state << ',' << info(g.metric).name << ',' << st.n;
+    for (double value : {st.mean, st.ci95, st.std, st.min, st.p05, st.median, st.p95, st.max})
+      csv << ',' << csv_number(value);
+    csv << ",,,\n";
+  }
+  for (const vocabulary::PairedCell& p : summary.paired) {
+    const statistics::PairedComparison& cmp = p.comparison;
+    csv << csv_field(p.where.plant) << ',' << csv_field(p.where.scenario) << ','
+        << info(p.estimator).name << '-' << info(p.reference).name << ',' << p.state << ','
+        << info(p.metric).name << ',' << cmp.n << ',' << csv_number(cmp.mean_diff) << ','
+        << csv_number(cmp.ci95) << ",,,,,,," << csv_number(cmp.win_rate) << ','
+        << csv_number(cmp.wilcoxon_p) << ',' << (cmp.wilcoxon_exact ? "true" : "false") << '\n';
+  }
   return csv.str();
 }
 

@@ -25,21 +25,42 @@ std::string fmt(double value, const char* format = "%.4g") {
   return buffer;
 }
 
+using vocabulary::EstimatorId;
+using vocabulary::info;
+using vocabulary::MetricId;
+
+/// The paper's tables have one column per estimator, H∞ then EKF, for each metric.
+constexpr EstimatorId kPaperColumns[2] = {EstimatorId::Hinf, EstimatorId::Ekf};
+
+/// The Monte Carlo cell of the reproduction (the nlpv plant, as the paper simulates).
+const vocabulary::GroupCell* find_group(const vocabulary::CampaignSummary& summary,
+                                        const std::string& scenario, EstimatorId estimator,
+                                        int state, MetricId metric) {
+  return summary.group({"nlpv", scenario}, estimator, state, metric);
+}
+
 double value_of(const OrderedJson& j) {
   return j.is_number() ? j.get<double>() : NAN;
 }
 
-const OrderedJson* find_group(const OrderedJson& summary, const std::string& scenario,
-                              const std::string& estimator, int state, const std::string& metric) {
-  for (const auto& g : summary["groups"])
-    if (g["plant"] == "nlpv" && g["scenario"] == scenario && g["estimator"] == estimator &&
-        g["state"] == state && g["metric"] == metric)
-      return &g;
-  return nullptr;
+double mean_of(const vocabulary::GroupCell* g) {
+  return g ? g->stats.mean : NAN;
 }
 
-const char* const kMetricNames[3] = {"rmse", "nrmse", "r2"};
-const char* const kMetricLabels[3] = {"RMSE", "NRMSE (%)", "R²"};
+/// The seeded run's value of one cell, NaN when it is not stored.
+double seeded_value(const ReproducedSettings& settings, const std::string& scenario,
+                    EstimatorId estimator, int state, MetricId metric) {
+  for (const vocabulary::TrialRow& row : settings.seeded_run)
+    if (row.plant == "nlpv" && row.scenario == scenario && row.estimator == estimator &&
+        row.state == state)
+      return row.value(metric);
+  return NAN;
+}
+
+/// The paper's value of a metric in one row of its tables, for the estimator in `column`.
+double paper_value(const OrderedJson& row, MetricId metric, std::size_t column) {
+  return row[info(metric).name][column].get<double>();
+}
 
 /// Paper | seeded | MC mean ± CI | inside, for both estimators, one row per state × metric.
 void reproduction_table(Document& doc, const OrderedJson& paper_table,
@@ -51,18 +72,16 @@ void reproduction_table(Document& doc, const OrderedJson& paper_table,
           {}};
   for (const auto& row : paper_table["rows"]) {
     const int state = row["state"];
-    for (int m = 0; m < 3; ++m) {
-      std::vector<std::string> cells = {"x" + std::to_string(state), kMetricLabels[m]};
-      for (int e = 0; e < 2; ++e) {
-        const std::string estimator = e == 0 ? "hinf" : "ekf";
-        const double paper = row[kMetricNames[m]][static_cast<std::size_t>(e)];
-        const OrderedJson& seeded = settings.seeded_run[scenario][estimator][kMetricNames[m]];
-        const double single =
-            seeded.is_array() ? value_of(seeded[static_cast<std::size_t>(state - 1)]) : NAN;
-        const OrderedJson* g =
-            find_group(settings.summary, scenario, estimator, state, kMetricNames[m]);
-        const double mean = g ? value_of((*g)["mean"]) : NAN;
-        const double ci = g ? value_of((*g)["ci95"]) : NAN;
+    for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+      std::vector<std::string> cells = {"x" + std::to_string(state), m.label};
+      for (std::size_t e = 0; e < 2; ++e) {
+        const EstimatorId estimator = kPaperColumns[e];
+        const double paper = paper_value(row, m.id, e);
+        const double single = seeded_value(settings, scenario, estimator, state, m.id);
+        const vocabulary::GroupCell* g =
+            find_group(settings.summary, scenario, estimator, state, m.id);
+        const double mean = g ? g->stats.mean : NAN;
+        const double ci = g ? g->stats.ci95 : NAN;
         cells.push_back(fmt(paper));
         cells.push_back(fmt(single));
         cells.push_back(fmt(mean) + " ± " + fmt(ci, "%.2g"));
@@ -79,14 +98,14 @@ void reproduction_table(Document& doc, const OrderedJson& paper_table,
 int count_inside(const OrderedJson& paper_table, const ReproducedSettings& settings, int& total) {
   int inside = 0;
   for (const auto& row : paper_table["rows"])
-    for (int m = 0; m < 3; ++m)
-      for (int e = 0; e < 2; ++e) {
-        const OrderedJson* g = find_group(settings.summary, paper_table["scenario"],
-                                          e == 0 ? "hinf" : "ekf", row["state"], kMetricNames[m]);
+    for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)
+      for (std::size_t e = 0; e < 2; ++e) {
+        const vocabulary::GroupCell* g =
+            find_group(settings.summary, paper_table["scenario"].get<std::string>(),
+                       kPaperColumns[e], row["state"].get<int>(), m.id);
         if (!g) continue;
         ++total;
-        const double paper = row[kMetricNames[m]][static_cast<std::size_t>(e)];
-        inside += std::abs(paper - value_of((*g)["mean"])) <= value_of((*g)["ci95"]);
+        inside += std::abs(paper_value(row, m.id, e) - g->stats.mean) <= g->stats.ci95;
       }
   return inside;
 }
@@ -214,11 +233,11 @@ void write_reproduction(const ReproductionInput& in, const std::string& dir) {
     Table t{"", {"Scenario", "State", "EKF as printed", "consistent EKF"}, {}};
     for (const char* scenario : {"paper-1", "paper-2"})
       for (int state = 1; state <= 4; ++state) {
-        const OrderedJson* f = find_group(in.faithful.summary, scenario, "ekf", state, "rmse");
-        const OrderedJson* r = find_group(in.rigorous.summary, scenario, "ekf", state, "rmse");
         t.rows.push_back({scenario, "x" + std::to_string(state),
-                          f ? fmt(value_of((*f)["mean"])) : "n/a",
-                          r ? fmt(value_of((*r)["mean"])) : "n/a"});
+                          fmt(mean_of(find_group(in.faithful.summary, scenario, EstimatorId::Ekf,
+                                                 state, MetricId::Rmse))),
+                          fmt(mean_of(find_group(in.rigorous.summary, scenario, EstimatorId::Ekf,
+                                                 state, MetricId::Rmse)))});
       }
     doc.paragraph(
         "The paper-faithful EKF implements eqs. (31)–(34) exactly as printed (a unit "
@@ -234,15 +253,15 @@ void write_reproduction(const ReproductionInput& in, const std::string& dir) {
     int identical = 0;
     Table t{"", {"State", "paper Table 1", "paper Table 2", "ours, paper-1", "ours, paper-2"}, {}};
     for (std::size_t i = 0; i < t1.size(); ++i) {
-      identical += t1[i]["rmse"][1] == t2[i]["rmse"][1];
-      const OrderedJson* a =
-          find_group(in.faithful.summary, "paper-1", "ekf", static_cast<int>(i + 1), "rmse");
-      const OrderedJson* b =
-          find_group(in.faithful.summary, "paper-2", "ekf", static_cast<int>(i + 1), "rmse");
-      t.rows.push_back({"x" + std::to_string(i + 1), fmt(t1[i]["rmse"][1].get<double>()),
-                        fmt(t2[i]["rmse"][1].get<double>()),
-                        a ? fmt(value_of((*a)["mean"])) : "n/a",
-                        b ? fmt(value_of((*b)["mean"])) : "n/a"});
+      const int state = static_cast<int>(i + 1);
+      const double ekf_1 = paper_value(t1[i], MetricId::Rmse, 1);
+      const double ekf_2 = paper_value(t2[i], MetricId::Rmse, 1);
+      identical += ekf_1 == ekf_2;
+      t.rows.push_back({"x" + std::to_string(state), fmt(ekf_1), fmt(ekf_2),
+                        fmt(mean_of(find_group(in.faithful.summary, "paper-1", EstimatorId::Ekf,
+                                               state, MetricId::Rmse))),
+                        fmt(mean_of(find_group(in.faithful.summary, "paper-2", EstimatorId::Ekf,
+                                               state, MetricId::Rmse)))});
     }
     doc.paragraph(std::to_string(identical) +
                   " of 4 EKF RMSE values are identical between the "
@@ -256,8 +275,10 @@ void write_reproduction(const ReproductionInput& in, const std::string& dir) {
     Table t{"", {"Table", "State", "implied range from H∞", "implied range from EKF", "ratio"}, {}};
     for (const auto& table : paper["tables"])
       for (const auto& row : table["rows"]) {
-        const double range_h = row["rmse"][0].get<double>() / row["nrmse"][0].get<double>() * 100;
-        const double range_e = row["rmse"][1].get<double>() / row["nrmse"][1].get<double>() * 100;
+        const double range_h =
+            paper_value(row, MetricId::Rmse, 0) / paper_value(row, MetricId::Nrmse, 0) * 100;
+        const double range_e =
+            paper_value(row, MetricId::Rmse, 1) / paper_value(row, MetricId::Nrmse, 1) * 100;
         t.rows.push_back({"Table " + table["table"].dump(), "x" + row["state"].dump(), fmt(range_h),
                           fmt(range_e),
                           fmt(std::max(range_h, range_e) / std::min(range_h, range_e), "%.3g")});

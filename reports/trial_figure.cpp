@@ -6,8 +6,21 @@
 
 namespace hinfmc::reports {
 
+namespace {
+
+/// gnuplot dash types and their names, cycled over the estimators.
+const int kDashTypes[] = {2, 3, 4, 5};
+const char* const kDashNames[] = {"dashed", "dotted", "dash-dotted", "dash-dot-dotted"};
+
+}  // namespace
+
+std::string trial_series_style(std::size_t position) {
+  return kDashNames[position % 4];
+}
+
 void plot_trial_series(const std::string& series_csv, const std::string& stem,
-                       const std::string& title) {
+                       const std::string& title,
+                       const std::vector<vocabulary::EstimatorId>& estimators) {
   static const char* const kLabels[4] = {"{/Symbol q}_1 (rad)", "d{/Symbol q}_1/dt (rad/s)",
                                          "{/Symbol q}_2 (rad)", "d{/Symbol q}_2/dt (rad/s)"};
   std::ostringstream script;
@@ -16,13 +29,17 @@ void plot_trial_series(const std::string& series_csv, const std::string& stem,
          << "set multiplot layout 4,1 title " << quoted(title) << "\n"
          << "set grid\nset key top right horizontal\n";
   for (int j = 0; j < 4; ++j) {
-    // Columns: 1 = t, 2..5 = x, 6..9 = H∞, 10..13 = EKF.
+    // Columns: 1 = t, 2..5 = x, then four per estimator in the order given.
     script << "set ylabel " << quoted(kLabels[j]) << "\n"
            << (j == 3 ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot " << quoted(series_csv)
-           << " using 1:" << 2 + j << " with lines lw 2 lc rgb '#1f4e9c' title 'x_" << j + 1
-           << "', '' using 1:" << 6 + j
-           << " with lines lw 1.5 dt 2 lc rgb '#c0392b' title 'H_{/Symbol \\245}', '' using 1:"
-           << 10 + j << " with lines lw 1.5 dt 3 lc rgb '#27ae60' title 'EKF'\n";
+           << " using 1:" << 2 + j << " with lines lw 2 lc rgb '#1f4e9c' title 'x_" << j + 1 << "'";
+    for (std::size_t e = 0; e < estimators.size(); ++e) {
+      const vocabulary::EstimatorInfo& estimator = vocabulary::info(estimators[e]);
+      script << ", '' using 1:" << 6 + 4 * e + static_cast<std::size_t>(j)
+             << " with lines lw 1.5 dt " << kDashTypes[e % 4] << " lc rgb '" << estimator.colour
+             << "' title " << quoted(estimator.gnuplot);
+    }
+    script << "\n";
   }
   script << "unset multiplot\n";
   plot(script.str(), stem, 900, 1100);

@@ -1,13 +1,21 @@
 #pragma once
 // The time-series figure of one trial, like the paper's Figures 1–2: one panel per state,
-// the true state against the H∞ and EKF estimates.
+// the true state against each estimator's estimate.
+#include <cstddef>
 #include <string>
+#include <vector>
+
+#include "vocabulary/estimators.hpp"
 
 namespace hinfmc::reports {
 
-/// Reads `series_csv` (header t,x1..x4,hinf_x1..hinf_x4,ekf_x1..ekf_x4,...) and writes
-/// `stem`.svg and `stem`.png.
+/// Reads `series_csv` (columns t, x1..x4, then x1..x4 of each of `estimators` in order,
+/// possibly more after them) and writes `stem`.svg and `stem`.png.
 void plot_trial_series(const std::string& series_csv, const std::string& stem,
-                       const std::string& title);
+                       const std::string& title,
+                       const std::vector<vocabulary::EstimatorId>& estimators);
+
+/// How the estimate at `position` is drawn ("dashed", "dotted", ...), for captions.
+std::string trial_series_style(std::size_t position);
 
 }  // namespace hinfmc::reports

@@ -11,6 +11,7 @@
 #include <deque>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,6 +21,7 @@
 #include "study/design.hpp"
 #include "study/errors.hpp"
 #include "study/mpi_context.hpp"
+#include "study/result_reader.hpp"
 #include "study/result_store.hpp"
 #include "study/version.hpp"
 #include "synthesis/json.hpp"
@@ -58,16 +60,19 @@ struct Item {
   std::size_t setup;  ///< index into the (plant, scenario) setups
 };
 
+// The MPI codec of a block: CBOR keeps every double bit for bit (float64), NaN included.
 std::vector<std::uint8_t> serialize(const std::vector<TrialRecord>& records) {
   nlohmann::json j = nlohmann::json::array();
   for (const TrialRecord& r : records) {
-    auto metrics = [](const EstimatorOutcome& o) {
-      return nlohmann::json{{"rmse", o.metrics.rmse},
-                            {"nrmse", o.metrics.nrmse},
-                            {"r2", o.metrics.r2},
-                            {"diverged", o.diverged},
-                            {"diverged_at", o.diverged_at}};
-    };
+    nlohmann::json outcomes = nlohmann::json::array();
+    for (const EstimatorOutcome& o : r.result.outcomes) {
+      nlohmann::json metrics = nlohmann::json::array();
+      for (const auto& values : o.metrics.values) metrics.push_back(values);
+      outcomes.push_back({{"estimator", static_cast<int>(o.estimator)},
+                          {"metrics", metrics},
+                          {"diverged", o.diverged},
+                          {"diverged_at", o.diverged_at}});
+    }
     j.push_back({{"trial", r.trial},
                  {"plant", r.plant},
                  {"scenario", r.scenario},
@@ -78,11 +83,9 @@ std::vector<std::uint8_t> serialize(const std::vector<TrialRecord>& records) {
                  {"delta_a_norm", r.result.delta_a_norm},
                  {"l2_gain", r.result.l2_gain},
                  {"samples", r.result.samples},
-                 {"hinf", metrics(r.result.hinf)},
-                 {"ekf", metrics(r.result.ekf)},
+                 {"outcomes", outcomes},
                  {"series", r.series}});
   }
-  // CBOR keeps every double bit for bit (float64), NaN included.
   return nlohmann::json::to_cbor(j);
 }
 
@@ -101,19 +104,33 @@ std::vector<TrialRecord> deserialize(const std::vector<std::uint8_t>& bytes) {
     r.result.delta_a_norm = e["delta_a_norm"];
     r.result.l2_gain = e["l2_gain"];
     r.result.samples = e["samples"];
-    for (const auto& [name, outcome] :
-         {std::pair{"hinf", &r.result.hinf}, std::pair{"ekf", &r.result.ekf}}) {
-      const nlohmann::json& m = e[name];
-      outcome->metrics.rmse = m["rmse"];
-      outcome->metrics.nrmse = m["nrmse"];
-      outcome->metrics.r2 = m["r2"];
-      outcome->diverged = m["diverged"];
-      outcome->diverged_at = m["diverged_at"];
+    for (const nlohmann::json& o : e["outcomes"]) {
+      EstimatorOutcome outcome;
+      outcome.estimator = static_cast<vocabulary::EstimatorId>(o["estimator"].get<int>());
+      for (std::size_t m = 0; m < vocabulary::kMetricCount; ++m)
+        outcome.metrics.values[m] = o["metrics"][m].get<std::array<double, sim::kStates>>();
+      outcome.diverged = o["diverged"];
+      outcome.diverged_at = o["diverged_at"];
+      r.result.outcomes.push_back(outcome);
     }
-    r.series = e["series"].get<std::vector<std::array<double, 13>>>();
+    r.series = e["series"].get<std::vector<vocabulary::SeriesRow>>();
     records.push_back(std::move(r));
   }
   return records;
+}
+
+/// The vocabulary's series row of one sample; NaN for the estimators the trial does not run.
+vocabulary::SeriesRow series_row(const Sample& s) {
+  vocabulary::SeriesRow row;
+  row.fill(std::numeric_limits<double>::quiet_NaN());
+  row[vocabulary::kSeriesTime] = s.t;
+  for (int j = 0; j < sim::kStates; ++j) {
+    row[vocabulary::series_truth(j)] = s.x[j];
+    for (const vocabulary::EstimatorInfo& e : vocabulary::kEstimators)
+      if (const sim::State* estimate = s.estimates[vocabulary::index_of(e.id)])
+        row[vocabulary::series_estimate(e.id, j)] = (*estimate)[j];
+  }
+  return row;
 }
 
 /// The live progress line on stderr: done/total, trials per second, ETA.
@@ -294,7 +311,7 @@ RunOutcome run_campaign(const Config& config, const RunOptions& options) {
         if (!fs::exists(db_path))
           throw InputError("--resume: " + db_path + " does not exist; nothing to resume");
         store = std::make_unique<ResultStore>(ResultStore::open_existing(db_path));
-        const CampaignRecord stored = store->campaign();
+        const CampaignRecord stored = ResultReader(store->database()).campaign();
         if (stored.config_json != record.config_json)
           throw InputError("--resume: " + db_path +
                            " was run with a different configuration (compare its campaign."
@@ -303,7 +320,7 @@ RunOutcome run_campaign(const Config& config, const RunOptions& options) {
           throw InputError("--resume: " + db_path + " holds shard " +
                            std::to_string(stored.shard_index) + "/" +
                            std::to_string(stored.shard_count) + ", not the requested one");
-        done = store->completed_trials();
+        done = ResultReader(store->database()).completed_trials();
       }
     } catch (...) {
       rejected = std::current_exception();
@@ -386,17 +403,7 @@ RunOutcome run_campaign(const Config& config, const RunOptions& options) {
           workspace = std::make_unique<TrialWorkspace>(TrialWorkspace{sim::Arm(config.arm)});
         // Trial 0 is the campaign's representative trial: its series is stored for reports.
         SampleSink sink;
-        if (r.trial == 0)
-          sink = [&r](const Sample& s) {
-            std::array<double, 13> row{};
-            row[0] = s.t;
-            for (int j = 0; j < 4; ++j) {
-              row[static_cast<std::size_t>(1 + j)] = s.x[j];
-              row[static_cast<std::size_t>(5 + j)] = s.hinf[j];
-              row[static_cast<std::size_t>(9 + j)] = s.ekf[j];
-            }
-            r.series.push_back(row);
-          };
+        if (r.trial == 0) sink = [&r](const Sample& s) { r.series.push_back(series_row(s)); };
         r.result = run_trial(setups[items[k].setup], campaign.seed,
                              static_cast<std::uint64_t>(r.trial), *workspace, sink);
       } catch (const std::exception& error) {

@@ -1,28 +1,23 @@
 #pragma once
-// The statistical error tables of a campaign, computed exactly from the stored rows (one
-// group's values in memory at a time, so memory does not grow with the time series — none
-// are stored — and grows only with one group's trial count):
-//   groups[]  per (plant, scenario, estimator, state, metric): n, mean, std, ci95, min, p05,
-//             median, p95, max over the trials where the metric is defined (not diverged)
-//   paired[]  per (plant, scenario, state, metric): H∞ − EKF on the same trials: mean_diff,
-//             ci95, win_rate (H∞ better: lower RMSE/NRMSE, higher R²), wilcoxon_p
-//   failures  failed trials with reasons, diverged runs per estimator
-#include <nlohmann/json.hpp>
+// The statistical error tables of a campaign (vocabulary/campaign_summary.hpp), computed
+// exactly from the stored rows. One cell's values are in memory at a time, so memory grows
+// only with one cell's trial count, never with the time series (none are stored).
 #include <string>
 
-#include "study/result_store.hpp"
+#include "study/result_reader.hpp"
+#include "vocabulary/campaign_summary.hpp"
 
 namespace hinfmc::study {
 
-using OrderedJson = nlohmann::ordered_json;
-
-/// The summary of the campaign in `db` (see the header comment for the keys).
-OrderedJson summarize_campaign(Database& db);
-
-/// The paper-style tables (State | RMSE H∞ EKF | NRMSE | R² | win rate | p) for printing.
-std::string format_tables(const OrderedJson& summary);
+/// The summary of the campaign `results` reads:
+///   for every case, estimator of the campaign, state 1..4 and metric of the vocabulary:
+///     statistics::summarize(the defined values, trial order)
+///   for every case, comparison (first estimator vs each other), state and metric:
+///     statistics::compare_paired(a, b, the metric's direction) on the same trials
+///   failed trials by reason; diverged trials per case and estimator.
+vocabulary::CampaignSummary summarize_campaign(const ResultReader& results);
 
 /// Reads DIR/results.sqlite, writes DIR/summary.json atomically, returns the summary.
-OrderedJson write_summary(const std::string& dir);
+vocabulary::CampaignSummary write_summary(const std::string& dir);
 
 }  // namespace hinfmc::study

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "study/errors.hpp"
+#include "study/output.hpp"
 #include "study/toml_reader.hpp"
 
 namespace hinfmc::study {
@@ -301,7 +302,13 @@ void read_campaign(TomlReader& reader, CampaignSettings& c) {
   c.plants.clear();
   for (const std::string& name : plant_names) c.plants.push_back(parse_plant(name));
   c.scenarios = read_names(reader, "scenarios", c.scenarios, {}, "scenario names");
-  c.estimators = read_names(reader, "estimators", c.estimators, {"hinf", "ekf"}, "hinf, ekf");
+  std::vector<std::string> chosen;
+  for (vocabulary::EstimatorId e : c.estimators) chosen.push_back(vocabulary::info(e).name);
+  std::vector<std::string> allowed;
+  for (const vocabulary::EstimatorInfo& e : vocabulary::kEstimators) allowed.push_back(e.name);
+  chosen = read_names(reader, "estimators", chosen, allowed, vocabulary::estimator_names().c_str());
+  c.estimators.clear();
+  for (const std::string& name : chosen) c.estimators.push_back(*vocabulary::find_estimator(name));
   c.block_size = reader.integer("block_size", c.block_size);
   if (c.block_size < 1 || c.block_size > 100000)
     reader.fail("block_size", "expected 1 <= block_size <= 100000");
@@ -312,6 +319,12 @@ void read_metrics(TomlReader& reader, CampaignSettings& c) {
   c.burn_in = reader.number("burn_in", c.burn_in);
   if (c.burn_in < 0) reader.fail("burn_in", "expected a time >= 0 s");
   reader.reject_unknown_keys();
+}
+
+std::vector<std::string> estimator_names(const std::vector<vocabulary::EstimatorId>& estimators) {
+  std::vector<std::string> names;
+  for (vocabulary::EstimatorId e : estimators) names.push_back(vocabulary::info(e).name);
+  return names;
 }
 
 }  // namespace
@@ -383,8 +396,7 @@ Config parse_config(const std::string& text, const std::string& name) {
       if (config.campaign.burn_in >= found.duration)
         throw InputError(name + ": [metrics] burn_in = " + std::to_string(config.campaign.burn_in) +
                          ": expected less than scenario " + scenario + "'s duration");
-    } catch (const InputError& error) {
-      if (std::string(error.what()).rfind("--scenario", 0) != 0) throw;
+    } catch (const InvalidSetting&) {
       throw InputError(name + ": [campaign] scenarios: '" + scenario +
                        "' is neither paper-1, paper-2 nor a [scenario." + scenario + "] table");
     }
@@ -464,7 +476,7 @@ nlohmann::json to_json(const Config& config) {
                    {"trials", c.trials},
                    {"plants", plants},
                    {"scenarios", c.scenarios},
-                   {"estimators", c.estimators},
+                   {"estimators", estimator_names(c.estimators)},
                    {"block_size", c.block_size}};
   j["metrics"] = {{"burn_in", c.burn_in}};
   const SynthesisSettings& s = config.synthesis;

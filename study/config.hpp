@@ -25,6 +25,7 @@
 #include "study/scenario.hpp"
 #include "study/trial.hpp"
 #include "synthesis/formulations.hpp"
+#include "vocabulary/estimators.hpp"
 
 namespace hinfmc::study {
 
@@ -53,7 +54,9 @@ struct CampaignSettings {
   std::int64_t trials = 100;  ///< trial indices 0..trials−1; each runs every plant × scenario
   std::vector<PlantKind> plants = {PlantKind::Nlpv, PlantKind::Multibody};
   std::vector<std::string> scenarios = {"paper-1", "paper-2"};
-  std::vector<std::string> estimators = {"hinf", "ekf"};
+  /// The estimators every trial runs, in this order (vocabulary/estimators.hpp); the first
+  /// is compared with each of the others.
+  std::vector<vocabulary::EstimatorId> estimators = vocabulary::all_estimators();
   std::int64_t block_size = 8;  ///< trial indices per database transaction
   double burn_in = 0.0;         ///< [metrics] burn_in, s, applied to every scenario
 };

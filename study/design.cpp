@@ -176,6 +176,7 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.L2 = observer.L2;
   setup.gamma = observer.gamma;
   setup.ekf = config.ekf;
+  setup.estimators = config.campaign.estimators;
   setup.nlpv_integrator = config.nlpv_integrator;
   setup.multibody = config.multibody;
   setup.uncertainty = config.uncertainty;

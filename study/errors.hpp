@@ -1,7 +1,9 @@
 #pragma once
-// The two failures the CLI maps to documented exit codes. Everything the user typed or
+// The failures the CLI maps to documented exit codes. Everything the user typed or
 // supplied (options, files, values in them) that is wrong is an InputError (exit 2);
-// a well-posed synthesis problem that has no certified solution is Infeasible (exit 3).
+// a well-posed synthesis problem that has no certified solution is a SynthesisFailure
+// (exit 3). Anything else — std::invalid_argument from sim/ or synthesis/ among them — is a
+// programming error and is reported as an internal error (exit 1), never as bad input.
 #include <stdexcept>
 #include <string>
 
@@ -10,6 +12,23 @@ namespace hinfmc::study {
 /// Bad usage or bad input. The message names the input and what was expected, on one line.
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+/// A setting holds a value it does not accept. Thrown by the settings' validate() and by
+/// look-ups of names; it names the setting (`field`, e.g. "campaign.trials" or "scenario")
+/// and what was expected, not where the value came from: the caller that knows (the
+/// configuration reader, the CLI) rethrows it with the file and table or the flag.
+struct InvalidSetting : InputError {
+  InvalidSetting(std::string field_name, std::string given, std::string what_was_expected)
+      : InputError(field_name + " = " + given + ": expected " + what_was_expected),
+        field(std::move(field_name)),
+        value(std::move(given)),
+        expected(std::move(what_was_expected)) {}
+  /// "<origin> = '<value>': expected <expected>", e.g. origin "--scenario".
+  std::string for_origin(const std::string& origin) const {
+    return origin + " '" + value + "': expected " + expected;
+  }
+  std::string field, value, expected;
 };
 
 /// The LMI problem was solved honestly and has no certified solution (infeasible,

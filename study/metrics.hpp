@@ -1,7 +1,7 @@
 #pragma once
-// Estimation-error metrics of DESIGN.md §7, accumulated in one pass over the samples
-// (no time series kept), per state j over samples k = k₀..N (k₀ = first sample at or
-// after the burn-in time):
+// The computation of the vocabulary's metrics (vocabulary/metrics.hpp; DESIGN.md §7), accumulated
+// in one pass over the samples (no time series kept), per state j over samples k = k₀..N (k₀ =
+// first sample at or after the burn-in time):
 //   RMSE_j  = √( mean_k (x_j − x̂_j)² )
 //   NRMSE_j = RMSE_j / (max_k x_j − min_k x_j) · 100 %
 //   R²_j    = 1 − Σ_k (x_j − x̂_j)² / Σ_k (x_j − x̄_j)²
@@ -12,13 +12,22 @@
 #include <limits>
 
 #include "sim/nlpv_model.hpp"
+#include "vocabulary/metrics.hpp"
 
 namespace hinfmc::study {
 
+/// Every metric of the vocabulary per state: values[metric][j] for x_{j+1}.
 struct StateMetrics {
-  std::array<double, sim::kStates> rmse{};
-  std::array<double, sim::kStates> nrmse{};  ///< percent
-  std::array<double, sim::kStates> r2{};
+  vocabulary::PerMetric<std::array<double, sim::kStates>> values{};
+
+  std::array<double, sim::kStates>& operator[](vocabulary::MetricId metric) {
+    return values[vocabulary::index_of(metric)];
+  }
+  const std::array<double, sim::kStates>& operator[](vocabulary::MetricId metric) const {
+    return values[vocabulary::index_of(metric)];
+  }
+  /// Every value NaN (an estimator that diverged has no metric).
+  void invalidate();
 };
 
 class MetricsAccumulator {

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "study/errors.hpp"
 
@@ -29,16 +30,6 @@ Json vector_to_json(const Eigen::VectorXd& vector) {
   Json values = Json::array();
   for (Eigen::Index i = 0; i < vector.size(); ++i) values.push_back(vector[i]);
   return values;
-}
-
-Json json_number(double value) {
-  return std::isfinite(value) ? Json(value) : Json(nullptr);
-}
-
-std::string full_precision(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
 }
 
 void require_writable_file(const std::string& path, const std::string& option) {
@@ -74,6 +65,15 @@ void write_file_atomically(const std::string& path, const std::string& content,
     std::remove(temporary.c_str());
     throw InputError(option + " " + path + ": cannot replace: " + reason);
   }
+}
+
+std::string read_text_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the " + what);
+  std::ostringstream content;
+  content << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read the " + what);
+  return content.str();
 }
 
 }  // namespace hinfmc::study

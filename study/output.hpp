@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "vocabulary/number_format.hpp"
+
 namespace hinfmc::study {
 
 using Json = nlohmann::ordered_json;
@@ -14,17 +16,17 @@ using Json = nlohmann::ordered_json;
 Json to_json(const Eigen::MatrixXd& matrix);
 Json vector_to_json(const Eigen::VectorXd& vector);
 
-/// A number for JSON: the value when finite, null otherwise (JSON has no NaN or infinity).
-Json json_number(double value);
-
-/// 17 significant digits, which round-trip every double ("nan" for NaN): the format of every
-/// CSV this project writes, so two runs can be compared byte for byte.
-std::string full_precision(double value);
+using vocabulary::full_precision;
+using vocabulary::json_number;
 
 /// Atomically replaces `path` with `content`. InputError naming `option` (e.g. "--json")
 /// and the path when the directory does not exist or is not writable.
 void write_file_atomically(const std::string& path, const std::string& content,
                            const std::string& option);
+
+/// Reads a whole file; InputError naming the path (and `what` it is) when it is missing or
+/// unreadable.
+std::string read_text_file(const std::string& path, const std::string& what);
 
 /// Checks up front that `path` could be written (its directory exists and is writable),
 /// so a long computation is not wasted on an unwritable target. InputError otherwise.

@@ -72,7 +72,7 @@ Scenario find_scenario(const std::string& name, const std::vector<Scenario>& use
     if (scenario.name == name) return scenario;
   std::string known = "paper-1, paper-2";
   for (const Scenario& scenario : user) known += ", " + scenario.name;
-  throw InputError("--scenario '" + name + "': expected one of " + known);
+  throw InvalidSetting("scenario", name, "one of " + known);
 }
 
 }  // namespace hinfmc::study

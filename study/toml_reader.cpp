@@ -183,13 +183,4 @@ toml::table parse_toml(const std::string& text, const std::string& name) {
   }
 }
 
-std::string read_text_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the " + what);
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read the " + what);
-  return content.str();
-}
-
 }  // namespace hinfmc::study

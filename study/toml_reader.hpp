@@ -53,7 +53,4 @@ class TomlReader {
 /// which carries the line and column.
 toml::table parse_toml(const std::string& text, const std::string& name);
 
-/// Reads a whole file; InputError naming the path when it is missing or unreadable.
-std::string read_text_file(const std::string& path, const std::string& what);
-
 }  // namespace hinfmc::study

@@ -93,6 +93,12 @@ std::string to_string(PlantKind plant) {
   return plant == PlantKind::Nlpv ? "nlpv" : "multibody";
 }
 
+const EstimatorOutcome* TrialResult::outcome(vocabulary::EstimatorId estimator) const {
+  for (const EstimatorOutcome& o : outcomes)
+    if (o.estimator == estimator) return &o;
+  return nullptr;
+}
+
 sim::NlpvModel TrialSetup::nominal_model() const {
   sim::NlpvModel model;
   model.A1 = A1;
@@ -147,10 +153,36 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
 
   const sim::OutputMatrix C = output_matrix(scenario.measurement);
   const Eigen::Index p = C.rows();
-  sim::HinfObserver hinf(nominal, C, setup.L1, setup.L2, scenario.dt);
-  sim::ExtendedKalmanFilter ekf(nominal, C, scenario.dt, setup.ekf);
-  hinf.reset(scenario.x_hat0);
-  ekf.reset(scenario.x_hat0);
+  // One running estimator per entry of the setup, in its order; each has its own metrics and
+  // is stepped until it diverges. They are independent, so their order changes no number.
+  struct Run {
+    std::unique_ptr<sim::Estimator> estimator;
+    MetricsAccumulator metrics;
+    sim::State shown;
+  };
+  std::vector<Run> runs;
+  for (vocabulary::EstimatorId id : setup.estimators) {
+    Run run;
+    switch (id) {
+      case vocabulary::EstimatorId::Hinf:
+        run.estimator =
+            std::make_unique<sim::HinfObserver>(nominal, C, setup.L1, setup.L2, scenario.dt);
+        break;
+      case vocabulary::EstimatorId::Ekf:
+        run.estimator =
+            std::make_unique<sim::ExtendedKalmanFilter>(nominal, C, scenario.dt, setup.ekf);
+        break;
+    }
+    run.estimator->reset(scenario.x_hat0);
+    run.shown = run.estimator->estimate();
+    runs.push_back(std::move(run));
+    EstimatorOutcome outcome;
+    outcome.estimator = id;
+    result.outcomes.push_back(outcome);
+  }
+  const sim::Estimator* hinf = nullptr;
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    if (setup.estimators[i] == vocabulary::EstimatorId::Hinf) hinf = runs[i].estimator.get();
   plant->reset(scenario.x0, 0.0);
 
   auto measure = [&](const sim::State& x) {
@@ -160,16 +192,17 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
     return std::make_pair(sim::Output(C * x + v), v);
   };
 
-  const bool track_l2 = scenario.x_hat0 == scenario.x0;
+  const bool track_l2 = hinf && scenario.x_hat0 == scenario.x0;
   double error_energy = 0, disturbance_energy = 0;
-  MetricsAccumulator hinf_metrics, ekf_metrics;
   sim::State x = scenario.x0;
-  sim::State hinf_shown = hinf.estimate(), ekf_shown = ekf.estimate();
   auto [y, v] = measure(x);
   const int steps = scenario.steps();
   // A sample enters the metrics when t_k >= burn-in (with a tolerance of Δt/1000 so that
   // a burn-in on the sample grid is not lost to rounding).
   const double metrics_from = scenario.burn_in - 1e-3 * scenario.dt;
+  Sample sample{0, 0, x, {}, y};
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    sample.estimates[vocabulary::index_of(setup.estimators[i])] = &runs[i].shown;
 
   for (int k = 0;; ++k) {
     const double t = k * scenario.dt;
@@ -177,10 +210,14 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
         scenario.schedule == ScheduleKind::Measured ? measured_rho(setup, y) : scenario.rho(t);
     if (t >= metrics_from) {
       ++result.samples;
-      if (!result.hinf.diverged) hinf_metrics.add(x, hinf.estimate());
-      if (!result.ekf.diverged) ekf_metrics.add(x, ekf.estimate());
+      for (std::size_t i = 0; i < runs.size(); ++i)
+        if (!result.outcomes[i].diverged) runs[i].metrics.add(x, runs[i].estimator->estimate());
     }
-    if (sink) sink(Sample{t, rho, x, hinf_shown, ekf_shown, y});
+    if (sink) {
+      sample.t = t;
+      sample.rho = rho;
+      sink(sample);
+    }
     if (k == steps) break;
 
     const sim::Input u = scenario.input(t);
@@ -188,7 +225,7 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
     for (int i = 0; i < sim::kStates; ++i)
       omega[i] = scenario.process_noise * process_stream.normal();
     if (track_l2) {
-      error_energy += (x - hinf.estimate()).squaredNorm();
+      error_energy += (x - hinf->estimate()).squaredNorm();
       disturbance_energy +=
           plant->disturbance(nominal, rho, u, omega).squaredNorm() + v.squaredNorm();
     }
@@ -196,38 +233,30 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
     const sim::Output y_now = y;
     std::tie(y, v) = measure(x);
     const double t_next = (k + 1) * scenario.dt;
-    if (!result.hinf.diverged) {
-      hinf.step(t, rho, u, y_now, y);
-      if (exploded(hinf.estimate(), setup.divergence_threshold)) {
-        result.hinf.diverged = true;
-        result.hinf.diverged_at = t_next;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      EstimatorOutcome& outcome = result.outcomes[i];
+      if (outcome.diverged) continue;
+      Run& run = runs[i];
+      run.estimator->step(t, rho, u, y_now, y);
+      if (exploded(run.estimator->estimate(), setup.divergence_threshold)) {
+        outcome.diverged = true;
+        outcome.diverged_at = t_next;
       }
-      hinf_shown = result.hinf.diverged ? sim::State::Constant(kNaN) : hinf.estimate();
-    }
-    if (!result.ekf.diverged) {
-      ekf.step(t, rho, u, y_now, y);
-      if (exploded(ekf.estimate(), setup.divergence_threshold)) {
-        result.ekf.diverged = true;
-        result.ekf.diverged_at = t_next;
-      }
-      ekf_shown = result.ekf.diverged ? sim::State::Constant(kNaN) : ekf.estimate();
+      run.shown = outcome.diverged ? sim::State::Constant(kNaN) : run.estimator->estimate();
     }
     if (!x.allFinite())
       throw std::runtime_error("plant state became non-finite at t = " + std::to_string(t_next) +
                                " s");
   }
 
-  result.hinf.metrics = hinf_metrics.result();
-  result.ekf.metrics = ekf_metrics.result();
-  auto invalidate = [](EstimatorOutcome& outcome) {
-    if (!outcome.diverged) return;
-    outcome.metrics.rmse.fill(kNaN);
-    outcome.metrics.nrmse.fill(kNaN);
-    outcome.metrics.r2.fill(kNaN);
-  };
-  invalidate(result.hinf);
-  invalidate(result.ekf);
-  result.l2_gain = track_l2 && disturbance_energy > 0 && !result.hinf.diverged
+  bool hinf_diverged = false;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    EstimatorOutcome& outcome = result.outcomes[i];
+    outcome.metrics = runs[i].metrics.result();
+    if (outcome.diverged) outcome.metrics.invalidate();
+    if (runs[i].estimator.get() == hinf) hinf_diverged = outcome.diverged;
+  }
+  result.l2_gain = track_l2 && disturbance_energy > 0 && !hinf_diverged
                        ? std::sqrt(error_energy / disturbance_energy)
                        : kNaN;
   return result;

@@ -1,6 +1,7 @@
 #pragma once
-// One seeded trial: sample the trial's uncertainty, simulate a plant, run the H∞ observer
-// and the EKF on its noisy measurements, and measure both (DESIGN.md §4–§8).
+// One seeded trial: sample the trial's uncertainty, simulate a plant, run the setup's
+// estimators (vocabulary/estimators.hpp) on its noisy measurements, and measure each
+// (DESIGN.md §4–§8).
 //
 // Algorithm of run_trial(setup, seed, index):
 //   draw payload, link perturbations and ΔA from their streams (seed, index, stream)
@@ -10,7 +11,8 @@
 //   for k = 0 .. N−1, t = kΔt:
 //     u_k = u(t), ρ_k = ρ(t) (or from the measured angles), ω_k ~ σ_ω N(0, I)
 //     x_{k+1} = plant.step(u_k, ω_k);  y_{k+1} = C x_{k+1} + v_{k+1}
-//     H∞: x̂_{k+1} from y_k (Euler);  EKF: predict, correct with y_{k+1}
+//     every estimator of the setup: x̂_{k+1} (H∞: from y_k, Euler; EKF: predict, correct
+//     with y_{k+1})
 //     an estimate that turns non-finite or leaves |x̂| <= divergence_threshold is marked
 //     diverged at t_{k+1} and no longer stepped (its metrics become NaN)
 //   metrics over samples with t_k >= burn-in, accumulated on the fly (nothing stored)
@@ -22,12 +24,14 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "sim/arm.hpp"
 #include "sim/estimators.hpp"
 #include "sim/plants.hpp"
 #include "study/metrics.hpp"
 #include "study/scenario.hpp"
+#include "vocabulary/estimators.hpp"
 
 namespace hinfmc::study {
 
@@ -63,6 +67,8 @@ struct TrialSetup {
   /// follow its sampled arm); false for user-given vertices, which payload changes cannot
   /// move (only ΔA perturbs them).
   bool vertices_from_arm = true;
+  /// The estimators the trial runs, in the campaign's order (each at most once).
+  std::vector<vocabulary::EstimatorId> estimators = vocabulary::all_estimators();
   /// Certified observer gains for the scenario's C (4 × p each).
   sim::GainMatrix L1, L2;
   double gamma = 0;
@@ -76,6 +82,7 @@ struct TrialSetup {
 };
 
 struct EstimatorOutcome {
+  vocabulary::EstimatorId estimator = vocabulary::EstimatorId::Hinf;
   StateMetrics metrics;
   bool diverged = false;
   double diverged_at = 0;  ///< s; meaningful when diverged
@@ -86,8 +93,11 @@ struct TrialResult {
   std::uint64_t index = 0;
   double payload = 0;       ///< kg, sampled
   double delta_a_norm = 0;  ///< ‖ΔA₀‖₂, sampled
-  EstimatorOutcome hinf, ekf;
-  /// √(Σ‖e‖² / Σ(‖w̃‖² + ‖v‖²)) of the H∞ observer when x̂₀ = x₀, NaN otherwise.
+  /// One outcome per estimator of the setup, in the setup's order.
+  std::vector<EstimatorOutcome> outcomes;
+  /// The outcome of `estimator`, or nullptr when the setup did not run it.
+  const EstimatorOutcome* outcome(vocabulary::EstimatorId estimator) const;
+  /// √(Σ‖e‖² / Σ(‖w̃‖² + ‖v‖²)) of the H∞ observer when it runs and x̂₀ = x₀, NaN otherwise.
   double l2_gain = 0;
   std::int64_t samples = 0;  ///< samples that entered the metrics
 };
@@ -97,8 +107,9 @@ struct Sample {
   double t;
   double rho;
   const sim::State& x;
-  const sim::State& hinf;  ///< NaN after divergence
-  const sim::State& ekf;
+  /// Each estimator's estimate, indexed by vocabulary::index_of(EstimatorId); nullptr for
+  /// an estimator the setup does not run; NaN after divergence.
+  std::array<const sim::State*, vocabulary::kEstimatorCount> estimates;
   const sim::Output& y;
 };
 using SampleSink = std::function<void(const Sample&)>;

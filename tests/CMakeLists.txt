@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test executable per layer; each folder mirrors the library it tests.
+add_subdirectory(statistics)
 add_subdirectory(sim)
 add_subdirectory(synthesis)
 add_subdirectory(study)

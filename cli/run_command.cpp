@@ -1,24 +1,24 @@
 // hinfmc run / export / merge: the campaign engine's command line.
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
-#include "study/argument_parsing.hpp"
-#include "study/campaign_report_input.hpp"
+#include "cli/argument_parsing.hpp"
+#include "cli/commands.hpp"
+#include "cli/summary_tables.hpp"
 #include "study/campaign_runner.hpp"
 #include "study/campaign_summary.hpp"
-#include "study/commands.hpp"
 #include "study/config.hpp"
 #include "study/errors.hpp"
-#include "study/export_rows.hpp"
 #include "study/mpi_context.hpp"
 #include "study/output.hpp"
-#include "study/result_store.hpp"
+#include "study/result_reader.hpp"
+#include "study/shard_merge.hpp"
+#include "vocabulary/trial_rows.hpp"
 
-namespace hinfmc::study {
+namespace hinfmc::cli {
+
+using namespace hinfmc::study;
 
 namespace {
 
@@ -49,18 +49,17 @@ void run_run(const RunCommandOptions& o) {
   const RunOutcome outcome = run_campaign(config, options);
   const MpiContext& mpi = MpiContext::instance();
   if (mpi.rank() != 0) return;
-  const OrderedJson summary = write_summary(o.out_dir);
+  const vocabulary::CampaignSummary summary = write_summary(o.out_dir);
   if (outcome == RunOutcome::Interrupted) {
-    std::cerr << "hinfmc: interrupted; " << summary["campaign"]["trials_stored"].get<std::int64_t>()
+    std::cerr << "hinfmc: interrupted; " << summary.campaign.trials_stored
               << " trials are committed in " << o.out_dir
               << "/results.sqlite; continue with --resume\n";
     throw Interrupted();
   }
-  write_report(o.out_dir);
+  write_campaign_report(o.out_dir);
   if (!o.quiet) std::cout << format_tables(summary);
-  std::cout << "campaign " << config.campaign.name << ": "
-            << summary["campaign"]["trials_stored"].get<std::int64_t>() << " trials in "
-            << o.out_dir << "/results.sqlite; summary in " << o.out_dir
+  std::cout << "campaign " << config.campaign.name << ": " << summary.campaign.trials_stored
+            << " trials in " << o.out_dir << "/results.sqlite; summary in " << o.out_dir
             << "/summary.json; report in " << o.out_dir << "/report.html\n";
 }
 
@@ -70,9 +69,9 @@ struct ExportOptions {
 };
 
 void run_export(const ExportOptions& o) {
-  auto db = open_results_read_only(results_database_path(o.dir));
+  const ResultReader results = ResultReader::open_directory(o.dir);
   require_writable_file(o.csv_path, "--csv");
-  write_file_atomically(o.csv_path, to_csv(read_export_rows(*db)), "--csv");
+  write_file_atomically(o.csv_path, vocabulary::to_csv(results.export_rows()), "--csv");
 }
 
 struct MergeOptions {
@@ -81,61 +80,11 @@ struct MergeOptions {
 };
 
 void run_merge(const MergeOptions& o) {
-  if (o.inputs.size() < 1) throw InputError("merge: expected at least one shard directory");
-  std::vector<CampaignRecord> shards;
-  for (const std::string& dir : o.inputs) {
-    auto db = open_results_read_only(results_database_path(dir));
-    shards.push_back(read_campaign(*db));
-  }
-  std::vector<std::pair<std::int64_t, std::int64_t>> ranges;
-  for (std::size_t i = 0; i < shards.size(); ++i) {
-    if (shards[i].config_json != shards[0].config_json)
-      throw InputError(o.inputs[i] + ": its campaign configuration differs from " + o.inputs[0] +
-                       "'s; only shards of one campaign can be merged");
-    if (shards[i].finished_at.empty())
-      throw InputError(o.inputs[i] + ": the shard is unfinished; complete it with --resume first");
-    for (const auto& [first, end] : ranges)
-      if (shards[i].first_trial < end && first < shards[i].end_trial)
-        throw InputError(o.inputs[i] + ": its trials overlap another shard's");
-    ranges.emplace_back(shards[i].first_trial, shards[i].end_trial);
-  }
-  std::error_code error;
-  fs::create_directories(o.out_dir, error);
-  if (error || !fs::is_directory(o.out_dir))
-    throw InputError("--out " + o.out_dir + ": cannot create the directory");
-  const std::string path = results_database_path(o.out_dir);
-  CampaignRecord merged = shards[0];
-  merged.shard_index = 0;
-  merged.shard_count = 1;
-  for (const CampaignRecord& c : shards) {
-    merged.first_trial = std::min(merged.first_trial, c.first_trial);
-    merged.end_trial = std::max(merged.end_trial, c.end_trial);
-    merged.started_at = std::min(merged.started_at, c.started_at);
-  }
-  std::string finished = shards[0].finished_at;
-  for (const CampaignRecord& c : shards) finished = std::max(finished, c.finished_at);
-  ResultStore store = ResultStore::create(path, merged);
-  Database& db = store.database();
-  try {
-    for (const std::string& dir : o.inputs) {
-      Statement attach(db, "ATTACH DATABASE ? AS shard");
-      attach.bind(1, results_database_path(dir));
-      attach.step();
-      db.exec(
-          "BEGIN; INSERT INTO trials SELECT * FROM shard.trials; "
-          "INSERT INTO metrics SELECT * FROM shard.metrics; "
-          "INSERT INTO series SELECT * FROM shard.series; COMMIT;");
-      db.exec("DETACH DATABASE shard");
-    }
-    store.set_finished(finished);
-  } catch (...) {
-    fs::remove(path);
-    throw;
-  }
+  const MergeSummary merged = merge_shards(o.inputs, o.out_dir);
   write_summary(o.out_dir);
-  write_report(o.out_dir);
-  std::cout << "merged " << o.inputs.size() << " shards (trials " << merged.first_trial << ".."
-            << merged.end_trial - 1 << ") into " << path << '\n';
+  write_campaign_report(o.out_dir);
+  std::cout << "merged " << merged.shards << " shards (trials " << merged.first_trial << ".."
+            << merged.end_trial - 1 << ") into " << merged.database << '\n';
 }
 
 }  // namespace
@@ -173,4 +122,4 @@ void add_merge(CLI::App& app) {
   sub->callback([o] { run_merge(*o); });
 }
 
-}  // namespace hinfmc::study
+}  // namespace hinfmc::cli

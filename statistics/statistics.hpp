@@ -1,5 +1,6 @@
 #pragma once
-// Statistics of DESIGN.md §7 over the per-trial metrics of a campaign: descriptive
+// The statistics library (below study/ and reports/): statistics of DESIGN.md §7 over the
+// per-trial metrics of a campaign: descriptive
 // summaries (n, mean, std, quantiles, 95 % CI of the mean), the paired H∞-vs-EKF
 // comparison on the same trials (mean difference with CI, win rate, Wilcoxon signed-rank
 // test), and streaming moments for the live progress tables.
@@ -18,7 +19,7 @@
 #include <limits>
 #include <vector>
 
-namespace hinfmc::study {
+namespace hinfmc::statistics {
 
 /// Descriptive statistics of one sample. Every field is NaN when it is undefined.
 struct Summary {
@@ -143,4 +144,9 @@ class RunningMoments {
   double m2_ = 0;  // Σ (x − mean)²
 };
 
-}  // namespace hinfmc::study
+/// Half-width of the 95 % confidence interval of the mean of the values added,
+/// t_{0.975, n−1} · stddev / √n (Student t quantile); NaN when n < 2. The CI of summarize(),
+/// compare_paired() and the report's running Monte Carlo band.
+double ci95_half_width(const RunningMoments& moments);
+
+}  // namespace hinfmc::statistics

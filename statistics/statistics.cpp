@@ -1,4 +1,4 @@
-#include "study/statistics.hpp"
+#include "statistics/statistics.hpp"
 
 #include <algorithm>
 #include <boost/math/distributions/normal.hpp>
@@ -8,21 +8,13 @@
 #include <stdexcept>
 #include <string>
 
-namespace hinfmc::study {
+namespace hinfmc::statistics {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Largest n for which the exact signed-rank distribution is used.
 constexpr std::int64_t kExactWilcoxonMaxN = 50;
-
-// Half-width of the 95 % CI of a mean: t_{0.975, n−1} · sd / √n.
-double ci95_half_width(const RunningMoments& moments) {
-  if (moments.n() < 2) return kNaN;
-  const boost::math::students_t_distribution<double> t(static_cast<double>(moments.n() - 1));
-  return boost::math::quantile(t, 0.975) * moments.stddev() /
-         std::sqrt(static_cast<double>(moments.n()));
-}
 
 // Two-sided exact p-value of V = v for n untied ranks 1..n: counts of subset sums by
 // c_k(s) = c_{k−1}(s) + c_{k−1}(s − k), then p = min(1, 2 · min(P(V ≤ v), P(V ≥ v))).
@@ -45,6 +37,13 @@ double exact_signed_rank_p(std::int64_t n, std::int64_t v) {
 }
 
 }  // namespace
+
+double ci95_half_width(const RunningMoments& moments) {
+  if (moments.n() < 2) return kNaN;
+  const boost::math::students_t_distribution<double> t(static_cast<double>(moments.n() - 1));
+  return boost::math::quantile(t, 0.975) * moments.stddev() /
+         std::sqrt(static_cast<double>(moments.n()));
+}
 
 void RunningMoments::add(double x) {
   ++n_;
@@ -193,4 +192,4 @@ PairedComparison compare_paired(const std::vector<double>& a, const std::vector<
   return comparison;
 }
 
-}  // namespace hinfmc::study
+}  // namespace hinfmc::statistics

@@ -4,14 +4,16 @@
 #include <memory>
 #include <sstream>
 
+#include "cli/argument_parsing.hpp"
+#include "cli/commands.hpp"
 #include "sim/arm.hpp"
-#include "study/argument_parsing.hpp"
-#include "study/commands.hpp"
 #include "study/config.hpp"
 #include "study/errors.hpp"
 #include "study/output.hpp"
 
-namespace hinfmc::study {
+namespace hinfmc::cli {
+
+using namespace hinfmc::study;
 
 namespace {
 
@@ -98,4 +100,4 @@ void add_linearize(CLI::App& app) {
   sub->callback([options] { run_linearize(*options); });
 }
 
-}  // namespace hinfmc::study
+}  // namespace hinfmc::cli

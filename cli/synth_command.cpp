@@ -5,8 +5,8 @@
 #include <memory>
 #include <sstream>
 
-#include "study/argument_parsing.hpp"
-#include "study/commands.hpp"
+#include "cli/argument_parsing.hpp"
+#include "cli/commands.hpp"
 #include "study/config.hpp"
 #include "study/design.hpp"
 #include "study/errors.hpp"
@@ -14,7 +14,9 @@
 #include "synthesis/json.hpp"
 #include "synthesis/sdpa.hpp"
 
-namespace hinfmc::study {
+namespace hinfmc::cli {
+
+using namespace hinfmc::study;
 
 namespace {
 
@@ -116,4 +118,4 @@ void add_synth(CLI::App& app) {
   sub->callback([options] { run_synth(*options); });
 }
 
-}  // namespace hinfmc::study
+}  // namespace hinfmc::cli

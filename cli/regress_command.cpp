@@ -12,15 +12,17 @@
 #include <memory>
 #include <sstream>
 
-#include "study/argument_parsing.hpp"
+#include "cli/argument_parsing.hpp"
+#include "cli/commands.hpp"
 #include "study/campaign_summary.hpp"
-#include "study/commands.hpp"
 #include "study/errors.hpp"
-#include "study/export_rows.hpp"
 #include "study/output.hpp"
-#include "study/toml_reader.hpp"
+#include "study/result_reader.hpp"
+#include "vocabulary/trial_rows.hpp"
 
-namespace hinfmc::study {
+namespace hinfmc::cli {
+
+using namespace hinfmc::study;
 
 namespace {
 
@@ -35,35 +37,46 @@ struct RegressOptions {
   std::string rtol_text, atol_text;
 };
 
-OrderedJson row_json(const ExportRow& r) {
-  return {r.trial,
-          r.plant,
-          r.scenario,
-          r.status,
-          r.estimator,
-          r.state,
-          json_number(r.payload),
-          json_number(r.delta_a_norm),
-          json_number(r.rmse),
-          json_number(r.nrmse),
-          json_number(r.r2),
-          r.diverged};
+using OrderedJson = vocabulary::OrderedJson;
+
+/// A baseline row: trial, plant, scenario, status, estimator, state, payload, delta_a_norm,
+/// every metric of the vocabulary, diverged (row_columns() names them).
+constexpr std::size_t kFirstValue = 6;  ///< payload; the values run to the last metric
+constexpr std::size_t kValues = 2 + vocabulary::kMetricCount;
+constexpr std::size_t kDiverged = kFirstValue + kValues;
+
+OrderedJson row_columns() {
+  OrderedJson columns = {"trial",     "plant", "scenario", "status",
+                         "estimator", "state", "payload",  "delta_a_norm"};
+  for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) columns.push_back(m.name);
+  columns.push_back(vocabulary::kDivergedColumn);
+  return columns;
 }
 
-const char* const kRowValues[] = {"payload", "delta_a_norm", "rmse", "nrmse", "r2"};
+OrderedJson row_json(const vocabulary::TrialRow& r) {
+  OrderedJson row = {r.trial,
+                     r.plant,
+                     r.scenario,
+                     r.status,
+                     r.estimator ? vocabulary::info(*r.estimator).name : "",
+                     r.state,
+                     json_number(r.payload),
+                     json_number(r.delta_a_norm)};
+  for (double v : r.values) row.push_back(json_number(v));
+  row.push_back(r.diverged);
+  return row;
+}
 
 OrderedJson build_baseline(const std::string& dir) {
-  auto db = open_results_read_only(results_database_path(dir));
-  const CampaignRecord c = read_campaign(*db);
+  const ResultReader results = ResultReader::open_directory(dir);
+  const CampaignRecord c = results.campaign();
   OrderedJson rows = OrderedJson::array();
-  for (const ExportRow& r : read_export_rows(*db)) rows.push_back(row_json(r));
-  const OrderedJson summary = summarize_campaign(*db);
+  for (const vocabulary::TrialRow& r : results.export_rows()) rows.push_back(row_json(r));
+  const OrderedJson summary = vocabulary::to_json(summarize_campaign(results));
   return {{"format", kFormat},
           {"campaign", {{"name", c.name}, {"seed", c.seed}, {"trials", c.trials}}},
           {"config", OrderedJson::parse(c.config_json)},
-          {"row_columns",
-           {"trial", "plant", "scenario", "status", "estimator", "state", "payload", "delta_a_norm",
-            "rmse", "nrmse", "r2", "diverged"}},
+          {"row_columns", row_columns()},
           {"rows", rows},
           {"summary", {{"groups", summary["groups"]}, {"paired", summary["paired"]}}}};
 }
@@ -111,18 +124,25 @@ std::string row_key(const OrderedJson& row) {
               : " " + row[4].get<std::string>() + " x" + row[5].dump());
 }
 
-std::string group_key(const OrderedJson& g) {
-  std::string key = g["plant"].get<std::string>() + "/" + g["scenario"].get<std::string>();
-  if (g.contains("estimator")) key += " " + g["estimator"].get<std::string>();
-  return key + " x" + g["state"].dump() + " " + g["metric"].get<std::string>();
+/// Names a summary cell. Baselines written before comparisons named their estimators hold
+/// only the comparison of the first two estimators, hinf against ekf.
+std::string group_key(const OrderedJson& g, bool paired) {
+  std::string key = g.at("plant").get<std::string>() + "/" + g.at("scenario").get<std::string>();
+  if (paired)
+    key += " " + g.value("estimator", std::string("hinf")) + "-" +
+           g.value("reference", std::string("ekf"));
+  else
+    key += " " + g.at("estimator").get<std::string>();
+  return key + " x" + g.at("state").dump() + " " + g.at("metric").get<std::string>();
 }
 
 void compare_lists(DriftReport& report, const OrderedJson& now, const OrderedJson& then,
                    const std::string& what, const std::vector<const char*>& fields) {
+  const bool paired = what == "paired";
   std::map<std::string, const OrderedJson*> index;
-  for (const auto& g : then) index[group_key(g)] = &g;
+  for (const auto& g : then) index[group_key(g, paired)] = &g;
   for (const auto& g : now) {
-    const std::string key = group_key(g);
+    const std::string key = group_key(g, paired);
     const auto found = index.find(key);
     if (found == index.end()) {
       report.add(what + " " + key + ": not in the baseline");
@@ -179,9 +199,12 @@ void run_regress(const RegressOptions& o) {
       continue;
     }
     const OrderedJson& old = *found->second;
+    const OrderedJson columns = row_columns();
     report.compare(key + " status", row[3], old[3]);
-    for (int i = 0; i < 5; ++i) report.compare(key + " " + kRowValues[i], row[6 + i], old[6 + i]);
-    report.compare(key + " diverged", row[11], old[11]);
+    for (std::size_t i = kFirstValue; i < kFirstValue + kValues; ++i)
+      report.compare(key + " " + columns[i].get<std::string>(), row[i], old[i]);
+    report.compare(key + " " + columns[kDiverged].get<std::string>(), row[kDiverged],
+                   old[kDiverged]);
     rows.erase(found);
   }
   for (const auto& [key, row] : rows) report.add(key + ": missing from this run");
@@ -218,4 +241,4 @@ void add_regress(CLI::App& app) {
   sub->callback([o] { run_regress(*o); });
 }
 
-}  // namespace hinfmc::study
+}  // namespace hinfmc::cli

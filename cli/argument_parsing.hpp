@@ -7,7 +7,7 @@
 #include <limits>
 #include <string>
 
-namespace hinfmc::study {
+namespace hinfmc::cli {
 
 double parse_real(const std::string& text, const std::string& option,
                   double minimum = -std::numeric_limits<double>::max());
@@ -16,4 +16,4 @@ std::int64_t parse_integer(const std::string& text, const std::string& option, s
 /// A seed: an unsigned 64-bit integer written in decimal.
 std::uint64_t parse_seed(const std::string& text, const std::string& option);
 
-}  // namespace hinfmc::study
+}  // namespace hinfmc::cli

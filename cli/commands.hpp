@@ -1,10 +1,11 @@
 #pragma once
 // The hinfmc subcommands. Each `add_*` registers a subcommand, its options and the
 // callback that runs it; errors are thrown (InputError → exit 2, SynthesisFailure →
-// exit 3) and mapped to exit codes in one place, cli.cpp.
+// exit 3, ...) and mapped to exit codes in one place, cli.cpp.
 #include <CLI/CLI.hpp>
+#include <string>
 
-namespace hinfmc::study {
+namespace hinfmc::cli {
 
 void add_linearize(CLI::App& app);
 void add_synth(CLI::App& app);
@@ -16,4 +17,9 @@ void add_regress(CLI::App& app);
 void add_report(CLI::App& app);
 void add_reproduce(CLI::App& app);
 
-}  // namespace hinfmc::study
+/// Writes DIR/report.md, report.html, tables.tex, tables.csv and fig/ from
+/// DIR/results.sqlite (study/ reads it, reports/ writes it up). InputError for a missing or
+/// foreign database or an unwritable directory.
+void write_campaign_report(const std::string& dir);
+
+}  // namespace hinfmc::cli

@@ -2,7 +2,7 @@
 // type-7 quantiles worked by hand, Student t quantiles computed to 30 digits with mpmath,
 // and Wilcoxon null distributions obtained here by brute-force enumeration of all 2^n
 // sign assignments or by a probability recursion written independently of the library.
-#include "study/statistics.hpp"
+#include "statistics/statistics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace hinfmc::study {
+namespace hinfmc::statistics {
 namespace {
 
 // Uniform on [0, 1) from the top 53 bits, independent of the standard library's
@@ -378,4 +378,4 @@ TEST(StatisticsRunningMoments, MergeEqualsSequentialAccumulation) {
 }
 
 }  // namespace
-}  // namespace hinfmc::study
+}  // namespace hinfmc::statistics

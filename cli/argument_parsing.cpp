@@ -1,11 +1,13 @@
-#include "study/argument_parsing.hpp"
+#include "cli/argument_parsing.hpp"
 
 #include <cmath>
 #include <sstream>
 
 #include "study/errors.hpp"
 
-namespace hinfmc::study {
+namespace hinfmc::cli {
+
+using namespace hinfmc::study;
 
 double parse_real(const std::string& text, const std::string& option, double minimum) {
   std::size_t used = 0;
@@ -52,4 +54,4 @@ std::uint64_t parse_seed(const std::string& text, const std::string& option) {
   return value;
 }
 
-}  // namespace hinfmc::study
+}  // namespace hinfmc::cli

@@ -1,32 +1,14 @@
-// hinfmc reproduce: the paper's scenarios 1 and 2 with the paper-faithful settings and with
-// the rigorous ones, as two seeded campaigns, and the reproduction report comparing both
-// with the paper's Tables 1 and 2.
-//
-// Paper-faithful: C = I, LMI (21) (formulation "paper") with L_f = 1.289 and L_φ = 0.09,
-// normalized by P ⪰ I and constrained to the Euler disk (without a normalization (21) is
-// unbounded; without the disk the sampled observer diverges), the EKF exactly as printed,
-// the paper's noise, an Euler-stepped nlpv plant (the paper's MATLAB loop), ΔA with
-// ‖ΔA‖₂ ≤ 0.09 and no payload change (the paper has none).
-// Rigorous: the bounded-real LMI with the exact L_f = 0.5 of Φ = 0.5 sin(x), the disk, the
-// consistent EKF and the RK4 plant; the same uncertainty and seeds.
+#include "study/reproduction_study.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <iostream>
-#include <limits>
-#include <memory>
 
-#include "reports/reproduction.hpp"
-#include "study/argument_parsing.hpp"
-#include "study/campaign_report_input.hpp"
 #include "study/campaign_runner.hpp"
 #include "study/campaign_summary.hpp"
-#include "study/commands.hpp"
-#include "study/config.hpp"
 #include "study/design.hpp"
 #include "study/errors.hpp"
-#include "study/output.hpp"
-#include "study/result_store.hpp"
+#include "study/result_reader.hpp"
 #include "synthesis/json.hpp"
 
 namespace hinfmc::study {
@@ -34,13 +16,7 @@ namespace hinfmc::study {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct ReproduceOptions {
-  std::string out_dir;
-  std::string trials_text = "200";
-  std::string seed_text = "1";
-  std::string threads_text;
-};
+using OrderedJson = vocabulary::OrderedJson;
 
 Config base_config(std::int64_t trials, std::uint64_t seed) {
   Config config = default_config();
@@ -56,7 +32,9 @@ Config base_config(std::int64_t trials, std::uint64_t seed) {
   return config;
 }
 
-Config faithful_config(std::int64_t trials, std::uint64_t seed) {
+}  // namespace
+
+Config paper_faithful_config(std::int64_t trials, std::uint64_t seed) {
   Config config = base_config(trials, seed);
   config.campaign.name = "reproduce-paper-faithful";
   config.synthesis.formulation = synthesis::Formulation::Paper;
@@ -79,36 +57,25 @@ Config rigorous_config(std::int64_t trials, std::uint64_t seed) {
   return config;
 }
 
+namespace {
+
 /// Runs one campaign into dir and gathers what the reproduction needs from its database.
-reports::ReproducedSettings run_settings(const Config& config, const std::string& label,
-                                         const std::string& description, const fs::path& dir,
-                                         int threads) {
+vocabulary::ReproducedSettings run_settings(const Config& config, const std::string& label,
+                                            const std::string& description, const fs::path& dir,
+                                            int threads) {
   RunOptions options;
   options.out_dir = dir.string();
   options.quiet = true;
   options.threads = threads;
   run_campaign(config, options);
-  write_summary(dir.string());
-  write_report(dir.string());
-  reports::ReproducedSettings settings;
+  vocabulary::ReproducedSettings settings;
   settings.label = label;
   settings.description = description;
   settings.campaign_dir = dir.filename().string();
-  auto db = open_results_read_only(results_database_path(dir.string()));
-  settings.summary = summarize_campaign(*db);
-  const CampaignRecord campaign = read_campaign(*db);
-  settings.design = OrderedJson::parse(campaign.design_json).at(0);
-  Statement s(*db,
-              "SELECT scenario, estimator, state, rmse, nrmse, r2 FROM metrics WHERE trial = 0 "
-              "ORDER BY scenario, estimator, state");
-  while (s.step()) {
-    OrderedJson& cell = settings.seeded_run[s.text(0)][s.text(1)];
-    for (const char* metric : {"rmse", "nrmse", "r2"})
-      if (!cell.contains(metric)) cell[metric] = OrderedJson::array();
-    cell["rmse"].push_back(json_number(s.real(3)));
-    cell["nrmse"].push_back(json_number(s.real(4)));
-    cell["r2"].push_back(json_number(s.real(5)));
-  }
+  settings.summary = write_summary(dir.string());
+  const ResultReader results = ResultReader::open_directory(dir.string());
+  settings.design = OrderedJson::parse(results.campaign().design_json).at(0);
+  settings.seeded_run = results.trial_metric_rows(0);
   return settings;
 }
 
@@ -119,16 +86,21 @@ double max_gain_norm(const synthesis::SynthesisResult& result) {
   return worst;
 }
 
-void run_reproduce(const ReproduceOptions& o) {
+}  // namespace
+
+void ReproductionOptions::validate() const {
+  if (out_dir.empty()) throw InvalidSetting("out_dir", "", "a directory path");
+  if (trials < 2 || trials > 1000000)
+    throw InvalidSetting("trials", std::to_string(trials), "an integer in [2, 1000000]");
+  if (threads < 0 || threads > 1024)
+    throw InvalidSetting("threads", std::to_string(threads), "0 (all cores) to 1024");
+}
+
+vocabulary::ReproductionInput run_reproduction(const ReproductionOptions& o) {
+  o.validate();
   const auto start = std::chrono::steady_clock::now();
-  const std::int64_t trials = parse_integer(o.trials_text, "--trials", 2, 1000000);
-  const std::uint64_t seed = parse_seed(o.seed_text, "--seed");
-  const int threads = o.threads_text.empty()
-                          ? 0
-                          : static_cast<int>(parse_integer(o.threads_text, "--threads", 1, 1024));
-  if (o.out_dir.empty()) throw InputError("--out: expected a directory path");
   const fs::path out(o.out_dir);
-  for (const char* sub : {"paper-faithful", "rigorous"})
+  for (const char* sub : {kFaithfulDir, kRigorousDir})
     if (fs::exists(out / sub / "results.sqlite"))
       throw InputError("--out " + o.out_dir + ": " + (out / sub).string() +
                        " already holds a campaign; choose another --out");
@@ -137,22 +109,25 @@ void run_reproduce(const ReproduceOptions& o) {
   if (error || !fs::is_directory(out))
     throw InputError("--out " + o.out_dir + ": cannot create the directory");
 
-  reports::ReproductionInput input;
+  const std::int64_t trials = o.trials;
+  const std::uint64_t seed = o.seed;
+  const int threads = o.threads;
+  vocabulary::ReproductionInput input;
   input.seed = seed;
   input.trials = trials;
-  const Config faithful = faithful_config(trials, seed);
+  const Config faithful = paper_faithful_config(trials, seed);
   const Config rigorous = rigorous_config(trials, seed);
   input.faithful = run_settings(
       faithful, "paper-faithful",
       "LMI (21) as printed with L_f = 1.289, L_φ = 0.09, C = I, normalized by P ⪰ I and "
       "constrained to the Euler disk (r = 0.9/Δt); EKF exactly as printed (§3.5); Euler-stepped "
       "nlpv plant; ω, v as in §4.1; ΔA constant with ‖ΔA‖₂ ≤ 0.09; no payload change.",
-      out / "paper-faithful", threads);
+      out / kFaithfulDir, threads);
   input.rigorous = run_settings(
       rigorous, "rigorous",
       "Bounded-real LMI (DESIGN.md §2b) with the exact L_f = 0.5 of Φ = 0.5 sin(x), C = I, "
       "Euler disk; consistent EKF (Bu, exact Jacobian); RK4 nlpv plant; same noise, ΔA and seeds.",
-      out / "rigorous", threads);
+      out / kRigorousDir, threads);
 
   // Evidence: LMI (21) unnormalized, and γ against the gain bound κ.
   Config unnormalized = faithful;
@@ -185,23 +160,7 @@ void run_reproduce(const ReproduceOptions& o) {
   }
   input.lipschitz = OrderedJson::parse(to_json(estimate_lipschitz(faithful, 0.5)).dump());
   input.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  reports::write_reproduction(input, out.string());
-  std::cout << "reproduce: " << trials << " trials per scenario in " << input.seconds << " s; "
-            << (out / "reproduction.html").string() << " (and reproduction.md; "
-            << "campaigns in paper-faithful/ and rigorous/)\n";
-}
-
-}  // namespace
-
-void add_reproduce(CLI::App& app) {
-  auto o = std::make_shared<ReproduceOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "reproduce", "Reproduce the paper's Tables 1 and 2 (paper-faithful and rigorous settings)");
-  sub->add_option("--out", o->out_dir, "Output directory")->required();
-  sub->add_option("--trials", o->trials_text, "Monte Carlo trials per scenario (default 200)");
-  sub->add_option("--seed", o->seed_text, "Campaign seed (default 1)");
-  sub->add_option("--threads", o->threads_text, "OpenMP threads (default: all cores)");
-  sub->callback([o] { run_reproduce(*o); });
+  return input;
 }
 
 }  // namespace hinfmc::study

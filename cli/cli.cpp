@@ -1,13 +1,15 @@
-#include "study/cli.hpp"
+#include "cli/cli.hpp"
 
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "study/commands.hpp"
+#include "cli/commands.hpp"
 #include "study/errors.hpp"
 #include "study/version.hpp"
 
-namespace hinfmc::study {
+namespace hinfmc::cli {
+
+using namespace hinfmc::study;
 
 namespace {
 
@@ -76,9 +78,6 @@ int run_cli(int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
     return 2;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
-    return 2;
   } catch (const RegressionDrift& e) {
     std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
     return 1;
@@ -97,4 +96,4 @@ int run_cli(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace hinfmc::study
+}  // namespace hinfmc::cli

@@ -7,16 +7,20 @@
 #include <memory>
 #include <sstream>
 
+#include "cli/argument_parsing.hpp"
+#include "cli/commands.hpp"
 #include "reports/trial_figure.hpp"
-#include "study/argument_parsing.hpp"
-#include "study/commands.hpp"
 #include "study/config.hpp"
 #include "study/design.hpp"
 #include "study/errors.hpp"
 #include "study/output.hpp"
 #include "study/trial.hpp"
+#include "vocabulary/metrics.hpp"
+#include "vocabulary/series.hpp"
 
-namespace hinfmc::study {
+namespace hinfmc::cli {
+
+using namespace hinfmc::study;
 
 namespace {
 
@@ -31,26 +35,33 @@ struct TrialOptions {
 };
 
 Json metrics_json(const EstimatorOutcome& outcome) {
-  auto array = [](const std::array<double, 4>& values) {
-    Json a = Json::array();
-    for (double v : values) a.push_back(json_number(v));
-    return a;
-  };
-  return {{"rmse", array(outcome.metrics.rmse)},
-          {"nrmse", array(outcome.metrics.nrmse)},
-          {"r2", array(outcome.metrics.r2)}};
+  Json metrics;
+  for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+    Json values = Json::array();
+    for (double v : outcome.metrics[m.id]) values.push_back(json_number(v));
+    metrics[m.name] = values;
+  }
+  return metrics;
 }
 
+/// The paper's table layout: per state, every metric of every estimator the trial ran.
 std::string paper_table(const TrialResult& r) {
   std::ostringstream out;
-  out << std::fixed;
-  out << "State |      RMSE H∞        EKF | NRMSE(%) H∞     EKF |     R² H∞        EKF\n";
-  for (int j = 0; j < 4; ++j) {
-    out << "x" << j + 1 << "    | " << std::setprecision(4) << std::setw(12)
-        << r.hinf.metrics.rmse[j] << std::setw(11) << r.ekf.metrics.rmse[j] << " | "
-        << std::setprecision(2) << std::setw(11) << r.hinf.metrics.nrmse[j] << std::setw(8)
-        << r.ekf.metrics.nrmse[j] << " | " << std::setprecision(4) << std::setw(9)
-        << r.hinf.metrics.r2[j] << std::setw(11) << r.ekf.metrics.r2[j] << "\n";
+  out << std::fixed << "State |";
+  for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+    for (const EstimatorOutcome& o : r.outcomes)
+      out << std::setw(12) << (std::string(m.name) + " " + vocabulary::info(o.estimator).name);
+    out << " |";
+  }
+  out << "\n";
+  for (std::size_t j = 0; j < 4; ++j) {
+    out << "x" << j + 1 << "    |";
+    for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+      for (const EstimatorOutcome& o : r.outcomes)
+        out << std::setprecision(m.digits) << std::setw(12) << o.metrics[m.id][j];
+      out << " |";
+    }
+    out << "\n";
   }
   return out.str();
 }
@@ -58,7 +69,12 @@ std::string paper_table(const TrialResult& r) {
 void run_trial_command(const TrialOptions& options) {
   const Config config =
       options.config_path.empty() ? default_config() : load_config(options.config_path);
-  const Scenario scenario = find_scenario(options.scenario, config.scenarios);
+  Scenario scenario;
+  try {
+    scenario = find_scenario(options.scenario, config.scenarios);
+  } catch (const InvalidSetting& error) {
+    throw InputError(error.for_origin("--scenario"));
+  }
   PlantKind plant;
   try {
     plant = parse_plant(options.plant);
@@ -82,16 +98,21 @@ void run_trial_command(const TrialOptions& options) {
 
   std::ostringstream csv;
   const Eigen::Index p = output_matrix(config.synthesis.measurement).rows();
-  csv << "t,x1,x2,x3,x4,hinf_x1,hinf_x2,hinf_x3,hinf_x4,ekf_x1,ekf_x2,ekf_x3,ekf_x4,rho";
+  // The series columns of the vocabulary for the estimators this trial runs, then ρ and y.
+  const std::vector<std::string>& columns = vocabulary::series_columns();
+  csv << columns[vocabulary::kSeriesTime];
+  for (int j = 0; j < 4; ++j) csv << ',' << columns[vocabulary::series_truth(j)];
+  for (vocabulary::EstimatorId e : setup.estimators)
+    for (int j = 0; j < 4; ++j) csv << ',' << columns[vocabulary::series_estimate(e, j)];
+  csv << ",rho";
   for (Eigen::Index i = 0; i < p; ++i) csv << ",y" << i + 1;
   csv << '\n';
   const TrialResult result = run_trial(setup, seed, 0, workspace, [&](const Sample& s) {
     csv << full_precision(s.t);
-    for (const sim::State* v : {&s.x, &s.hinf, &s.ekf})
-      for (int j = 0; j < 4; ++j) {
-        csv << ',';
-        csv << full_precision((*v)[j]);
-      }
+    for (int j = 0; j < 4; ++j) csv << ',' << full_precision(s.x[j]);
+    for (vocabulary::EstimatorId e : setup.estimators)
+      for (int j = 0; j < 4; ++j)
+        csv << ',' << full_precision((*s.estimates[vocabulary::index_of(e)])[j]);
     csv << ',';
     csv << full_precision(s.rho);
     for (Eigen::Index i = 0; i < s.y.size(); ++i) {
@@ -113,12 +134,12 @@ void run_trial_command(const TrialOptions& options) {
   out["measure"] = to_string(config.synthesis.measurement);
   out["ekf_variant"] = config.ekf.variant == sim::EkfVariant::Paper ? "paper" : "consistent";
   out["samples"] = result.samples;
-  out["metrics"] = {{"hinf", metrics_json(result.hinf)}, {"ekf", metrics_json(result.ekf)}};
-  auto divergence = [](const EstimatorOutcome& o) {
-    return o.diverged ? Json(o.diverged_at) : Json(false);
-  };
-  out["diverged"] = {{"hinf", result.hinf.diverged}, {"ekf", result.ekf.diverged}};
-  out["diverged_at"] = {{"hinf", divergence(result.hinf)}, {"ekf", divergence(result.ekf)}};
+  for (const EstimatorOutcome& o : result.outcomes) {
+    const std::string name = vocabulary::info(o.estimator).name;
+    out["metrics"][name] = metrics_json(o);
+    out[vocabulary::kDivergedColumn][name] = o.diverged;
+    out[vocabulary::kDivergedAtColumn][name] = o.diverged ? Json(o.diverged_at) : Json(false);
+  }
   out["l2_gain"] = json_number(result.l2_gain);
   out["config"] = config.source;
 
@@ -126,15 +147,17 @@ void run_trial_command(const TrialOptions& options) {
   write_file_atomically(dir + "/trial.json", out.dump(2) + "\n", "--out");
   reports::plot_trial_series(
       dir + "/series.csv", dir + "/trial",
-      scenario.name + ", " + to_string(plant) + " plant, seed " + std::to_string(seed));
+      scenario.name + ", " + to_string(plant) + " plant, seed " + std::to_string(seed),
+      setup.estimators);
 
   std::cout << "Trial: scenario " << scenario.name << ", plant " << to_string(plant) << ", seed "
             << seed << ", payload " << result.payload << " kg, ||dA|| " << result.delta_a_norm
             << ", gamma " << observer.gamma << "\n"
             << paper_table(result);
-  if (result.hinf.diverged)
-    std::cout << "H∞ observer diverged at t = " << result.hinf.diverged_at << " s\n";
-  if (result.ekf.diverged) std::cout << "EKF diverged at t = " << result.ekf.diverged_at << " s\n";
+  for (const EstimatorOutcome& o : result.outcomes)
+    if (o.diverged)
+      std::cout << vocabulary::info(o.estimator).label << " diverged at t = " << o.diverged_at
+                << " s\n";
   std::cout << "wrote " << dir << "/trial.json, series.csv, trial.png, trial.svg\n";
 }
 
@@ -154,4 +177,4 @@ void add_trial(CLI::App& app) {
   sub->callback([options] { run_trial_command(*options); });
 }
 
-}  // namespace hinfmc::study
+}  // namespace hinfmc::cli

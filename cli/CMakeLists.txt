@@ -1,0 +1,21 @@
+# cli/: the hinfmc executable — argument parsing, the subcommands and printing. It joins
+# study/ (running and reading campaigns) and reports/ (writing them up).
+add_library(hinfmc_cli STATIC
+  argument_parsing.cpp
+  cli.cpp
+  linearize_command.cpp
+  regress_command.cpp
+  report_command.cpp
+  reproduce_command.cpp
+  run_command.cpp
+  summary_tables.cpp
+  synth_command.cpp
+  trial_command.cpp
+)
+target_include_directories(hinfmc_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hinfmc_cli PUBLIC hinfmc_study hinfmc_reports CLI11::CLI11
+                                 PRIVATE tomlplusplus::tomlplusplus)
+
+add_executable(hinfmc main.cpp)
+target_link_libraries(hinfmc PRIVATE hinfmc_cli)
+set_target_properties(hinfmc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,57 @@
+// hinfmc report: the campaign report from the database alone; also run at the end of
+// `hinfmc run`, `merge` and `reproduce`.
+#include <unistd.h>
+
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "reports/campaign_report.hpp"
+#include "study/campaign_summary.hpp"
+#include "study/errors.hpp"
+#include "study/result_reader.hpp"
+
+namespace hinfmc::cli {
+
+namespace {
+
+/// Figures draw at most the first this many trial indices (their per-trial rows are held in
+/// memory); the tables and statistics always use every stored trial. Keeps the memory of
+/// `hinfmc run` flat in the number of trials.
+constexpr std::int64_t kReportFigureTrials = 2000;
+
+struct ReportOptions {
+  std::string dir;
+};
+
+}  // namespace
+
+void write_campaign_report(const std::string& dir) {
+  const study::ResultReader results = study::ResultReader::open_directory(dir);
+  // Tables come from the summary (all trials); the per-trial rows feed only the figures.
+  reports::ReportInput input;
+  input.summary = study::summarize_campaign(results);
+  const study::CampaignRecord campaign = results.campaign();
+  input.design = campaign.design_json.empty() ? reports::OrderedJson::array()
+                                              : reports::OrderedJson::parse(campaign.design_json);
+  input.title = "hinfmc campaign report: " + campaign.name;
+  input.rows = results.metric_rows(kReportFigureTrials);
+  input.representative = results.representative_series();
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw study::InputError(dir + ": the directory is not writable; cannot write the report");
+  reports::write_campaign_report(input, dir);
+}
+
+void add_report(CLI::App& app) {
+  auto o = std::make_shared<ReportOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "report", "Write report.md/html, tables.tex/csv and fig/ from DIR/results.sqlite");
+  sub->add_option("dir", o->dir, "Campaign directory")->required();
+  sub->callback([o] {
+    write_campaign_report(o->dir);
+    std::cout << "report: " << o->dir
+              << "/report.html (and report.md, tables.tex, tables.csv, fig/)\n";
+  });
+}
+
+}  // namespace hinfmc::cli

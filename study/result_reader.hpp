@@ -1,0 +1,69 @@
+#pragma once
+// Every read of a campaign database: the one place that knows the SELECTs. Commands,
+// the summary, export, regress, merge and the report read through it.
+//
+// Thread safety: a ResultReader is used from one thread at a time.
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "study/result_database.hpp"
+#include "study/result_store.hpp"
+#include "vocabulary/campaign_summary.hpp"
+#include "vocabulary/series.hpp"
+#include "vocabulary/trial_rows.hpp"
+
+namespace hinfmc::study {
+
+class ResultReader {
+ public:
+  /// Opens DIR/results.sqlite read-only; InputError for a missing, foreign or corrupt file.
+  static ResultReader open_directory(const std::string& dir);
+  /// Reads through a connection owned elsewhere (e.g. the store being resumed).
+  explicit ResultReader(Database& db) : db_(&db) {}
+
+  CampaignRecord campaign() const;
+  /// The estimators the campaign was configured with, in its order.
+  std::vector<vocabulary::EstimatorId> estimators() const;
+  /// The stored plant × scenario cases, ordered by plant, then scenario.
+  std::vector<vocabulary::Case> cases() const;
+  /// Trial indices with rows present (whole blocks only).
+  std::set<std::int64_t> completed_trials() const;
+  std::int64_t trials_stored() const;
+  std::int64_t failed_trials() const;
+  std::vector<vocabulary::FailureReason> failure_reasons() const;
+  /// Per case and estimator (in the order given), the trials in which it diverged.
+  std::vector<vocabulary::DivergenceCount> divergence_counts(
+      const std::vector<vocabulary::EstimatorId>& estimators) const;
+
+  /// The defined values of one metric of one estimator and state, in trial order.
+  std::vector<double> metric_values(const vocabulary::Case& where,
+                                    vocabulary::EstimatorId estimator, int state,
+                                    vocabulary::MetricId metric) const;
+  /// One metric of two estimators on the same trials, in trial order (NaN where undefined).
+  std::pair<std::vector<double>, std::vector<double>> paired_values(
+      const vocabulary::Case& where, vocabulary::EstimatorId a, vocabulary::EstimatorId b,
+      int state, vocabulary::MetricId metric) const;
+
+  /// The export rows in canonical order (trial, plant, scenario, estimator name, state); a
+  /// failed trial is one row without an estimator.
+  std::vector<vocabulary::TrialRow> export_rows() const;
+  /// The metric rows of the trials with index < `end_trial` (failed trials have none), in
+  /// the same order.
+  std::vector<vocabulary::TrialRow> metric_rows(std::int64_t end_trial) const;
+  /// The metric rows of one trial index.
+  std::vector<vocabulary::TrialRow> trial_metric_rows(std::int64_t trial) const;
+  /// The stored series of the representative trials, one per case that has one.
+  std::vector<vocabulary::RepresentativeTrial> representative_series() const;
+
+ private:
+  ResultReader(std::unique_ptr<Database> owned) : owned_(std::move(owned)), db_(owned_.get()) {}
+  std::vector<vocabulary::TrialRow> rows(const std::string& where, bool with_failed,
+                                         std::int64_t bound) const;
+  std::shared_ptr<Database> owned_;
+  Database* db_;
+};
+
+}  // namespace hinfmc::study

@@ -1,0 +1,60 @@
+#include "study/shard_merge.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "study/errors.hpp"
+#include "study/result_reader.hpp"
+#include "study/result_store.hpp"
+
+namespace hinfmc::study {
+
+MergeSummary merge_shards(const std::vector<std::string>& inputs, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  if (inputs.empty()) throw InputError("merge: expected at least one shard directory");
+  std::vector<CampaignRecord> shards;
+  for (const std::string& dir : inputs)
+    shards.push_back(ResultReader::open_directory(dir).campaign());
+  std::vector<std::pair<std::int64_t, std::int64_t>> ranges;
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    if (shards[i].config_json != shards[0].config_json)
+      throw InputError(inputs[i] + ": its campaign configuration differs from " + inputs[0] +
+                       "'s; only shards of one campaign can be merged");
+    if (shards[i].finished_at.empty())
+      throw InputError(inputs[i] + ": the shard is unfinished; complete it with --resume first");
+    for (const auto& [first, end] : ranges)
+      if (shards[i].first_trial < end && first < shards[i].end_trial)
+        throw InputError(inputs[i] + ": its trials overlap another shard's");
+    ranges.emplace_back(shards[i].first_trial, shards[i].end_trial);
+  }
+  std::error_code error;
+  fs::create_directories(out_dir, error);
+  if (error || !fs::is_directory(out_dir))
+    throw InputError("--out " + out_dir + ": cannot create the directory");
+  MergeSummary summary;
+  summary.database = results_database_path(out_dir);
+  summary.shards = inputs.size();
+  CampaignRecord merged = shards[0];
+  merged.shard_index = 0;
+  merged.shard_count = 1;
+  for (const CampaignRecord& c : shards) {
+    merged.first_trial = std::min(merged.first_trial, c.first_trial);
+    merged.end_trial = std::max(merged.end_trial, c.end_trial);
+    merged.started_at = std::min(merged.started_at, c.started_at);
+  }
+  std::string finished = shards[0].finished_at;
+  for (const CampaignRecord& c : shards) finished = std::max(finished, c.finished_at);
+  ResultStore store = ResultStore::create(summary.database, merged);
+  try {
+    for (const std::string& dir : inputs) store.append_from(results_database_path(dir));
+    store.set_finished(finished);
+  } catch (...) {
+    fs::remove(summary.database);
+    throw;
+  }
+  summary.first_trial = merged.first_trial;
+  summary.end_trial = merged.end_trial;
+  return summary;
+}
+
+}  // namespace hinfmc::study

@@ -1,0 +1,3 @@
+add_executable(statistics_tests statistics_test.cpp)
+target_link_libraries(statistics_tests PRIVATE hinfmc_statistics GTest::gtest_main)
+gtest_discover_tests(statistics_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,49 @@
+#pragma once
+// The estimators a campaign can compare, declared once. Everything that names an estimator
+// (the configuration's `[campaign] estimators`, the database's `estimator` column, the
+// series columns, the export, the summary, the report's tables, legends and colours) reads
+// this table, so adding an estimator is one entry here plus its implementation in sim/ and
+// its construction in study/trial.cpp.
+//
+// Thread safety: the table is immutable; every function is pure.
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hinfmc::vocabulary {
+
+enum class EstimatorId { Hinf, Ekf };
+
+struct EstimatorInfo {
+  EstimatorId id;
+  const char* name;         ///< stored, exported and configured spelling ("hinf")
+  const char* label;        ///< for readers of tables and figures ("H∞")
+  const char* latex;        ///< for tables.tex ("$H_\\infty$")
+  const char* gnuplot;      ///< for gnuplot's enhanced text ("H_{/Symbol \\245}")
+  const char* colour;       ///< figure colour, "#rrggbb"
+  const char* description;  ///< one line for help texts and reports
+};
+
+inline constexpr std::array<EstimatorInfo, 2> kEstimators{{
+    {EstimatorId::Hinf, "hinf", "H∞", "$H_\\infty$", "H_{/Symbol \\245}", "#c0392b",
+     "polytopic H∞ observer with certified LMI gains (paper eq. 4, 30)"},
+    {EstimatorId::Ekf, "ekf", "EKF", "EKF", "EKF", "#27ae60",
+     "extended Kalman filter of the paper's §3.5 (variant in [ekf])"},
+}};
+inline constexpr std::size_t kEstimatorCount = kEstimators.size();
+
+const EstimatorInfo& info(EstimatorId id);
+inline std::size_t index_of(EstimatorId id) {
+  return static_cast<std::size_t>(id);
+}
+
+/// The estimator named `name`, or nothing.
+std::optional<EstimatorId> find_estimator(const std::string& name);
+/// "hinf, ekf": the accepted names, for messages and help texts.
+std::string estimator_names();
+/// Every estimator in table order.
+std::vector<EstimatorId> all_estimators();
+
+}  // namespace hinfmc::vocabulary

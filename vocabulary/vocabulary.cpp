@@ -1,0 +1,214 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "vocabulary/campaign_summary.hpp"
+#include "vocabulary/estimators.hpp"
+#include "vocabulary/metrics.hpp"
+#include "vocabulary/number_format.hpp"
+#include "vocabulary/series.hpp"
+#include "vocabulary/trial_rows.hpp"
+
+namespace hinfmc::vocabulary {
+
+const EstimatorInfo& info(EstimatorId id) {
+  return kEstimators[index_of(id)];
+}
+
+std::optional<EstimatorId> find_estimator(const std::string& name) {
+  for (const EstimatorInfo& e : kEstimators)
+    if (name == e.name) return e.id;
+  return std::nullopt;
+}
+
+std::string estimator_names() {
+  std::string names;
+  for (const EstimatorInfo& e : kEstimators)
+    names += (names.empty() ? "" : ", ") + std::string(e.name);
+  return names;
+}
+
+std::vector<EstimatorId> all_estimators() {
+  std::vector<EstimatorId> ids;
+  for (const EstimatorInfo& e : kEstimators) ids.push_back(e.id);
+  return ids;
+}
+
+const MetricInfo& info(MetricId id) {
+  return kMetrics[index_of(id)];
+}
+
+std::optional<MetricId> find_metric(const std::string& name) {
+  for (const MetricInfo& m : kMetrics)
+    if (name == m.name) return m.id;
+  return std::nullopt;
+}
+
+const std::vector<std::string>& series_columns() {
+  static const std::vector<std::string> columns = [] {
+    std::vector<std::string> names{"t"};
+    for (int j = 1; j <= kSeriesStates; ++j) names.push_back("x" + std::to_string(j));
+    for (const EstimatorInfo& e : kEstimators)
+      for (int j = 1; j <= kSeriesStates; ++j)
+        names.push_back(std::string(e.name) + "_x" + std::to_string(j));
+    return names;
+  }();
+  return columns;
+}
+
+std::string full_precision(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+nlohmann::ordered_json json_number(double value) {
+  return std::isfinite(value) ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
+}
+
+std::string TrialRow::label() const {
+  std::string text = "trial " + std::to_string(trial) + " " + plant + "/" + scenario;
+  if (estimator) text += " " + std::string(info(*estimator).name) + " x" + std::to_string(state);
+  return text;
+}
+
+std::string csv_header() {
+  std::string header = "trial,plant,scenario,status,payload,delta_a_norm,l2_gain,estimator,state";
+  for (const MetricInfo& m : kMetrics) header += "," + std::string(m.name);
+  return header + "," + kDivergedColumn + "," + kDivergedAtColumn;
+}
+
+std::string csv_line(const TrialRow& r) {
+  const bool has_metrics = r.estimator.has_value();
+  std::string line = std::to_string(r.trial) + ',' + r.plant + ',' + r.scenario + ',' + r.status +
+                     ',' + full_precision(r.payload) + ',' + full_precision(r.delta_a_norm) + ',' +
+                     full_precision(r.l2_gain) + ',' +
+                     (has_metrics ? std::string(info(*r.estimator).name) : std::string()) + ',' +
+                     (has_metrics ? std::to_string(r.state) : std::string()) + ',';
+  for (double v : r.values) line += full_precision(v) + ',';
+  line += (has_metrics ? std::to_string(r.diverged) : std::string()) + ',';
+  return line + full_precision(r.diverged_at);
+}
+
+std::string to_csv(const std::vector<TrialRow>& rows) {
+  std::string csv = csv_header() + "\n";
+  for (const TrialRow& row : rows) csv += csv_line(row) + "\n";
+  return csv;
+}
+
+std::vector<Case> CampaignSummary::cases() const {
+  std::vector<Case> list;
+  for (const GroupCell& g : groups)
+    if (std::find(list.begin(), list.end(), g.where) == list.end()) list.push_back(g.where);
+  return list;
+}
+
+const GroupCell* CampaignSummary::group(const Case& where, EstimatorId estimator, int state,
+                                        MetricId metric) const {
+  for (const GroupCell& g : groups)
+    if (g.where == where && g.estimator == estimator && g.state == state && g.metric == metric)
+      return &g;
+  return nullptr;
+}
+
+const PairedCell* CampaignSummary::pair(const Case& where, EstimatorId estimator,
+                                        EstimatorId reference, int state, MetricId metric) const {
+  for (const PairedCell& p : paired)
+    if (p.where == where && p.estimator == estimator && p.reference == reference &&
+        p.state == state && p.metric == metric)
+      return &p;
+  return nullptr;
+}
+
+std::vector<std::pair<EstimatorId, EstimatorId>> comparisons_of(
+    const std::vector<EstimatorId>& estimators) {
+  std::vector<std::pair<EstimatorId, EstimatorId>> list;
+  for (std::size_t k = 1; k < estimators.size(); ++k)
+    list.emplace_back(estimators[0], estimators[k]);
+  return list;
+}
+
+std::vector<std::pair<EstimatorId, EstimatorId>> CampaignSummary::comparisons() const {
+  return comparisons_of(campaign.estimators);
+}
+
+OrderedJson to_json(const CampaignSummary& s) {
+  const CampaignInfo& c = s.campaign;
+  OrderedJson estimators = OrderedJson::array();
+  for (EstimatorId e : c.estimators) estimators.push_back(info(e).name);
+  OrderedJson summary;
+  summary["campaign"] = {
+      {"name", c.name},
+      {"seed", c.seed},
+      {"trials", c.trials},
+      {"shard", std::to_string(c.shard_index) + "/" + std::to_string(c.shard_count)},
+      {"trial_range", {c.first_trial, c.end_trial}},
+      {"trials_stored", c.trials_stored},
+      {"version", c.version},
+      {"started_at", c.started_at},
+      {"finished_at", c.finished_at.empty() ? OrderedJson(nullptr) : OrderedJson(c.finished_at)},
+      {"config_source", c.config_source},
+      {"estimators", estimators},
+      {"config", c.config}};
+  OrderedJson design = OrderedJson::array();
+  for (const DesignInfo& d : s.design)
+    design.push_back({{"phi_gain", d.phi_gain},
+                      {"formulation", d.formulation},
+                      {"gamma", json_number(d.gamma)},
+                      {"certified", d.certified}});
+  summary["design"] = design;
+  OrderedJson groups = OrderedJson::array();
+  for (const GroupCell& g : s.groups) {
+    const statistics::Summary& st = g.stats;
+    groups.push_back({{"plant", g.where.plant},
+                      {"scenario", g.where.scenario},
+                      {"estimator", info(g.estimator).name},
+                      {"state", g.state},
+                      {"metric", info(g.metric).name},
+                      {"n", st.n},
+                      {"mean", json_number(st.mean)},
+                      {"std", json_number(st.std)},
+                      {"ci95", json_number(st.ci95)},
+                      {"min", json_number(st.min)},
+                      {"p05", json_number(st.p05)},
+                      {"median", json_number(st.median)},
+                      {"p95", json_number(st.p95)},
+                      {"max", json_number(st.max)}});
+  }
+  summary["groups"] = groups;
+  OrderedJson paired = OrderedJson::array();
+  for (const PairedCell& p : s.paired) {
+    const statistics::PairedComparison& cmp = p.comparison;
+    paired.push_back({{"plant", p.where.plant},
+                      {"scenario", p.where.scenario},
+                      {"estimator", info(p.estimator).name},
+                      {"reference", info(p.reference).name},
+                      {"state", p.state},
+                      {"metric", info(p.metric).name},
+                      {"n", cmp.n},
+                      {"mean_diff", json_number(cmp.mean_diff)},
+                      {"ci95", json_number(cmp.ci95)},
+                      {"win_rate", json_number(cmp.win_rate)},
+                      {"wilcoxon_p", json_number(cmp.wilcoxon_p)},
+                      {"wilcoxon_exact", cmp.wilcoxon_exact}});
+  }
+  summary["paired"] = paired;
+  OrderedJson reasons = OrderedJson::array();
+  for (const FailureReason& r : s.failure_reasons)
+    reasons.push_back({{"plant", r.where.plant},
+                       {"scenario", r.where.scenario},
+                       {"reason", r.reason},
+                       {"count", r.count},
+                       {"first_trial", r.first_trial}});
+  OrderedJson diverged = OrderedJson::array();
+  for (const DivergenceCount& d : s.diverged)
+    diverged.push_back({{"plant", d.where.plant},
+                        {"scenario", d.where.scenario},
+                        {"estimator", info(d.estimator).name},
+                        {"diverged_trials", d.trials}});
+  summary["failures"] = {
+      {"failed_trials", s.failed_trials}, {"reasons", reasons}, {"diverged", diverged}};
+  return summary;
+}
+
+}  // namespace hinfmc::vocabulary
