@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "study/statistics.hpp"
+#include "statistics/statistics.hpp"
 #include "synthesis/formulations.hpp"
 #include "synthesis/ipopt_lmi_solver.hpp"
 #include "tests/synthesis/csdp_reference.hpp"
@@ -87,9 +87,9 @@ void BM_IpoptVsCsdp(benchmark::State& state) {
   auto relative_error = [&](double objective) {
     return std::abs(objective - tight.objective) / std::abs(tight.objective);
   };
-  state.counters["ipopt_ms"] = study::summarize(ipopt_ms).median;
-  state.counters["csdp_ms"] = study::summarize(csdp_ms).median;
-  state.counters["ratio"] = study::summarize(ratios).median;
+  state.counters["ipopt_ms"] = statistics::summarize(ipopt_ms).median;
+  state.counters["csdp_ms"] = statistics::summarize(csdp_ms).median;
+  state.counters["ratio"] = statistics::summarize(ratios).median;
   state.counters["ipopt_iterations"] = solution.summary.iterations;
   state.counters["ipopt_rel_error"] = relative_error(solution.summary.objective);
   state.counters["csdp_rel_error"] = relative_error(csdp.objective);

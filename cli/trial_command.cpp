@@ -50,7 +50,7 @@ std::string paper_table(const TrialResult& r) {
   out << std::fixed << "State |";
   for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
     for (const EstimatorOutcome& o : r.outcomes)
-      out << std::setw(12) << (std::string(m.name) + " " + vocabulary::info(o.estimator).name);
+      out << std::setw(16) << (std::string(m.label) + " " + vocabulary::info(o.estimator).label);
     out << " |";
   }
   out << "\n";
@@ -58,7 +58,7 @@ std::string paper_table(const TrialResult& r) {
     out << "x" << j + 1 << "    |";
     for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
       for (const EstimatorOutcome& o : r.outcomes)
-        out << std::setprecision(m.digits) << std::setw(12) << o.metrics[m.id][j];
+        out << std::setprecision(m.digits) << std::setw(16) << o.metrics[m.id][j];
       out << " |";
     }
     out << "\n";

@@ -24,14 +24,23 @@
 namespace {
 
 namespace fs = std::filesystem;
-using hinfmc::reports::MetricRow;
 using hinfmc::reports::OrderedJson;
 using hinfmc::reports::ReportInput;
+namespace vocabulary = hinfmc::vocabulary;
+
+/// The test's own row: the values it generates and checks the figures against.
+struct MetricRow {
+  long long trial = 0;
+  std::string plant, scenario, estimator;
+  int state = 1;
+  double payload = 0, delta_a_norm = 0;
+  double rmse = 0, nrmse = 0, r2 = 0;
+};
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kMetrics[3] = {"rmse", "nrmse", "r2"};
 const char* const kEstimators[2] = {"hinf", "ekf"};
-const char* const kKinds[5] = {"box_rmse", "hist_diff", "robust_payload", "robust_delta_a",
+const char* const kKinds[5] = {"box_rmse", "hist_diff_hinf-ekf", "robust_payload", "robust_delta_a",
                                "convergence"};
 const std::string kFailureReason = "Ipopt <restoration> & \"failed\"";
 
@@ -265,23 +274,127 @@ OrderedJson make_design() {
         {"phi_gain", 0.5}}});
 }
 
-ReportInput make_input() {
+vocabulary::EstimatorId estimator_id(const std::string& name) {
+  return *vocabulary::find_estimator(name);
+}
+
+double json_value(const OrderedJson& value) {
+  return value.is_number() ? value.get<double>() : kNaN;
+}
+
+/// The report's typed input from the test's rows.
+std::vector<vocabulary::TrialRow> to_trial_rows(const std::vector<MetricRow>& rows) {
+  std::vector<vocabulary::TrialRow> out;
+  for (const MetricRow& r : rows) {
+    vocabulary::TrialRow t;
+    t.trial = r.trial;
+    t.plant = r.plant;
+    t.scenario = r.scenario;
+    t.status = "ok";
+    t.estimator = estimator_id(r.estimator);
+    t.state = r.state;
+    t.payload = r.payload;
+    t.delta_a_norm = r.delta_a_norm;
+    t.values = {r.rmse, r.nrmse, r.r2};
+    out.push_back(t);
+  }
+  return out;
+}
+
+/// The report's typed summary from the JSON summary the test computed independently.
+vocabulary::CampaignSummary to_summary(const OrderedJson& j) {
+  vocabulary::CampaignSummary s;
+  const OrderedJson& c = j["campaign"];
+  s.campaign.name = c["name"];
+  s.campaign.seed = c["seed"];
+  s.campaign.trials = c["trials"];
+  s.campaign.first_trial = c["trial_range"][0];
+  s.campaign.end_trial = c["trial_range"][1];
+  s.campaign.trials_stored = c["trials_stored"];
+  s.campaign.version = c["version"];
+  s.campaign.started_at = c["started_at"];
+  s.campaign.config_source = c["config_source"];
+  s.campaign.config = c["config"];
+  s.campaign.estimators = {vocabulary::EstimatorId::Hinf, vocabulary::EstimatorId::Ekf};
+  for (const auto& d : j["design"])
+    s.design.push_back({d["phi_gain"], d["formulation"], d["gamma"], d["certified"]});
+  for (const auto& g : j["groups"]) {
+    hinfmc::statistics::Summary st;
+    st.n = g["n"];
+    st.mean = json_value(g["mean"]);
+    st.std = json_value(g["std"]);
+    st.ci95 = json_value(g["ci95"]);
+    st.min = json_value(g["min"]);
+    st.p05 = json_value(g["p05"]);
+    st.median = json_value(g["median"]);
+    st.p95 = json_value(g["p95"]);
+    st.max = json_value(g["max"]);
+    s.groups.push_back({{g["plant"], g["scenario"]},
+                        estimator_id(g["estimator"]),
+                        g["state"],
+                        *vocabulary::find_metric(g["metric"]),
+                        st});
+  }
+  for (const auto& p : j["paired"]) {
+    hinfmc::statistics::PairedComparison cmp;
+    cmp.n = p["n"];
+    cmp.mean_diff = json_value(p["mean_diff"]);
+    cmp.ci95 = json_value(p["ci95"]);
+    cmp.win_rate = json_value(p["win_rate"]);
+    cmp.wilcoxon_p = json_value(p["wilcoxon_p"]);
+    cmp.wilcoxon_exact = p["wilcoxon_exact"];
+    s.paired.push_back({{p["plant"], p["scenario"]},
+                        vocabulary::EstimatorId::Hinf,
+                        vocabulary::EstimatorId::Ekf,
+                        p["state"],
+                        *vocabulary::find_metric(p["metric"]),
+                        cmp});
+  }
+  const OrderedJson& f = j["failures"];
+  s.failed_trials = f["failed_trials"];
+  for (const auto& r : f["reasons"])
+    s.failure_reasons.push_back(
+        {{r["plant"], r["scenario"]}, r["reason"], r["count"], r["first_trial"]});
+  for (const auto& d : f["diverged"])
+    s.diverged.push_back(
+        {{d["plant"], d["scenario"]}, estimator_id(d["estimator"]), d["diverged_trials"]});
+  return s;
+}
+
+/// What the test generated and expects: the rows and the summary computed from them.
+struct Expected {
+  std::vector<MetricRow> rows;
+  OrderedJson summary;
+};
+
+Expected make_expected() {
+  Expected e;
+  e.rows = make_rows();
+  e.summary = make_summary(e.rows);
+  return e;
+}
+
+ReportInput make_input(const Expected& expected) {
   ReportInput input;
-  input.rows = make_rows();
-  input.summary = make_summary(input.rows);
+  input.rows = to_trial_rows(expected.rows);
+  input.summary = to_summary(expected.summary);
   input.design = make_design();
   input.title = "Synthetic <report> & test";
-  hinfmc::reports::RepresentativeTrial r;
+  vocabulary::RepresentativeTrial r;
   r.plant = "nlpv";
   r.scenario = "paper-1";
   r.trial = 3;
   for (int k = 0; k <= 200; ++k) {
     const double t = 0.01 * k;
-    hinfmc::reports::SeriesRow row{t, {}, {}, {}};
+    vocabulary::SeriesRow row{};
+    row[vocabulary::kSeriesTime] = t;
     for (int j = 0; j < 4; ++j) {
-      row.x[j] = std::sin(t + j);
-      row.hinf[j] = row.x[j] + 0.05 * std::cos(7 * t);
-      row.ekf[j] = row.x[j] - 0.08 * std::sin(5 * t);
+      const double x = std::sin(t + j);
+      row[vocabulary::series_truth(j)] = x;
+      row[vocabulary::series_estimate(vocabulary::EstimatorId::Hinf, j)] =
+          x + 0.05 * std::cos(7 * t);
+      row[vocabulary::series_estimate(vocabulary::EstimatorId::Ekf, j)] =
+          x - 0.08 * std::sin(5 * t);
     }
     r.rows.push_back(row);
   }
@@ -362,7 +475,8 @@ const OrderedJson& group(const OrderedJson& summary, const TestCase& c, const st
 class CampaignReport : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    input_ = new ReportInput(make_input());
+    expected_ = new Expected(make_expected());
+    input_ = new ReportInput(make_input(*expected_));
     std::string pattern = (fs::temp_directory_path() / "hinfmc-report-XXXXXX").string();
     ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
     dir_ = new fs::path(pattern);
@@ -372,11 +486,14 @@ class CampaignReport : public ::testing::Test {
     fs::remove_all(*dir_);
     delete dir_;
     delete input_;
+    delete expected_;
   }
   static fs::path out() { return *dir_ / "out"; }
+  static Expected* expected_;
   static ReportInput* input_;
   static fs::path* dir_;
 };
+Expected* CampaignReport::expected_ = nullptr;
 ReportInput* CampaignReport::input_ = nullptr;
 fs::path* CampaignReport::dir_ = nullptr;
 
@@ -441,7 +558,7 @@ TEST_F(CampaignReport, CsvCellsEqualTheSummaryExactly) {
   EXPECT_EQ(line,
             "plant,scenario,estimator,state,metric,n,mean,ci95,std,min,p05,median,p95,max,"
             "win_rate,wilcoxon_p,wilcoxon_exact");
-  const OrderedJson& summary = input_->summary;
+  const OrderedJson& summary = expected_->summary;
   std::size_t group_rows = 0, paired_rows = 0;
   while (std::getline(csv, line)) {
     std::vector<std::string> f;
@@ -484,7 +601,7 @@ TEST_F(CampaignReport, CsvCellsEqualTheSummaryExactly) {
 
 TEST_F(CampaignReport, MarkdownNumbersEqualTheSummary) {
   const std::string md = read(out() / "report.md");
-  const OrderedJson& summary = input_->summary;
+  const OrderedJson& summary = expected_->summary;
   for (const TestCase& c : kCases)
     for (int state = 1; state <= 4; ++state) {
       const auto row = markdown_row(md, "Errors: " + c.plant + " plant, scenario " + c.scenario,
@@ -512,8 +629,9 @@ TEST_F(CampaignReport, MarkdownNumbersEqualTheSummary) {
         const double median = std::strtod(row[4 + 3 * e].c_str(), nullptr);
         EXPECT_NEAR(median, g["median"].get<double>(), 5e-4 * g["median"].get<double>());
       }
-      const auto paired = markdown_row(md, "Paired: " + c.plant + " plant, scenario " + c.scenario,
-                                       "| x" + std::to_string(state) + " | RMSE |");
+      const auto paired =
+          markdown_row(md, "Paired H∞ vs EKF: " + c.plant + " plant, scenario " + c.scenario,
+                       "| x" + std::to_string(state) + " | RMSE |");
       ASSERT_EQ(paired.size(), 7u);
       for (const auto& p : summary["paired"])
         if (p["plant"] == c.plant && p["scenario"] == c.scenario && p["state"] == state &&
@@ -570,7 +688,7 @@ TEST_F(CampaignReport, LatexTablesUseBooktabsAndBalancedBraces) {
   for (std::string line; std::getline(lines, line);)
     EXPECT_EQ(std::count(line.begin(), line.end(), '$') % 2, 0) << line;
   // The x1 row of the first case in the paper's layout: RMSE H∞ first.
-  const OrderedJson& g = group(input_->summary, kCases[0], "hinf", 1, "rmse");
+  const OrderedJson& g = group(expected_->summary, kCases[0], "hinf", 1, "rmse");
   char cell[96];
   std::snprintf(cell, sizeof cell, "$x_1$ & $%#.4g \\pm %#.4g$", g["mean"].get<double>(),
                 g["ci95"].get<double>());
@@ -594,7 +712,7 @@ TEST_F(CampaignReport, ConvergenceEndsAtTheSummaryMeanAndCi) {
     const auto blocks = read_blocks(out() / "fig" / ("convergence_" + c.key + ".dat"));
     for (const char* estimator : kEstimators)
       for (int state = 1; state <= 4; ++state) {
-        const OrderedJson& g = group(input_->summary, c, estimator, state, "rmse");
+        const OrderedJson& g = group(expected_->summary, c, estimator, state, "rmse");
         const std::string name = std::string(estimator) + " x" + std::to_string(state);
         const auto means = blocks.find(name + " trials running_mean");
         if (g["n"] == 0) {
@@ -628,7 +746,7 @@ TEST_F(CampaignReport, BinnedMediansAndHistogramsAgreeWithTheRows) {
   for (const char* estimator : kEstimators)
     for (int state = 1; state <= 4; ++state) {
       std::map<int, std::vector<double>> bins;
-      for (const MetricRow& r : input_->rows)
+      for (const MetricRow& r : expected_->rows)
         if (r.plant == c.plant && r.scenario == c.scenario && r.estimator == estimator &&
             r.state == state && std::isfinite(r.rmse))
           bins[std::min(9, static_cast<int>((r.payload - lo) / width))].push_back(r.rmse);
@@ -646,7 +764,7 @@ TEST_F(CampaignReport, BinnedMediansAndHistogramsAgreeWithTheRows) {
         ++i;
       }
     }
-  const auto hist = read_blocks(out() / "fig" / ("hist_diff_" + c.key + ".dat"));
+  const auto hist = read_blocks(out() / "fig" / ("hist_diff_hinf-ekf_" + c.key + ".dat"));
   for (int state = 1; state <= 4; ++state) {
     const auto block = hist.find("x" + std::to_string(state) + " bin_centre count width");
     ASSERT_NE(block, hist.end());
@@ -688,9 +806,9 @@ TEST(CampaignReportFailure, AFailedRunLeavesThePreviousReportWhole) {
   std::string pattern = (fs::temp_directory_path() / "hinfmc-report-fail-XXXXXX").string();
   ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
   const fs::path dir = pattern;
-  ReportInput small = make_input();
+  ReportInput small = make_input(make_expected());
   small.rows.erase(std::remove_if(small.rows.begin(), small.rows.end(),
-                                  [](const MetricRow& r) {
+                                  [](const vocabulary::TrialRow& r) {
                                     return r.plant != "multibody" || r.scenario != "paper-2";
                                   }),
                    small.rows.end());

@@ -73,12 +73,18 @@ bool missing(const std::string& label, const std::string& scenario, const std::s
          metric == "r2";
 }
 
-OrderedJson group(const std::string& plant, const std::string& scenario,
-                  const std::string& estimator, int state, const std::string& metric, double mean,
-                  double ci95) {
-  return {{"plant", plant}, {"scenario", scenario}, {"estimator", estimator},
-          {"state", state}, {"metric", metric},     {"n", 25},
-          {"mean", mean},   {"ci95", ci95}};
+hinfmc::vocabulary::GroupCell group(const std::string& plant, const std::string& scenario,
+                                    const std::string& estimator, int state,
+                                    const std::string& metric, double mean, double ci95) {
+  hinfmc::statistics::Summary stats;
+  stats.n = 25;
+  stats.mean = mean;
+  stats.ci95 = ci95;
+  return {{plant, scenario},
+          *hinfmc::vocabulary::find_estimator(estimator),
+          state,
+          *hinfmc::vocabulary::find_metric(metric),
+          stats};
 }
 
 ReproducedSettings make_settings(const std::string& label, double gamma) {
@@ -87,7 +93,7 @@ ReproducedSettings make_settings(const std::string& label, double gamma) {
   s.label = label;
   s.description = "Synthetic " + label + " settings.";
   s.campaign_dir = label;
-  OrderedJson groups = OrderedJson::array();
+  std::vector<hinfmc::vocabulary::GroupCell> groups;
   for (const auto& table : paper["tables"]) {
     const std::string scenario = table["scenario"];
     for (const auto& row : table["rows"])
@@ -105,14 +111,19 @@ ReproducedSettings make_settings(const std::string& label, double gamma) {
                                  p + offset * ci_of(p), ci_of(p)));
         }
   }
-  s.summary = {{"campaign", {{"name", label}}}, {"groups", groups}};
+  s.summary.campaign.name = label;
+  s.summary.groups = groups;
   for (const char* scenario : {"paper-1", "paper-2"})
     for (int e = 0; e < 2; ++e)
-      for (int m = 0; m < 3; ++m) {
-        OrderedJson values = OrderedJson::array();
-        for (int state = 1; state <= 4; ++state)
-          values.push_back(0.001 * (100 * (e + 1) + 10 * m + state));
-        s.seeded_run[scenario][kEstimators[e]][kMetrics[m]] = values;
+      for (int state = 1; state <= 4; ++state) {
+        hinfmc::vocabulary::TrialRow row;
+        row.plant = "nlpv";
+        row.scenario = scenario;
+        row.estimator = *hinfmc::vocabulary::find_estimator(kEstimators[e]);
+        row.state = state;
+        for (int m = 0; m < 3; ++m)
+          row.values[static_cast<std::size_t>(m)] = 0.001 * (100 * (e + 1) + 10 * m + state);
+        s.seeded_run.push_back(row);
       }
   // ‖L₁‖_F = √30 ≈ 5.477 is the larger gain.
   s.design = {{"formulation", label == "rigorous" ? "bounded-real" : "paper-lmi-21"},

@@ -9,6 +9,8 @@
 namespace hinfmc::study {
 namespace {
 
+using hinfmc::vocabulary::MetricId;
+
 TEST(Metrics, MatchTwoPassFormulas) {
   std::vector<sim::State> x, x_hat;
   for (int k = 0; k <= 1000; ++k) {
@@ -32,9 +34,9 @@ TEST(Metrics, MatchTwoPassFormulas) {
     double sst = 0;
     for (const auto& xk : x) sst += (xk[j] - mean) * (xk[j] - mean);
     const double rmse = std::sqrt(sse / n);
-    EXPECT_NEAR(m.rmse[j], rmse, 1e-14 * rmse);
-    EXPECT_NEAR(m.nrmse[j], 100 * rmse / (hi - lo), 1e-12 * m.nrmse[j]);
-    EXPECT_NEAR(m.r2[j], 1 - sse / sst, 1e-12);
+    EXPECT_NEAR(m[MetricId::Rmse][j], rmse, 1e-14 * rmse);
+    EXPECT_NEAR(m[MetricId::Nrmse][j], 100 * rmse / (hi - lo), 1e-12 * m[MetricId::Nrmse][j]);
+    EXPECT_NEAR(m[MetricId::R2][j], 1 - sse / sst, 1e-12);
   }
 }
 
@@ -43,10 +45,10 @@ TEST(Metrics, PerfectEstimateAndConstantState) {
   for (int k = 0; k < 10; ++k)
     accumulator.add(sim::State(1, k, 2, k * k), sim::State(1, k, 2, k * k));
   const StateMetrics m = accumulator.result();
-  EXPECT_EQ(m.rmse[1], 0.0);
-  EXPECT_EQ(m.r2[1], 1.0);
-  EXPECT_TRUE(std::isnan(m.nrmse[0]));  // constant state: range 0, NRMSE undefined
-  EXPECT_TRUE(std::isnan(m.r2[0]));
+  EXPECT_EQ(m[MetricId::Rmse][1], 0.0);
+  EXPECT_EQ(m[MetricId::R2][1], 1.0);
+  EXPECT_TRUE(std::isnan(m[MetricId::Nrmse][0]));  // constant state: range 0, NRMSE undefined
+  EXPECT_TRUE(std::isnan(m[MetricId::R2][0]));
 }
 
 }  // namespace

@@ -16,6 +16,9 @@
 namespace hinfmc::study {
 namespace {
 
+using hinfmc::vocabulary::EstimatorId;
+using hinfmc::vocabulary::MetricId;
+
 /// An exact-model setup: payload fixed at the nominal value (the plant's vertices are then
 /// the nominal ones, bit for bit), no ΔA, no noise.
 TrialSetup exact_setup(const Config& config, const DesignedObserver& observer, double dt,
@@ -50,7 +53,7 @@ TEST(Trial, ErrorDecaysAtLeastAtTheCertifiedRate) {
   TrialWorkspace workspace{sim::Arm(config.arm)};
   double V0 = -1, worst_ratio = 0;
   run_trial(setup, 7, 0, workspace, [&](const Sample& s) {
-    const Eigen::Vector4d e = s.x - s.hinf;
+    const Eigen::Vector4d e = s.x - *s.estimates[hinfmc::vocabulary::index_of(EstimatorId::Hinf)];
     const double V = e.dot(P * e);
     if (V0 < 0) V0 = V;
     if (V < 1e-24 * V0) return;
@@ -94,8 +97,11 @@ TEST(Trial, SameSeedReplaysBitForBitOnAFreshWorkspace) {
     run_trial(setup, 5, 4, second);  // a different trial in between on the other workspace
     const TrialResult b = run_trial(setup, 5, 3, second);
     EXPECT_EQ(a.payload, b.payload);
-    EXPECT_EQ(0, std::memcmp(a.hinf.metrics.rmse.data(), b.hinf.metrics.rmse.data(), 32));
-    EXPECT_EQ(0, std::memcmp(a.ekf.metrics.r2.data(), b.ekf.metrics.r2.data(), 32));
+    ASSERT_EQ(a.outcomes.size(), b.outcomes.size());
+    for (std::size_t i = 0; i < a.outcomes.size(); ++i)
+      EXPECT_EQ(
+          0, std::memcmp(a.outcomes[i].metrics.values.data(), b.outcomes[i].metrics.values.data(),
+                         sizeof a.outcomes[i].metrics.values));
     const TrialResult c = run_trial(setup, 6, 3, first);
     EXPECT_NE(a.payload, c.payload);
   }
@@ -111,12 +117,14 @@ TEST(Trial, DivergingEstimatorIsMarkedWithTimeAndTheTrialCompletes) {
   TrialWorkspace workspace{sim::Arm(config.arm)};
   int samples = 0;
   const TrialResult result = run_trial(setup, 1, 0, workspace, [&](const Sample&) { ++samples; });
-  EXPECT_TRUE(result.hinf.diverged);
-  EXPECT_GT(result.hinf.diverged_at, 0);
-  EXPECT_LT(result.hinf.diverged_at, 1.0);
-  EXPECT_TRUE(std::isnan(result.hinf.metrics.rmse[0]));
-  EXPECT_FALSE(result.ekf.diverged);
-  EXPECT_TRUE(std::isfinite(result.ekf.metrics.rmse[0]));
+  const EstimatorOutcome& hinf = *result.outcome(EstimatorId::Hinf);
+  const EstimatorOutcome& ekf = *result.outcome(EstimatorId::Ekf);
+  EXPECT_TRUE(hinf.diverged);
+  EXPECT_GT(hinf.diverged_at, 0);
+  EXPECT_LT(hinf.diverged_at, 1.0);
+  EXPECT_TRUE(std::isnan(hinf.metrics[MetricId::Rmse][0]));
+  EXPECT_FALSE(ekf.diverged);
+  EXPECT_TRUE(std::isfinite(ekf.metrics[MetricId::Rmse][0]));
   EXPECT_EQ(samples, setup.scenario.steps() + 1);
 }
 
@@ -131,7 +139,8 @@ TEST(Trial, BurnInDropsTheEarlySamples) {
   EXPECT_EQ(all.samples, 1001);
   EXPECT_EQ(late.samples, 901);
   // The initial error x̂₀ − x₀ = 1 is transient: dropping it lowers the H∞ RMSE.
-  EXPECT_LT(late.hinf.metrics.rmse[0], all.hinf.metrics.rmse[0]);
+  EXPECT_LT(late.outcome(EstimatorId::Hinf)->metrics[MetricId::Rmse][0],
+            all.outcome(EstimatorId::Hinf)->metrics[MetricId::Rmse][0]);
 }
 
 }  // namespace
