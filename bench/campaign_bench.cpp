@@ -26,7 +26,6 @@ double campaign_throughput(study::PlantKind plant, int threads) {
   study::RunOptions options;
   options.out_dir = dir.string();
   options.threads = threads;
-  options.quiet = true;
   const auto start = std::chrono::steady_clock::now();
   study::run_campaign(config, options);
   const double seconds =

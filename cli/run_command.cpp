@@ -1,4 +1,7 @@
 // hinfmc run / export / merge: the campaign engine's command line.
+#include <unistd.h>
+
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -41,16 +44,40 @@ void run_run(const RunCommandOptions& o) {
   RunOptions options;
   options.out_dir = o.out_dir;
   options.resume = o.resume;
-  options.quiet = o.quiet;
+  // The live progress line on stderr: done/total, trials per second, ETA (a terminal only).
+  const bool show_progress =
+      !o.quiet && ::isatty(STDERR_FILENO) && MpiContext::instance().rank() == 0;
+  if (show_progress)
+    options.on_progress = [](const CampaignProgress& p) {
+      const double rate = p.seconds > 0 ? (p.done - p.done_at_start) / p.seconds : 0;
+      const double eta = rate > 0 ? (p.total - p.done) / rate : 0;
+      std::fprintf(stderr, "\r  %lld/%lld trials  %.1f trials/s  ETA %.0f s   ",
+                   static_cast<long long>(p.done), static_cast<long long>(p.total), rate, eta);
+      std::fflush(stderr);
+    };
   if (!o.threads_text.empty())
     options.threads = static_cast<int>(parse_integer(o.threads_text, "--threads", 1, 1024));
-  if (!o.shard_text.empty()) options.shard = parse_shard(o.shard_text);
+  if (!o.shard_text.empty()) {
+    try {
+      options.shard = parse_shard(o.shard_text);
+    } catch (const InvalidSetting& error) {
+      throw InputError(error.for_origin("--shard"));
+    }
+  }
 
-  const RunOutcome outcome = run_campaign(config, options);
+  const CampaignRunSummary run = [&] {
+    try {
+      return run_campaign(config, options);
+    } catch (...) {
+      if (show_progress) std::fprintf(stderr, "\n");
+      throw;
+    }
+  }();
+  if (show_progress) std::fprintf(stderr, "\n");
   const MpiContext& mpi = MpiContext::instance();
   if (mpi.rank() != 0) return;
   const vocabulary::CampaignSummary summary = write_summary(o.out_dir);
-  if (outcome == RunOutcome::Interrupted) {
+  if (run.outcome == RunOutcome::Interrupted) {
     std::cerr << "hinfmc: interrupted; " << summary.campaign.trials_stored
               << " trials are committed in " << o.out_dir
               << "/results.sqlite; continue with --resume\n";

@@ -1,51 +1,64 @@
 #pragma once
-// The Monte Carlo campaign engine: seeded OpenMP batches, SQLite storage, resume, shards
-// and MPI ranks (DESIGN.md §8–§9).
+// A Monte Carlo campaign from its configuration (DESIGN.md §8–§9): the composition of the
+// pieces — design the observer, open the store (campaign_store.hpp), plan the blocks of this
+// shard and resume (block_plan.hpp), and hand the engine (campaign_engine.hpp) the trial
+// function and the store as its sink.
 //
 // Algorithm of run_campaign(config, options):
+//   validate; the campaign row of this shard; on --resume reopen the store and read which
+//   trial indices are done (all before any work or any write);
 //   design the observer once (Ipopt, serialized) for every distinct Φ gain of the scenarios;
-//   the trial indices of this shard: [⌊iT/N⌋, ⌊(i+1)T/N⌋) for --shard i/N;
-//   minus those already in the database (--resume);
-//   cut into blocks of `block_size` indices; block b belongs to MPI rank b mod K;
-//   for each block, in index order:
-//     OpenMP threads run every (index, plant, scenario) item of the block, each thread with
-//     its own TrialWorkspace (Simbody arm), dynamic scheduling;
-//     results are placed by item, not by finishing order;
-//     rank 0 commits the block in one transaction (receiving other ranks' blocks in order);
-//   a trial that throws is recorded as failed with its reason; the campaign goes on.
+//   one TrialSetup per plant × scenario (the cases);
+//   a new campaign's database is created only now, so bad input or an infeasible design
+//   leaves nothing behind;
+//   the trial function runs run_trial() on a per-thread TrialWorkspace (Simbody arm), and
+//   stores trial 0's series (the representative trial);
+//   SIGINT/SIGTERM end the run after the blocks committed.
 // Every trial is a pure function of (config, seed, index), so the stored rows are
 // bit-identical for any thread count, shard split, rank count or interruption.
 //
 // Thread safety: run_campaign() owns all threads it starts; call it from one thread.
+// on_progress is called from the engine's writer thread.
 #include <cstdint>
+#include <functional>
 #include <string>
 
+#include "study/block_plan.hpp"
+#include "study/campaign_engine.hpp"
 #include "study/config.hpp"
 
 namespace hinfmc::study {
 
-struct Shard {
-  std::int64_t index = 0;  ///< i in --shard i/N, 0-based
-  std::int64_t count = 1;  ///< N
+/// How far a campaign is: trial indices committed of this shard's range.
+struct CampaignProgress {
+  std::int64_t done = 0, total = 0;
+  std::int64_t done_at_start = 0;  ///< committed before this run (resume)
+  double seconds = 0;              ///< since this run started
 };
-/// Parses "i/N" (0 <= i < N); InputError otherwise.
-Shard parse_shard(const std::string& text);
 
 struct RunOptions {
   std::string out_dir;
   int threads = 0;  ///< 0: all cores (omp_get_max_threads)
   bool resume = false;
-  bool quiet = false;  ///< no progress line (it is also off when stderr is not a terminal)
   Shard shard;
+  /// Called after every committed block (none: no progress reporting).
+  std::function<void(const CampaignProgress&)> on_progress;
+  /// InvalidSetting naming the field when a value is impossible.
+  void validate() const;
 };
 
 enum class RunOutcome { Completed, Interrupted };
 
-/// Runs (or resumes) the campaign into options.out_dir/results.sqlite. InputError for bad
-/// input (nothing written); SynthesisFailure when no certified gains exist.
-RunOutcome run_campaign(const Config& config, const RunOptions& options);
+struct CampaignRunSummary {
+  RunOutcome outcome = RunOutcome::Completed;
+  EngineSummary engine;
+  std::int64_t trials_committed = 0;  ///< in the store, this run's and earlier ones
+  std::string BriefReport() const { return engine.BriefReport(); }
+};
 
-/// Trial-index range [first, end) of a shard of a campaign of `trials` trials.
-std::pair<std::int64_t, std::int64_t> shard_range(std::int64_t trials, const Shard& shard);
+/// Runs (or resumes) the campaign into options.out_dir/results.sqlite. InputError for bad
+/// input (nothing written); SynthesisFailure when no certified gains exist; StorageFailure
+/// when the database cannot be written mid-run (committed blocks intact).
+CampaignRunSummary run_campaign(const Config& config, const RunOptions& options);
 
 }  // namespace hinfmc::study

@@ -55,19 +55,34 @@ sim::StateMatrix read_matrix4(TomlReader& reader, const std::string& key, const 
   return M;
 }
 
+void validate_operating_points(const std::vector<Eigen::Vector2d>& points) {
+  if (points.size() < 2)
+    throw InvalidSetting("operating_points", std::to_string(points.size()) + " points",
+                         "at least 2 operating points [θ1, θ2]");
+  for (const Eigen::Vector2d& q : points)
+    if (!(std::abs(q[0]) <= 2 * kPi && std::abs(q[1]) <= 2 * kPi))
+      throw InvalidSetting("operating_points",
+                           "[" + setting_text(q[0]) + ", " + setting_text(q[1]) + "]",
+                           "angles in radians within [-2π, 2π]");
+}
+
+void validate_simulation(const Config& config) {
+  if (!(config.multibody.accuracy > 0 && config.multibody.accuracy < 1))
+    throw InvalidSetting("multibody_accuracy", setting_text(config.multibody.accuracy),
+                         "0 < accuracy < 1");
+  if (!(config.divergence_threshold > 0))
+    throw InvalidSetting("divergence_threshold", setting_text(config.divergence_threshold),
+                         "a value > 0");
+}
+
 void read_polytope(TomlReader& reader, std::vector<Eigen::Vector2d>& points,
                    std::vector<sim::StateMatrix>& user_vertices) {
   if (reader.has("operating_points")) {
     const auto rows = reader.rows("operating_points", 2);
-    if (rows.size() < 2)
-      reader.fail("operating_points", "expected at least 2 operating points [θ1, θ2]");
     points.clear();
-    for (const auto& row : rows) {
-      if (std::abs(row[0]) > 2 * kPi || std::abs(row[1]) > 2 * kPi)
-        reader.fail("operating_points", "expected angles in radians within [-2π, 2π]");
-      points.emplace_back(row[0], row[1]);
-    }
+    for (const auto& row : rows) points.emplace_back(row[0], row[1]);
   }
+  reader.validated([&] { validate_operating_points(points); });
   if (const toml::array* matrices = reader.array("A")) {
     for (std::size_t i = 0; i < matrices->size(); ++i)
       user_vertices.push_back(
@@ -92,39 +107,27 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
   s.measurement = parse_measurement(measure);
   s.disk = reader.boolean("disk", s.disk);
   s.disk_radius = reader.number("disk_radius", s.disk_radius);
-  if (!(s.disk_radius > 0 && s.disk_radius < 1))
-    reader.fail("disk_radius", "expected 0 < r·dt < 1");
   s.dt = reader.number("dt", s.dt);
-  if (!(s.dt > 0 && s.dt <= 1)) reader.fail("dt", "expected 0 < dt <= 1 s");
   s.alpha = reader.number("alpha", s.alpha);
-  if (s.alpha < 0) reader.fail("alpha", "expected a decay rate >= 0");
   if (reader.is_string("L_f")) {
     if (reader.string("L_f", "") != "estimate")
       reader.fail("L_f", "expected a Lipschitz constant >= 0 or 'estimate'");
     s.L_f.reset();
   } else if (reader.has("L_f")) {
     s.L_f = reader.number("L_f");
-    if (!(*s.L_f >= 0)) reader.fail("L_f", "expected a Lipschitz constant >= 0 or 'estimate'");
   }
   s.L_phi = reader.number("L_phi", s.L_phi);
-  if (s.L_phi < 0) reader.fail("L_phi", "expected a bound >= 0");
   s.P_at_least_identity = reader.boolean("P_at_least_identity", s.P_at_least_identity);
   if (reader.has("kappa")) {
-    const double kappa = reader.number("kappa");
-    if (!(kappa > 0)) reader.fail("kappa", "expected a gain bound > 0");
-    s.kappa = kappa;
+    s.kappa = reader.number("kappa");
   }
   s.structured = reader.boolean("structured", s.structured);
   if (reader.has("Q")) {
     const auto* node = reader.array("Q");
-    const sim::StateMatrix Q = read_matrix4(reader, "Q", *node, "performance weight");
-    if ((Q - Q.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, Q.cwiseAbs().maxCoeff()))
-      reader.fail("Q", "expected a symmetric matrix");
-    if (Eigen::SelfAdjointEigenSolver<sim::StateMatrix>(Q).eigenvalues().minCoeff() <= 0)
-      reader.fail("Q", "expected a positive definite matrix");
-    s.Q = Q;
+    s.Q = read_matrix4(reader, "Q", *node, "performance weight");
   }
   reader.reject_unknown_keys();
+  reader.validated([&] { s.validate(); });
 }
 
 void read_ekf(TomlReader& reader, sim::EkfOptions& ekf) {
@@ -139,9 +142,9 @@ void read_ekf(TomlReader& reader, sim::EkfOptions& ekf) {
        {std::pair{"q", &ekf.q}, std::pair{"r", &ekf.r}, std::pair{"p0", &ekf.p0},
         std::pair{"p_max", &ekf.p_max}, std::pair{"clip", &ekf.clip}}) {
     *value = reader.number(key, *value);
-    if (!(*value > 0)) reader.fail(key, "expected a value > 0");
   }
   reader.reject_unknown_keys();
+  reader.validated([&] { validate_ekf(ekf); });
 }
 
 void read_uncertainty(TomlReader& reader, UncertaintyModel& u) {
@@ -158,33 +161,17 @@ void read_uncertainty(TomlReader& reader, UncertaintyModel& u) {
   u.payload_max = reader.number("payload_max", u.payload_max);
   u.payload_mean = reader.number("payload_mean", u.payload_mean);
   u.payload_std = reader.number("payload_std", u.payload_std);
-  if (u.payload_min < 0) reader.fail("payload_min", "expected a mass >= 0 kg");
-  if (u.payload_max < u.payload_min)
-    reader.fail("payload_max", "expected payload_max >= payload_min");
-  if (u.payload_mean < 0) reader.fail("payload_mean", "expected a mass >= 0 kg");
-  if (!(u.payload_std > 0)) reader.fail("payload_std", "expected a standard deviation > 0 kg");
-  if (u.payload == UncertaintyModel::Payload::TruncatedNormal &&
-      (u.payload_mean < u.payload_min - 3 * u.payload_std ||
-       u.payload_mean > u.payload_max + 3 * u.payload_std))
-    reader.fail("payload_mean",
-                "expected the truncated normal to have mass in [payload_min, payload_max]");
   u.delta_a_bound = reader.number("delta_a_bound", u.delta_a_bound);
-  if (u.delta_a_bound < 0) reader.fail("delta_a_bound", "expected a norm bound >= 0");
   const std::string delta_kind =
       reader.string("delta_a", u.delta_a_time_varying ? "time-varying" : "constant");
   if (delta_kind != "constant" && delta_kind != "time-varying")
     reader.fail("delta_a", "expected constant or time-varying");
   u.delta_a_time_varying = delta_kind == "time-varying";
   u.delta_a_frequency = reader.number("delta_a_frequency", u.delta_a_frequency);
-  if (!(u.delta_a_frequency > 0))
-    reader.fail("delta_a_frequency", "expected a frequency > 0 rad/s");
   u.link_mass_percent = reader.number("link_mass_percent", u.link_mass_percent);
   u.link_length_percent = reader.number("link_length_percent", u.link_length_percent);
-  if (!(u.link_mass_percent >= 0 && u.link_mass_percent < 100))
-    reader.fail("link_mass_percent", "expected 0 <= percent < 100");
-  if (!(u.link_length_percent >= 0 && u.link_length_percent < 100))
-    reader.fail("link_length_percent", "expected 0 <= percent < 100");
   reader.reject_unknown_keys();
+  reader.validated([&] { u.validate(); });
 }
 
 void read_simulation(TomlReader& reader, Config& config) {
@@ -204,12 +191,9 @@ void read_simulation(TomlReader& reader, Config& config) {
                 "expected rk-merson, rk3, rk-feldberg or semi-explicit-euler2");
   }
   config.multibody.accuracy = reader.number("multibody_accuracy", config.multibody.accuracy);
-  if (!(config.multibody.accuracy > 0 && config.multibody.accuracy < 1))
-    reader.fail("multibody_accuracy", "expected 0 < accuracy < 1");
   config.divergence_threshold = reader.number("divergence_threshold", config.divergence_threshold);
-  if (!(config.divergence_threshold > 0))
-    reader.fail("divergence_threshold", "expected a value > 0");
   reader.reject_unknown_keys();
+  reader.validated([&] { validate_simulation(config); });
 }
 
 sim::State read_state(TomlReader& reader, const std::string& key, const sim::State& fallback) {
@@ -257,12 +241,7 @@ Scenario read_scenario(TomlReader& reader, const std::string& name) {
   s.rho_frequency = reader.number("rho_frequency", s.rho_frequency);
   s.burn_in = reader.number("burn_in", s.burn_in);
   reader.reject_unknown_keys();
-  try {
-    s.validate();
-  } catch (const InputError& error) {
-    throw InputError(reader.where() + " " +
-                     std::string(error.what()).substr(("scenario " + name + ": ").size()));
-  }
+  reader.validated([&] { s.validate(); });
   return s;
 }
 
@@ -289,13 +268,10 @@ std::vector<std::string> read_names(TomlReader& reader, const std::string& key,
 
 void read_campaign(TomlReader& reader, CampaignSettings& c) {
   c.name = reader.string("name", c.name);
-  if (c.name.empty() || c.name.size() > 200) reader.fail("name", "expected 1 to 200 characters");
   const long long seed = reader.integer("seed", static_cast<long long>(c.seed));
   if (seed < 0) reader.fail("seed", "expected an integer >= 0");
   c.seed = static_cast<std::uint64_t>(seed);
   c.trials = reader.integer("trials", c.trials);
-  if (c.trials <= 0 || c.trials > kMaxTrials)
-    reader.fail("trials", "expected 1 <= trials <= " + std::to_string(kMaxTrials));
   std::vector<std::string> plant_names;
   for (PlantKind p : c.plants) plant_names.push_back(to_string(p));
   plant_names = read_names(reader, "plants", plant_names, {"nlpv", "multibody"}, "nlpv, multibody");
@@ -310,9 +286,8 @@ void read_campaign(TomlReader& reader, CampaignSettings& c) {
   c.estimators.clear();
   for (const std::string& name : chosen) c.estimators.push_back(*vocabulary::find_estimator(name));
   c.block_size = reader.integer("block_size", c.block_size);
-  if (c.block_size < 1 || c.block_size > 100000)
-    reader.fail("block_size", "expected 1 <= block_size <= 100000");
   reader.reject_unknown_keys();
+  reader.validated([&] { c.validate(); });
 }
 
 void read_metrics(TomlReader& reader, CampaignSettings& c) {
@@ -328,6 +303,86 @@ std::vector<std::string> estimator_names(const std::vector<vocabulary::Estimator
 }
 
 }  // namespace
+
+void SynthesisSettings::validate() const {
+  auto fail = [](const std::string& field, double value, const std::string& expected) {
+    throw InvalidSetting(field, setting_text(value), expected);
+  };
+  if (!(disk_radius > 0 && disk_radius < 1)) fail("disk_radius", disk_radius, "0 < r·dt < 1");
+  if (!(dt > 0 && dt <= 1)) fail("dt", dt, "0 < dt <= 1 s");
+  if (!(alpha >= 0)) fail("alpha", alpha, "a decay rate >= 0");
+  if (L_f && !(*L_f >= 0)) fail("L_f", *L_f, "a Lipschitz constant >= 0 or 'estimate'");
+  if (!(L_phi >= 0)) fail("L_phi", L_phi, "a bound >= 0");
+  if (kappa && !(*kappa > 0)) fail("kappa", *kappa, "a gain bound > 0");
+  if (Q.size() > 0) {
+    if (Q.rows() != 4 || Q.cols() != 4 || !Q.allFinite())
+      throw InvalidSetting("Q", std::to_string(Q.rows()) + "x" + std::to_string(Q.cols()),
+                           "a finite 4x4 matrix");
+    if ((Q - Q.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, Q.cwiseAbs().maxCoeff()))
+      throw InvalidSetting("Q", "an asymmetric matrix", "a symmetric matrix");
+    if (Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Q).eigenvalues().minCoeff() <= 0)
+      throw InvalidSetting("Q", "an indefinite matrix", "a positive definite matrix");
+  }
+}
+
+void CampaignSettings::validate() const {
+  if (name.empty() || name.size() > 200)
+    throw InvalidSetting("name", "'" + name.substr(0, 40) + "'", "1 to 200 characters");
+  if (trials <= 0 || trials > kMaxTrials)
+    throw InvalidSetting("trials", std::to_string(trials),
+                         "1 <= trials <= " + std::to_string(kMaxTrials));
+  if (block_size < 1 || block_size > 100000)
+    throw InvalidSetting("block_size", std::to_string(block_size), "1 <= block_size <= 100000");
+  if (!(burn_in >= 0)) throw InvalidSetting("burn_in", setting_text(burn_in), "a time >= 0 s");
+  if (plants.empty()) throw InvalidSetting("plants", "[]", "a non-empty list of plants");
+  if (scenarios.empty()) throw InvalidSetting("scenarios", "[]", "a non-empty list of scenarios");
+  if (estimators.empty())
+    throw InvalidSetting("estimators", "[]",
+                         "a non-empty list of " + vocabulary::estimator_names());
+  for (std::size_t i = 0; i < estimators.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (estimators[i] == estimators[j])
+        throw InvalidSetting("estimators", vocabulary::info(estimators[i]).name,
+                             "each estimator at most once");
+}
+
+void validate_ekf(const sim::EkfOptions& ekf) {
+  for (auto [key, value] : {std::pair{"q", ekf.q}, std::pair{"r", ekf.r}, std::pair{"p0", ekf.p0},
+                            std::pair{"p_max", ekf.p_max}, std::pair{"clip", ekf.clip}})
+    if (!(value > 0)) throw InvalidSetting(key, setting_text(value), "a value > 0");
+}
+
+void Config::validate() const {
+  try {
+    arm.validate();
+  } catch (const std::invalid_argument& error) {
+    // sim::ArmParameters names the field itself ("arm.payload = -1: must be ...").
+    throw InputError(error.what());
+  }
+  validate_part("polytope", [&] { validate_operating_points(operating_points); });
+  if (!user_vertices.empty() && user_vertices.size() != operating_points.size())
+    throw InvalidSetting(
+        "polytope.A", std::to_string(user_vertices.size()) + " matrices",
+        "one 4x4 matrix per operating point (" + std::to_string(operating_points.size()) + ")");
+  validate_part("campaign", [&] { campaign.validate(); });
+  validate_part("synthesis", [&] { synthesis.validate(); });
+  validate_part("ekf", [&] { validate_ekf(ekf); });
+  validate_part("uncertainty", [&] { uncertainty.validate(); });
+  validate_part("simulation", [&] { validate_simulation(*this); });
+  for (const Scenario& s : scenarios) validate_part("scenario." + s.name, [&] { s.validate(); });
+  for (const std::string& scenario : campaign.scenarios) {
+    Scenario found;
+    try {
+      found = find_scenario(scenario, scenarios);
+    } catch (const InvalidSetting& e) {
+      throw InvalidSetting("campaign.scenarios", scenario,
+                           e.expected + " (a [scenario.NAME] table)");
+    }
+    if (campaign.burn_in >= found.duration)
+      throw InvalidSetting("metrics.burn_in", setting_text(campaign.burn_in),
+                           "less than scenario " + scenario + "'s duration");
+  }
+}
 
 Config default_config() {
   Config config;
@@ -390,16 +445,18 @@ Config parse_config(const std::string& text, const std::string& name) {
     }
   }
   top.reject_unknown_keys();
-  for (const std::string& scenario : config.campaign.scenarios) {
-    try {
-      const Scenario found = find_scenario(scenario, config.scenarios);
-      if (config.campaign.burn_in >= found.duration)
-        throw InputError(name + ": [metrics] burn_in = " + std::to_string(config.campaign.burn_in) +
-                         ": expected less than scenario " + scenario + "'s duration");
-    } catch (const InvalidSetting&) {
-      throw InputError(name + ": [campaign] scenarios: '" + scenario +
-                       "' is neither paper-1, paper-2 nor a [scenario." + scenario + "] table");
-    }
+  // What no single table can check (references between tables), and a last check of all.
+  try {
+    config.validate();
+  } catch (const InvalidSetting& e) {
+    // "scenario.NAME.key" and "table.key" name the file's [scenario.NAME] / [table] and key.
+    const std::size_t last = e.field.rfind('.');
+    const std::string table = last == std::string::npos ? "" : e.field.substr(0, last);
+    const std::string key = last == std::string::npos ? e.field : e.field.substr(last + 1);
+    throw InputError(name + ": [" + table + "] " + key + " = " + e.value + ": expected " +
+                     e.expected);
+  } catch (const InputError& e) {
+    throw InputError(name + ": " + e.what());
   }
   return config;
 }

@@ -45,6 +45,8 @@ struct SynthesisSettings {
   /// Performance weight Q of the paper formulation (symmetric positive definite, 4×4);
   /// empty: identity.
   Eigen::MatrixXd Q;
+  /// InvalidSetting naming the field (e.g. "disk_radius") when a value is impossible.
+  void validate() const;
 };
 
 /// [campaign] and [metrics]: what a Monte Carlo campaign runs.
@@ -59,6 +61,8 @@ struct CampaignSettings {
   std::vector<vocabulary::EstimatorId> estimators = vocabulary::all_estimators();
   std::int64_t block_size = 8;  ///< trial indices per database transaction
   double burn_in = 0.0;         ///< [metrics] burn_in, s, applied to every scenario
+  /// InvalidSetting naming the field (e.g. "trials") when a value is impossible.
+  void validate() const;
 };
 
 /// Upper bound on trials per campaign (a typo guard; 10⁸ nlpv trials is ~1 day on 2 cores).
@@ -83,7 +87,13 @@ struct Config {
   std::string source;
   /// The file's text as read (empty for the built-in default), for provenance.
   std::string text;
+  /// Checks every setting, whoever built them: InvalidSetting naming the field by its
+  /// table and key ("synthesis.dt", "scenario.heavy.duration", "campaign.scenarios").
+  void validate() const;
 };
+
+/// The EKF's settings (sim::EkfOptions): InvalidSetting naming the field.
+void validate_ekf(const sim::EkfOptions& ekf);
 
 /// Every effective setting as canonical JSON (sorted keys, full precision): stored with a
 /// campaign, compared on --resume and shown in reports.

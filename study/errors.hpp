@@ -4,6 +4,7 @@
 // a well-posed synthesis problem that has no certified solution is a SynthesisFailure
 // (exit 3). Anything else — std::invalid_argument from sim/ or synthesis/ among them — is a
 // programming error and is reported as an internal error (exit 1), never as bad input.
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -30,6 +31,23 @@ struct InvalidSetting : InputError {
   }
   std::string field, value, expected;
 };
+
+/// A number as a message shows it ("-1", "0.005", "nan").
+inline std::string setting_text(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+
+/// Rethrows an InvalidSetting of a part (e.g. "dt") as one of the whole ("synthesis.dt").
+template <typename Validate>
+void validate_part(const std::string& part, Validate&& validate) {
+  try {
+    validate();
+  } catch (const InvalidSetting& e) {
+    throw InvalidSetting(part + "." + e.field, e.value, e.expected);
+  }
+}
 
 /// The LMI problem was solved honestly and has no certified solution (infeasible,
 /// unbounded without normalization, or the solver failed); the message gives the reason.

@@ -65,7 +65,6 @@ vocabulary::ReproducedSettings run_settings(const Config& config, const std::str
                                             int threads) {
   RunOptions options;
   options.out_dir = dir.string();
-  options.quiet = true;
   options.threads = threads;
   run_campaign(config, options);
   vocabulary::ReproducedSettings settings;

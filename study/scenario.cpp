@@ -40,19 +40,21 @@ double Scenario::rho(double t) const {
 }
 
 void Scenario::validate() const {
-  auto fail = [this](const std::string& field, const std::string& expected) {
-    throw InputError("scenario " + name + ": " + field + ": " + expected);
+  auto fail = [](const std::string& field, double value, const std::string& expected) {
+    throw InvalidSetting(field, setting_text(value), expected);
   };
-  if (!(dt > 0 && dt <= 1)) fail("dt", "expected 0 < dt <= 1 s");
-  if (!(duration >= dt && duration <= 1e5)) fail("duration", "expected dt <= T <= 1e5 s");
+  if (!(dt > 0 && dt <= 1)) fail("dt", dt, "0 < dt <= 1 s");
+  if (!(duration >= dt && duration <= 1e5)) fail("duration", duration, "dt <= T <= 1e5 s");
   if (!(process_noise >= 0 && std::isfinite(process_noise)))
-    fail("process_noise", "expected a finite std >= 0");
+    fail("process_noise", process_noise, "a finite std >= 0");
   if (!(measurement_noise >= 0 && std::isfinite(measurement_noise)))
-    fail("measurement_noise", "expected a finite std >= 0");
-  if (!(burn_in >= 0 && burn_in < duration)) fail("burn_in", "expected 0 <= burn_in < T");
+    fail("measurement_noise", measurement_noise, "a finite std >= 0");
+  if (!(burn_in >= 0 && burn_in < duration)) fail("burn_in", burn_in, "0 <= burn_in < T");
   if (!B.allFinite() || B.cols() < 1 || B.cols() > sim::kMaxInputs)
-    fail("B", "expected a finite 4 x m matrix, 1 <= m <= 4");
-  if (!x0.allFinite() || !x_hat0.allFinite()) fail("x0/x_hat0", "expected finite states");
+    throw InvalidSetting("B", "a " + std::to_string(B.cols()) + "-column matrix",
+                         "a finite 4 x m matrix, 1 <= m <= 4");
+  if (!x0.allFinite()) throw InvalidSetting("x0", "a non-finite state", "finite numbers");
+  if (!x_hat0.allFinite()) throw InvalidSetting("x_hat0", "a non-finite state", "finite numbers");
 }
 
 Scenario paper_scenario(int number) {

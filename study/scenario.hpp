@@ -51,7 +51,7 @@ struct Scenario {
   sim::Input input(double t) const;
   /// ρ for exogenous schedules (Sine, Constant); Measured is computed by the trial.
   double rho(double t) const;
-  /// Throws InputError naming the scenario and field when a value is impossible.
+  /// Throws InvalidSetting naming the field (e.g. "dt") when a value is impossible.
   void validate() const;
 };
 

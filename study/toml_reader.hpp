@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "study/errors.hpp"
+
 namespace hinfmc::study {
 
 class TomlReader {
@@ -31,6 +33,17 @@ class TomlReader {
   const toml::array* array(const std::string& key);
   /// A sub-table; marks the key as used. Returns nullptr when absent.
   const toml::table* table(const std::string& key);
+
+  /// Runs a settings struct's validate() and reports its InvalidSetting as this table's key
+  /// (the field names of the settings structs are the file's keys).
+  template <typename Validate>
+  void validated(Validate&& validate) const {
+    try {
+      validate();
+    } catch (const InvalidSetting& e) {
+      fail(e.field, "expected " + e.expected);
+    }
+  }
 
   /// Throws InputError naming the first key that was present but never read.
   void reject_unknown_keys() const;

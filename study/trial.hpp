@@ -54,6 +54,8 @@ struct UncertaintyModel {
   double delta_a_frequency = 1.0;     ///< Ω, rad/s
   double link_mass_percent = 0.0;     ///< each link mass scaled by 1 + p/100·U(−1, 1)
   double link_length_percent = 0.0;   ///< each length (and com) scaled likewise
+  /// InvalidSetting naming the field (e.g. "payload_max") when a value is impossible.
+  void validate() const;
 };
 
 struct TrialSetup {

@@ -1,0 +1,52 @@
+#include "study/campaign_store.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "study/errors.hpp"
+#include "study/result_reader.hpp"
+
+namespace hinfmc::study {
+
+namespace fs = std::filesystem;
+
+void prepare_output_directory(const std::string& out_dir) {
+  const fs::path dir(out_dir);
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error || !fs::is_directory(dir))
+    throw InputError("--out " + out_dir + ": cannot create the directory" +
+                     (error ? " (" + error.message() + ")" : ""));
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw InputError("--out " + out_dir + ": the directory is not writable");
+  const std::string db_path = results_database_path(out_dir);
+  if (fs::exists(db_path))
+    throw InputError(db_path + ": already exists; use --resume to continue it or another --out");
+}
+
+std::unique_ptr<ResultStore> create_campaign_store(const std::string& out_dir,
+                                                   const CampaignRecord& record) {
+  return std::make_unique<ResultStore>(ResultStore::create(results_database_path(out_dir), record));
+}
+
+ResumedStore resume_campaign_store(const std::string& out_dir, const CampaignRecord& record) {
+  const std::string db_path = results_database_path(out_dir);
+  if (!fs::exists(db_path))
+    throw InputError("--resume: " + db_path + " does not exist; nothing to resume");
+  ResumedStore resumed;
+  resumed.store = std::make_unique<ResultStore>(ResultStore::open_existing(db_path));
+  const ResultReader reader(resumed.store->database());
+  const CampaignRecord stored = reader.campaign();
+  if (stored.config_json != record.config_json)
+    throw InputError("--resume: " + db_path +
+                     " was run with a different configuration (compare its campaign."
+                     "config_json with this run's settings); refusing to mix results");
+  if (stored.shard_index != record.shard_index || stored.shard_count != record.shard_count)
+    throw InputError("--resume: " + db_path + " holds shard " + std::to_string(stored.shard_index) +
+                     "/" + std::to_string(stored.shard_count) + ", not the requested one");
+  resumed.done = reader.completed_trials();
+  return resumed;
+}
+
+}  // namespace hinfmc::study
