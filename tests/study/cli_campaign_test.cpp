@@ -51,6 +51,47 @@ std::string small_campaign() {
          "[scenario.short]\nbase = \"paper-2\"\nduration = 1.0\n";
 }
 
+TEST_F(CampaignCli, OnlyTheConfiguredEstimatorsAreStoredExportedAndReported) {
+  const std::string base =
+      "[campaign]\nname = \"one-estimator\"\nseed = 5\ntrials = 6\nplants = [\"nlpv\"]\n"
+      "scenarios = [\"paper-1\"]\n";
+  const std::string both = run_and_export(
+      "run " + write("both.toml", base) + " --out " + path("both") + " --quiet", path("both"));
+  const std::string hinf_only =
+      run_and_export("run " + write("hinf.toml", base + "estimators = [\"hinf\"]\n") + " --out " +
+                         path("hinf") + " --quiet",
+                     path("hinf"));
+  // Every metric row is H∞'s, and each equals the H∞ row of the two-estimator run bit for
+  // bit: an estimator's numbers do not depend on which others run beside it.
+  std::istringstream lines(hinf_only);
+  std::string line, header;
+  std::getline(lines, header);
+  std::size_t rows = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    EXPECT_NE(line.find(",hinf,"), std::string::npos) << line;
+    EXPECT_NE(both.find("\n" + line + "\n"), std::string::npos) << line;
+  }
+  EXPECT_EQ(rows, 6u * 4u);
+  EXPECT_NE(both.find(",ekf,"), std::string::npos);
+
+  const nlohmann::json summary = nlohmann::json::parse(slurp(path("hinf") + "/summary.json"));
+  EXPECT_TRUE(summary["paired"].empty());
+  EXPECT_EQ(summary["campaign"]["estimators"], nlohmann::json({"hinf"}));
+  for (const auto& g : summary["groups"]) EXPECT_EQ(g["estimator"], "hinf");
+  const std::string md = slurp(path("hinf") + "/report.md");
+  EXPECT_NE(md.find("H∞"), std::string::npos);
+  EXPECT_EQ(md.find("EKF"), std::string::npos);
+  EXPECT_EQ(slurp(path("hinf") + "/tables.csv").find("ekf"), std::string::npos);
+  for (const auto& entry : fs::directory_iterator(path("hinf") + "/fig")) {
+    EXPECT_EQ(entry.path().filename().string().find("hist_diff"), std::string::npos);
+    if (entry.path().extension() == ".csv" || entry.path().extension() == ".dat")
+      EXPECT_EQ(slurp(entry.path().string()).find("ekf"), std::string::npos) << entry.path();
+  }
+  const std::string series = slurp(path("hinf") + "/fig/series_nlpv_paper-1.csv");
+  EXPECT_EQ(series.substr(0, series.find('\n')), "t,x1,x2,x3,x4,hinf_x1,hinf_x2,hinf_x3,hinf_x4");
+}
+
 TEST_F(CampaignCli, ExportIsByteIdenticalForThreadsShardsMpiAndResume) {
   const std::string campaign = write("small.toml", small_campaign());
   const std::string one = run_and_export(

@@ -1,0 +1,221 @@
+// The Monte Carlo engine in process, with a fake trial function and a recording sink: blocks
+// reach the sink in order and on the writer thread, items in (index, case) order for any
+// thread count, a trial that throws is a failed record and the run goes on, a failing sink
+// or a stop request ends the run after what was committed; the block plan, resume and shard
+// arithmetic; the MPI codec round trip.
+#include "study/campaign_engine.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "study/block_codec.hpp"
+#include "study/block_plan.hpp"
+#include "study/errors.hpp"
+
+namespace hinfmc::study {
+namespace {
+
+const std::vector<CaseLabel> kCases = {{"nlpv", "paper-1"}, {"multibody", "paper-2"}};
+
+/// A pure function of the item, slow enough on some items for threads to finish out of order.
+void fake_trial(const TrialItem& item, int, TrialRecord& record) {
+  if ((item.trial + static_cast<std::int64_t>(item.case_index)) % 3 == 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  record.result.payload = 10.0 * static_cast<double>(item.trial) + static_cast<double>(item.case_index);
+  record.result.l2_gain = std::sqrt(static_cast<double>(item.trial) + 0.5);
+}
+
+class RecordingSink final : public ResultSink {
+ public:
+  void write_block(const std::vector<TrialRecord>& records) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    thread_ids.push_back(std::this_thread::get_id());
+    if (fail_at >= 0 && static_cast<std::int64_t>(blocks.size()) == fail_at)
+      throw std::runtime_error("disk full (test)");
+    blocks.push_back(records);
+  }
+  std::int64_t fail_at = -1;
+  std::vector<std::vector<TrialRecord>> blocks;
+  std::vector<std::thread::id> thread_ids;
+
+ private:
+  std::mutex mutex_;
+};
+
+EngineSummary run(const BlockPlan& plan, const TrialFunction& trial, RecordingSink& sink,
+                  EngineOptions options = {}) {
+  return run_trials(plan, kCases, trial, sink, options, MpiContext::instance());
+}
+
+TEST(Engine, BlocksArriveInOrderWithItemsInIndexThenCaseOrderForAnyThreadCount) {
+  const BlockPlan plan(pending_trials(0, 23, {}), 5);
+  std::vector<std::vector<std::vector<TrialRecord>>> by_threads;
+  for (int threads : {1, 2, 3}) {
+    RecordingSink sink;
+    EngineOptions options;
+    options.threads = threads;
+    const EngineSummary summary = run(plan, fake_trial, sink, options);
+    EXPECT_TRUE(summary.completed()) << summary.BriefReport();
+    EXPECT_EQ(summary.blocks_planned, 5);
+    EXPECT_EQ(summary.blocks_committed, 5);
+    EXPECT_EQ(summary.records, 23 * 2);
+    ASSERT_EQ(sink.blocks.size(), 5u);
+    std::int64_t expected_trial = 0;
+    for (const auto& block : sink.blocks)
+      for (std::size_t k = 0; k < block.size(); k += 2) {
+        EXPECT_EQ(block[k].trial, expected_trial);
+        EXPECT_EQ(block[k].plant, "nlpv");
+        EXPECT_EQ(block[k + 1].trial, expected_trial);
+        EXPECT_EQ(block[k + 1].scenario, "paper-2");
+        EXPECT_EQ(block[k + 1].result.payload, 10.0 * expected_trial + 1);
+        ++expected_trial;
+      }
+    EXPECT_EQ(expected_trial, 23);
+    by_threads.push_back(sink.blocks);
+  }
+  // Bit for bit the same records whatever the thread count (wall times aside).
+  for (std::size_t t = 1; t < by_threads.size(); ++t)
+    for (std::size_t b = 0; b < by_threads[0].size(); ++b)
+      for (std::size_t k = 0; k < by_threads[0][b].size(); ++k) {
+        const TrialResult &a = by_threads[0][b][k].result, &c = by_threads[t][b][k].result;
+        EXPECT_EQ(std::memcmp(&a.payload, &c.payload, sizeof(double)), 0);
+        EXPECT_EQ(std::memcmp(&a.l2_gain, &c.l2_gain, sizeof(double)), 0);
+      }
+}
+
+TEST(Engine, TheSinkRunsOnTheWriterThreadNotTheCallers) {
+  RecordingSink sink;
+  run(BlockPlan(pending_trials(0, 6, {}), 2), fake_trial, sink);
+  ASSERT_EQ(sink.thread_ids.size(), 3u);
+  for (const auto& id : sink.thread_ids) {
+    EXPECT_NE(id, std::this_thread::get_id());
+    EXPECT_EQ(id, sink.thread_ids[0]);
+  }
+}
+
+TEST(Engine, ATrialThatThrowsIsAFailedRecordAndTheRunGoesOn) {
+  RecordingSink sink;
+  std::atomic<int> failures{0};
+  EngineOptions options;
+  options.threads = 2;
+  options.on_trial_failure = [&](int thread) {
+    EXPECT_GE(thread, 0);
+    EXPECT_LT(thread, 2);
+    ++failures;
+  };
+  const TrialFunction trial = [](const TrialItem& item, int thread, TrialRecord& record) {
+    record.series.push_back({});
+    if (item.trial == 3 && item.case_index == 1) throw std::runtime_error("Simbody: step failed");
+    fake_trial(item, thread, record);
+  };
+  const EngineSummary summary = run(BlockPlan(pending_trials(0, 8, {}), 4), trial, sink, options);
+  EXPECT_TRUE(summary.completed());
+  EXPECT_EQ(summary.failed_records, 1);
+  EXPECT_EQ(failures.load(), 1);
+  const TrialRecord& failed = sink.blocks[0][3 * 2 + 1];
+  EXPECT_TRUE(failed.failed);
+  EXPECT_EQ(failed.reason, "Simbody: step failed");
+  EXPECT_TRUE(failed.series.empty());
+  EXPECT_EQ(failed.result.payload, 0);
+  EXPECT_FALSE(sink.blocks[1][0].failed);
+  EXPECT_EQ(sink.blocks[1][0].result.payload, 40);
+}
+
+TEST(Engine, AFailingSinkEndsTheRunAfterTheCommittedBlocks) {
+  RecordingSink sink;
+  sink.fail_at = 2;
+  std::atomic<int> calls{0};
+  const TrialFunction trial = [&](const TrialItem& item, int thread, TrialRecord& record) {
+    ++calls;
+    fake_trial(item, thread, record);
+  };
+  const EngineSummary summary = run(BlockPlan(pending_trials(0, 40, {}), 2), trial, sink);
+  EXPECT_FALSE(summary.completed());
+  EXPECT_EQ(summary.storage_error, "disk full (test)");
+  EXPECT_EQ(summary.blocks_committed, 2);
+  EXPECT_EQ(sink.blocks.size(), 2u);
+  // At most the two queued blocks and the one in flight are computed past the failure.
+  EXPECT_LE(calls.load(), (2 + 4) * 2 * 2);
+  EXPECT_NE(summary.BriefReport().find("storage failed"), std::string::npos);
+}
+
+TEST(Engine, AStopRequestEndsTheRunAfterTheBlocksPushed) {
+  RecordingSink sink;
+  int polls = 0;
+  EngineOptions options;
+  options.stop_requested = [&] { return ++polls == 2; };
+  const EngineSummary summary = run(BlockPlan(pending_trials(0, 10, {}), 2), fake_trial, sink, options);
+  EXPECT_TRUE(summary.interrupted);
+  EXPECT_EQ(summary.blocks_committed, 2);
+  EXPECT_EQ(sink.blocks.size(), 2u);
+  EXPECT_NE(summary.BriefReport().find("2/5 blocks"), std::string::npos) << summary.BriefReport();
+}
+
+TEST(BlockPlan, ResumeSkipsDoneIndicesAndBlocksCoverTheRestInOrder) {
+  const std::vector<std::int64_t> todo = pending_trials(10, 20, {10, 13, 14, 19, 25});
+  EXPECT_EQ(todo, (std::vector<std::int64_t>{11, 12, 15, 16, 17, 18}));
+  const BlockPlan plan(todo, 4);
+  ASSERT_EQ(plan.blocks(), 2);
+  EXPECT_EQ(plan.block(0), (std::vector<std::int64_t>{11, 12, 15, 16}));
+  EXPECT_EQ(plan.block(1), (std::vector<std::int64_t>{17, 18}));
+  EXPECT_EQ(BlockPlan::owner(5, 3), 2);
+  EXPECT_EQ(BlockPlan(std::vector<std::int64_t>{}, 3).blocks(), 0);
+}
+
+TEST(BlockPlan, ShardsPartitionTheTrialsExactly) {
+  for (std::int64_t trials : {1, 7, 100, 1001})
+    for (std::int64_t count : {1, 2, 3, 8, 13}) {
+      std::int64_t next = 0;
+      for (std::int64_t i = 0; i < count; ++i) {
+        const auto [first, end] = shard_range(trials, {i, count});
+        EXPECT_EQ(first, next);
+        EXPECT_LE(end - first, trials / count + 1);
+        next = end;
+      }
+      EXPECT_EQ(next, trials);
+    }
+  EXPECT_EQ(parse_shard("2/5").index, 2);
+  EXPECT_EQ(parse_shard("2/5").count, 5);
+  for (const char* bad : {"5/5", "-1/3", "1/-3", "1/", "/3", "a/b", "1/3x", "13"})
+    EXPECT_THROW(parse_shard(bad), InvalidSetting) << bad;
+}
+
+TEST(BlockCodec, RoundTripKeepsEveryBitNaNIncluded) {
+  TrialRecord r;
+  r.trial = 7;
+  r.plant = "nlpv";
+  r.scenario = "paper-1";
+  r.result.payload = 0.1;
+  r.result.l2_gain = std::numeric_limits<double>::quiet_NaN();
+  EstimatorOutcome o;
+  o.estimator = vocabulary::EstimatorId::Ekf;
+  o.metrics.values[0] = {1.0 / 3, 2e-300, -0.0, std::numeric_limits<double>::quiet_NaN()};
+  o.diverged = true;
+  o.diverged_at = 0.04;
+  r.result.outcomes = {o};
+  vocabulary::SeriesRow row{};
+  row[0] = 0.01;
+  r.series = {row};
+  const std::vector<TrialRecord> back = decode_block(encode_block({r}));
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].trial, 7);
+  EXPECT_EQ(back[0].scenario, "paper-1");
+  EXPECT_TRUE(std::isnan(back[0].result.l2_gain));
+  ASSERT_EQ(back[0].result.outcomes.size(), 1u);
+  EXPECT_EQ(back[0].result.outcomes[0].estimator, vocabulary::EstimatorId::Ekf);
+  EXPECT_EQ(std::memcmp(back[0].result.outcomes[0].metrics.values[0].data(),
+                        o.metrics.values[0].data(), 3 * sizeof(double)),
+            0);
+  EXPECT_TRUE(std::isnan(back[0].result.outcomes[0].metrics.values[0][3]));
+  EXPECT_EQ(back[0].series[0][0], 0.01);
+}
+
+}  // namespace
+}  // namespace hinfmc::study
