@@ -2,9 +2,9 @@
 //
 // Baseline file (JSON, "format": "hinfmc-baseline-1"): the campaign's name, seed, trial
 // count and configuration, every export row (trial, plant, scenario, status, estimator,
-// state, payload, delta_a_norm, rmse, nrmse, r2, diverged) and the summary's groups[] and
-// paired[]. A value drifts when |now − baseline| > atol + rtol·|baseline|; undefined values
-// (NaN / null) must stay undefined. Missing or extra rows are drift too.
+// state, payload, delta_a_norm, every metric of the vocabulary, diverged) and the summary's
+// groups[] and paired[]. A value drifts when |now − baseline| > atol + rtol·|baseline|; undefined
+// values (NaN / null) must stay undefined. Missing or extra rows are drift too.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -129,8 +129,10 @@ std::string row_key(const OrderedJson& row) {
 std::string group_key(const OrderedJson& g, bool paired) {
   std::string key = g.at("plant").get<std::string>() + "/" + g.at("scenario").get<std::string>();
   if (paired)
-    key += " " + g.value("estimator", std::string("hinf")) + "-" +
-           g.value("reference", std::string("ekf"));
+    key += " " +
+           g.value("estimator", std::string(vocabulary::info(vocabulary::EstimatorId::Hinf).name)) +
+           "-" +
+           g.value("reference", std::string(vocabulary::info(vocabulary::EstimatorId::Ekf).name));
   else
     key += " " + g.at("estimator").get<std::string>();
   return key + " x" + g.at("state").dump() + " " + g.at("metric").get<std::string>();

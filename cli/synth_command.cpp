@@ -11,6 +11,7 @@
 #include "study/design.hpp"
 #include "study/errors.hpp"
 #include "study/output.hpp"
+#include "study/setting_names.hpp"
 #include "synthesis/json.hpp"
 #include "synthesis/sdpa.hpp"
 
@@ -37,18 +38,18 @@ void run_synth(const SynthOptions& options) {
   Config config = options.config_path.empty() ? default_config() : load_config(options.config_path);
   SynthesisSettings& s = config.synthesis;
   if (!options.formulation.empty()) {
-    if (options.formulation == "bounded-real")
-      s.formulation = synthesis::Formulation::BoundedReal;
-    else if (options.formulation == "paper")
-      s.formulation = synthesis::Formulation::Paper;
-    else
-      throw InputError("--formulation '" + options.formulation +
-                       "': expected bounded-real or paper");
+    try {
+      s.formulation = kFormulationNames.parse(options.formulation, "formulation");
+    } catch (const InvalidSetting& error) {
+      throw InputError(error.for_origin("--formulation"));
+    }
   }
   if (!options.measure.empty()) {
-    if (options.measure != "full" && options.measure != "angles")
-      throw InputError("--measure '" + options.measure + "': expected full or angles");
-    s.measurement = parse_measurement(options.measure);
+    try {
+      s.measurement = kMeasurementNames.parse(options.measure, "measure");
+    } catch (const InvalidSetting& error) {
+      throw InputError(error.for_origin("--measure"));
+    }
   }
   if (!options.disk.empty()) {
     if (options.disk != "on" && options.disk != "off")
@@ -106,8 +107,10 @@ void add_synth(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "synth", "Synthesize certified polytopic H-infinity observer gains by Ipopt-solved LMIs");
   sub->add_option("--config", options->config_path, "Configuration file (TOML)");
-  sub->add_option("--formulation", options->formulation, "bounded-real (default) or paper");
-  sub->add_option("--measure", options->measure, "full (C = I, default) or angles");
+  sub->add_option("--formulation", options->formulation,
+                  kFormulationNames.choices() + " (default: the file's, else bounded-real)");
+  sub->add_option("--measure", options->measure,
+                  kMeasurementNames.choices() + " (full: C = I; default: the file's, else full)");
   sub->add_option("--disk", options->disk, "on (default) or off: Euler-stability disk region");
   sub->add_option("--lf", options->lf, "Lipschitz constant L_f, or 'estimate' (default)");
   sub->add_option("--kappa", options->kappa, "Gain bound ||Y_i||_2 <= kappa (paper formulation)");

@@ -14,6 +14,7 @@
 #include "study/design.hpp"
 #include "study/errors.hpp"
 #include "study/output.hpp"
+#include "study/setting_names.hpp"
 #include "study/trial.hpp"
 #include "vocabulary/metrics.hpp"
 #include "vocabulary/series.hpp"
@@ -78,8 +79,8 @@ void run_trial_command(const TrialOptions& options) {
   PlantKind plant;
   try {
     plant = parse_plant(options.plant);
-  } catch (const InputError&) {
-    throw InputError("--plant '" + options.plant + "': expected nlpv or multibody");
+  } catch (const InvalidSetting& error) {
+    throw InputError(error.for_origin("--plant"));
   }
   const std::uint64_t seed = parse_seed(options.seed_text, "--seed");
   if (options.out_dir.empty()) throw InputError("--out: expected a directory path");
@@ -132,7 +133,7 @@ void run_trial_command(const TrialOptions& options) {
   out["gamma"] = observer.gamma;
   out["L_f"] = observer.L_f;
   out["measure"] = to_string(config.synthesis.measurement);
-  out["ekf_variant"] = config.ekf.variant == sim::EkfVariant::Paper ? "paper" : "consistent";
+  out["ekf_variant"] = kEkfVariantNames.name(config.ekf.variant);
   out["samples"] = result.samples;
   for (const EstimatorOutcome& o : result.outcomes) {
     const std::string name = vocabulary::info(o.estimator).name;
@@ -170,7 +171,7 @@ void add_trial(CLI::App& app) {
       "Run one seeded trial (H-infinity observer and EKF) and write its series and figure");
   sub->add_option("--scenario", options->scenario,
                   "paper-1 (default), paper-2 or a [scenario.NAME]");
-  sub->add_option("--plant", options->plant, "nlpv (default) or multibody");
+  sub->add_option("--plant", options->plant, kPlantNames.choices() + " (default nlpv)");
   sub->add_option("--seed", options->seed_text, "Seed (unsigned 64-bit integer, default 1)");
   sub->add_option("--config", options->config_path, "Configuration file (TOML)");
   sub->add_option("--out", options->out_dir, "Output directory")->required();

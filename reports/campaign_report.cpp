@@ -49,6 +49,15 @@ std::string median_range(const vocabulary::GroupCell* g) {
          significant(g->stats.p95) + "]";
 }
 
+/// "lower RMSE, lower NRMSE (%), higher R²": what "better" means for each metric.
+std::string better_directions() {
+  std::string text;
+  for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)
+    text += std::string(text.empty() ? "" : ", ") +
+            (m.better == statistics::Better::Lower ? "lower " : "higher ") + m.label;
+  return text;
+}
+
 std::string estimator_list(const std::vector<vocabulary::EstimatorId>& estimators) {
   std::string text;
   for (vocabulary::EstimatorId e : estimators)
@@ -240,10 +249,9 @@ void paired_section(Document& doc, const vocabulary::CampaignSummary& summary,
     doc.paragraph(a + " − " + b +
                   " on the same trials: mean difference ± 95 % CI, the share of "
                   "trials where " +
-                  a +
-                  " is better (lower RMSE and NRMSE, higher R²), and the "
-                  "two-sided Wilcoxon signed-rank p-value, from the exact null distribution or "
-                  "the normal approximation as marked.");
+                  a + " is better (" + better_directions() +
+                  "), and the two-sided Wilcoxon signed-rank p-value, from the exact null "
+                  "distribution or the normal approximation as marked.");
     for (const Case& c : cases) {
       doc.heading(
           3, "Paired " + detail::comparison_label(estimator, reference) + ": " + case_title(c));

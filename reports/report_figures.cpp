@@ -538,6 +538,8 @@ void write_text(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
 }
 
+namespace {
+
 /// Reads width and height from the viewBox gnuplot writes at the top of an SVG.
 void read_svg_size(const std::string& svg_path, FigureFile& figure) {
   std::ifstream in(svg_path);
@@ -552,6 +554,8 @@ void read_svg_size(const std::string& svg_path, FigureFile& figure) {
     figure.height = static_cast<int>(std::lround(h));
   }
 }
+
+}  // namespace
 
 std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector<Case>& cases,
                                      const std::string& fig_dir) {

@@ -1,17 +1,19 @@
 #pragma once
-// Internal to reports/: the figures of the campaign report. Each figure is drawn by gnuplot
-// (reports::plot) from a data file written next to it, so a reader can replot it:
+// Internal to reports/: the figures of the campaign report, all of the headline metric M
+// (vocabulary::kHeadlineMetric) and of every estimator the campaign ran. Each figure is
+// drawn by gnuplot (reports::plot) from a data file written next to it, so a reader can
+// replot it:
 //
-//   fig/box_rmse_<key>.{dat,svg,png}        RMSE per state, H∞ vs EKF box plots (1×4 panels)
-//   fig/hist_diff_<key>.{dat,svg,png}       histogram of the paired RMSE difference H∞ − EKF
-//                                           per state (2×2 panels)
-//   fig/robust_payload_<key>.{dat,svg,png}  RMSE vs sampled payload mass: scatter and the
+//   fig/box_<M>_<key>.{dat,svg,png}         M per state and estimator, box plots (1×4 panels)
+//   fig/hist_diff_<a>-<b>_<key>.{dat,svg,png}  per comparison a vs b: histogram of the paired
+//                                           difference M(a) − M(b) per state (2×2 panels)
+//   fig/robust_payload_<key>.{dat,svg,png}  M vs sampled payload mass: scatter and the
 //                                           median in 10 equal-width bins (2×2 panels)
 //   fig/robust_delta_a_<key>.{dat,svg,png}  the same against ‖ΔA‖
-//   fig/convergence_<key>.{dat,svg,png}     running Monte Carlo mean of RMSE with its 95 % CI
-//                                           as trials accumulate in trial order (2×2 panels)
-//   fig/series_<key>.{csv,svg,png}          the representative trial (true vs H∞ vs EKF),
-//                                           only for a case with a stored series
+//   fig/convergence_<key>.{dat,svg,png}     running Monte Carlo mean of M with its 95 % CI
+//                                           as trials accumulate in trial order (4 × estimators)
+//   fig/series_<key>.{csv,svg,png}          the representative trial (true state and every
+//                                           estimate), only for a case with a stored series
 //
 // <key> is Case::key. Metric values that are NaN (diverged) are skipped everywhere.
 //
@@ -44,7 +46,7 @@ std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector
 /// Writes `text` to `path` (truncating). Throws std::runtime_error naming the path.
 void write_text(const std::string& path, const std::string& text);
 
-/// The number of equal-width bins of the RMSE-vs-uncertainty figures.
+/// The number of equal-width bins of the metric-vs-uncertainty figures.
 inline constexpr int kRobustnessBins = 10;
 
 }  // namespace hinfmc::reports::detail

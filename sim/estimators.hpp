@@ -7,6 +7,9 @@
 // measurement at the start of the interval; the EKF predicts over the interval and
 // corrects with the measurement at its end (the usual predict/update order).
 //
+// Estimators have no names here: sim/ knows nothing of campaigns; the results vocabulary
+// (vocabulary/estimators.hpp) names them, and study/trial.cpp builds them.
+//
 // Thread safety: an estimator holds its own mutable state; use one per thread.
 #include <string>
 #include <vector>
@@ -22,7 +25,6 @@ class Estimator {
   virtual void step(double t, double rho, const Input& u, const Output& y_now,
                     const Output& y_next) = 0;
   virtual const State& estimate() const = 0;
-  virtual std::string name() const = 0;
 };
 
 /// Polytopic H∞ observer (paper eq. 4, 30): x̂̇ = A(ρ)x̂ + Φ(x̂) + Bu + L(ρ)(y − Cx̂) with
@@ -37,7 +39,6 @@ class HinfObserver final : public Estimator {
   void step(double t, double rho, const Input& u, const Output& y_now,
             const Output& y_next) override;
   const State& estimate() const override { return x_hat_; }
-  std::string name() const override { return "hinf"; }
 
  private:
   NlpvModel model_;
@@ -77,7 +78,6 @@ class ExtendedKalmanFilter final : public Estimator {
   void step(double t, double rho, const Input& u, const Output& y_now,
             const Output& y_next) override;
   const State& estimate() const override { return x_hat_; }
-  std::string name() const override { return "ekf"; }
   const StateMatrix& covariance() const { return P_; }
   /// The linearization F used by the prediction at x̂ and ρ (eq. 32 for Paper).
   StateMatrix jacobian(const State& x_hat, double rho) const;

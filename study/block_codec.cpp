@@ -15,8 +15,8 @@ std::vector<std::uint8_t> encode_block(const std::vector<TrialRecord>& records) 
       for (const auto& values : o.metrics.values) metrics.push_back(values);
       outcomes.push_back({{"estimator", static_cast<int>(o.estimator)},
                           {"metrics", metrics},
-                          {"diverged", o.diverged},
-                          {"diverged_at", o.diverged_at}});
+                          {vocabulary::kDivergedColumn, o.diverged},
+                          {vocabulary::kDivergedAtColumn, o.diverged_at}});
     }
     j.push_back({{"trial", r.trial},
                  {"plant", r.plant},
@@ -54,8 +54,8 @@ std::vector<TrialRecord> decode_block(const std::vector<std::uint8_t>& bytes) {
       outcome.estimator = static_cast<vocabulary::EstimatorId>(o["estimator"].get<int>());
       for (std::size_t m = 0; m < vocabulary::kMetricCount; ++m)
         outcome.metrics.values[m] = o["metrics"][m].get<std::array<double, sim::kStates>>();
-      outcome.diverged = o["diverged"];
-      outcome.diverged_at = o["diverged_at"];
+      outcome.diverged = o[vocabulary::kDivergedColumn];
+      outcome.diverged_at = o[vocabulary::kDivergedAtColumn];
       r.result.outcomes.push_back(outcome);
     }
     r.series = e["series"].get<std::vector<vocabulary::SeriesRow>>();

@@ -6,6 +6,7 @@
 
 #include "study/errors.hpp"
 #include "study/output.hpp"
+#include "study/setting_names.hpp"
 #include "study/toml_reader.hpp"
 
 namespace hinfmc::study {
@@ -13,6 +14,16 @@ namespace hinfmc::study {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+/// A string key naming one value of `table` (default: `fallback`); the file's key and the
+/// table's choices in the message otherwise.
+template <typename Enum, std::size_t N>
+Enum read_choice(TomlReader& reader, const std::string& key, const NameTable<Enum, N>& table,
+                 Enum fallback) {
+  const std::string text = reader.string(key, table.name(fallback));
+  if (const auto value = table.find(text)) return *value;
+  reader.fail(key, "expected " + table.choices());
+}
 
 void read_arm(TomlReader& reader, sim::ArmParameters& arm) {
   arm.link_mass = reader.pair("link_mass", arm.link_mass);
@@ -95,16 +106,8 @@ void read_polytope(TomlReader& reader, std::vector<Eigen::Vector2d>& points,
 }
 
 void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
-  const std::string formulation = reader.string("formulation", "bounded-real");
-  if (formulation == "bounded-real")
-    s.formulation = synthesis::Formulation::BoundedReal;
-  else if (formulation == "paper")
-    s.formulation = synthesis::Formulation::Paper;
-  else
-    reader.fail("formulation", "expected bounded-real or paper");
-  const std::string measure = reader.string("measure", to_string(s.measurement));
-  if (measure != "full" && measure != "angles") reader.fail("measure", "expected full or angles");
-  s.measurement = parse_measurement(measure);
+  s.formulation = read_choice(reader, "formulation", kFormulationNames, s.formulation);
+  s.measurement = read_choice(reader, "measure", kMeasurementNames, s.measurement);
   s.disk = reader.boolean("disk", s.disk);
   s.disk_radius = reader.number("disk_radius", s.disk_radius);
   s.dt = reader.number("dt", s.dt);
@@ -131,13 +134,7 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
 }
 
 void read_ekf(TomlReader& reader, sim::EkfOptions& ekf) {
-  const std::string variant = reader.string("variant", "paper");
-  if (variant == "paper")
-    ekf.variant = sim::EkfVariant::Paper;
-  else if (variant == "consistent")
-    ekf.variant = sim::EkfVariant::Consistent;
-  else
-    reader.fail("variant", "expected paper or consistent");
+  ekf.variant = read_choice(reader, "variant", kEkfVariantNames, ekf.variant);
   for (auto [key, value] :
        {std::pair{"q", &ekf.q}, std::pair{"r", &ekf.r}, std::pair{"p0", &ekf.p0},
         std::pair{"p_max", &ekf.p_max}, std::pair{"clip", &ekf.clip}}) {
@@ -148,25 +145,13 @@ void read_ekf(TomlReader& reader, sim::EkfOptions& ekf) {
 }
 
 void read_uncertainty(TomlReader& reader, UncertaintyModel& u) {
-  const std::string payload = reader.string("payload", "uniform");
-  if (payload == "uniform")
-    u.payload = UncertaintyModel::Payload::Uniform;
-  else if (payload == "normal-truncated")
-    u.payload = UncertaintyModel::Payload::TruncatedNormal;
-  else if (payload == "fixed")
-    u.payload = UncertaintyModel::Payload::Fixed;
-  else
-    reader.fail("payload", "expected uniform, normal-truncated or fixed");
+  u.payload = read_choice(reader, "payload", kPayloadNames, u.payload);
   u.payload_min = reader.number("payload_min", u.payload_min);
   u.payload_max = reader.number("payload_max", u.payload_max);
   u.payload_mean = reader.number("payload_mean", u.payload_mean);
   u.payload_std = reader.number("payload_std", u.payload_std);
   u.delta_a_bound = reader.number("delta_a_bound", u.delta_a_bound);
-  const std::string delta_kind =
-      reader.string("delta_a", u.delta_a_time_varying ? "time-varying" : "constant");
-  if (delta_kind != "constant" && delta_kind != "time-varying")
-    reader.fail("delta_a", "expected constant or time-varying");
-  u.delta_a_time_varying = delta_kind == "time-varying";
+  u.delta_a_time_varying = read_choice(reader, "delta_a", kDeltaAKindNames, u.delta_a_time_varying);
   u.delta_a_frequency = reader.number("delta_a_frequency", u.delta_a_frequency);
   u.link_mass_percent = reader.number("link_mass_percent", u.link_mass_percent);
   u.link_length_percent = reader.number("link_length_percent", u.link_length_percent);
@@ -175,13 +160,8 @@ void read_uncertainty(TomlReader& reader, UncertaintyModel& u) {
 }
 
 void read_simulation(TomlReader& reader, Config& config) {
-  const std::string nlpv = reader.string("nlpv_integrator", "rk4");
-  if (nlpv == "rk4")
-    config.nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
-  else if (nlpv == "euler")
-    config.nlpv_integrator = sim::PlantIntegrator::Euler;
-  else
-    reader.fail("nlpv_integrator", "expected rk4 or euler");
+  config.nlpv_integrator =
+      read_choice(reader, "nlpv_integrator", kPlantIntegratorNames, config.nlpv_integrator);
   const std::string multibody =
       reader.string("multibody_integrator", to_string(config.multibody.integrator));
   try {
@@ -227,15 +207,7 @@ Scenario read_scenario(TomlReader& reader, const std::string& name) {
   s.process_noise = reader.number("process_noise", s.process_noise);
   s.measurement_noise = reader.number("measurement_noise", s.measurement_noise);
   s.phi_gain = reader.number("phi_gain", s.phi_gain);
-  const std::string rho = reader.string("rho", "sine");
-  if (rho == "sine")
-    s.schedule = ScheduleKind::Sine;
-  else if (rho == "constant")
-    s.schedule = ScheduleKind::Constant;
-  else if (rho == "measured")
-    s.schedule = ScheduleKind::Measured;
-  else
-    reader.fail("rho", "expected sine, constant or measured");
+  s.schedule = read_choice(reader, "rho", kScheduleNames, s.schedule);
   s.rho_offset = reader.number("rho_offset", s.rho_offset);
   s.rho_amplitude = reader.number("rho_amplitude", s.rho_amplitude);
   s.rho_frequency = reader.number("rho_frequency", s.rho_frequency);
@@ -274,9 +246,10 @@ void read_campaign(TomlReader& reader, CampaignSettings& c) {
   c.trials = reader.integer("trials", c.trials);
   std::vector<std::string> plant_names;
   for (PlantKind p : c.plants) plant_names.push_back(to_string(p));
-  plant_names = read_names(reader, "plants", plant_names, {"nlpv", "multibody"}, "nlpv, multibody");
+  plant_names = read_names(reader, "plants", plant_names, {"nlpv", "multibody"},
+                           kPlantNames.choices().c_str());
   c.plants.clear();
-  for (const std::string& name : plant_names) c.plants.push_back(parse_plant(name));
+  for (const std::string& name : plant_names) c.plants.push_back(*kPlantNames.find(name));
   c.scenarios = read_names(reader, "scenarios", c.scenarios, {}, "scenario names");
   std::vector<std::string> chosen;
   for (vocabulary::EstimatorId e : c.estimators) chosen.push_back(vocabulary::info(e).name);
@@ -482,9 +455,7 @@ nlohmann::json scenario_json(const Scenario& s) {
     for (Eigen::Index j = 0; j < s.B.cols(); ++j) row.push_back(s.B(i, j));
     B.push_back(row);
   }
-  const char* schedule = s.schedule == ScheduleKind::Sine       ? "sine"
-                         : s.schedule == ScheduleKind::Constant ? "constant"
-                                                                : "measured";
+  const char* schedule = kScheduleNames.name(s.schedule);
   return {{"name", s.name},
           {"duration", s.duration},
           {"dt", s.dt},
@@ -538,7 +509,7 @@ nlohmann::json to_json(const Config& config) {
   j["metrics"] = {{"burn_in", c.burn_in}};
   const SynthesisSettings& s = config.synthesis;
   j["synthesis"] = {
-      {"formulation", synthesis::to_string(s.formulation)},
+      {"formulation", kFormulationNames.name(s.formulation)},
       {"measure", to_string(s.measurement)},
       {"disk", s.disk},
       {"disk_radius", s.disk_radius},
@@ -552,32 +523,27 @@ nlohmann::json to_json(const Config& config) {
       {"Q", s.Q.size() ? nlohmann::json(std::vector<double>(s.Q.data(), s.Q.data() + s.Q.size()))
                        : nlohmann::json(nullptr)}};
   const sim::EkfOptions& e = config.ekf;
-  j["ekf"] = {{"variant", e.variant == sim::EkfVariant::Paper ? "paper" : "consistent"},
+  j["ekf"] = {{"variant", kEkfVariantNames.name(e.variant)},
               {"q", e.q},
               {"r", e.r},
               {"p0", e.p0},
               {"p_max", e.p_max},
               {"clip", e.clip}};
   const UncertaintyModel& u = config.uncertainty;
-  const char* payload = u.payload == UncertaintyModel::Payload::Uniform ? "uniform"
-                        : u.payload == UncertaintyModel::Payload::Fixed ? "fixed"
-                                                                        : "normal-truncated";
-  j["uncertainty"] = {{"payload", payload},
+  j["uncertainty"] = {{"payload", kPayloadNames.name(u.payload)},
                       {"payload_min", u.payload_min},
                       {"payload_max", u.payload_max},
                       {"payload_mean", u.payload_mean},
                       {"payload_std", u.payload_std},
                       {"delta_a_bound", u.delta_a_bound},
-                      {"delta_a", u.delta_a_time_varying ? "time-varying" : "constant"},
+                      {"delta_a", kDeltaAKindNames.name(u.delta_a_time_varying)},
                       {"delta_a_frequency", u.delta_a_frequency},
                       {"link_mass_percent", u.link_mass_percent},
                       {"link_length_percent", u.link_length_percent}};
-  j["simulation"] = {
-      {"nlpv_integrator",
-       config.nlpv_integrator == sim::PlantIntegrator::RungeKutta4 ? "rk4" : "euler"},
-      {"multibody_integrator", sim::to_string(config.multibody.integrator)},
-      {"multibody_accuracy", config.multibody.accuracy},
-      {"divergence_threshold", config.divergence_threshold}};
+  j["simulation"] = {{"nlpv_integrator", kPlantIntegratorNames.name(config.nlpv_integrator)},
+                     {"multibody_integrator", sim::to_string(config.multibody.integrator)},
+                     {"multibody_accuracy", config.multibody.accuracy},
+                     {"divergence_threshold", config.divergence_threshold}};
   nlohmann::json scenarios = nlohmann::json::object();
   for (const Scenario& scenario : config.scenarios)
     scenarios[scenario.name] = scenario_json(scenario);

@@ -4,17 +4,16 @@
 #include <cmath>
 
 #include "study/errors.hpp"
+#include "study/setting_names.hpp"
 
 namespace hinfmc::study {
 
 Measurement parse_measurement(const std::string& text) {
-  if (text == "full") return Measurement::Full;
-  if (text == "angles") return Measurement::Angles;
-  throw InputError("measure '" + text + "': expected full or angles");
+  return kMeasurementNames.parse(text, "measure");
 }
 
 std::string to_string(Measurement measurement) {
-  return measurement == Measurement::Full ? "full" : "angles";
+  return kMeasurementNames.name(measurement);
 }
 
 sim::OutputMatrix output_matrix(Measurement measurement) {

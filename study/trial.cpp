@@ -9,6 +9,7 @@
 #include "sim/arm_closed_form.hpp"
 #include "study/errors.hpp"
 #include "study/random_stream.hpp"
+#include "study/setting_names.hpp"
 
 namespace hinfmc::study {
 
@@ -105,13 +106,11 @@ void UncertaintyModel::validate() const {
 }
 
 PlantKind parse_plant(const std::string& text) {
-  if (text == "nlpv") return PlantKind::Nlpv;
-  if (text == "multibody") return PlantKind::Multibody;
-  throw InputError("plant '" + text + "': expected nlpv or multibody");
+  return kPlantNames.parse(text, "plant");
 }
 
 std::string to_string(PlantKind plant) {
-  return plant == PlantKind::Nlpv ? "nlpv" : "multibody";
+  return kPlantNames.name(plant);
 }
 
 const EstimatorOutcome* TrialResult::outcome(vocabulary::EstimatorId estimator) const {

@@ -85,8 +85,9 @@ TEST_F(CampaignCli, OnlyTheConfiguredEstimatorsAreStoredExportedAndReported) {
   EXPECT_EQ(slurp(path("hinf") + "/tables.csv").find("ekf"), std::string::npos);
   for (const auto& entry : fs::directory_iterator(path("hinf") + "/fig")) {
     EXPECT_EQ(entry.path().filename().string().find("hist_diff"), std::string::npos);
-    if (entry.path().extension() == ".csv" || entry.path().extension() == ".dat")
+    if (entry.path().extension() == ".csv" || entry.path().extension() == ".dat") {
       EXPECT_EQ(slurp(entry.path().string()).find("ekf"), std::string::npos) << entry.path();
+    }
   }
   const std::string series = slurp(path("hinf") + "/fig/series_nlpv_paper-1.csv");
   EXPECT_EQ(series.substr(0, series.find('\n')), "t,x1,x2,x3,x4,hinf_x1,hinf_x2,hinf_x3,hinf_x4");
@@ -304,7 +305,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCampaign{"resume_missing", "{}", "--resume --out {dir}/nothing", "--resume"},
         BadCampaign{"resume_mismatch", "[campaign]\ntrials = 2\nplants = [\"nlpv\"]\nseed = 9\n",
                     "--resume --out {dir}/existing", "different configuration"}),
-    [](const ::testing::TestParamInfo<BadCampaign>& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<BadCampaign>& test) { return std::string(test.param.name); });
 
 TEST_F(CampaignCli, CorruptOrForeignDatabaseOnResumeIsRefusedUntouched) {
   fs::create_directories(path("foreign"));

@@ -125,8 +125,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"linearize --json {dir}/no/such/dir/lin.json", "--json"},
         BadInput{"linearize", "--json"}, BadInput{"frobnicate", "frobnicate"},
         BadInput{"", "subcommand"}),
-    [](const ::testing::TestParamInfo<BadInput>& info) {
-      return "case" + std::to_string(info.index);
+    [](const ::testing::TestParamInfo<BadInput>& test) {
+      return "case" + std::to_string(test.index);
     });
 
 }  // namespace

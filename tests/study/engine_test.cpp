@@ -3,8 +3,6 @@
 // thread count, a trial that throws is a failed record and the run goes on, a failing sink
 // or a stop request ends the run after what was committed; the block plan, resume and shard
 // arithmetic; the MPI codec round trip.
-#include "study/campaign_engine.hpp"
-
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -17,6 +15,7 @@
 
 #include "study/block_codec.hpp"
 #include "study/block_plan.hpp"
+#include "study/campaign_engine.hpp"
 #include "study/errors.hpp"
 
 namespace hinfmc::study {
@@ -28,7 +27,8 @@ const std::vector<CaseLabel> kCases = {{"nlpv", "paper-1"}, {"multibody", "paper
 void fake_trial(const TrialItem& item, int, TrialRecord& record) {
   if ((item.trial + static_cast<std::int64_t>(item.case_index)) % 3 == 0)
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  record.result.payload = 10.0 * static_cast<double>(item.trial) + static_cast<double>(item.case_index);
+  record.result.payload =
+      10.0 * static_cast<double>(item.trial) + static_cast<double>(item.case_index);
   record.result.l2_gain = std::sqrt(static_cast<double>(item.trial) + 0.5);
 }
 
@@ -151,7 +151,8 @@ TEST(Engine, AStopRequestEndsTheRunAfterTheBlocksPushed) {
   int polls = 0;
   EngineOptions options;
   options.stop_requested = [&] { return ++polls == 2; };
-  const EngineSummary summary = run(BlockPlan(pending_trials(0, 10, {}), 2), fake_trial, sink, options);
+  const EngineSummary summary =
+      run(BlockPlan(pending_trials(0, 10, {}), 2), fake_trial, sink, options);
   EXPECT_TRUE(summary.interrupted);
   EXPECT_EQ(summary.blocks_committed, 2);
   EXPECT_EQ(sink.blocks.size(), 2u);
