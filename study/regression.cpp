@@ -1,0 +1,193 @@
+#include "study/regression.hpp"
+
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "study/campaign_summary.hpp"
+#include "study/errors.hpp"
+#include "study/output.hpp"
+#include "study/result_reader.hpp"
+#include "vocabulary/trial_rows.hpp"
+
+namespace hinfmc::study {
+
+namespace {
+
+using OrderedJson = vocabulary::OrderedJson;
+
+/// A baseline row: trial, plant, scenario, status, estimator, state, payload, delta_a_norm,
+/// every metric of the vocabulary, diverged (row_columns() names them).
+constexpr std::size_t kFirstValue = 6;  ///< payload; the values run to the last metric
+constexpr std::size_t kValues = 2 + vocabulary::kMetricCount;
+constexpr std::size_t kDiverged = kFirstValue + kValues;
+
+OrderedJson row_columns() {
+  OrderedJson columns = {"trial",     "plant", "scenario", "status",
+                         "estimator", "state", "payload",  "delta_a_norm"};
+  for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) columns.push_back(m.name);
+  columns.push_back(vocabulary::kDivergedColumn);
+  return columns;
+}
+
+OrderedJson row_json(const vocabulary::TrialRow& r) {
+  OrderedJson row = {r.trial,
+                     r.plant,
+                     r.scenario,
+                     r.status,
+                     r.estimator ? vocabulary::info(*r.estimator).name : "",
+                     r.state,
+                     json_number(r.payload),
+                     json_number(r.delta_a_norm)};
+  for (double v : r.values) row.push_back(json_number(v));
+  row.push_back(r.diverged);
+  return row;
+}
+
+}  // namespace
+
+OrderedJson build_baseline(const std::string& dir) {
+  const ResultReader results = ResultReader::open_directory(dir);
+  const CampaignRecord c = results.campaign();
+  OrderedJson rows = OrderedJson::array();
+  for (const vocabulary::TrialRow& r : results.export_rows()) rows.push_back(row_json(r));
+  const OrderedJson summary = vocabulary::to_json(summarize_campaign(results));
+  return {{"format", kBaselineFormat},
+          {"campaign", {{"name", c.name}, {"seed", c.seed}, {"trials", c.trials}}},
+          {"config", OrderedJson::parse(c.config_json)},
+          {"row_columns", row_columns()},
+          {"rows", rows},
+          {"summary", {{"groups", summary["groups"]}, {"paired", summary["paired"]}}}};
+}
+
+namespace {
+
+/// Collects drift messages.
+class DriftReport {
+ public:
+  DriftReport(double rtol, double atol) : rtol_(rtol), atol_(atol) {}
+  void compare(const std::string& where, const OrderedJson& now, const OrderedJson& then) {
+    if (then.is_null() || now.is_null()) {
+      if (then.is_null() != now.is_null())
+        add(where + ": " + text(then) + " -> " + text(now) + " (defined/undefined changed)");
+      return;
+    }
+    if (then.is_number() && now.is_number()) {
+      const double a = now.get<double>(), b = then.get<double>();
+      const double delta = std::abs(a - b);
+      if (delta > atol_ + rtol_ * std::abs(b)) {
+        std::ostringstream message;
+        message.precision(17);
+        message << where << ": " << b << " -> " << a << " (moved by " << std::showpos << a - b
+                << std::noshowpos;
+        if (b != 0) message << ", relative " << delta / std::abs(b);
+        message << ")";
+        add(message.str());
+      }
+      return;
+    }
+    if (now != then) add(where + ": " + text(then) + " -> " + text(now));
+  }
+  void add(const std::string& message) { messages_.push_back(message); }
+  const std::vector<std::string>& messages() const { return messages_; }
+
+ private:
+  static std::string text(const OrderedJson& j) { return j.is_null() ? "undefined" : j.dump(); }
+  double rtol_, atol_;
+  std::vector<std::string> messages_;
+};
+
+std::string row_key(const OrderedJson& row) {
+  return "trial " + row[0].dump() + " " + row[1].get<std::string>() + "/" +
+         row[2].get<std::string>() +
+         (row[4].get<std::string>().empty()
+              ? ""
+              : " " + row[4].get<std::string>() + " x" + row[5].dump());
+}
+
+/// Names a summary cell. Baselines written before comparisons named their estimators hold
+/// only the comparison of the first two estimators, hinf against ekf.
+std::string group_key(const OrderedJson& g, bool paired) {
+  std::string key = g.at("plant").get<std::string>() + "/" + g.at("scenario").get<std::string>();
+  if (paired)
+    key += " " +
+           g.value("estimator", std::string(vocabulary::info(vocabulary::EstimatorId::Hinf).name)) +
+           "-" +
+           g.value("reference", std::string(vocabulary::info(vocabulary::EstimatorId::Ekf).name));
+  else
+    key += " " + g.at("estimator").get<std::string>();
+  return key + " x" + g.at("state").dump() + " " + g.at("metric").get<std::string>();
+}
+
+void compare_lists(DriftReport& report, const OrderedJson& now, const OrderedJson& then,
+                   const std::string& what, const std::vector<const char*>& fields) {
+  const bool paired = what == "paired";
+  std::map<std::string, const OrderedJson*> index;
+  for (const auto& g : then) index[group_key(g, paired)] = &g;
+  for (const auto& g : now) {
+    const std::string key = group_key(g, paired);
+    const auto found = index.find(key);
+    if (found == index.end()) {
+      report.add(what + " " + key + ": not in the baseline");
+      continue;
+    }
+    for (const char* field : fields)
+      report.compare(what + " " + key + " " + field, g[field], (*found->second)[field]);
+    index.erase(found);
+  }
+  for (const auto& [key, g] : index) report.add(what + " " + key + ": missing from this run");
+}
+
+}  // namespace
+
+OrderedJson read_baseline(const std::string& path) {
+  OrderedJson then;
+  try {
+    then = OrderedJson::parse(read_text_file(path, "baseline file"));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not a JSON baseline (" + std::string(e.what()) + ")");
+  }
+  if (!then.is_object() || then.value("format", "") != kBaselineFormat ||
+      !then["rows"].is_array() || !then.contains("summary"))
+    throw InputError(path + ": not an hinfmc baseline (expected \"format\": \"" + kBaselineFormat +
+                     "\")");
+  return then;
+}
+
+std::vector<std::string> compare_with_baseline(const OrderedJson& now, const OrderedJson& then,
+                                               const Tolerance& tolerance,
+                                               const std::string& baseline_name) {
+  DriftReport report(tolerance.rtol, tolerance.atol);
+  if (now["config"] != then["config"])
+    report.add("configuration: differs from the baseline's (the campaign is not the same)");
+  std::map<std::string, const OrderedJson*> rows;
+  try {
+    for (const auto& row : then["rows"]) rows[row_key(row)] = &row;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(baseline_name + ": malformed rows (" + std::string(e.what()) + ")");
+  }
+  const OrderedJson columns = row_columns();
+  for (const auto& row : now["rows"]) {
+    const std::string key = row_key(row);
+    const auto found = rows.find(key);
+    if (found == rows.end()) {
+      report.add(key + ": not in the baseline");
+      continue;
+    }
+    const OrderedJson& old = *found->second;
+    report.compare(key + " status", row[3], old[3]);
+    for (std::size_t i = kFirstValue; i < kFirstValue + kValues; ++i)
+      report.compare(key + " " + columns[i].get<std::string>(), row[i], old[i]);
+    report.compare(key + " " + columns[kDiverged].get<std::string>(), row[kDiverged],
+                   old[kDiverged]);
+    rows.erase(found);
+  }
+  for (const auto& [key, row] : rows) report.add(key + ": missing from this run");
+  compare_lists(report, now["summary"]["groups"], then["summary"]["groups"], "summary",
+                {"n", "mean", "std", "ci95", "min", "p05", "median", "p95", "max"});
+  compare_lists(report, now["summary"]["paired"], then["summary"]["paired"], "paired",
+                {"n", "mean_diff", "ci95", "win_rate", "wilcoxon_p"});
+  return report.messages();
+}
+
+}  // namespace hinfmc::study
