@@ -19,8 +19,8 @@
 #include "statistics/statistics.hpp"
 #include "synthesis/formulations.hpp"
 #include "synthesis/ipopt_lmi_solver.hpp"
-#include "tests/synthesis/csdp_reference.hpp"
-#include "tests/synthesis/instances.hpp"
+#include "tests/support/csdp_reference.hpp"
+#include "tests/support/instances.hpp"
 
 namespace hinfmc::synthesis {
 namespace {

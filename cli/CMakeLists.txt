@@ -1,5 +1,7 @@
 # cli/: the hinfmc executable — argument parsing, the subcommands and printing. It joins
 # study/ (running and reading campaigns) and reports/ (writing them up).
+# CLI11 is the command line's alone: no library of the installed package links it.
+find_package(CLI11 REQUIRED)
 add_library(hinfmc_cli STATIC
   argument_parsing.cpp
   cli.cpp
@@ -19,3 +21,5 @@ target_link_libraries(hinfmc_cli PUBLIC hinfmc_study hinfmc_reports CLI11::CLI11
 add_executable(hinfmc main.cpp)
 target_link_libraries(hinfmc PRIVATE hinfmc_cli)
 set_target_properties(hinfmc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# Installed as hinfmc::hinfmc; hinfmc_cli is linked into it and not installed.
+install(TARGETS hinfmc EXPORT hinfmcTargets RUNTIME DESTINATION bin)

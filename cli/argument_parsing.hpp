@@ -4,8 +4,11 @@
 // InputError names the option and what was expected ("--payload 'heavy': expected a finite
 // number >= 0").
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <string>
+
+#include "study/errors.hpp"
 
 namespace hinfmc::cli {
 
@@ -13,6 +16,19 @@ double parse_real(const std::string& text, const std::string& option,
                   double minimum = -std::numeric_limits<double>::max());
 std::int64_t parse_integer(const std::string& text, const std::string& option, std::int64_t minimum,
                            std::int64_t maximum);
+/// Runs `action`. An InvalidSetting of a field the command takes as a flag ("out" for
+/// --out, ...) is reported as that flag: "--out '/proc/x': expected a writable directory".
+template <typename Action>
+auto naming_flags(std::initializer_list<const char*> flags, Action&& action) {
+  try {
+    return action();
+  } catch (const study::InvalidSetting& error) {
+    for (const char* flag : flags)
+      if (error.field == flag) throw study::InputError(error.for_origin(std::string("--") + flag));
+    throw;
+  }
+}
+
 /// A seed: an unsigned 64-bit integer written in decimal.
 std::uint64_t parse_seed(const std::string& text, const std::string& option);
 

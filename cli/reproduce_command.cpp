@@ -33,7 +33,8 @@ void run_reproduce(const ReproduceOptions& o) {
   if (!o.threads_text.empty())
     options.threads = static_cast<int>(parse_integer(o.threads_text, "--threads", 1, 1024));
   if (o.out_dir.empty()) throw study::InputError("--out: expected a directory path");
-  vocabulary::ReproductionInput input = study::run_reproduction(options);
+  vocabulary::ReproductionInput input =
+      naming_flags({"out", "trials", "threads"}, [&] { return study::run_reproduction(options); });
   const fs::path out(o.out_dir);
   write_campaign_report((out / study::kFaithfulDir).string());
   write_campaign_report((out / study::kRigorousDir).string());

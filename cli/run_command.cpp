@@ -67,7 +67,8 @@ void run_run(const RunCommandOptions& o) {
 
   const CampaignRunSummary run = [&] {
     try {
-      return run_campaign(config, options);
+      return naming_flags({"out", "threads", "shard", "resume"},
+                          [&] { return run_campaign(config, options); });
     } catch (...) {
       if (show_progress) std::fprintf(stderr, "\n");
       throw;
@@ -107,7 +108,8 @@ struct MergeOptions {
 };
 
 void run_merge(const MergeOptions& o) {
-  const MergeSummary merged = merge_shards(o.inputs, o.out_dir);
+  const MergeSummary merged =
+      naming_flags({"out"}, [&] { return merge_shards(o.inputs, o.out_dir); });
   write_summary(o.out_dir);
   write_campaign_report(o.out_dir);
   std::cout << "merged " << merged.shards << " shards (trials " << merged.first_trial << ".."

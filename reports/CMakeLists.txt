@@ -1,6 +1,6 @@
 # reports/: tables, figures (gnuplot), HTML from the typed results vocabulary; never runs
 # trials and never reads the database (cli/ hands it what study/ read).
-add_library(hinfmc_reports
+add_library(hinfmc_reports STATIC
   campaign_report.cpp
   document.cpp
   gnuplot.cpp
@@ -8,7 +8,7 @@ add_library(hinfmc_reports
   report_tables.cpp
   trial_figure.cpp
 )
-target_include_directories(hinfmc_reports PUBLIC ${PROJECT_SOURCE_DIR})
+hinfmc_library(hinfmc_reports reports)
 find_package(Threads REQUIRED)
 target_link_libraries(hinfmc_reports PUBLIC hinfmc_vocabulary nlohmann_json::nlohmann_json
                                      PRIVATE hinfmc_statistics Threads::Threads)

@@ -2,8 +2,13 @@
 # engine and its store (writer, reader, summary), shard merging and the reproduction study.
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/study/version.hpp @ONLY)
 
-add_library(hinfmc_study
+add_library(hinfmc_study STATIC
+  block_codec.cpp
+  block_plan.cpp
+  block_writer.cpp
+  campaign_engine.cpp
   campaign_runner.cpp
+  campaign_store.cpp
   campaign_summary.cpp
   config.cpp
   design.cpp
@@ -11,6 +16,7 @@ add_library(hinfmc_study
   mpi_context.cpp
   output.cpp
   random_stream.cpp
+  regression.cpp
   reproduction_study.cpp
   result_database.cpp
   result_reader.cpp
@@ -20,8 +26,11 @@ add_library(hinfmc_study
   trial.cpp
   toml_reader.cpp
 )
-target_include_directories(hinfmc_study PUBLIC ${PROJECT_SOURCE_DIR}
-                                               ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# toml_reader.hpp includes toml++, a PRIVATE dependency: it stays out of the installed headers.
+hinfmc_library(hinfmc_study study PRIVATE_HEADERS toml_reader.hpp)
+# The generated study/version.hpp: found in the build tree, installed beside the others.
+target_include_directories(hinfmc_study PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/study/version.hpp DESTINATION include/study)
 target_link_libraries(hinfmc_study
   PUBLIC hinfmc_sim hinfmc_synthesis hinfmc_vocabulary hinfmc_statistics SQLite::SQLite3
          nlohmann_json::nlohmann_json

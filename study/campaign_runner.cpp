@@ -93,11 +93,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   const bool root = mpi.rank() == 0;
 
   // --- Validate everything before any work or any write -------------------------------
-  try {
-    options.validate();
-  } catch (const InvalidSetting& error) {
-    throw InputError(error.for_origin("--" + error.field));
-  }
+  options.validate();
   config.validate();
   std::vector<Scenario> scenarios;
   for (const std::string& name : campaign.scenarios) {
@@ -217,15 +213,15 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   if (!summary.engine.storage_error.empty())
     throw StorageFailure(db_path + ": cannot commit trials (" + summary.engine.storage_error +
                          "); " + std::to_string(committed) +
-                         " trials committed before are intact; fix the cause and continue "
-                         "with --resume");
+                         " trials committed before are intact; fix the cause and resume the "
+                         "campaign");
   summary.outcome = summary.engine.interrupted ? RunOutcome::Interrupted : RunOutcome::Completed;
   if (root && !summary.engine.interrupted) {
     try {
       store->set_finished(utc_now());
     } catch (const std::exception& error) {
       throw StorageFailure(db_path + ": cannot mark the campaign finished (" + error.what() +
-                           "); all trials are committed; run --resume to finish it");
+                           "); all trials are committed; resume the campaign to finish it");
     }
   }
   return summary;

@@ -16,13 +16,16 @@ void prepare_output_directory(const std::string& out_dir) {
   std::error_code error;
   fs::create_directories(dir, error);
   if (error || !fs::is_directory(dir))
-    throw InputError("--out " + out_dir + ": cannot create the directory" +
-                     (error ? " (" + error.message() + ")" : ""));
+    throw InvalidSetting(
+        "out", out_dir,
+        "a directory that can be created" + (error ? " (" + error.message() + ")" : std::string()));
   if (::access(dir.c_str(), W_OK) != 0)
-    throw InputError("--out " + out_dir + ": the directory is not writable");
+    throw InvalidSetting("out", out_dir, "a writable directory");
   const std::string db_path = results_database_path(out_dir);
   if (fs::exists(db_path))
-    throw InputError(db_path + ": already exists; use --resume to continue it or another --out");
+    throw InvalidSetting("out", out_dir,
+                         "a directory without a campaign (" + db_path +
+                             " already exists: resume that campaign or choose another directory)");
 }
 
 std::unique_ptr<ResultStore> create_campaign_store(const std::string& out_dir,
@@ -33,18 +36,19 @@ std::unique_ptr<ResultStore> create_campaign_store(const std::string& out_dir,
 ResumedStore resume_campaign_store(const std::string& out_dir, const CampaignRecord& record) {
   const std::string db_path = results_database_path(out_dir);
   if (!fs::exists(db_path))
-    throw InputError("--resume: " + db_path + " does not exist; nothing to resume");
+    throw InvalidSetting("resume", out_dir,
+                         "a directory holding a campaign (" + db_path + " does not exist)");
   ResumedStore resumed;
   resumed.store = std::make_unique<ResultStore>(ResultStore::open_existing(db_path));
   const ResultReader reader(resumed.store->database());
   const CampaignRecord stored = reader.campaign();
   if (stored.config_json != record.config_json)
-    throw InputError("--resume: " + db_path +
-                     " was run with a different configuration (compare its campaign."
+    throw InputError(db_path +
+                     ": was run with a different configuration (compare its campaign."
                      "config_json with this run's settings); refusing to mix results");
   if (stored.shard_index != record.shard_index || stored.shard_count != record.shard_count)
-    throw InputError("--resume: " + db_path + " holds shard " + std::to_string(stored.shard_index) +
-                     "/" + std::to_string(stored.shard_count) + ", not the requested one");
+    throw InputError(db_path + ": holds shard " + std::to_string(stored.shard_index) + "/" +
+                     std::to_string(stored.shard_count) + ", not the requested one");
   resumed.done = reader.completed_trials();
   return resumed;
 }

@@ -60,7 +60,7 @@ vocabulary::CampaignSummary write_summary(const std::string& dir) {
   const ResultReader results = ResultReader::open_directory(dir);
   vocabulary::CampaignSummary summary = summarize_campaign(results);
   write_file_atomically(dir + "/summary.json", vocabulary::to_json(summary).dump(2) + "\n",
-                        "--out");
+                        "summary");
   return summary;
 }
 

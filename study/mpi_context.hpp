@@ -35,7 +35,7 @@ class MpiContext {
   MpiContext();
   int rank_ = 0;
   int size_ = 1;
-  bool initialized_here_ = false;
+  [[maybe_unused]] bool initialized_here_ = false;  ///< read only when built with MPI
 };
 
 /// Whether this binary was built with MPI support.

@@ -101,12 +101,13 @@ vocabulary::ReproductionInput run_reproduction(const ReproductionOptions& o) {
   const fs::path out(o.out_dir);
   for (const char* sub : {kFaithfulDir, kRigorousDir})
     if (fs::exists(out / sub / "results.sqlite"))
-      throw InputError("--out " + o.out_dir + ": " + (out / sub).string() +
-                       " already holds a campaign; choose another --out");
+      throw InvalidSetting("out", o.out_dir,
+                           "a directory without a reproduction (" + (out / sub).string() +
+                               " already holds a campaign)");
   std::error_code error;
   fs::create_directories(out, error);
   if (error || !fs::is_directory(out))
-    throw InputError("--out " + o.out_dir + ": cannot create the directory");
+    throw InvalidSetting("out", o.out_dir, "a directory that can be created");
 
   const std::int64_t trials = o.trials;
   const std::uint64_t seed = o.seed;

@@ -132,7 +132,7 @@ std::string results_schema_sql() {
 
 std::unique_ptr<Database> create_results_database(const std::string& path) {
   if (std::filesystem::exists(path))
-    throw InputError(path + ": already exists; use --resume to continue it or another --out");
+    throw InputError(path + ": already exists; a new campaign needs a directory without one");
   auto db = std::make_unique<Database>(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   db->exec("PRAGMA synchronous = NORMAL;");
   db->exec("BEGIN");

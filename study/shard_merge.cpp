@@ -21,7 +21,8 @@ MergeSummary merge_shards(const std::vector<std::string>& inputs, const std::str
       throw InputError(inputs[i] + ": its campaign configuration differs from " + inputs[0] +
                        "'s; only shards of one campaign can be merged");
     if (shards[i].finished_at.empty())
-      throw InputError(inputs[i] + ": the shard is unfinished; complete it with --resume first");
+      throw InputError(inputs[i] +
+                       ": the shard is unfinished; resume its run to complete it first");
     for (const auto& [first, end] : ranges)
       if (shards[i].first_trial < end && first < shards[i].end_trial)
         throw InputError(inputs[i] + ": its trials overlap another shard's");
@@ -30,7 +31,7 @@ MergeSummary merge_shards(const std::vector<std::string>& inputs, const std::str
   std::error_code error;
   fs::create_directories(out_dir, error);
   if (error || !fs::is_directory(out_dir))
-    throw InputError("--out " + out_dir + ": cannot create the directory");
+    throw InvalidSetting("out", out_dir, "a directory that can be created");
   MergeSummary summary;
   summary.database = results_database_path(out_dir);
   summary.shards = inputs.size();

@@ -1,6 +1,6 @@
 # synthesis/: LMIs, the Ipopt LMI solver, certificates, SDPA export, Lipschitz estimates.
 # Depends on Eigen, Ipopt and nlohmann_json only (no Simbody, nothing from sim/ or study/).
-add_library(hinfmc_synthesis
+add_library(hinfmc_synthesis STATIC
   certificate.cpp
   formulations.cpp
   ipopt_lmi_solver.cpp
@@ -11,7 +11,7 @@ add_library(hinfmc_synthesis
   sdpa.cpp
   synthesize.cpp
 )
-target_include_directories(hinfmc_synthesis PUBLIC ${PROJECT_SOURCE_DIR})
+hinfmc_library(hinfmc_synthesis synthesis)
 # Ipopt's headers are third-party: SYSTEM keeps their warnings out of the build log.
 target_include_directories(hinfmc_synthesis SYSTEM PRIVATE ${IPOPT_INCLUDE_DIRS})
 target_link_libraries(hinfmc_synthesis

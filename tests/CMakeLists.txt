@@ -7,3 +7,5 @@ add_subdirectory(sim)
 add_subdirectory(synthesis)
 add_subdirectory(study)
 add_subdirectory(reports)
+# The installed package, used from a separate project (find_package(hinfmc)).
+add_subdirectory(package)

@@ -4,7 +4,6 @@ add_executable(synthesis_tests
   lmi_test.cpp
   synthesis_test.cpp
 )
-target_link_libraries(synthesis_tests PRIVATE hinfmc_synthesis hinfmc_csdp GTest::gtest_main)
-target_include_directories(synthesis_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(synthesis_tests PRIVATE hinfmc_synthesis hinfmc_test_support GTest::gtest_main)
 target_compile_definitions(synthesis_tests PRIVATE HINFMC_CSDP_BINARY="/usr/bin/csdp")
 gtest_discover_tests(synthesis_tests DISCOVERY_TIMEOUT 60)

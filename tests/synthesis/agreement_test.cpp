@@ -5,9 +5,9 @@
 #include <cmath>
 #include <string>
 
-#include "csdp_reference.hpp"
-#include "instances.hpp"
 #include "synthesis/synthesize.hpp"
+#include "tests/support/csdp_reference.hpp"
+#include "tests/support/instances.hpp"
 
 namespace hinfmc::synthesis {
 namespace {
@@ -131,8 +131,8 @@ TEST_P(CsdpAgreement, ObjectiveMatchesCsdpAndCertificateHolds) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Instances, CsdpAgreement, ::testing::ValuesIn(instances()),
-                         [](const ::testing::TestParamInfo<Instance>& info) {
-                           std::string name = info.param.name;
+                         [](const ::testing::TestParamInfo<Instance>& test_info) {
+                           std::string name = test_info.param.name;
                            for (char& ch : name) {
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            }

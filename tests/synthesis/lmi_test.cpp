@@ -5,8 +5,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "instances.hpp"
 #include "synthesis/log_det_barrier.hpp"
+#include "tests/support/instances.hpp"
 
 namespace hinfmc::synthesis {
 namespace {

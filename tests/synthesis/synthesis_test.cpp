@@ -11,11 +11,11 @@
 #include <sstream>
 #include <thread>
 
-#include "csdp_reference.hpp"
-#include "instances.hpp"
 #include "synthesis/json.hpp"
 #include "synthesis/sdpa.hpp"
 #include "synthesis/synthesize.hpp"
+#include "tests/support/csdp_reference.hpp"
+#include "tests/support/instances.hpp"
 
 namespace hinfmc::synthesis {
 namespace {
