@@ -15,8 +15,7 @@ add_library(hinfmc_cli STATIC
   trial_command.cpp
 )
 target_include_directories(hinfmc_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hinfmc_cli PUBLIC hinfmc_study hinfmc_reports CLI11::CLI11
-                                 PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(hinfmc_cli PUBLIC hinfmc_study hinfmc_reports CLI11::CLI11)
 
 add_executable(hinfmc main.cpp)
 target_link_libraries(hinfmc PRIVATE hinfmc_cli)

@@ -1,11 +1,7 @@
 // hinfmc regress: compare a campaign with a stored baseline (study/regression.hpp), or
 // record one.
-#include <cmath>
-#include <filesystem>
 #include <iostream>
-#include <map>
 #include <memory>
-#include <sstream>
 
 #include "cli/argument_parsing.hpp"
 #include "cli/commands.hpp"

@@ -25,8 +25,6 @@ using namespace hinfmc::study;
 
 namespace {
 
-namespace fs = std::filesystem;
-
 struct RunCommandOptions {
   std::string campaign_path;
   std::string out_dir;
@@ -85,7 +83,7 @@ void run_run(const RunCommandOptions& o) {
     throw Interrupted();
   }
   write_campaign_report(o.out_dir);
-  if (!o.quiet) std::cout << format_tables(summary);
+  if (!o.quiet) std::cout << format_tables(summary) << "engine: " << run.BriefReport() << "\n";
   std::cout << "campaign " << config.campaign.name << ": " << summary.campaign.trials_stored
             << " trials in " << o.out_dir << "/results.sqlite; summary in " << o.out_dir
             << "/summary.json; report in " << o.out_dir << "/report.html\n";

@@ -168,7 +168,7 @@ void add_trial(CLI::App& app) {
   auto options = std::make_shared<TrialOptions>();
   CLI::App* sub = app.add_subcommand(
       "trial",
-      "Run one seeded trial (H-infinity observer and EKF) and write its series and figure");
+      "Run one seeded trial (the configuration's estimators) and write its series and figure");
   sub->add_option("--scenario", options->scenario,
                   "paper-1 (default), paper-2 or a [scenario.NAME]");
   sub->add_option("--plant", options->plant, kPlantNames.choices() + " (default nlpv)");

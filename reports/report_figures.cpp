@@ -174,8 +174,7 @@ const char* const kScriptHead = "set encoding utf8\nset grid\nset key top right 
 
 double median_of(std::vector<double> values) {
   std::sort(values.begin(), values.end());
-  const std::size_t n = values.size(), m = n / 2;
-  return n % 2 ? values[m] : 0.5 * (values[m - 1] + values[m]);
+  return statistics::quantile_sorted(values, 0.5);
 }
 
 std::size_t skipped_values(const std::vector<TrialValues>& trials) {
@@ -194,17 +193,12 @@ std::string drawn_from(const std::vector<TrialValues>& trials) {
 
 /// "H∞ (red) and EKF (green)": the estimators with their figure colours, for captions.
 std::string colour_legend(const std::vector<EstimatorId>& estimators) {
-  static const std::map<std::string, std::string> kColourNames = {{"#c0392b", "red"},
-                                                                  {"#27ae60", "green"}};
   std::string text;
-  for (std::size_t e = 0; e < estimators.size(); ++e) {
-    const auto name = kColourNames.find(info(estimators[e]).colour);
+  for (std::size_t e = 0; e < estimators.size(); ++e)
     text += std::string(e == 0                       ? ""
                         : e + 1 == estimators.size() ? " and "
                                                      : ", ") +
-            info(estimators[e]).label + " (" +
-            (name == kColourNames.end() ? info(estimators[e]).colour : name->second) + ")";
-  }
+            info(estimators[e]).label + " (" + info(estimators[e]).colour_name + ")";
   return text;
 }
 

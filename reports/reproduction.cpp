@@ -73,6 +73,7 @@ void reproduction_table(Document& doc, const OrderedJson& paper_table,
   for (const auto& row : paper_table["rows"]) {
     const int state = row["state"];
     for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+      if (!row.contains(m.name)) continue;  // a metric the paper does not print
       std::vector<std::string> cells = {"x" + std::to_string(state), m.label};
       for (std::size_t e = 0; e < 2; ++e) {
         const EstimatorId estimator = kPaperColumns[e];
@@ -99,7 +100,7 @@ int count_inside(const OrderedJson& paper_table, const ReproducedSettings& setti
   int inside = 0;
   for (const auto& row : paper_table["rows"])
     for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)
-      for (std::size_t e = 0; e < 2; ++e) {
+      for (std::size_t e = 0; e < 2 && row.contains(m.name); ++e) {
         const vocabulary::GroupCell* g =
             find_group(settings.summary, paper_table["scenario"].get<std::string>(),
                        kPaperColumns[e], row["state"].get<int>(), m.id);

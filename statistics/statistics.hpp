@@ -1,9 +1,9 @@
 #pragma once
 // The statistics library (below study/ and reports/): statistics of DESIGN.md §7 over the
 // per-trial metrics of a campaign: descriptive
-// summaries (n, mean, std, quantiles, 95 % CI of the mean), the paired H∞-vs-EKF
-// comparison on the same trials (mean difference with CI, win rate, Wilcoxon signed-rank
-// test), and streaming moments for the live progress tables.
+// summaries (n, mean, std, quantiles, 95 % CI of the mean), the paired comparison of two
+// estimators on the same trials (mean difference with CI, win rate, Wilcoxon signed-rank
+// test), and streaming moments (the report's running Monte Carlo mean and band).
 //
 // Conventions shared by every function here:
 //  - Pure functions of their arguments: no I/O, no global state, no randomness.

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "study/result_store.hpp"
+#include "study/trial_record.hpp"
 
 namespace hinfmc::study {
 

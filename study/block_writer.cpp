@@ -12,15 +12,23 @@ BlockWriter::~BlockWriter() {
 
 void BlockWriter::push(std::vector<TrialRecord> records) {
   std::unique_lock<std::mutex> lock(mutex_);
-  space_.wait(lock, [this] { return queue_.size() < 2 || !error_.empty(); });
-  if (!error_.empty()) return;
+  space_.wait(lock, [this] { return queue_.size() < 2 || failed_; });
+  if (failed_) return;
   queue_.push_back(std::move(records));
   ready_.notify_one();
 }
 
 bool BlockWriter::failed() {
   std::lock_guard<std::mutex> lock(mutex_);
-  return !error_.empty();
+  return failed_;
+}
+
+void BlockWriter::fail(const std::string& error) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  failed_ = true;
+  error_ = error.empty() ? "the sink failed without a message" : error;
+  queue_.clear();
+  space_.notify_all();
 }
 
 std::string BlockWriter::finish() {
@@ -47,10 +55,10 @@ void BlockWriter::loop() {
       sink_.write_block(records);
       if (committed_) committed_(records);
     } catch (const std::exception& error) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      error_ = error.what();
-      queue_.clear();
-      space_.notify_all();
+      fail(error.what());
+      return;
+    } catch (...) {
+      fail("an exception that is not a std::exception");
       return;
     }
     space_.notify_all();

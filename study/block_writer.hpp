@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "study/result_store.hpp"
+#include "study/trial_record.hpp"
 
 namespace hinfmc::study {
 
@@ -42,6 +42,7 @@ class BlockWriter {
 
  private:
   void loop();
+  void fail(const std::string& error);
 
   ResultSink& sink_;
   std::function<void(const std::vector<TrialRecord>&)> committed_;
@@ -49,7 +50,8 @@ class BlockWriter {
   std::condition_variable ready_, space_;
   std::deque<std::vector<TrialRecord>> queue_;
   bool closing_ = false;
-  std::string error_;
+  bool failed_ = false;
+  std::string error_;  ///< the sink's message when failed_
   std::thread thread_;
 };
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <stdexcept>
 
 #include "study/block_codec.hpp"
 
@@ -60,6 +61,8 @@ std::vector<TrialRecord> compute_block(const std::vector<std::int64_t>& indices,
 EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& cases,
                          const TrialFunction& trial, ResultSink& sink, const EngineOptions& options,
                          const MpiContext& mpi) {
+  if (options.threads < 1)
+    throw std::logic_error("run_trials: EngineOptions::threads must be >= 1");
   const auto start = std::chrono::steady_clock::now();
   EngineSummary summary;
   summary.blocks_planned = plan.blocks();

@@ -1,7 +1,7 @@
 #pragma once
 // The Monte Carlo engine, in the manner of Drake's MonteCarloSimulation: it knows nothing of
-// arms, estimators or SQLite. It is handed the trial indices to run, the cases each index
-// runs on, a trial function and a result sink, and returns a summary.
+// arms, estimators or SQLite (a record's result is opaque to it). It is handed the trial indices to
+// run, the cases each index runs on, a trial function and a result sink, and returns a summary.
 //
 // Algorithm of run_trials(plan, cases, trial, sink, options, mpi):
 //   for each block b of the plan, in order (block b belongs to MPI rank b mod K):
@@ -30,7 +30,7 @@
 #include "study/block_plan.hpp"
 #include "study/block_writer.hpp"
 #include "study/mpi_context.hpp"
-#include "study/result_store.hpp"
+#include "study/trial_record.hpp"
 
 namespace hinfmc::study {
 

@@ -81,7 +81,7 @@ void RunOptions::validate() const {
   if (out_dir.empty()) throw InvalidSetting("out", "", "a directory path");
   if (threads < 0 || threads > 1024)
     throw InvalidSetting("threads", std::to_string(threads), "0 (all cores) to 1024");
-  if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count)
+  if (shard.count < 1 || shard.count > kMaxTrials || shard.index < 0 || shard.index >= shard.count)
     throw InvalidSetting("shard", std::to_string(shard.index) + "/" + std::to_string(shard.count),
                          "i/N with 0 <= i < N");
 }
@@ -95,6 +95,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   // --- Validate everything before any work or any write -------------------------------
   options.validate();
   config.validate();
+  config.validate_for_trials();
   std::vector<Scenario> scenarios;
   for (const std::string& name : campaign.scenarios) {
     Scenario scenario = find_scenario(name, config.scenarios);

@@ -306,7 +306,6 @@ void CampaignSettings::validate() const {
                          "1 <= trials <= " + std::to_string(kMaxTrials));
   if (block_size < 1 || block_size > 100000)
     throw InvalidSetting("block_size", std::to_string(block_size), "1 <= block_size <= 100000");
-  if (!(burn_in >= 0)) throw InvalidSetting("burn_in", setting_text(burn_in), "a time >= 0 s");
   if (plants.empty()) throw InvalidSetting("plants", "[]", "a non-empty list of plants");
   if (scenarios.empty()) throw InvalidSetting("scenarios", "[]", "a non-empty list of scenarios");
   if (estimators.empty())
@@ -338,6 +337,8 @@ void Config::validate() const {
         "polytope.A", std::to_string(user_vertices.size()) + " matrices",
         "one 4x4 matrix per operating point (" + std::to_string(operating_points.size()) + ")");
   validate_part("campaign", [&] { campaign.validate(); });
+  if (!(campaign.burn_in >= 0))
+    throw InvalidSetting("metrics.burn_in", setting_text(campaign.burn_in), "a time >= 0 s");
   validate_part("synthesis", [&] { synthesis.validate(); });
   validate_part("ekf", [&] { validate_ekf(ekf); });
   validate_part("uncertainty", [&] { uncertainty.validate(); });
@@ -354,6 +355,20 @@ void Config::validate() const {
     if (campaign.burn_in >= found.duration)
       throw InvalidSetting("metrics.burn_in", setting_text(campaign.burn_in),
                            "less than scenario " + scenario + "'s duration");
+  }
+}
+
+void Config::validate_for_trials() const {
+  if (operating_points.size() != 2)
+    throw InvalidSetting("polytope.operating_points",
+                         std::to_string(operating_points.size()) + " points",
+                         "exactly 2 points for trials (ρ(t) schedules two vertices)");
+  for (const std::string& name : campaign.scenarios) {
+    const Scenario scenario = find_scenario(name, scenarios);
+    if (std::abs(synthesis.dt - scenario.dt) > 1e-12)
+      throw InvalidSetting("scenario." + name + ".dt", setting_text(scenario.dt),
+                           "the [synthesis] dt = " + setting_text(synthesis.dt) +
+                               " the observer gains are certified for");
   }
 }
 

@@ -90,6 +90,10 @@ struct Config {
   /// Checks every setting, whoever built them: InvalidSetting naming the field by its
   /// table and key ("synthesis.dt", "scenario.heavy.duration", "campaign.scenarios").
   void validate() const;
+  /// What trials need beyond validate(): exactly two operating points (ρ(t) schedules two
+  /// vertices) and every campaign scenario stepping at the Δt the gains are certified for.
+  /// InvalidSetting naming the field. Checked by run_campaign() before any design.
+  void validate_for_trials() const;
 };
 
 /// The EKF's settings (sim::EkfOptions): InvalidSetting naming the field.

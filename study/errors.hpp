@@ -25,7 +25,7 @@ struct InvalidSetting : InputError {
         field(std::move(field_name)),
         value(std::move(given)),
         expected(std::move(what_was_expected)) {}
-  /// "<origin> = '<value>': expected <expected>", e.g. origin "--scenario".
+  /// "<origin> '<value>': expected <expected>", e.g. origin "--scenario".
   std::string for_origin(const std::string& origin) const {
     return origin + " '" + value + "': expected " + expected;
   }

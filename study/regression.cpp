@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "study/campaign_summary.hpp"
 #include "study/errors.hpp"
@@ -97,12 +98,21 @@ class DriftReport {
   std::vector<std::string> messages_;
 };
 
+/// Names a row; nlohmann::json::exception when it is not a row of row_columns().
 std::string row_key(const OrderedJson& row) {
-  return "trial " + row[0].dump() + " " + row[1].get<std::string>() + "/" +
-         row[2].get<std::string>() +
-         (row[4].get<std::string>().empty()
+  if (!row.is_array() || row.size() != row_columns().size())
+    throw std::out_of_range("a row of " + std::to_string(row_columns().size()) +
+                            " values was expected, got " + row.dump().substr(0, 80));
+  return "trial " + row.at(0).dump() + " " + row.at(1).get<std::string>() + "/" +
+         row.at(2).get<std::string>() +
+         (row.at(4).get<std::string>().empty()
               ? ""
-              : " " + row[4].get<std::string>() + " x" + row[5].dump());
+              : " " + row.at(4).get<std::string>() + " x" + row.at(5).dump());
+}
+
+/// A cell's field, null when absent (a baseline may lack a field this version writes).
+OrderedJson field_of(const OrderedJson& cell, const char* field) {
+  return cell.is_object() && cell.contains(field) ? cell.at(field) : OrderedJson();
 }
 
 /// Names a summary cell. Baselines written before comparisons named their estimators hold
@@ -132,10 +142,43 @@ void compare_lists(DriftReport& report, const OrderedJson& now, const OrderedJso
       continue;
     }
     for (const char* field : fields)
-      report.compare(what + " " + key + " " + field, g[field], (*found->second)[field]);
+      report.compare(what + " " + key + " " + field, field_of(g, field),
+                     field_of(*found->second, field));
     index.erase(found);
   }
   for (const auto& [key, g] : index) report.add(what + " " + key + ": missing from this run");
+}
+
+/// compare_with_baseline() on a baseline whose shape it checks as it reads.
+std::vector<std::string> compare_checked(const OrderedJson& now, const OrderedJson& then,
+                                         const Tolerance& tolerance) {
+  DriftReport report(tolerance.rtol, tolerance.atol);
+  if (now.at("config") != then.at("config"))
+    report.add("configuration: differs from the baseline's (the campaign is not the same)");
+  std::map<std::string, const OrderedJson*> rows;
+  for (const auto& row : then.at("rows")) rows[row_key(row)] = &row;
+  const OrderedJson columns = row_columns();
+  for (const auto& row : now["rows"]) {
+    const std::string key = row_key(row);
+    const auto found = rows.find(key);
+    if (found == rows.end()) {
+      report.add(key + ": not in the baseline");
+      continue;
+    }
+    const OrderedJson& old = *found->second;
+    report.compare(key + " status", row.at(3), old.at(3));
+    for (std::size_t i = kFirstValue; i < kFirstValue + kValues; ++i)
+      report.compare(key + " " + columns[i].get<std::string>(), row.at(i), old.at(i));
+    report.compare(key + " " + columns[kDiverged].get<std::string>(), row.at(kDiverged),
+                   old.at(kDiverged));
+    rows.erase(found);
+  }
+  for (const auto& [key, row] : rows) report.add(key + ": missing from this run");
+  compare_lists(report, now["summary"]["groups"], then.at("summary").at("groups"), "summary",
+                {"n", "mean", "std", "ci95", "min", "p05", "median", "p95", "max"});
+  compare_lists(report, now["summary"]["paired"], then.at("summary").at("paired"), "paired",
+                {"n", "mean_diff", "ci95", "win_rate", "wilcoxon_p"});
+  return report.messages();
 }
 
 }  // namespace
@@ -147,8 +190,11 @@ OrderedJson read_baseline(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not a JSON baseline (" + std::string(e.what()) + ")");
   }
-  if (!then.is_object() || then.value("format", "") != kBaselineFormat ||
-      !then["rows"].is_array() || !then.contains("summary"))
+  if (!then.is_object() || then.value("format", "") != kBaselineFormat || !then.contains("rows") ||
+      !then["rows"].is_array() || !then.contains("summary") || !then["summary"].is_object() ||
+      !then["summary"].contains("groups") || !then["summary"]["groups"].is_array() ||
+      !then["summary"].contains("paired") || !then["summary"]["paired"].is_array() ||
+      !then.contains("config"))
     throw InputError(path + ": not an hinfmc baseline (expected \"format\": \"" + kBaselineFormat +
                      "\")");
   return then;
@@ -157,37 +203,14 @@ OrderedJson read_baseline(const std::string& path) {
 std::vector<std::string> compare_with_baseline(const OrderedJson& now, const OrderedJson& then,
                                                const Tolerance& tolerance,
                                                const std::string& baseline_name) {
-  DriftReport report(tolerance.rtol, tolerance.atol);
-  if (now["config"] != then["config"])
-    report.add("configuration: differs from the baseline's (the campaign is not the same)");
-  std::map<std::string, const OrderedJson*> rows;
+  // Every read of the baseline is checked (at(), row_key()): a malformed one is bad input.
   try {
-    for (const auto& row : then["rows"]) rows[row_key(row)] = &row;
+    return compare_checked(now, then, tolerance);
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(baseline_name + ": malformed rows (" + std::string(e.what()) + ")");
+    throw InputError(baseline_name + ": malformed baseline (" + std::string(e.what()) + ")");
+  } catch (const std::out_of_range& e) {
+    throw InputError(baseline_name + ": malformed baseline (" + std::string(e.what()) + ")");
   }
-  const OrderedJson columns = row_columns();
-  for (const auto& row : now["rows"]) {
-    const std::string key = row_key(row);
-    const auto found = rows.find(key);
-    if (found == rows.end()) {
-      report.add(key + ": not in the baseline");
-      continue;
-    }
-    const OrderedJson& old = *found->second;
-    report.compare(key + " status", row[3], old[3]);
-    for (std::size_t i = kFirstValue; i < kFirstValue + kValues; ++i)
-      report.compare(key + " " + columns[i].get<std::string>(), row[i], old[i]);
-    report.compare(key + " " + columns[kDiverged].get<std::string>(), row[kDiverged],
-                   old[kDiverged]);
-    rows.erase(found);
-  }
-  for (const auto& [key, row] : rows) report.add(key + ": missing from this run");
-  compare_lists(report, now["summary"]["groups"], then["summary"]["groups"], "summary",
-                {"n", "mean", "std", "ci95", "min", "p05", "median", "p95", "max"});
-  compare_lists(report, now["summary"]["paired"], then["summary"]["paired"], "paired",
-                {"n", "mean_diff", "ci95", "win_rate", "wilcoxon_p"});
-  return report.messages();
 }
 
 }  // namespace hinfmc::study

@@ -88,7 +88,7 @@ double max_gain_norm(const synthesis::SynthesisResult& result) {
 }  // namespace
 
 void ReproductionOptions::validate() const {
-  if (out_dir.empty()) throw InvalidSetting("out_dir", "", "a directory path");
+  if (out_dir.empty()) throw InvalidSetting("out", "", "a directory path");
   if (trials < 2 || trials > 1000000)
     throw InvalidSetting("trials", std::to_string(trials), "an integer in [2, 1000000]");
   if (threads < 0 || threads > 1024)

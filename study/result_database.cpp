@@ -5,6 +5,7 @@
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <vector>
 
 #include "vocabulary/metrics.hpp"
 #include "vocabulary/series.hpp"
@@ -15,6 +16,26 @@ namespace {
 
 constexpr int kApplicationId = 0x48494e46;  // "HINF"
 constexpr int kSchemaVersion = 1;
+
+/// The result columns this build's vocabulary gives the metrics and series tables.
+std::vector<std::string> expected_columns(const std::string& table) {
+  if (table == "metrics") {
+    std::vector<std::string> columns{"trial", "plant", "scenario", "estimator", "state"};
+    for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) columns.push_back(m.name);
+    columns.push_back(vocabulary::kDivergedColumn);
+    columns.push_back(vocabulary::kDivergedAtColumn);
+    return columns;
+  }
+  std::vector<std::string> columns{"plant", "scenario", "trial", "k"};
+  for (const std::string& c : vocabulary::series_columns()) columns.push_back(c);
+  return columns;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& n : names) text += (text.empty() ? "" : ", ") + n;
+  return text;
+}
 
 std::int64_t pragma_integer(Database& db, const char* pragma) {
   Statement s(db, pragma);
@@ -58,6 +79,18 @@ void validate_database(Database& db) {
     check = e.what();
   }
   if (check != "ok") throw InputError(path + ": corrupt database (" + check + ")");
+  // The result columns follow the vocabulary: a database written by a build with other
+  // metrics or estimators is refused here, before any read or write relies on them.
+  for (const char* table : {"metrics", "series"}) {
+    Statement info(db, (std::string("PRAGMA table_info(") + table + ")").c_str());
+    std::vector<std::string> stored;
+    while (info.step()) stored.push_back(info.text(1));
+    const std::vector<std::string> expected = expected_columns(table);
+    if (stored != expected)
+      throw InputError(path + ": its " + table + " table has the columns (" + joined(stored) +
+                       "), this build of hinfmc expects (" + joined(expected) +
+                       "); it was written with another results vocabulary");
+  }
   Statement count(db, "SELECT COUNT(*) FROM campaign");
   if (!count.step() || count.integer(0) != 1)
     throw InputError(path + ": corrupt database (expected one campaign row)");

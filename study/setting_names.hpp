@@ -43,7 +43,7 @@ class NameTable {
   /// The value named `text`; InvalidSetting(field, text, "a or b") otherwise.
   Enum parse(const std::string& text, const std::string& field) const {
     if (const auto value = find(text)) return *value;
-    throw InvalidSetting(field, "'" + text + "'", choices());
+    throw InvalidSetting(field, text, choices());
   }
   /// "a, b or c".
   std::string choices() const {

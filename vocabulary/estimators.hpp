@@ -23,13 +23,14 @@ struct EstimatorInfo {
   const char* latex;        ///< for tables.tex ("$H_\\infty$")
   const char* gnuplot;      ///< for gnuplot's enhanced text ("H_{/Symbol \\245}")
   const char* colour;       ///< figure colour, "#rrggbb"
+  const char* colour_name;  ///< the same colour in words, for captions ("red")
   const char* description;  ///< one line for help texts and reports
 };
 
 inline constexpr std::array<EstimatorInfo, 2> kEstimators{{
-    {EstimatorId::Hinf, "hinf", "H∞", "$H_\\infty$", "H_{/Symbol \\245}", "#c0392b",
+    {EstimatorId::Hinf, "hinf", "H∞", "$H_\\infty$", "H_{/Symbol \\245}", "#c0392b", "red",
      "polytopic H∞ observer with certified LMI gains (paper eq. 4, 30)"},
-    {EstimatorId::Ekf, "ekf", "EKF", "EKF", "EKF", "#27ae60",
+    {EstimatorId::Ekf, "ekf", "EKF", "EKF", "EKF", "#27ae60", "green",
      "extended Kalman filter of the paper's §3.5 (variant in [ekf])"},
 }};
 inline constexpr std::size_t kEstimatorCount = kEstimators.size();

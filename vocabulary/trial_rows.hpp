@@ -18,7 +18,7 @@ struct TrialRow {
   std::string plant, scenario;
   std::string status;                    ///< "ok" or "failed"
   double payload = 0, delta_a_norm = 0;  ///< the trial's sampled uncertainty (kg, ‖ΔA₀‖₂)
-  double l2_gain = 0;  ///< empirical L2 gain of the first estimator, NaN unless x̂₀ = x₀
+  double l2_gain = 0;  ///< empirical L2 gain of the H∞ observer, NaN unless it ran and x̂₀ = x₀
   std::optional<EstimatorId> estimator;  ///< absent for a failed trial
   std::int64_t state = 0;                ///< 1..4; 0 for a failed trial
   PerMetric<double> values{};            ///< NaN where undefined (diverged)

@@ -52,8 +52,24 @@ TEST_P(RegressCli, UnchangedTreeMatchesTheStoredBaseline) {
   // Bad input: exit 2 with one line.
   std::ofstream((dir_ / "junk.json").string()) << "{ not json";
   std::ofstream((dir_ / "other.json").string()) << "{\"format\": \"something-else\"}";
+  // Baselines of the right format but the wrong shape: a short row, an empty summary cell,
+  // a summary that is not an object, no configuration.
+  auto malformed = [&](const std::string& name, auto&& change) {
+    auto json = nlohmann::ordered_json::parse(slurp(baseline()));
+    change(json);
+    std::ofstream((dir_ / name).string()) << json.dump();
+    return "regress " + out + " --baseline " + (dir_ / name).string();
+  };
+  const std::string short_row = malformed("short.json", [](auto& j) {
+    j["rows"][2] = nlohmann::ordered_json::array({1, 2});
+  });
+  const std::string empty_cell = malformed(
+      "cell.json", [](auto& j) { j["summary"]["groups"][0] = nlohmann::ordered_json::object(); });
+  const std::string scalar_summary = malformed("scalar.json", [](auto& j) { j["summary"] = 3; });
+  const std::string no_config = malformed("noconfig.json", [](auto& j) { j.erase("config"); });
   for (const std::string& arguments :
-       {"regress " + out + " --baseline " + (dir_ / "missing.json").string(),
+       {short_row, empty_cell, scalar_summary, no_config,
+        "regress " + out + " --baseline " + (dir_ / "missing.json").string(),
         "regress " + out + " --baseline " + (dir_ / "junk.json").string(),
         "regress " + out + " --baseline " + (dir_ / "other.json").string(),
         "regress " + out + " --baseline " + baseline() + " --rtol -1",
