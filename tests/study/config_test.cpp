@@ -70,6 +70,55 @@ TEST(Config, ExampleCampaignFileParsesWithEveryTable) {
   EXPECT_EQ(config.campaign.burn_in, 0.5);
 }
 
+TEST(Config, SettingsBuiltInCodeValidateThemselvesNamingTheField) {
+  EXPECT_NO_THROW(default_config().validate());
+  auto field_of = [](const Config& config) {
+    try {
+      config.validate();
+    } catch (const InvalidSetting& error) {
+      return error.field;
+    }
+    return std::string("(valid)");
+  };
+  Config c = default_config();
+  c.synthesis.dt = 0;
+  EXPECT_EQ(field_of(c), "synthesis.dt");
+  c = default_config();
+  c.campaign.estimators.clear();
+  EXPECT_EQ(field_of(c), "campaign.estimators");
+  c = default_config();
+  c.campaign.estimators = {vocabulary::EstimatorId::Ekf, vocabulary::EstimatorId::Ekf};
+  EXPECT_EQ(field_of(c), "campaign.estimators");
+  c = default_config();
+  c.campaign.scenarios = {"paper-9"};
+  EXPECT_EQ(field_of(c), "campaign.scenarios");
+  c = default_config();
+  c.uncertainty.payload_max = -1;
+  EXPECT_EQ(field_of(c), "uncertainty.payload_max");
+  c = default_config();
+  c.ekf.q = 0;
+  EXPECT_EQ(field_of(c), "ekf.q");
+  c = default_config();
+  c.campaign.burn_in = 20;
+  EXPECT_EQ(field_of(c), "metrics.burn_in");
+  c = default_config();
+  Scenario fast = paper_scenario(1);
+  fast.name = "fast";
+  fast.dt = 0.02;
+  c.scenarios = {fast};
+  c.campaign.scenarios = {"fast"};
+  EXPECT_EQ(field_of(c), "(valid)");
+  try {
+    c.validate_for_trials();
+    ADD_FAILURE() << "a scenario dt other than the synthesis dt passed";
+  } catch (const InvalidSetting& error) {
+    EXPECT_EQ(error.field, "scenario.fast.dt");
+  }
+  // Through the reader the same check names the file, the table and the key.
+  EXPECT_EQ(message_of("[synthesis]\ndt = 0\n"),
+            "test.toml: [synthesis] dt = 0: expected 0 < dt <= 1 s");
+}
+
 TEST(Config, MissingFileIsAnInputError) {
   EXPECT_THROW(load_config("/nonexistent/arm.toml"), InputError);
 }
