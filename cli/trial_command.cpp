@@ -93,7 +93,8 @@ void run_trial_command(const TrialOptions& options) {
   require_writable_file(dir + "/trial.json", "--out");
 
   const DesignedObserver observer =
-      design_observer(config, config.synthesis.measurement, scenario.phi_gain);
+      runs_hinf(config) ? design_observer(config, config.synthesis.measurement, scenario.phi_gain)
+                        : vertices_only(config);
   const TrialSetup setup = make_trial_setup(config, scenario, plant, observer);
   TrialWorkspace workspace{sim::Arm(config.arm)};
 
@@ -130,7 +131,7 @@ void run_trial_command(const TrialOptions& options) {
   out["trial_index"] = 0;
   out["payload"] = result.payload;
   out["delta_a_norm"] = result.delta_a_norm;
-  out["gamma"] = observer.gamma;
+  out["gamma"] = runs_hinf(config) ? Json(observer.gamma) : Json(nullptr);
   out["L_f"] = observer.L_f;
   out["measure"] = to_string(config.synthesis.measurement);
   out["ekf_variant"] = kEkfVariantNames.name(config.ekf.variant);

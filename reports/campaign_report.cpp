@@ -136,7 +136,9 @@ void design_section(Document& doc, const ReportInput& input) {
       t.rows.push_back({significant(d.phi_gain), d.formulation, significant(d.gamma, 6),
                         d.certified ? "true" : "false"});
     if (t.rows.empty())
-      doc.paragraph("The summary lists no design either.");
+      doc.paragraph(
+          "The summary lists no design either: no LMI was solved for this campaign (its "
+          "estimators do not include the H∞ observer, or the design was not stored).");
     else
       doc.table(std::move(t));
     return;

@@ -138,16 +138,21 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   }
 
   // --- Design once per distinct Φ gain (Ipopt runs serialized inside) --------------------
+  // A campaign without the H∞ observer solves no LMI (its trials need only the vertices).
   std::map<double, DesignedObserver> designs;
-  for (const Scenario& scenario : scenarios)
-    if (!designs.count(scenario.phi_gain))
-      designs.emplace(scenario.phi_gain,
-                      design_observer(config, config.synthesis.measurement, scenario.phi_gain));
+  const DesignedObserver no_gains = vertices_only(config);
+  if (runs_hinf(config))
+    for (const Scenario& scenario : scenarios)
+      if (!designs.count(scenario.phi_gain))
+        designs.emplace(scenario.phi_gain,
+                        design_observer(config, config.synthesis.measurement, scenario.phi_gain));
   std::vector<TrialSetup> setups;
   std::vector<CaseLabel> cases;
   for (PlantKind plant : campaign.plants)
     for (const Scenario& scenario : scenarios) {
-      setups.push_back(make_trial_setup(config, scenario, plant, designs.at(scenario.phi_gain)));
+      const auto design = designs.find(scenario.phi_gain);
+      setups.push_back(make_trial_setup(config, scenario, plant,
+                                        design == designs.end() ? no_gains : design->second));
       cases.push_back({to_string(plant), scenario.name});
     }
 

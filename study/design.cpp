@@ -1,6 +1,7 @@
 #include "study/design.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 #include "sim/arm.hpp"
@@ -153,6 +154,17 @@ DesignedObserver design_observer(const Config& config, Measurement measurement, 
   designed.L2 = result.gains()[std::min<std::size_t>(1, result.gains().size() - 1)];
   designed.gamma = result.gamma;
   return designed;
+}
+
+DesignedObserver vertices_only(const Config& config) {
+  DesignedObserver observer;
+  for (const sim::StateMatrix& A : nominal_vertices(config)) observer.result.problem.A.push_back(A);
+  return observer;
+}
+
+bool runs_hinf(const Config& config) {
+  const auto& e = config.campaign.estimators;
+  return std::find(e.begin(), e.end(), vocabulary::EstimatorId::Hinf) != e.end();
 }
 
 TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, PlantKind plant,

@@ -45,6 +45,13 @@ synthesis::SynthesisProblem make_problem(const Config& config, Measurement measu
 /// not certified (infeasible, unbounded, iteration limit, ...), InputError when malformed.
 DesignedObserver design_observer(const Config& config, Measurement measurement, double phi_gain);
 
+/// For trials that do not run the H∞ observer: no LMI is solved; the result holds only the
+/// nominal vertices (the matrices a design would certify), the gains stay empty.
+DesignedObserver vertices_only(const Config& config);
+
+/// Whether `config`'s campaign runs the H∞ observer (and so needs certified gains).
+bool runs_hinf(const Config& config);
+
 /// Everything a trial of `scenario` on `plant` needs from the configuration and the design.
 TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, PlantKind plant,
                             const DesignedObserver& observer);

@@ -89,6 +89,25 @@ TEST_F(CampaignCli, OnlyTheConfiguredEstimatorsAreStoredExportedAndReported) {
       EXPECT_EQ(slurp(entry.path().string()).find("ekf"), std::string::npos) << entry.path();
     }
   }
+  // An EKF-only campaign solves no LMI: its EKF rows equal the two-estimator run's, and it
+  // runs where the H∞ design is infeasible (angles only with L_f = 1.289), which exits 3 with H∞.
+  const std::string ekf_only =
+      run_and_export("run " + write("ekf.toml", base + "estimators = [\"ekf\"]\n") + " --out " +
+                         path("ekf") + " --quiet",
+                     path("ekf"));
+  std::istringstream ekf_lines(ekf_only);
+  std::getline(ekf_lines, line);
+  while (std::getline(ekf_lines, line)) EXPECT_NE(both.find("\n" + line + "\n"), std::string::npos);
+  const std::string infeasible = "[synthesis]\nmeasure = \"angles\"\nL_f = 1.289\n";
+  EXPECT_EQ(run_hinfmc("run " + write("inf.toml", base + infeasible) + " --out " + path("inf") +
+                       " --quiet")
+                .exit_code,
+            3);
+  EXPECT_EQ(
+      run_hinfmc("run " + write("inf_ekf.toml", base + "estimators = [\"ekf\"]\n" + infeasible) +
+                 " --out " + path("inf_ekf") + " --quiet")
+          .exit_code,
+      0);
   const std::string series = slurp(path("hinf") + "/fig/series_nlpv_paper-1.csv");
   EXPECT_EQ(series.substr(0, series.find('\n')), "t,x1,x2,x3,x4,hinf_x1,hinf_x2,hinf_x3,hinf_x4");
 }
