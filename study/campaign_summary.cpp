@@ -35,7 +35,8 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
                                 d.value("certified", false)});
 
   const auto comparisons = vocabulary::comparisons_of(info.estimators);
-  for (const vocabulary::Case& where : results.cases()) {
+  const std::vector<vocabulary::Case> cases = results.cases();
+  for (const vocabulary::Case& where : cases) {
     for (vocabulary::EstimatorId estimator : info.estimators)
       for (int state = 1; state <= sim::kStates; ++state)
         for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)
@@ -52,7 +53,7 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   }
   summary.failed_trials = results.failed_trials();
   summary.failure_reasons = results.failure_reasons();
-  summary.diverged = results.divergence_counts(info.estimators);
+  summary.diverged = results.divergence_counts(cases, info.estimators);
   return summary;
 }
 

@@ -246,16 +246,15 @@ void read_campaign(TomlReader& reader, CampaignSettings& c) {
   c.trials = reader.integer("trials", c.trials);
   std::vector<std::string> plant_names;
   for (PlantKind p : c.plants) plant_names.push_back(to_string(p));
-  plant_names = read_names(reader, "plants", plant_names, {"nlpv", "multibody"},
-                           kPlantNames.choices().c_str());
+  plant_names =
+      read_names(reader, "plants", plant_names, kPlantNames.names(), kPlantNames.choices().c_str());
   c.plants.clear();
   for (const std::string& name : plant_names) c.plants.push_back(*kPlantNames.find(name));
   c.scenarios = read_names(reader, "scenarios", c.scenarios, {}, "scenario names");
-  std::vector<std::string> chosen;
-  for (vocabulary::EstimatorId e : c.estimators) chosen.push_back(vocabulary::info(e).name);
-  std::vector<std::string> allowed;
-  for (const vocabulary::EstimatorInfo& e : vocabulary::kEstimators) allowed.push_back(e.name);
-  chosen = read_names(reader, "estimators", chosen, allowed, vocabulary::estimator_names().c_str());
+  std::vector<std::string> chosen = vocabulary::names_of(c.estimators);
+  chosen =
+      read_names(reader, "estimators", chosen, vocabulary::names_of(vocabulary::all_estimators()),
+                 vocabulary::estimator_names().c_str());
   c.estimators.clear();
   for (const std::string& name : chosen) c.estimators.push_back(*vocabulary::find_estimator(name));
   c.block_size = reader.integer("block_size", c.block_size);
@@ -267,12 +266,6 @@ void read_metrics(TomlReader& reader, CampaignSettings& c) {
   c.burn_in = reader.number("burn_in", c.burn_in);
   if (c.burn_in < 0) reader.fail("burn_in", "expected a time >= 0 s");
   reader.reject_unknown_keys();
-}
-
-std::vector<std::string> estimator_names(const std::vector<vocabulary::EstimatorId>& estimators) {
-  std::vector<std::string> names;
-  for (vocabulary::EstimatorId e : estimators) names.push_back(vocabulary::info(e).name);
-  return names;
 }
 
 }  // namespace
@@ -519,7 +512,7 @@ nlohmann::json to_json(const Config& config) {
                    {"trials", c.trials},
                    {"plants", plants},
                    {"scenarios", c.scenarios},
-                   {"estimators", estimator_names(c.estimators)},
+                   {"estimators", vocabulary::names_of(c.estimators)},
                    {"block_size", c.block_size}};
   j["metrics"] = {{"burn_in", c.burn_in}};
   const SynthesisSettings& s = config.synthesis;

@@ -22,6 +22,7 @@ using OrderedJson = vocabulary::OrderedJson;
 constexpr std::size_t kFirstValue = 6;  ///< payload; the values run to the last metric
 constexpr std::size_t kValues = 2 + vocabulary::kMetricCount;
 constexpr std::size_t kDiverged = kFirstValue + kValues;
+constexpr std::size_t kRowWidth = kDiverged + 1;  ///< row_columns().size()
 
 OrderedJson row_columns() {
   OrderedJson columns = {"trial",     "plant", "scenario", "status",
@@ -100,9 +101,9 @@ class DriftReport {
 
 /// Names a row; nlohmann::json::exception when it is not a row of row_columns().
 std::string row_key(const OrderedJson& row) {
-  if (!row.is_array() || row.size() != row_columns().size())
-    throw std::out_of_range("a row of " + std::to_string(row_columns().size()) +
-                            " values was expected, got " + row.dump().substr(0, 80));
+  if (!row.is_array() || row.size() != kRowWidth)
+    throw std::out_of_range("a row of " + std::to_string(kRowWidth) + " values was expected, got " +
+                            row.dump().substr(0, 80));
   return "trial " + row.at(0).dump() + " " + row.at(1).get<std::string>() + "/" +
          row.at(2).get<std::string>() +
          (row.at(4).get<std::string>().empty()

@@ -104,13 +104,13 @@ std::vector<vocabulary::FailureReason> ResultReader::failure_reasons() const {
 }
 
 std::vector<vocabulary::DivergenceCount> ResultReader::divergence_counts(
-    const std::vector<EstimatorId>& estimators) const {
+    const std::vector<vocabulary::Case>& cases, const std::vector<EstimatorId>& estimators) const {
   Statement s(*db_, (std::string("SELECT COUNT(DISTINCT trial) FROM metrics WHERE plant = ? AND "
                                  "scenario = ? AND estimator = ? AND ") +
                      vocabulary::kDivergedColumn + " = 1")
                         .c_str());
   std::vector<vocabulary::DivergenceCount> list;
-  for (const vocabulary::Case& c : cases())
+  for (const vocabulary::Case& c : cases)
     for (EstimatorId e : estimators) {
       s.bind(1, c.plant);
       s.bind(2, c.scenario);

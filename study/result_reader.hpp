@@ -36,6 +36,7 @@ class ResultReader {
   std::vector<vocabulary::FailureReason> failure_reasons() const;
   /// Per case and estimator (in the order given), the trials in which it diverged.
   std::vector<vocabulary::DivergenceCount> divergence_counts(
+      const std::vector<vocabulary::Case>& cases,
       const std::vector<vocabulary::EstimatorId>& estimators) const;
 
   /// The defined values of one metric of one estimator and state, in trial order.

@@ -10,6 +10,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sim/estimators.hpp"
 #include "sim/plants.hpp"
@@ -44,6 +45,12 @@ class NameTable {
   Enum parse(const std::string& text, const std::string& field) const {
     if (const auto value = find(text)) return *value;
     throw InvalidSetting(field, text, choices());
+  }
+  /// Every spelling, in table order.
+  std::vector<std::string> names() const {
+    std::vector<std::string> all;
+    for (const Entry& e : entries_) all.push_back(e.name);
+    return all;
   }
   /// "a, b or c".
   std::string choices() const {

@@ -46,5 +46,7 @@ std::optional<EstimatorId> find_estimator(const std::string& name);
 std::string estimator_names();
 /// Every estimator in table order.
 std::vector<EstimatorId> all_estimators();
+/// The stored spellings of `estimators`, in their order.
+std::vector<std::string> names_of(const std::vector<EstimatorId>& estimators);
 
 }  // namespace hinfmc::vocabulary

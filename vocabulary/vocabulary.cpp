@@ -34,6 +34,12 @@ std::vector<EstimatorId> all_estimators() {
   return ids;
 }
 
+std::vector<std::string> names_of(const std::vector<EstimatorId>& estimators) {
+  std::vector<std::string> names;
+  for (EstimatorId e : estimators) names.push_back(info(e).name);
+  return names;
+}
+
 const MetricInfo& info(MetricId id) {
   return kMetrics[index_of(id)];
 }
@@ -134,8 +140,7 @@ std::vector<std::pair<EstimatorId, EstimatorId>> CampaignSummary::comparisons() 
 
 OrderedJson to_json(const CampaignSummary& s) {
   const CampaignInfo& c = s.campaign;
-  OrderedJson estimators = OrderedJson::array();
-  for (EstimatorId e : c.estimators) estimators.push_back(info(e).name);
+  const OrderedJson estimators = names_of(c.estimators);
   OrderedJson summary;
   summary["campaign"] = {
       {"name", c.name},
