@@ -2,6 +2,7 @@
 // trial <= 1.25x the bare Simbody integration of the same trajectory).
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <vector>
 
 #include "sim/estimators.hpp"
@@ -38,35 +39,67 @@ void BM_NlpvPlantStep(benchmark::State& state) {
 }
 BENCHMARK(BM_NlpvPlantStep);
 
+/// One estimator step on the paper-1 nominal model with C = I (arg 0) or angles only (arg 1).
+template <typename Build>
+void estimator_step(benchmark::State& state, const Build& build) {
+  const study::Measurement measurement =
+      state.range(0) == 0 ? study::Measurement::Full : study::Measurement::Angles;
+  const sim::OutputMatrix C = study::output_matrix(measurement);
+  std::unique_ptr<sim::Estimator> estimator = build(C);
+  const sim::Output y = sim::Output::Constant(C.rows(), 0.1);
+  estimator->reset(sim::State::Ones(), y);
+  const sim::Input u = sim::Input::Constant(4, 0.3);
+  for (auto _ : state) {
+    estimator->step(0.4, u, y);
+    benchmark::DoNotOptimize(estimator->estimate());
+  }
+  state.SetLabel(study::to_string(measurement));
+}
+
 void BM_HinfObserverStep(benchmark::State& state) {
   const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
-  sim::HinfObserver hinf(setup.nominal_model(), sim::OutputMatrix::Identity(4, 4), setup.L1,
-                         setup.L2, 0.01);
-  hinf.reset(sim::State::Ones());
-  const sim::Output y = sim::Output::Constant(4, 0.1);
-  const sim::Input u = sim::Input::Constant(4, 0.3);
-  for (auto _ : state) {
-    hinf.step(0.0, 0.4, u, y, y);
-    benchmark::DoNotOptimize(hinf.estimate());
-  }
+  estimator_step(state, [&](const sim::OutputMatrix& C) {
+    // The C = I gains; on angles only the step costs the same with the first two columns.
+    const Eigen::Index p = C.rows();
+    return std::make_unique<sim::HinfObserver>(setup.nominal_model(), C, setup.L1.leftCols(p),
+                                               setup.L2.leftCols(p), 0.01);
+  });
 }
-BENCHMARK(BM_HinfObserverStep);
+BENCHMARK(BM_HinfObserverStep)->Arg(0)->Arg(1);
 
-void BM_EkfStep(benchmark::State& state) {
+void BM_PaperEkfStep(benchmark::State& state) {
   const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
-  sim::ExtendedKalmanFilter ekf(setup.nominal_model(), sim::OutputMatrix::Identity(4, 4), 0.01);
-  ekf.reset(sim::State::Ones());
-  const sim::Output y = sim::Output::Constant(4, 0.1);
-  const sim::Input u = sim::Input::Constant(4, 0.3);
-  for (auto _ : state) {
-    ekf.step(0.0, 0.4, u, y, y);
-    benchmark::DoNotOptimize(ekf.estimate());
-  }
+  estimator_step(state, [&](const sim::OutputMatrix& C) {
+    return std::make_unique<sim::PaperExtendedKalmanFilter>(setup.nominal_model(), C, 0.01);
+  });
 }
-BENCHMARK(BM_EkfStep);
+BENCHMARK(BM_PaperEkfStep)->Arg(0)->Arg(1);
 
-/// One whole trial (1000 steps, plant + both estimators + noise + metrics); a new payload
-/// per trial, as in a campaign.
+void BM_DiscreteEkfStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  estimator_step(state, [&](const sim::OutputMatrix& C) {
+    return std::make_unique<sim::DiscreteExtendedKalmanFilter>(setup.nominal_model(), C, 0.01);
+  });
+}
+BENCHMARK(BM_DiscreteEkfStep)->Arg(0)->Arg(1);
+
+void BM_UkfStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  estimator_step(state, [&](const sim::OutputMatrix& C) {
+    return std::make_unique<sim::UnscentedKalmanFilter>(setup.nominal_model(), C, 0.01);
+  });
+}
+BENCHMARK(BM_UkfStep)->Arg(0)->Arg(1);
+
+void BM_DirectStep(benchmark::State& state) {
+  estimator_step(state, [&](const sim::OutputMatrix& C) {
+    return std::make_unique<sim::DirectEstimator>(C, 0.01);
+  });
+}
+BENCHMARK(BM_DirectStep)->Arg(0)->Arg(1);
+
+/// One whole trial (1000 steps, plant + every estimator — hinf, ekf, ukf, direct — + noise +
+/// metrics); a new payload per trial, as in a campaign.
 void BM_Trial(benchmark::State& state) {
   const auto plant = static_cast<study::PlantKind>(state.range(0));
   const study::TrialSetup setup = setup_for(plant);

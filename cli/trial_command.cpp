@@ -10,6 +10,7 @@
 #include "cli/argument_parsing.hpp"
 #include "cli/commands.hpp"
 #include "reports/trial_figure.hpp"
+#include "study/calibration.hpp"
 #include "study/config.hpp"
 #include "study/design.hpp"
 #include "study/errors.hpp"
@@ -92,10 +93,15 @@ void run_trial_command(const TrialOptions& options) {
   const std::string dir = fs::path(options.out_dir).string();
   require_writable_file(dir + "/trial.json", "--out");
 
+  // A calibrated observer gets its design from the calibration, not from [synthesis] as is.
+  const bool fixed_design = runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed;
   const DesignedObserver observer =
-      runs_hinf(config) ? design_observer(config, config.synthesis.measurement, scenario.phi_gain)
-                        : vertices_only(config);
-  const TrialSetup setup = make_trial_setup(config, scenario, plant, observer);
+      fixed_design ? design_observer(config, config.synthesis.measurement, scenario.phi_gain)
+                   : vertices_only(config);
+  TrialSetup setup = make_trial_setup(config, scenario, plant, observer);
+  Json calibration = nullptr;
+  if (Calibrator::needed(config))
+    calibration = Calibrator(config).calibrate(setup, scenario.phi_gain).record;
   TrialWorkspace workspace{sim::Arm(config.arm)};
 
   std::ostringstream csv;
@@ -131,10 +137,11 @@ void run_trial_command(const TrialOptions& options) {
   out["trial_index"] = 0;
   out["payload"] = result.payload;
   out["delta_a_norm"] = result.delta_a_norm;
-  out["gamma"] = runs_hinf(config) ? Json(observer.gamma) : Json(nullptr);
+  out["gamma"] = runs_hinf(config) ? Json(setup.gamma) : Json(nullptr);
   out["L_f"] = observer.L_f;
   out["measure"] = to_string(config.synthesis.measurement);
   out["ekf_variant"] = kEkfVariantNames.name(config.ekf.variant);
+  out["calibration"] = calibration;
   out["samples"] = result.samples;
   for (const EstimatorOutcome& o : result.outcomes) {
     const std::string name = vocabulary::info(o.estimator).name;

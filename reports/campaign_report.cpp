@@ -124,9 +124,12 @@ std::string design_number(const OrderedJson& value, int digits = 4) {
 
 void design_section(Document& doc, const ReportInput& input) {
   doc.heading(2, "Certified design", "design");
-  OrderedJson designs = input.design.is_array()    ? input.design
-                        : input.design.is_object() ? OrderedJson::array({input.design})
-                                                   : OrderedJson::array();
+  const OrderedJson stored = input.design.is_array()    ? input.design
+                             : input.design.is_object() ? OrderedJson::array({input.design})
+                                                        : OrderedJson::array();
+  OrderedJson designs = OrderedJson::array();
+  for (const auto& d : stored)
+    if (!d.contains("calibration")) designs.push_back(d);
   if (designs.empty()) {
     doc.paragraph(
         "No synthesis result is stored with this campaign; the summary lists the designs "
@@ -164,7 +167,11 @@ void design_section(Document& doc, const ReportInput& input) {
   for (const auto& d : designs) {
     const OrderedJson& certificate = member(d, "certificate");
     const OrderedJson& solver = member(d, "solver");
-    doc.heading(3, "Φ gain " + design_number(member(d, "phi_gain")) + ": " +
+    const std::string which = d.contains("scenario")
+                                  ? text_or(member(d, "plant"), "") + " " +
+                                        text_or(member(d, "scenario"), "") + " (calibrated), "
+                                  : "";
+    doc.heading(3, which + "Φ gain " + design_number(member(d, "phi_gain")) + ": " +
                        text_or(member(d, "formulation"), "n/a") +
                        ", γ = " + design_number(member(d, "gamma"), 6));
     doc.paragraph("Solver: status " + text_or(member(solver, "status"), "n/a") + " (" +
@@ -178,6 +185,15 @@ void design_section(Document& doc, const ReportInput& input) {
                   " (met: " + text_or(member(certificate, "meets_required_margin"), "n/a") +
                   "). L_f = " + design_number(member(d, "L_f")) +
                   ", L_φ = " + design_number(member(d, "L_phi")) + ".");
+    const OrderedJson& bound = member(d, "current_form_bound");
+    if (bound.is_number())
+      doc.paragraph(
+          "The observer runs in its current-observer form, whose linear error map is "
+          "(I − ΔtL(ρ)C)(I + ΔtA(ρ)); its P-norm is at most " +
+          design_number(bound) + " for every ρ (" +
+          (bound.get<double>() < 1 ? "< 1: a certified contraction, for arbitrarily fast ρ(t)"
+                                   : "≥ 1: NOT certified as a contraction in this norm") +
+          ").");
 
     Table blocks{"Certificate: largest eigenvalue of each LMI block (negative = holds)",
                  {"Block", "Size", "Max eigenvalue", "Holds"},
@@ -207,6 +223,109 @@ void design_section(Document& doc, const ReportInput& input) {
       doc.paragraph("No observer gains are stored (the design is not certified).");
     }
     if (member(d, "P").is_array()) doc.table(matrix_table("Lyapunov matrix P", member(d, "P")));
+  }
+}
+
+/// "q_d = 1e-06", "disk_radius = 0.7, alpha = 1, noise_weight = 10, gamma = 1.2".
+std::string candidate_settings(const OrderedJson& entry) {
+  std::string text;
+  for (const auto& [key, value] : entry.items()) {
+    if (key == "criterion" || key == "diverged" || key == "certified" || key == "reason") continue;
+    text += (text.empty() ? "" : ", ") + key + " = " + design_number(value);
+  }
+  return text;
+}
+
+void calibration_section(Document& doc, const ReportInput& input) {
+  std::vector<OrderedJson> records;
+  if (input.design.is_array())
+    for (const auto& d : input.design)
+      if (d.contains("calibration")) records.push_back(d["calibration"]);
+  if (records.empty()) return;
+  doc.heading(2, "Calibration", "calibration");
+  const OrderedJson& first = records.front();
+  doc.paragraph("Tuned noise models and the calibrated H∞ design were chosen by one rule on " +
+                text_or(member(first, "trials"), "n/a") +
+                " calibration trials per case, whose trial indices start at " +
+                text_or(member(first, "first_trial_index"), "n/a") +
+                " (disjoint from the campaign's): the candidate with the smallest mean over the "
+                "trials of Σ_j mean_{t ≥ " +
+                design_number(member(first, "from")) +
+                " s} (x_j − x̂_j)²; a candidate that diverged in any calibration trial was out.");
+  for (const auto& record : records)
+    for (const vocabulary::EstimatorInfo& e : vocabulary::kEstimators) {
+      const OrderedJson& choice = member(record, e.name);
+      if (!choice.is_object()) continue;
+      Table t{text_or(member(record, "plant"), "") + " " + text_or(member(record, "scenario"), "") +
+                  ", " + e.label + ": chosen " + candidate_settings(member(choice, "chosen")),
+              {"Candidate", "Criterion", "Outcome"},
+              {}};
+      for (const auto& c : member(choice, "candidates"))
+        t.rows.push_back({candidate_settings(c), design_number(member(c, "criterion")),
+                          member(c, "certified").is_boolean()
+                              ? "not certified: " + text_or(member(c, "reason"), "")
+                          : member(c, "diverged") == true ? "diverged"
+                                                          : "ok"});
+      doc.table(std::move(t));
+    }
+}
+
+/// Whether each estimator beats the trivial baseline (x̂ = y, finite-difference rates), said in
+/// words per case: an estimator that is worse than the baseline, with a paired 95 % CI that
+/// excludes zero, is named with the states it loses on.
+void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
+                      const std::vector<Case>& cases) {
+  using vocabulary::EstimatorId;
+  const EstimatorId baseline = vocabulary::kBaselineEstimator;
+  const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
+  const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
+  doc.heading(2, "Against the trivial baseline", "baseline");
+  if (std::find(estimators.begin(), estimators.end(), baseline) == estimators.end()) {
+    doc.paragraph(std::string("This campaign does not run the baseline `") + info(baseline).name +
+                  "` (" + info(baseline).description +
+                  "): add it to [campaign] estimators to learn whether estimation helps at all.");
+    return;
+  }
+  doc.paragraph(std::string("Each estimator against `") + info(baseline).name + "` (" +
+                info(baseline).description + ") on the same trials, by " + metric.label +
+                ": an estimator loses on a state when its mean is worse and the paired 95 % CI "
+                "of the difference excludes zero.");
+  const double sign = metric.better == statistics::Better::Lower ? 1.0 : -1.0;
+  for (EstimatorId estimator : estimators) {
+    if (estimator == baseline) continue;
+    std::vector<std::string> losses, wins;
+    for (const Case& c : cases) {
+      std::string lost, won;
+      for (int state = 1; state <= 4; ++state) {
+        const vocabulary::PairedCell* p =
+            summary.pair(c.id(), estimator, baseline, state, metric.id);
+        if (!p || !std::isfinite(p->comparison.ci95)) continue;
+        const double worse_by = sign * p->comparison.mean_diff;
+        const std::string label = "x" + std::to_string(state) + " (" +
+                                  significant(p->comparison.mean_diff) + " ± " +
+                                  significant(p->comparison.ci95) + ")";
+        if (worse_by - p->comparison.ci95 > 0)
+          lost += (lost.empty() ? "" : ", ") + label;
+        else if (worse_by + p->comparison.ci95 < 0)
+          won += (won.empty() ? "" : ", ") + label;
+      }
+      if (!lost.empty()) losses.push_back(case_title(c) + ": " + lost);
+      if (!won.empty()) wins.push_back(case_title(c) + ": " + won);
+    }
+    const std::string who = info(estimator).label;
+    if (losses.empty()) {
+      doc.paragraph(who + " does not lose to the baseline on any state of any case.");
+    } else {
+      std::string text = who + " LOSES to the baseline (" + metric.label + " difference " + who +
+                         " − " + info(baseline).label + " ± CI95) on ";
+      for (std::size_t i = 0; i < losses.size(); ++i) text += (i ? "; " : "") + losses[i];
+      doc.paragraph(text + ".");
+    }
+    if (!wins.empty()) {
+      std::string text = who + " beats the baseline on ";
+      for (std::size_t i = 0; i < wins.size(); ++i) text += (i ? "; " : "") + wins[i];
+      doc.paragraph(text + ".");
+    }
   }
 }
 
@@ -364,8 +483,10 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
                   std::to_string(cases.size()) +
                   " plant × scenario cases. Every number below is read from the campaign's "
                   "stored results.");
+    baseline_section(doc, input.summary, cases);
     settings_section(doc, input.summary);
     design_section(doc, input);
+    calibration_section(doc, input);
     error_section(doc, input.summary, cases);
     paired_section(doc, input.summary, cases);
     failure_section(doc, input);

@@ -145,6 +145,131 @@ void write_atomically(const std::string& path, const std::string& content) {
   std::filesystem::rename(temporary, path);
 }
 
+/// Gaps 8–12: what made the first release's verdict "H∞ beats the EKF in every trial" an
+/// artefact of the set-up (DESIGN.md §11), with this reproduction's evidence.
+void fairness_gaps(Document& doc, const ReproductionInput& in) {
+  static const OrderedJson kNone = OrderedJson::object();
+  const OrderedJson& f = in.fairness.is_object() ? in.fairness : kNone;
+  auto at = [](const OrderedJson& j, const char* key) -> const OrderedJson& {
+    return j.is_object() && j.contains(key) ? j[key] : kNone;
+  };
+  // 8. The clip.
+  doc.heading(3, "8. The printed EKF clips every state, the joint rates included, to [−π, π]");
+  {
+    Table t{
+        "Share of samples of trial 0 where the true state lies outside the clip box, and "
+        "the largest |x|",
+        {"Scenario", "x1", "x2", "x3", "x4", "max |x1|", "max |x2|", "max |x3|", "max |x4|"},
+        {}};
+    for (const auto& [scenario, e] : at(at(f, "clip"), "scenarios").items()) {
+      std::vector<std::string> row{scenario};
+      for (const auto& v : at(e, "share_outside")) row.push_back(fmt(100 * value_of(v), "%.1f %%"));
+      for (const auto& v : at(e, "max_abs")) row.push_back(fmt(value_of(v)));
+      t.rows.push_back(row);
+    }
+    doc.paragraph(
+        "§3.5 clips x̂ to [−π, π] elementwise. On the paper's own nlpv plant the true states "
+        "leave that box (the paper's Bu drives the kinematic rows too), so the clipped EKF "
+        "cannot track them there, and a clipped estimate can never reach the divergence "
+        "threshold: its failures hide inside the RMSE.");
+    doc.table(std::move(t));
+    doc.paragraph(
+        "What the suite did: the paper-faithful EKF keeps the clip (as printed); the study's "
+        "EKF and UKF clip nothing. Wrapping angles to (−π, π] is a separate option, off by "
+        "default.");
+  }
+  // 9. The covariance step.
+  doc.heading(3, "9. The Euler covariance step P + Δt(FP + PFᵀ + Q) is not positive semidefinite");
+  {
+    const OrderedJson& c = at(f, "covariance_step");
+    Table t{"EKF on angles-only measurement with Q_d = " + fmt(value_of(at(c, "q_d"))) +
+                " and R = " + fmt(value_of(at(c, "r"))) +
+                " (the true noise), no clip; nlpv paper-1",
+            {"Covariance step", "Trials", "Diverged", "Median divergence time (s)"},
+            {}};
+    for (const char* variant : {"paper", "discrete"}) {
+      const OrderedJson& e = at(c, variant);
+      t.rows.push_back({std::string(variant) == "paper" ? "Euler (as printed)"
+                                                        : "discrete ΦPΦᵀ + Q_d, Joseph update",
+                        fmt(value_of(at(e, "trials"))), fmt(value_of(at(e, "diverged"))),
+                        fmt(value_of(at(e, "median_divergence_time")))});
+    }
+    doc.paragraph(
+        "The Euler step adds Δt(FP + PFᵀ), which is not a congruence: with a small Q and only "
+        "the angles measured, P⁻ turns indefinite within a few steps, S = CP⁻Cᵀ + R loses its "
+        "definiteness and the gain explodes. The discrete step ΦPΦᵀ + Q_d (Φ = I + ΔtF, the "
+        "Jacobian of the Euler map) and the Joseph update keep P positive semidefinite (a "
+        "property test checks 10⁴ random steps).");
+    doc.table(std::move(t));
+  }
+  // 10. Q.
+  doc.heading(3, "10. Q = 0.005·I is neither the true noise nor a tuned model-error allowance");
+  {
+    doc.paragraph(
+        "Per step, the paper's Q adds Q_d = Δt·q = " + fmt(value_of(at(f, "paper_q_d"))) +
+        " to each variance; the true process noise (ω held over a sample) gives "
+        "Q_d = (Δt σ_ω)² = " +
+        fmt(value_of(at(f, "matched_q_d"))) +
+        ". Neither is a considered choice: the nominal model's error along the true "
+        "trajectories is far larger than ω, so the rigorous settings tune Q_d on calibration "
+        "trials disjoint from the campaign's (the same rule can tune the H∞ design).");
+    Table t{"The rigorous EKF's tuned Q_d (smallest calibration criterion)",
+            {"Case", "Chosen Q_d", "Criterion at the chosen Q_d"},
+            {}};
+    for (const auto& record : in.rigorous.calibration)
+      if (record.is_object() && record.contains("ekf"))
+        t.rows.push_back({record.value("plant", "") + " " + record.value("scenario", ""),
+                          fmt(value_of(at(at(at(record, "ekf"), "chosen"), "q_d"))),
+                          fmt(value_of(at(at(at(record, "ekf"), "chosen"), "criterion")))});
+    if (!t.rows.empty()) doc.table(std::move(t));
+  }
+  // 11. The trivial baseline.
+  doc.heading(3, "11. With C = I, not filtering at all (x̂ = y) beats both estimators");
+  {
+    Table t{
+        "Mean RMSE (Monte Carlo) of H∞, the EKF and x̂ = y, and the share of trials in which "
+        "x̂ = y has the smaller RMSE",
+        {"Settings", "Scenario", "State", "H∞", "EKF", "x̂ = y", "x̂ = y beats H∞",
+         "x̂ = y beats EKF"},
+        {}};
+    for (const ReproducedSettings* settings : {&in.faithful, &in.rigorous})
+      for (const char* scenario : {"paper-1", "paper-2"})
+        for (int state = 1; state <= 4; ++state) {
+          auto share = [&](EstimatorId estimator) {
+            const vocabulary::PairedCell* p = settings->summary.pair(
+                {"nlpv", scenario}, estimator, EstimatorId::Direct, state, MetricId::Rmse);
+            return p ? fmt(100 * (1 - p->comparison.win_rate), "%.0f %%") : std::string("n/a");
+          };
+          auto mean = [&](EstimatorId estimator) {
+            return fmt(
+                mean_of(find_group(settings->summary, scenario, estimator, state, MetricId::Rmse)));
+          };
+          t.rows.push_back({settings->label, scenario, "x" + std::to_string(state),
+                            mean(EstimatorId::Hinf), mean(EstimatorId::Ekf),
+                            mean(EstimatorId::Direct), share(EstimatorId::Hinf),
+                            share(EstimatorId::Ekf)});
+        }
+    doc.paragraph(
+        "Every state is measured with noise σ_v = 3·10⁻³, so x̂ = y has RMSE ≈ σ_v after the "
+        "first sample (the full-horizon RMSE includes x̂₀ − x₀ = 1 at t = 0 for every "
+        "estimator alike) and an L2 gain from v to e of exactly 1 — below the certified γ of "
+        "the rigorous design (" +
+        fmt(value_of(at(in.rigorous.design, "gamma"))) +
+        "). The paper's comparison lacks this baseline; with C = I estimation pays off only "
+        "if it filters the noise better than that, and angles-only measurement (C picks θ1, "
+        "θ2) is where estimation matters.");
+    doc.table(std::move(t));
+  }
+  // 12. Information pattern.
+  doc.heading(3, "12. The paper's two estimators do not see the same measurements");
+  doc.paragraph(
+      "The paper's H∞ observer is a predictor (x̂ₖ₊₁ from yₖ) while its EKF corrects x̂ₖ₊₁ "
+      "with yₖ₊₁: the EKF has one more sample. In hinfmc every estimator's x̂ₖ uses "
+      "y₀…yₖ (the H∞ observer in its current-observer form: an Euler prediction corrected "
+      "with ΔtL(ρ) and the newest measurement), and a test fails if any estimator reads a "
+      "later measurement than the others.");
+}
+
 }  // namespace
 
 const OrderedJson& paper_values() {
@@ -231,7 +356,7 @@ void write_reproduction(const ReproductionInput& in, const std::string& dir) {
   // 3. EKF as printed.
   doc.heading(3, "3. The EKF Jacobian uses 0.1·cos while Φ = 0.5·sin; eq. (31) has no Bu");
   {
-    Table t{"", {"Scenario", "State", "EKF as printed", "consistent EKF"}, {}};
+    Table t{"", {"Scenario", "State", "EKF as printed", "discrete EKF, tuned Q"}, {}};
     for (const char* scenario : {"paper-1", "paper-2"})
       for (int state = 1; state <= 4; ++state) {
         t.rows.push_back({scenario, "x" + std::to_string(state),
@@ -243,7 +368,7 @@ void write_reproduction(const ReproductionInput& in, const std::string& dir) {
     doc.paragraph(
         "The paper-faithful EKF implements eqs. (31)–(34) exactly as printed (a unit "
         "test pins the Jacobian and the missing Bu); the rigorous settings use the "
-        "consistent EKF (exact Jacobian, Bu in the prediction). Mean EKF RMSE:");
+        "discrete EKF (exact Jacobian, Bu in the prediction; see items 8–10). Mean EKF RMSE:");
     doc.table(std::move(t));
   }
   // 4. Identical EKF columns.
@@ -323,6 +448,8 @@ void write_reproduction(const ReproductionInput& in, const std::string& dir) {
       std::string(in.rigorous.design["certificate"].value("feasible", false) ? "yes" : "no") +
       ", γ = " + fmt(value_of(in.rigorous.design["gamma"])) +
       "; the empirical L2 gain never exceeds γ in the tests (tests/study/trial_test.cpp).");
+
+  fairness_gaps(doc, in);
 
   std::filesystem::create_directories(dir);
   write_atomically(dir + "/reproduction.md", doc.markdown());

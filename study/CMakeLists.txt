@@ -6,12 +6,14 @@ add_library(hinfmc_study STATIC
   block_codec.cpp
   block_plan.cpp
   block_writer.cpp
+  calibration.cpp
   campaign_engine.cpp
   campaign_runner.cpp
   campaign_store.cpp
   campaign_summary.cpp
   config.cpp
   design.cpp
+  estimator_settings.cpp
   metrics.cpp
   mpi_context.cpp
   output.cpp

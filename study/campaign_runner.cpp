@@ -4,12 +4,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <limits>
 #include <map>
 #include <memory>
 #include <stdexcept>
 
+#include "study/calibration.hpp"
 #include "study/campaign_store.hpp"
 #include "study/design.hpp"
 #include "study/errors.hpp"
@@ -138,34 +140,54 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   }
 
   // --- Design once per distinct Φ gain (Ipopt runs serialized inside) --------------------
-  // A campaign without the H∞ observer solves no LMI (its trials need only the vertices).
+  // A campaign without the H∞ observer solves no LMI (its trials need only the vertices);
+  // a calibrated observer is designed per case by the calibration instead.
   std::map<double, DesignedObserver> designs;
+  auto finite_or_null = [](double value) {
+    return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+  };
   const DesignedObserver no_gains = vertices_only(config);
-  if (runs_hinf(config))
+  if (runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed)
     for (const Scenario& scenario : scenarios)
       if (!designs.count(scenario.phi_gain))
         designs.emplace(scenario.phi_gain,
                         design_observer(config, config.synthesis.measurement, scenario.phi_gain));
   std::vector<TrialSetup> setups;
   std::vector<CaseLabel> cases;
+  nlohmann::json design = nlohmann::json::array();
+  for (const auto& [phi_gain, observer] : designs) {
+    nlohmann::json entry = synthesis::to_json(observer.result);
+    entry["phi_gain"] = phi_gain;
+    entry["current_form_bound"] = finite_or_null(observer.current_form_bound);
+    design.push_back(entry);
+  }
+  // Calibration (tuned noise, calibrated H∞) per case, on trials disjoint from the campaign's;
+  // its records follow the designs in the stored design list.
+  Calibrator calibrator(config);
+  nlohmann::json calibrations = nlohmann::json::array();
   for (PlantKind plant : campaign.plants)
     for (const Scenario& scenario : scenarios) {
-      const auto design = designs.find(scenario.phi_gain);
+      const auto found = designs.find(scenario.phi_gain);
       setups.push_back(make_trial_setup(config, scenario, plant,
-                                        design == designs.end() ? no_gains : design->second));
+                                        found == designs.end() ? no_gains : found->second));
       cases.push_back({to_string(plant), scenario.name});
+      if (!Calibrator::needed(config)) continue;
+      CalibrationOutcome calibrated = calibrator.calibrate(setups.back(), scenario.phi_gain);
+      if (calibrated.hinf_design) {
+        nlohmann::json entry = synthesis::to_json(calibrated.hinf_design->result);
+        entry["phi_gain"] = scenario.phi_gain;
+        entry["current_form_bound"] = finite_or_null(calibrated.hinf_design->current_form_bound);
+        entry["plant"] = to_string(plant);
+        entry["scenario"] = scenario.name;
+        entry["tuning"] = calibrated.record["hinf"]["chosen"];
+        design.push_back(entry);
+      }
+      calibrations.push_back({{"calibration", calibrated.record}});
     }
+  for (const nlohmann::json& calibration : calibrations) design.push_back(calibration);
 
   if (root && !store) store = create_campaign_store(options.out_dir, record);
-  if (root) {
-    nlohmann::json design = nlohmann::json::array();
-    for (const auto& [phi_gain, observer] : designs) {
-      nlohmann::json entry = synthesis::to_json(observer.result);
-      entry["phi_gain"] = phi_gain;
-      design.push_back(entry);
-    }
-    store->set_design(design.dump());
-  }
+  if (root) store->set_design(design.dump());
 
   // --- The blocks of this shard that are still to run ----------------------------------
   // Every rank needs the same plan: rank 0, which alone read what is done, sends it.

@@ -28,11 +28,12 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
 
   if (!c.design_json.empty())
     for (const auto& d : vocabulary::OrderedJson::parse(c.design_json))
-      summary.design.push_back({d.value("phi_gain", 0.0), d.value("formulation", ""),
-                                d.contains("gamma") && d["gamma"].is_number()
-                                    ? d["gamma"].get<double>()
-                                    : std::numeric_limits<double>::quiet_NaN(),
-                                d.value("certified", false)});
+      if (!d.contains("calibration"))
+        summary.design.push_back({d.value("phi_gain", 0.0), d.value("formulation", ""),
+                                  d.contains("gamma") && d["gamma"].is_number()
+                                      ? d["gamma"].get<double>()
+                                      : std::numeric_limits<double>::quiet_NaN(),
+                                  d.value("certified", false)});
 
   const auto comparisons = vocabulary::comparisons_of(info.estimators);
   const std::vector<vocabulary::Case> cases = results.cases();

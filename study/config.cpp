@@ -124,6 +124,7 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
   if (reader.has("kappa")) {
     s.kappa = reader.number("kappa");
   }
+  s.noise_weight = reader.number("noise_weight", s.noise_weight);
   s.structured = reader.boolean("structured", s.structured);
   if (reader.has("Q")) {
     const auto* node = reader.array("Q");
@@ -133,15 +134,52 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
   reader.validated([&] { s.validate(); });
 }
 
-void read_ekf(TomlReader& reader, sim::EkfOptions& ekf) {
+void read_filter(TomlReader& reader, FilterSettings& f) {
+  f.noise = read_choice(reader, "noise", kNoiseModelNames, f.noise);
+  f.q = reader.number("q", f.q);
+  f.r = reader.number("r", f.r);
+  f.p0 = reader.number("p0", f.p0);
+  f.wrap_angles = reader.boolean("wrap_angles", f.wrap_angles);
+}
+
+void read_ekf(TomlReader& reader, EkfSettings& ekf) {
   ekf.variant = read_choice(reader, "variant", kEkfVariantNames, ekf.variant);
-  for (auto [key, value] :
-       {std::pair{"q", &ekf.q}, std::pair{"r", &ekf.r}, std::pair{"p0", &ekf.p0},
-        std::pair{"p_max", &ekf.p_max}, std::pair{"clip", &ekf.clip}}) {
-    *value = reader.number(key, *value);
-  }
+  read_filter(reader, ekf.filter);
+  ekf.p_max = reader.number("p_max", ekf.p_max);
+  ekf.clip = reader.number("clip", ekf.clip);
   reader.reject_unknown_keys();
-  reader.validated([&] { validate_ekf(ekf); });
+  reader.validated([&] { ekf.validate(); });
+}
+
+void read_ukf(TomlReader& reader, UkfSettings& ukf) {
+  read_filter(reader, ukf.filter);
+  ukf.alpha = reader.number("alpha", ukf.alpha);
+  ukf.beta = reader.number("beta", ukf.beta);
+  ukf.kappa = reader.number("kappa", ukf.kappa);
+  reader.reject_unknown_keys();
+  reader.validated([&] { ukf.validate(); });
+}
+
+void read_hinf(TomlReader& reader, HinfSettings& hinf) {
+  hinf.tuning = read_choice(reader, "tuning", kHinfTuningNames, hinf.tuning);
+  for (auto [key, grid] :
+       {std::pair{"disk_radii", &hinf.disk_radii}, std::pair{"alphas", &hinf.alphas},
+        std::pair{"noise_weights", &hinf.noise_weights}})
+    if (reader.has(key)) *grid = reader.numbers(key);
+  reader.reject_unknown_keys();
+  reader.validated([&] { hinf.validate(); });
+}
+
+void read_calibration(TomlReader& reader, CalibrationSettings& c) {
+  c.trials = reader.integer("trials", c.trials);
+  c.from = reader.number("from", c.from);
+  c.q_min = reader.number("q_min", c.q_min);
+  c.q_max = reader.number("q_max", c.q_max);
+  const long long points = reader.integer("q_points", c.q_points);
+  if (points < 1 || points > 200) reader.fail("q_points", "expected 1 <= q_points <= 200");
+  c.q_points = static_cast<int>(points);
+  reader.reject_unknown_keys();
+  reader.validated([&] { c.validate(); });
 }
 
 void read_uncertainty(TomlReader& reader, UncertaintyModel& u) {
@@ -280,6 +318,10 @@ void SynthesisSettings::validate() const {
   if (L_f && !(*L_f >= 0)) fail("L_f", *L_f, "a Lipschitz constant >= 0 or 'estimate'");
   if (!(L_phi >= 0)) fail("L_phi", L_phi, "a bound >= 0");
   if (kappa && !(*kappa > 0)) fail("kappa", *kappa, "a gain bound > 0");
+  if (!(noise_weight > 0 && noise_weight <= 1e6))
+    fail("noise_weight", noise_weight, "0 < weight <= 1e6");
+  if (formulation != synthesis::Formulation::BoundedReal && noise_weight != 1.0)
+    fail("noise_weight", noise_weight, "1 with formulation = \"paper\" (it has no noise channel)");
   if (Q.size() > 0) {
     if (Q.rows() != 4 || Q.cols() != 4 || !Q.allFinite())
       throw InvalidSetting("Q", std::to_string(Q.rows()) + "x" + std::to_string(Q.cols()),
@@ -311,12 +353,6 @@ void CampaignSettings::validate() const {
                              "each estimator at most once");
 }
 
-void validate_ekf(const sim::EkfOptions& ekf) {
-  for (auto [key, value] : {std::pair{"q", ekf.q}, std::pair{"r", ekf.r}, std::pair{"p0", ekf.p0},
-                            std::pair{"p_max", ekf.p_max}, std::pair{"clip", ekf.clip}})
-    if (!(value > 0)) throw InvalidSetting(key, setting_text(value), "a value > 0");
-}
-
 void Config::validate() const {
   try {
     arm.validate();
@@ -333,7 +369,10 @@ void Config::validate() const {
   if (!(campaign.burn_in >= 0))
     throw InvalidSetting("metrics.burn_in", setting_text(campaign.burn_in), "a time >= 0 s");
   validate_part("synthesis", [&] { synthesis.validate(); });
-  validate_part("ekf", [&] { validate_ekf(ekf); });
+  validate_part("ekf", [&] { ekf.validate(); });
+  validate_part("ukf", [&] { ukf.validate(); });
+  validate_part("hinf", [&] { hinf.validate(); });
+  validate_part("calibration", [&] { calibration.validate(); });
   validate_part("uncertainty", [&] { uncertainty.validate(); });
   validate_part("simulation", [&] { validate_simulation(*this); });
   for (const Scenario& s : scenarios) validate_part("scenario." + s.name, [&] { s.validate(); });
@@ -405,6 +444,18 @@ Config parse_config(const std::string& text, const std::string& name) {
   if (const toml::table* table = top.table("ekf")) {
     TomlReader reader(*table, name + ": [ekf]");
     read_ekf(reader, config.ekf);
+  }
+  if (const toml::table* table = top.table("ukf")) {
+    TomlReader reader(*table, name + ": [ukf]");
+    read_ukf(reader, config.ukf);
+  }
+  if (const toml::table* table = top.table("hinf")) {
+    TomlReader reader(*table, name + ": [hinf]");
+    read_hinf(reader, config.hinf);
+  }
+  if (const toml::table* table = top.table("calibration")) {
+    TomlReader reader(*table, name + ": [calibration]");
+    read_calibration(reader, config.calibration);
   }
   if (const toml::table* table = top.table("uncertainty")) {
     TomlReader reader(*table, name + ": [uncertainty]");
@@ -527,16 +578,35 @@ nlohmann::json to_json(const Config& config) {
       {"L_phi", s.L_phi},
       {"P_at_least_identity", s.P_at_least_identity},
       {"kappa", s.kappa ? nlohmann::json(*s.kappa) : nlohmann::json(nullptr)},
+      {"noise_weight", s.noise_weight},
       {"structured", s.structured},
       {"Q", s.Q.size() ? nlohmann::json(std::vector<double>(s.Q.data(), s.Q.data() + s.Q.size()))
                        : nlohmann::json(nullptr)}};
-  const sim::EkfOptions& e = config.ekf;
-  j["ekf"] = {{"variant", kEkfVariantNames.name(e.variant)},
-              {"q", e.q},
-              {"r", e.r},
-              {"p0", e.p0},
-              {"p_max", e.p_max},
-              {"clip", e.clip}};
+  auto filter_json = [](const FilterSettings& f) {
+    return nlohmann::json{{"noise", kNoiseModelNames.name(f.noise)},
+                          {"q", f.q},
+                          {"r", f.r},
+                          {"p0", f.p0},
+                          {"wrap_angles", f.wrap_angles}};
+  };
+  j["ekf"] = filter_json(config.ekf.filter);
+  j["ekf"]["variant"] = kEkfVariantNames.name(config.ekf.variant);
+  j["ekf"]["p_max"] = config.ekf.p_max;
+  j["ekf"]["clip"] = config.ekf.clip;
+  j["ukf"] = filter_json(config.ukf.filter);
+  j["ukf"]["alpha"] = config.ukf.alpha;
+  j["ukf"]["beta"] = config.ukf.beta;
+  j["ukf"]["kappa"] = config.ukf.kappa;
+  j["hinf"] = {{"tuning", kHinfTuningNames.name(config.hinf.tuning)},
+               {"disk_radii", config.hinf.disk_radii},
+               {"alphas", config.hinf.alphas},
+               {"noise_weights", config.hinf.noise_weights}};
+  const CalibrationSettings& cal = config.calibration;
+  j["calibration"] = {{"trials", cal.trials},
+                      {"from", cal.from},
+                      {"q_min", cal.q_min},
+                      {"q_max", cal.q_max},
+                      {"q_points", cal.q_points}};
   const UncertaintyModel& u = config.uncertainty;
   j["uncertainty"] = {{"payload", kPayloadNames.name(u.payload)},
                       {"payload_min", u.payload_min},

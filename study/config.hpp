@@ -6,7 +6,10 @@
 //   [polytope]     operating_points = [[θ1, θ2], ...]  (rad) — the vertex configurations at
 //                  which the arm is linearized at rest; at least two.
 //   [synthesis]    the observer LMI problem (SynthesisSettings)
-//   [ekf]          the EKF's variant, Q, R, P₀ and guards (sim::EkfOptions)
+//   [hinf]         the H∞ observer's tuning (fixed, or calibrated over grids) (HinfSettings)
+//   [ekf]          the EKF's variant, noise model, P₀ (EkfSettings)
+//   [ukf]          the UKF's noise model, P₀ and sigma-point parameters (UkfSettings)
+//   [calibration]  the trials "tuned" and "calibrated" choose on (CalibrationSettings)
 //   [uncertainty]  per-trial payload, ΔA and link perturbations (UncertaintyModel)
 //   [simulation]   plant integrators and divergence threshold
 //   [scenario.NAME] user scenarios; each starts from `base` (paper-1 or paper-2)
@@ -22,6 +25,7 @@
 
 #include "sim/arm.hpp"
 #include "sim/estimators.hpp"
+#include "study/estimator_settings.hpp"
 #include "study/scenario.hpp"
 #include "study/trial.hpp"
 #include "synthesis/formulations.hpp"
@@ -41,6 +45,7 @@ struct SynthesisSettings {
   double L_phi = 0.09;  ///< ‖ΔA‖₂ bound (paper formulation; also the trials' ΔA bound)
   bool P_at_least_identity = false;  ///< paper normalization P ⪰ I
   std::optional<double> kappa;       ///< paper gain bound ‖Yᵢ‖₂ ≤ κ
+  double noise_weight = 1.0;         ///< bounded-real: weight w of the noise channel (wYᵢ column)
   bool structured = false;  ///< Φ = Gφ acting on the acceleration rows only (G = [e₂ e₄])
   /// Performance weight Q of the paper formulation (symmetric positive definite, 4×4);
   /// empty: identity.
@@ -77,7 +82,10 @@ struct Config {
   std::vector<sim::StateMatrix> user_vertices;
   CampaignSettings campaign;
   SynthesisSettings synthesis;
-  sim::EkfOptions ekf;
+  HinfSettings hinf;
+  EkfSettings ekf;
+  UkfSettings ukf;
+  CalibrationSettings calibration;
   UncertaintyModel uncertainty;
   sim::PlantIntegrator nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
   sim::SimulationOptions multibody;
@@ -95,9 +103,6 @@ struct Config {
   /// InvalidSetting naming the field. Checked by run_campaign() before any design.
   void validate_for_trials() const;
 };
-
-/// The EKF's settings (sim::EkfOptions): InvalidSetting naming the field.
-void validate_ekf(const sim::EkfOptions& ekf);
 
 /// Every effective setting as canonical JSON (sorted keys, full precision): stored with a
 /// campaign, compared on --resume and shown in reports.

@@ -1,8 +1,11 @@
 #include "study/design.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "sim/arm.hpp"
 #include "study/errors.hpp"
@@ -135,7 +138,43 @@ synthesis::SynthesisProblem make_problem(const Config& config, Measurement measu
   problem.Q = s.Q;
   problem.P_at_least_identity = s.P_at_least_identity;
   problem.kappa = s.kappa;
+  problem.noise_weight = s.noise_weight;
   return problem;
+}
+
+double current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::MatrixXd& C,
+                          const std::vector<Eigen::MatrixXd>& L, const Eigen::MatrixXd& P,
+                          double dt) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(P);
+  const Eigen::MatrixXd root = eigen.operatorSqrt(), inverse_root = eigen.operatorInverseSqrt();
+  auto norm_P = [&](const Eigen::MatrixXd& X) {
+    return Eigen::JacobiSVD<Eigen::MatrixXd>(root * X * inverse_root).singularValues()[0];
+  };
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(C.cols(), C.cols());
+  // Any number of vertices: M(ρ) = I + Δt(A − LC) − Δt²LCA, each part bounded at the
+  // vertices (an affine or bilinear function of ρ, and a norm is convex).
+  double euler = 0, injection = 0, model = 0;
+  for (std::size_t i = 0; i < A.size(); ++i) {
+    euler = std::max(euler, norm_P(I + dt * (A[i] - L[i] * C)));
+    injection = std::max(injection, norm_P(L[i] * C));
+    model = std::max(model, norm_P(A[i]));
+  }
+  const double vertex_bound = euler + dt * dt * injection * model;
+  if (A.size() != 2) return vertex_bound;
+  // Two vertices: M(ρ) = (G₀ + ρG₁)(H₀ + ρH₁) = M₀ + ρM₁ + ρ²M₂ on ρ ∈ [0, 1]. On a grid of
+  // spacing h every ρ is within h/2 of a node, and ‖M′(ρ)‖ <= ‖M₁‖ + 2‖M₂‖, so
+  // max_ρ ‖M(ρ)‖ <= max over the nodes + (h/2)(‖M₁‖ + 2‖M₂‖): a rigorous and tight bound.
+  const Eigen::MatrixXd G0 = I - dt * L[0] * C, G1 = -dt * (L[1] - L[0]) * C;
+  const Eigen::MatrixXd H0 = I + dt * A[0], H1 = dt * (A[1] - A[0]);
+  const Eigen::MatrixXd M0 = G0 * H0, M1 = G1 * H0 + G0 * H1, M2 = G1 * H1;
+  constexpr int kIntervals = 1000;
+  double largest = 0;
+  for (int k = 0; k <= kIntervals; ++k) {
+    const double rho = double(k) / kIntervals;
+    largest = std::max(largest, norm_P(M0 + rho * M1 + rho * rho * M2));
+  }
+  const double grid_bound = largest + 0.5 / kIntervals * (norm_P(M1) + 2 * norm_P(M2));
+  return std::min(vertex_bound, grid_bound);
 }
 
 DesignedObserver design_observer(const Config& config, Measurement measurement, double phi_gain) {
@@ -153,6 +192,10 @@ DesignedObserver design_observer(const Config& config, Measurement measurement, 
   designed.L1 = result.gains()[0];
   designed.L2 = result.gains()[std::min<std::size_t>(1, result.gains().size() - 1)];
   designed.gamma = result.gamma;
+  designed.current_form_bound =
+      problem.disk
+          ? current_form_bound(problem.A, problem.C, result.gains(), result.P, problem.disk->dt)
+          : std::numeric_limits<double>::quiet_NaN();
   return designed;
 }
 
@@ -187,7 +230,24 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.L1 = observer.L1;
   setup.L2 = observer.L2;
   setup.gamma = observer.gamma;
-  setup.ekf = config.ekf;
+  // Noise models resolved for this scenario; a tuned q_d stays NaN until calibrate() sets
+  // it (an estimator refuses a NaN q_d, so a forgotten calibration cannot run silently).
+  const double untuned = std::numeric_limits<double>::quiet_NaN();
+  setup.ekf_variant = config.ekf.variant;
+  setup.ekf.noise = resolve_noise(config.ekf.filter, scenario, untuned);
+  setup.ekf.p0 = config.ekf.filter.p0;
+  setup.ekf.wrap_angles = config.ekf.filter.wrap_angles;
+  setup.paper_ekf.q = setup.ekf.noise.q_d / scenario.dt;
+  setup.paper_ekf.r = setup.ekf.noise.r;
+  setup.paper_ekf.p0 = config.ekf.filter.p0;
+  setup.paper_ekf.p_max = config.ekf.p_max;
+  setup.paper_ekf.clip = config.ekf.clip;
+  setup.ukf.filter.noise = resolve_noise(config.ukf.filter, scenario, untuned);
+  setup.ukf.filter.p0 = config.ukf.filter.p0;
+  setup.ukf.filter.wrap_angles = config.ukf.filter.wrap_angles;
+  setup.ukf.alpha = config.ukf.alpha;
+  setup.ukf.beta = config.ukf.beta;
+  setup.ukf.kappa = config.ukf.kappa;
   setup.estimators = config.campaign.estimators;
   setup.nlpv_integrator = config.nlpv_integrator;
   setup.multibody = config.multibody;

@@ -1,5 +1,7 @@
 #include "study/reproduction_study.hpp"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -9,6 +11,8 @@
 #include "study/design.hpp"
 #include "study/errors.hpp"
 #include "study/result_reader.hpp"
+#include "study/setting_names.hpp"
+#include "study/trial.hpp"
 #include "synthesis/json.hpp"
 
 namespace hinfmc::study {
@@ -29,6 +33,9 @@ Config base_config(std::int64_t trials, std::uint64_t seed) {
   config.uncertainty.delta_a_bound = 0.09;
   config.synthesis.measurement = Measurement::Full;
   config.synthesis.L_phi = 0.09;
+  // The paper's two estimators and the trivial baseline x̂ = y that beats them with C = I.
+  config.campaign.estimators = {vocabulary::EstimatorId::Hinf, vocabulary::EstimatorId::Ekf,
+                                vocabulary::EstimatorId::Direct};
   return config;
 }
 
@@ -41,7 +48,8 @@ Config paper_faithful_config(std::int64_t trials, std::uint64_t seed) {
   config.synthesis.L_f = 1.289;
   config.synthesis.P_at_least_identity = true;
   config.synthesis.disk = true;
-  config.ekf.variant = sim::EkfVariant::Paper;
+  config.ekf.variant = EkfVariant::Paper;
+  config.ekf.filter.noise = NoiseModel::Paper;
   config.nlpv_integrator = sim::PlantIntegrator::Euler;
   return config;
 }
@@ -52,7 +60,8 @@ Config rigorous_config(std::int64_t trials, std::uint64_t seed) {
   config.synthesis.formulation = synthesis::Formulation::BoundedReal;
   config.synthesis.L_f = 0.5;
   config.synthesis.disk = true;
-  config.ekf.variant = sim::EkfVariant::Consistent;
+  config.ekf.variant = EkfVariant::Discrete;
+  config.ekf.filter.noise = NoiseModel::Tuned;
   config.nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
   return config;
 }
@@ -73,9 +82,86 @@ vocabulary::ReproducedSettings run_settings(const Config& config, const std::str
   settings.campaign_dir = dir.filename().string();
   settings.summary = write_summary(dir.string());
   const ResultReader results = ResultReader::open_directory(dir.string());
-  settings.design = OrderedJson::parse(results.campaign().design_json).at(0);
+  const OrderedJson stored = OrderedJson::parse(results.campaign().design_json);
+  settings.design = stored.at(0);
+  settings.calibration = OrderedJson::array();
+  for (const auto& entry : stored)
+    if (entry.contains("calibration")) settings.calibration.push_back(entry["calibration"]);
   settings.seeded_run = results.trial_metric_rows(0);
   return settings;
+}
+
+/// How often the true state leaves the paper EKF's clip box [−clip, clip], per state, in
+/// trial 0 of each scenario of the paper-faithful settings.
+OrderedJson clip_evidence(const Config& faithful) {
+  OrderedJson evidence = OrderedJson::object();
+  for (const std::string& name : faithful.campaign.scenarios) {
+    Scenario scenario = find_scenario(name, faithful.scenarios);
+    const TrialSetup setup =
+        make_trial_setup(faithful, scenario, PlantKind::Nlpv, vertices_only(faithful));
+    TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
+    std::array<std::int64_t, 4> outside{};
+    std::int64_t samples = 0;
+    std::array<double, 4> largest{};
+    run_trial(setup, faithful.campaign.seed, 0, workspace, [&](const Sample& s) {
+      ++samples;
+      for (int j = 0; j < 4; ++j) {
+        outside[j] += std::abs(s.x[j]) > faithful.ekf.clip;
+        largest[j] = std::max(largest[j], std::abs(s.x[j]));
+      }
+    });
+    OrderedJson share = OrderedJson::array(), peak = OrderedJson::array();
+    for (int j = 0; j < 4; ++j) {
+      share.push_back(double(outside[j]) / double(samples));
+      peak.push_back(largest[j]);
+    }
+    evidence[name] = {{"share_outside", share}, {"max_abs", peak}};
+  }
+  return {{"clip", faithful.ekf.clip}, {"scenarios", evidence}};
+}
+
+/// The paper's Euler covariance step against the discrete one, on the problem where it
+/// matters: angles-only measurement, Q and R matched to the true noise, no clip to hide a
+/// divergence; `trials` nlpv paper-1 trials of each.
+OrderedJson covariance_evidence(const Config& rigorous, std::int64_t trials) {
+  Config angles = rigorous;
+  angles.synthesis.measurement = Measurement::Angles;
+  angles.campaign.estimators = {vocabulary::EstimatorId::Ekf};
+  angles.ekf.filter.noise = NoiseModel::Matched;
+  angles.ekf.clip = 1e6;
+  OrderedJson evidence = OrderedJson::object();
+  for (EkfVariant variant : {EkfVariant::Paper, EkfVariant::Discrete}) {
+    angles.ekf.variant = variant;
+    const TrialSetup setup =
+        make_trial_setup(angles, paper_scenario(1), PlantKind::Nlpv, vertices_only(angles));
+    TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
+    std::int64_t diverged = 0;
+    std::vector<double> times;
+    for (std::int64_t i = 0; i < trials; ++i) {
+      const TrialResult result =
+          run_trial(setup, angles.campaign.seed, static_cast<std::uint64_t>(i), workspace);
+      if (result.outcomes[0].diverged) {
+        ++diverged;
+        times.push_back(result.outcomes[0].diverged_at);
+      }
+    }
+    std::sort(times.begin(), times.end());
+    evidence[kEkfVariantNames.name(variant)] = {
+        {"trials", trials},
+        {"diverged", diverged},
+        {"median_divergence_time",
+         times.empty() ? OrderedJson(nullptr) : OrderedJson(times[times.size() / 2])}};
+  }
+  evidence["q_d"] = std::pow(0.01 * 5e-3, 2);
+  evidence["r"] = 9e-6;
+  return evidence;
+}
+
+OrderedJson fairness_evidence(const Config& faithful, const Config& rigorous, std::int64_t trials) {
+  return {{"clip", clip_evidence(faithful)},
+          {"covariance_step", covariance_evidence(rigorous, trials)},
+          {"paper_q_d", 0.01 * faithful.ekf.filter.q},
+          {"matched_q_d", std::pow(0.01 * 5e-3, 2)}};
 }
 
 double max_gain_norm(const synthesis::SynthesisResult& result) {
@@ -126,7 +212,8 @@ vocabulary::ReproductionInput run_reproduction(const ReproductionOptions& o) {
   input.rigorous = run_settings(
       rigorous, "rigorous",
       "Bounded-real LMI (DESIGN.md §2b) with the exact L_f = 0.5 of Φ = 0.5 sin(x), C = I, "
-      "Euler disk; consistent EKF (Bu, exact Jacobian); RK4 nlpv plant; same noise, ΔA and seeds.",
+      "Euler disk; discrete EKF (Bu, exact Jacobian, P⁻ = ΦPΦᵀ + Q_d, Joseph update, no clip) "
+      "with Q_d tuned on calibration trials; RK4 nlpv plant; same noise, ΔA and seeds.",
       out / kRigorousDir, threads);
 
   // Evidence: LMI (21) unnormalized, and γ against the gain bound κ.
@@ -159,6 +246,7 @@ vocabulary::ReproductionInput run_reproduction(const ReproductionOptions& o) {
         {{"q", {faithful.operating_points[i][0], faithful.operating_points[i][1]}}, {"A", A}});
   }
   input.lipschitz = OrderedJson::parse(to_json(estimate_lipschitz(faithful, 0.5)).dump());
+  input.fairness = fairness_evidence(faithful, rigorous, std::min<std::int64_t>(trials, 50));
   input.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return input;
 }

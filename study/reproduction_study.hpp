@@ -9,7 +9,8 @@
 // the paper's noise, an Euler-stepped nlpv plant (the paper's MATLAB loop), ΔA with
 // ‖ΔA‖₂ ≤ 0.09 and no payload change (the paper has none).
 // Rigorous: the bounded-real LMI with the exact L_f = 0.5 of Φ = 0.5 sin(x), the disk, the
-// consistent EKF and the RK4 plant; the same uncertainty and seeds.
+// discrete EKF with its Q tuned on calibration trials and the RK4 plant; the same uncertainty
+// and seeds. Both run the trivial baseline `direct` (x̂ = y with C = I) beside the paper's two.
 #include <cstdint>
 #include <string>
 

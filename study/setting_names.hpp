@@ -15,6 +15,7 @@
 #include "sim/estimators.hpp"
 #include "sim/plants.hpp"
 #include "study/errors.hpp"
+#include "study/estimator_settings.hpp"
 #include "study/scenario.hpp"
 #include "study/trial.hpp"
 #include "synthesis/formulations.hpp"
@@ -82,8 +83,13 @@ inline constexpr NameTable<bool, 2> kDeltaAKindNames{
 inline constexpr NameTable<synthesis::Formulation, 2> kFormulationNames{
     {{{synthesis::Formulation::BoundedReal, "bounded-real"},
       {synthesis::Formulation::Paper, "paper"}}}};
-inline constexpr NameTable<sim::EkfVariant, 2> kEkfVariantNames{
-    {{{sim::EkfVariant::Paper, "paper"}, {sim::EkfVariant::Consistent, "consistent"}}}};
+inline constexpr NameTable<EkfVariant, 2> kEkfVariantNames{
+    {{{EkfVariant::Discrete, "discrete"}, {EkfVariant::Paper, "paper"}}}};
+inline constexpr NameTable<NoiseModel, 3> kNoiseModelNames{{{{NoiseModel::Matched, "matched"},
+                                                             {NoiseModel::Paper, "paper"},
+                                                             {NoiseModel::Tuned, "tuned"}}}};
+inline constexpr NameTable<HinfTuning, 2> kHinfTuningNames{
+    {{{HinfTuning::Fixed, "fixed"}, {HinfTuning::Calibrated, "calibrated"}}}};
 inline constexpr NameTable<sim::PlantIntegrator, 2> kPlantIntegratorNames{
     {{{sim::PlantIntegrator::RungeKutta4, "rk4"}, {sim::PlantIntegrator::Euler, "euler"}}}};
 

@@ -128,8 +128,38 @@ sim::NlpvModel TrialSetup::nominal_model() const {
   return model;
 }
 
-TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
-                      TrialWorkspace& workspace, const SampleSink& sink) {
+std::unique_ptr<sim::Estimator> make_estimator(const TrialSetup& setup,
+                                               vocabulary::EstimatorId id) {
+  const Scenario& scenario = setup.scenario;
+  const sim::OutputMatrix C = output_matrix(scenario.measurement);
+  switch (id) {
+    case vocabulary::EstimatorId::Hinf:
+      return std::make_unique<sim::HinfObserver>(setup.nominal_model(), C, setup.L1, setup.L2,
+                                                 scenario.dt);
+    case vocabulary::EstimatorId::Ekf:
+      if (setup.ekf_variant == EkfVariant::Paper)
+        return std::make_unique<sim::PaperExtendedKalmanFilter>(setup.nominal_model(), C,
+                                                                scenario.dt, setup.paper_ekf);
+      return std::make_unique<sim::DiscreteExtendedKalmanFilter>(setup.nominal_model(), C,
+                                                                 scenario.dt, setup.ekf);
+    case vocabulary::EstimatorId::Ukf:
+      return std::make_unique<sim::UnscentedKalmanFilter>(setup.nominal_model(), C, scenario.dt,
+                                                          setup.ukf);
+    case vocabulary::EstimatorId::Direct:
+      return std::make_unique<sim::DirectEstimator>(C, scenario.dt);
+  }
+  throw std::logic_error("make_estimator: an estimator without a construction");
+}
+
+namespace {
+
+/// The trial loop of run_trial() for any estimators: `ids`, when given, names them (for the
+/// outcomes and the sample sink); `hinf` (or nullptr) is the one whose L2 gain is tracked.
+TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
+                     TrialWorkspace& workspace,
+                     const std::vector<std::unique_ptr<sim::Estimator>>& estimators,
+                     const std::vector<vocabulary::EstimatorId>* ids, const sim::Estimator* hinf,
+                     const SampleSink& sink) {
   const Scenario& scenario = setup.scenario;
   TrialResult result;
   result.seed = seed;
@@ -173,36 +203,20 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
 
   const sim::OutputMatrix C = output_matrix(scenario.measurement);
   const Eigen::Index p = C.rows();
-  // One running estimator per entry of the setup, in its order; each has its own metrics and
-  // is stepped until it diverges. They are independent, so their order changes no number.
+  // One running estimator per entry, in order; each has its own metrics and is stepped until
+  // it diverges. They are independent, so their order changes no number.
   struct Run {
-    std::unique_ptr<sim::Estimator> estimator;
+    sim::Estimator* estimator;
     MetricsAccumulator metrics;
     sim::State shown;
   };
   std::vector<Run> runs;
-  for (vocabulary::EstimatorId id : setup.estimators) {
-    Run run;
-    switch (id) {
-      case vocabulary::EstimatorId::Hinf:
-        run.estimator =
-            std::make_unique<sim::HinfObserver>(nominal, C, setup.L1, setup.L2, scenario.dt);
-        break;
-      case vocabulary::EstimatorId::Ekf:
-        run.estimator =
-            std::make_unique<sim::ExtendedKalmanFilter>(nominal, C, scenario.dt, setup.ekf);
-        break;
-    }
-    run.estimator->reset(scenario.x_hat0);
-    run.shown = run.estimator->estimate();
-    runs.push_back(std::move(run));
+  for (std::size_t i = 0; i < estimators.size(); ++i) {
+    runs.push_back(Run{estimators[i].get(), {}, sim::State::Zero()});
     EstimatorOutcome outcome;
-    outcome.estimator = id;
+    if (ids) outcome.estimator = (*ids)[i];
     result.outcomes.push_back(outcome);
   }
-  const sim::Estimator* hinf = nullptr;
-  for (std::size_t i = 0; i < runs.size(); ++i)
-    if (setup.estimators[i] == vocabulary::EstimatorId::Hinf) hinf = runs[i].estimator.get();
   plant->reset(scenario.x0, 0.0);
 
   auto measure = [&](const sim::State& x) {
@@ -216,13 +230,18 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
   double error_energy = 0, disturbance_energy = 0;
   sim::State x = scenario.x0;
   auto [y, v] = measure(x);
+  for (Run& run : runs) {
+    run.estimator->reset(scenario.x_hat0, y);
+    run.shown = run.estimator->estimate();
+  }
   const int steps = scenario.steps();
   // A sample enters the metrics when t_k >= burn-in (with a tolerance of Δt/1000 so that
   // a burn-in on the sample grid is not lost to rounding).
   const double metrics_from = scenario.burn_in - 1e-3 * scenario.dt;
   Sample sample{0, 0, x, {}, y};
-  for (std::size_t i = 0; i < runs.size(); ++i)
-    sample.estimates[vocabulary::index_of(setup.estimators[i])] = &runs[i].shown;
+  if (ids)
+    for (std::size_t i = 0; i < runs.size(); ++i)
+      sample.estimates[vocabulary::index_of((*ids)[i])] = &runs[i].shown;
 
   for (int k = 0;; ++k) {
     const double t = k * scenario.dt;
@@ -250,14 +269,13 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
           plant->disturbance(nominal, rho, u, omega).squaredNorm() + v.squaredNorm();
     }
     x = plant->step(u, omega);
-    const sim::Output y_now = y;
     std::tie(y, v) = measure(x);
     const double t_next = (k + 1) * scenario.dt;
     for (std::size_t i = 0; i < runs.size(); ++i) {
       EstimatorOutcome& outcome = result.outcomes[i];
       if (outcome.diverged) continue;
       Run& run = runs[i];
-      run.estimator->step(t, rho, u, y_now, y);
+      run.estimator->step(rho, u, y);
       if (exploded(run.estimator->estimate(), setup.divergence_threshold)) {
         outcome.diverged = true;
         outcome.diverged_at = t_next;
@@ -274,12 +292,31 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
     EstimatorOutcome& outcome = result.outcomes[i];
     outcome.metrics = runs[i].metrics.result();
     if (outcome.diverged) outcome.metrics.invalidate();
-    if (runs[i].estimator.get() == hinf) hinf_diverged = outcome.diverged;
+    if (runs[i].estimator == hinf) hinf_diverged = outcome.diverged;
   }
   result.l2_gain = track_l2 && disturbance_energy > 0 && !hinf_diverged
                        ? std::sqrt(error_energy / disturbance_energy)
                        : kNaN;
   return result;
+}
+
+}  // namespace
+
+TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
+                      TrialWorkspace& workspace, const SampleSink& sink) {
+  std::vector<std::unique_ptr<sim::Estimator>> estimators;
+  const sim::Estimator* hinf = nullptr;
+  for (vocabulary::EstimatorId id : setup.estimators) {
+    estimators.push_back(make_estimator(setup, id));
+    if (id == vocabulary::EstimatorId::Hinf) hinf = estimators.back().get();
+  }
+  return simulate(setup, seed, index, workspace, estimators, &setup.estimators, hinf, sink);
+}
+
+TrialResult run_trial_with(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
+                           TrialWorkspace& workspace,
+                           const std::vector<std::unique_ptr<sim::Estimator>>& estimators) {
+  return simulate(setup, seed, index, workspace, estimators, nullptr, nullptr, nullptr);
 }
 
 }  // namespace hinfmc::study

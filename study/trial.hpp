@@ -11,8 +11,8 @@
 //   for k = 0 .. N−1, t = kΔt:
 //     u_k = u(t), ρ_k = ρ(t) (or from the measured angles), ω_k ~ σ_ω N(0, I)
 //     x_{k+1} = plant.step(u_k, ω_k);  y_{k+1} = C x_{k+1} + v_{k+1}
-//     every estimator of the setup: x̂_{k+1} (H∞: from y_k, Euler; EKF: predict, correct
-//     with y_{k+1})
+//     every estimator of the setup: x̂_{k+1} from x̂_k, ρ_k, u_k and y_{k+1} (the one
+//     information pattern of sim/estimators.hpp: x̂_k uses y_0..y_k)
 //     an estimate that turns non-finite or leaves |x̂| <= divergence_threshold is marked
 //     diverged at t_{k+1} and no longer stepped (its metrics become NaN)
 //   metrics over samples with t_k >= burn-in, accumulated on the fly (nothing stored)
@@ -23,12 +23,14 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "sim/arm.hpp"
 #include "sim/estimators.hpp"
 #include "sim/plants.hpp"
+#include "study/estimator_settings.hpp"
 #include "study/metrics.hpp"
 #include "study/scenario.hpp"
 #include "vocabulary/estimators.hpp"
@@ -74,7 +76,12 @@ struct TrialSetup {
   /// Certified observer gains for the scenario's C (4 × p each).
   sim::GainMatrix L1, L2;
   double gamma = 0;
-  sim::EkfOptions ekf;
+  /// The estimators' settings, with the noise models resolved for this scenario (and the
+  /// tuned q_d of its calibration, when one ran).
+  EkfVariant ekf_variant = EkfVariant::Discrete;
+  sim::PaperEkfOptions paper_ekf;
+  sim::DiscreteFilterOptions ekf;
+  sim::UnscentedOptions ukf;
   sim::PlantIntegrator nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
   sim::SimulationOptions multibody;
   UncertaintyModel uncertainty;
@@ -124,5 +131,15 @@ struct TrialWorkspace {
 /// Runs one trial. `sink`, when given, receives every sample k = 0..N in order.
 TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
                       TrialWorkspace& workspace, const SampleSink& sink = nullptr);
+
+/// The estimator `id` of `setup`, for its scenario's C and Δt.
+std::unique_ptr<sim::Estimator> make_estimator(const TrialSetup& setup, vocabulary::EstimatorId id);
+
+/// The trial (seed, index) of `setup` with caller-built estimators in place of the setup's —
+/// one plant trajectory for many candidates (calibration). Outcome i belongs to
+/// `estimators[i]`; its `estimator` field is meaningless, and l2_gain is NaN.
+TrialResult run_trial_with(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
+                           TrialWorkspace& workspace,
+                           const std::vector<std::unique_ptr<sim::Estimator>>& estimators);
 
 }  // namespace hinfmc::study

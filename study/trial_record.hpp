@@ -34,7 +34,10 @@ struct CampaignRecord {
   std::string config_text;    ///< the file's text
   std::string version;
   std::string started_at, finished_at;
-  std::string design_json;  ///< the certified synthesis results, per design
+  /// A JSON array: the certified synthesis results, one per Φ gain (fixed tuning) or per
+  /// case (calibrated H∞, with "plant", "scenario", "tuning"), then one
+  /// {"calibration": {...}} record per calibrated case (study/calibration.hpp).
+  std::string design_json;
 };
 
 }  // namespace hinfmc::study

@@ -78,6 +78,10 @@ std::string validate(const SynthesisProblem& problem) {
     }
   }
   if (problem.kappa && !(*problem.kappa > 0.0)) return "kappa must be > 0";
+  if (!(problem.noise_weight > 0.0) || !std::isfinite(problem.noise_weight))
+    return "noise_weight must be finite and > 0";
+  if (problem.formulation != Formulation::BoundedReal && problem.noise_weight != 1.0)
+    return "noise_weight weighs the bounded-real formulation's noise channel only";
   if (problem.formulation != Formulation::Paper && (problem.kappa || problem.P_at_least_identity)) {
     return "P >= I and kappa are normalizations of the paper formulation only";
   }
@@ -122,14 +126,15 @@ LmiProblem build_lmi(const SynthesisProblem& problem) {
                                     (problem.L_f * problem.L_f) * epsilon.TimesIdentity(n) +
                                     AffineMatrix::Constant(Q) + (2.0 * problem.alpha) * P;
       const AffineMatrix PG = P * G;
+      const AffineMatrix noise_column = problem.noise_weight * Y[i];
       lmi.AddBlock(
           "bounded_real[" + std::to_string(i) + "]",
           block_matrix({
-              {top_left, PG, P, Y[i]},
+              {top_left, PG, P, noise_column},
               {PG.transpose(), -epsilon.TimesIdentity(k), AffineMatrix::Zero(k, n),
                AffineMatrix::Zero(k, p)},
               {P, AffineMatrix::Zero(n, k), -mu.TimesIdentity(n), AffineMatrix::Zero(n, p)},
-              {Y[i].transpose(), AffineMatrix::Zero(p, k), AffineMatrix::Zero(p, n),
+              {noise_column.transpose(), AffineMatrix::Zero(p, k), AffineMatrix::Zero(p, n),
                -mu.TimesIdentity(p)},
           }),
           true);

@@ -11,13 +11,15 @@
 //     [[κI, Y_i], [Y_iᵀ, κI]] ⪰ 0 (both non-strict). Without the disk and without both of them
 //     the problem is unbounded below in general (DESIGN §2a); see synthesize.hpp.
 // (b) Formulation::BoundedReal (default); variables P, Y_i, epsilon, mu = γ²; minimize mu:
-//       [ A_iᵀP + PA_i + CᵀY_iᵀ + Y_iC + εL_f²I + Q + 2αP    PG    P     Y_i ]
-//       [ GᵀP                                              −εI    0     0   ]
-//       [ P                                                 0   −μI     0   ]  ≺ 0
-//       [ Y_iᵀ                                              0     0   −μI   ]
+//       [ A_iᵀP + PA_i + CᵀY_iᵀ + Y_iC + εL_f²I + Q + 2αP    PG    P     wY_i ]
+//       [ GᵀP                                              −εI    0     0    ]
+//       [ P                                                 0   −μI     0    ]  ≺ 0
+//       [ wY_iᵀ                                             0     0   −μI    ]
 //     with G = I_n unless a structure Φ = Gφ is given (then −εI is k×k). Q = I gives the
 //     design reference's performance output z = e; L_φ does not enter (ΔA·x is part of the
-//     exogenous disturbance).
+//     exogenous disturbance). w (noise_weight, default 1) weighs the measurement noise v
+//     against the disturbance w̃: γ bounds ‖e‖₂ / ‖(w̃, v/w)‖₂, so a larger w penalizes noise
+//     amplification by the gains more.
 // (c) Disk region |z + q| < r for the eigenvalues of A_i − L_iC, for either formulation:
 //       [ −rP                qP + A_iᵀP + CᵀY_iᵀ ]
 //       [ qP + PA_i + Y_iC   −rP                 ]  ≺ 0
@@ -77,6 +79,7 @@ struct SynthesisProblem {
   std::optional<Eigen::MatrixXd> G;  ///< Structure Φ = Gφ, n×k (bounded-real only).
   bool P_at_least_identity = false;  ///< Paper normalization P ⪰ I.
   std::optional<double> kappa;       ///< Paper gain bound ‖Y_i‖₂ <= kappa.
+  double noise_weight = 1.0;         ///< w of the noise channel (bounded-real only), > 0.
 
   int n() const { return static_cast<int>(C.cols()); }
   int p() const { return static_cast<int>(C.rows()); }

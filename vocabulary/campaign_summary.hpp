@@ -106,7 +106,9 @@ struct CampaignSummary {
   std::vector<std::pair<EstimatorId, EstimatorId>> comparisons() const;
 };
 
-/// The comparisons a campaign of these estimators makes: the first against each other one.
+/// The comparisons a campaign of these estimators makes: the first against each other one,
+/// then, when the baseline (kBaselineEstimator) runs and is not first, each of the others
+/// against the baseline.
 std::vector<std::pair<EstimatorId, EstimatorId>> comparisons_of(
     const std::vector<EstimatorId>& estimators);
 

@@ -14,7 +14,7 @@
 
 namespace hinfmc::vocabulary {
 
-enum class EstimatorId { Hinf, Ekf };
+enum class EstimatorId { Hinf, Ekf, Ukf, Direct };
 
 struct EstimatorInfo {
   EstimatorId id;
@@ -27,12 +27,18 @@ struct EstimatorInfo {
   const char* description;  ///< one line for help texts and reports
 };
 
-inline constexpr std::array<EstimatorInfo, 2> kEstimators{{
+inline constexpr std::array<EstimatorInfo, 4> kEstimators{{
     {EstimatorId::Hinf, "hinf", "H∞", "$H_\\infty$", "H_{/Symbol \\245}", "#c0392b", "red",
-     "polytopic H∞ observer with certified LMI gains (paper eq. 4, 30)"},
+     "polytopic H∞ observer with certified LMI gains (paper eq. 4, 30; settings in [hinf])"},
     {EstimatorId::Ekf, "ekf", "EKF", "EKF", "EKF", "#27ae60", "green",
-     "extended Kalman filter of the paper's §3.5 (variant in [ekf])"},
+     "extended Kalman filter: discrete (default) or the paper's §3.5 as printed ([ekf])"},
+    {EstimatorId::Ukf, "ukf", "UKF", "UKF", "UKF", "#2471a3", "blue",
+     "unscented Kalman filter, scaled sigma points of Wan & van der Merwe ([ukf])"},
+    {EstimatorId::Direct, "direct", "direct", "direct", "direct", "#7f8c8d", "grey",
+     "the trivial baseline: measured states read from y, rates by backward differences"},
 }};
+/// The baseline every other estimator is also compared with when a campaign runs it.
+inline constexpr EstimatorId kBaselineEstimator = EstimatorId::Direct;
 inline constexpr std::size_t kEstimatorCount = kEstimators.size();
 
 const EstimatorInfo& info(EstimatorId id);

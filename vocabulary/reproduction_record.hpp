@@ -20,6 +20,7 @@ struct ReproducedSettings {
   /// The seeded single run: the metric rows of trial 0.
   std::vector<TrialRow> seeded_run;
   OrderedJson design;        ///< synthesis::to_json of the design used
+  OrderedJson calibration;   ///< the calibration records of its tuned estimators (may be [])
   std::string campaign_dir;  ///< where its database and report are, relative to the output
 };
 
@@ -34,6 +35,10 @@ struct ReproductionInput {
   OrderedJson vertices;
   /// Lipschitz estimates (study/design.hpp LipschitzReport as JSON).
   OrderedJson lipschitz;
+  /// Evidence on the first release's unfair comparison (DESIGN.md §11): {"clip": {clip,
+  /// scenarios: {name: {share_outside[4], max_abs[4]}}}, "covariance_step": {paper|discrete:
+  /// {trials, diverged, median_divergence_time}, q_d, r}, "paper_q_d", "matched_q_d"}.
+  OrderedJson fairness;
   std::uint64_t seed = 0;
   long long trials = 0;
   double seconds = 0;  ///< wall time of the reproduction

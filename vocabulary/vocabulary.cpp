@@ -131,6 +131,13 @@ std::vector<std::pair<EstimatorId, EstimatorId>> comparisons_of(
   std::vector<std::pair<EstimatorId, EstimatorId>> list;
   for (std::size_t k = 1; k < estimators.size(); ++k)
     list.emplace_back(estimators[0], estimators[k]);
+  // Every other estimator against the trivial baseline, so that losing to it is measured
+  // (and reported) for each, not only for the first.
+  const bool baseline_runs =
+      std::find(estimators.begin(), estimators.end(), kBaselineEstimator) != estimators.end();
+  if (baseline_runs && estimators[0] != kBaselineEstimator)
+    for (std::size_t k = 1; k < estimators.size(); ++k)
+      if (estimators[k] != kBaselineEstimator) list.emplace_back(estimators[k], kBaselineEstimator);
   return list;
 }
 

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <sys/wait.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -154,6 +155,22 @@ ReproductionInput make_input() {
   in.lipschitz = {{"phi", {{"pairwise_eq26", 0.4987}, {"jacobian_norm", 0.5}}},
                   {"arm_remainder", {{"pairwise_eq26", 2.031}, {"jacobian_norm", 2.2}}},
                   {"L_phi", {{"eq29_as_printed", 0.1375}, {"spectral_payload", 0.0625}}}};
+  in.fairness = {
+      {"clip",
+       {{"clip", 3.14159},
+        {"scenarios",
+         {{"paper-1",
+           {{"share_outside", {0.125, 0.375, 0.0, 0.5}}, {"max_abs", {4.5, 10.5, 2.0, 16.25}}}}}}}},
+      {"covariance_step",
+       {{"paper", {{"trials", 50}, {"diverged", 50}, {"median_divergence_time", 0.04}}},
+        {"discrete", {{"trials", 50}, {"diverged", 0}, {"median_divergence_time", nullptr}}},
+        {"q_d", 2.5e-09},
+        {"r", 9e-06}}},
+      {"paper_q_d", 5e-05},
+      {"matched_q_d", 2.5e-09}};
+  in.rigorous.calibration = {{{"plant", "nlpv"},
+                              {"scenario", "paper-1"},
+                              {"ekf", {{"chosen", {{"q_d", 3.1623e-07}, {"criterion", 0.0125}}}}}}};
   in.seed = 20240601;
   in.trials = 25;
   in.seconds = 3.25;
@@ -309,7 +326,7 @@ TEST_F(Reproduction, TheCellBuiltBothWaysFlips) {
   EXPECT_EQ(faithful.at("x1 RMSE")[4], "0.03557 ± 0.0043");
 }
 
-TEST_F(Reproduction, TheGapsSectionHasSevenNumberedItems) {
+TEST_F(Reproduction, TheGapsSectionHasTwelveNumberedItems) {
   const std::string gaps = "\n## The paper's gaps and inconsistencies, and what the suite did\n";
   const auto start = md_->find(gaps);
   ASSERT_NE(start, std::string::npos);
@@ -319,7 +336,7 @@ TEST_F(Reproduction, TheGapsSectionHasSevenNumberedItems) {
     if (line.rfind("## ", 0) == 0) break;
     if (line.rfind("### ", 0) == 0) items.push_back(line.substr(4));
   }
-  ASSERT_EQ(items.size(), 7u);
+  ASSERT_EQ(items.size(), 12u);  // the paper's 7 (DESIGN.md §6), then 5 of DESIGN.md §11
   for (std::size_t i = 0; i < items.size(); ++i)
     EXPECT_EQ(items[i].rfind(std::to_string(i + 1) + ". ", 0), 0u) << items[i];
 
@@ -329,7 +346,46 @@ TEST_F(Reproduction, TheGapsSectionHasSevenNumberedItems) {
   for (auto at = html_->find("<h3>", html_start); at != std::string::npos;
        at = html_->find("<h3>", at + 1))
     ++h3;
-  EXPECT_EQ(h3, 7u);
+  EXPECT_EQ(h3, 12u);
+}
+
+/// The section under the first heading line that starts with `prefix`, each line with the
+/// Markdown escapes removed ("Q\\_d" → "Q_d"), one string.
+std::string section_text(const std::string& md, const std::string& prefix) {
+  const auto start = md.find("\n" + prefix);
+  if (start == std::string::npos) return "";
+  std::istringstream in(md.substr(md.find('\n', start + 1) + 1));
+  std::string text;
+  for (std::string line; std::getline(in, line) && line.rfind("#", 0) != 0;) {
+    for (std::size_t i = 0; i < line.size(); ++i)
+      if (!(line[i] == '\\' && i + 1 < line.size() &&
+            std::ispunct(static_cast<unsigned char>(line[i + 1]))))
+        text += line[i];
+    text += "\n";
+  }
+  return text;
+}
+
+TEST_F(Reproduction, TheFairnessGapsPrintTheirEvidence) {
+  // 8: the clip against the share of samples outside it (x2 37.5 %, max |x4| 16.25).
+  const std::string clip = section_text(*md_, "### 8. ");
+  EXPECT_NE(clip.find("| paper-1 | 12.5 % | 37.5 % | 0.0 % | 50.0 % | 4.5 | 10.5 | 2 | 16.25 |"),
+            std::string::npos)
+      << clip;
+  // 9: divergence counts of both covariance steps.
+  const std::string covariance = section_text(*md_, "### 9. ");
+  EXPECT_NE(covariance.find("| Euler (as printed) | 50 | 50 | 0.04 |"), std::string::npos)
+      << covariance;
+  EXPECT_NE(covariance.find("| discrete ΦPΦᵀ + Q_d, Joseph update | 50 | 0 | n/a |"),
+            std::string::npos)
+      << covariance;
+  // 10: the tuned Q of the rigorous settings' calibration.
+  const std::string q = section_text(*md_, "### 10. ");
+  EXPECT_NE(q.find("| nlpv paper-1 | 3.162e-07 | 0.0125 |"), std::string::npos) << q;
+  // 11: x̂ = y against both estimators, from the summaries' groups and pairs.
+  const std::string baseline = section_text(*md_, "### 11. ");
+  EXPECT_NE(baseline.find("| rigorous | paper-1 | x1 |"), std::string::npos) << baseline;
+  EXPECT_NE(baseline.find("0.8125"), std::string::npos);  // the rigorous γ, against 1
 }
 
 TEST_F(Reproduction, TheUnboundedLmiShowsItsStatusReasonAndEvidence) {

@@ -25,10 +25,9 @@ NlpvModel test_model() {
 
 TEST(EkfPaper, UsesThePrintedJacobianAndOmitsBu) {
   const NlpvModel model = test_model();
-  ExtendedKalmanFilter ekf(model, OutputMatrix::Identity(4, 4), 0.01);
+  PaperExtendedKalmanFilter ekf(model, OutputMatrix::Identity(4, 4), 0.01);
   const State x_hat(0.3, -1.2, 2.0, 0.1);
   const double rho = 0.37;
-  const Input u = Input::Constant(4, 0.8);
   const Eigen::Matrix4d printed = (1 - rho) * model.A1 + rho * model.A2 +
                                   Eigen::Vector4d(0.1 * std::cos(0.3), 0.1 * std::cos(-1.2),
                                                   0.1 * std::cos(2.0), 0.1 * std::cos(0.1))
@@ -40,29 +39,32 @@ TEST(EkfPaper, UsesThePrintedJacobianAndOmitsBu) {
                             0.5 * std::sin(0.1));
   const Eigen::Vector4d expected =
       x_hat + 0.01 * (((1 - rho) * model.A1 + rho * model.A2) * x_hat + phi);
-  EXPECT_LT((ekf.predict(x_hat, rho, u) - expected).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((ekf.predict(x_hat, rho) - expected).cwiseAbs().maxCoeff(), 1e-15);
 }
 
-TEST(EkfConsistent, UsesTheModelsJacobianAndIncludesBu) {
+TEST(EkfDiscrete, ItsTransitionIsTheJacobianOfTheEulerMapWithBu) {
   const NlpvModel model = test_model();
-  EkfOptions options;
-  options.variant = EkfVariant::Consistent;
-  ExtendedKalmanFilter ekf(model, OutputMatrix::Identity(4, 4), 0.01, options);
+  const double dt = 0.01;
+  DiscreteExtendedKalmanFilter ekf(model, OutputMatrix::Identity(4, 4), dt);
   const State x_hat(0.3, -1.2, 2.0, 0.1);
   const Input u = Input::Constant(4, 0.8);
-  // Central-difference Jacobian of the model's right-hand side.
+  // Central-difference Jacobian of the Euler map x + Δt f(x, ρ, u).
+  auto euler = [&](const State& x) { return State(x + dt * model.derivative(x, 0.6, u)); };
   Eigen::Matrix4d numeric;
   for (int j = 0; j < 4; ++j) {
     State plus = x_hat, minus = x_hat;
     plus[j] += 1e-6;
     minus[j] -= 1e-6;
-    numeric.col(j) = (model.derivative(plus, 0.6, u) - model.derivative(minus, 0.6, u)) / 2e-6;
+    numeric.col(j) = (euler(plus) - euler(minus)) / 2e-6;
   }
-  EXPECT_LT((ekf.jacobian(x_hat, 0.6) - numeric).cwiseAbs().maxCoeff(), 1e-7);
-  EXPECT_LT((ekf.predict(x_hat, 0.6, u) - (x_hat + 0.01 * model.derivative(x_hat, 0.6, u)))
-                .cwiseAbs()
-                .maxCoeff(),
-            1e-15);
+  EXPECT_LT((ekf.transition(x_hat, 0.6) - numeric).cwiseAbs().maxCoeff(), 1e-8);
+  // With no measurement information (r huge) the step is the Euler prediction, Bu included.
+  DiscreteFilterOptions blind;
+  blind.noise.r = 1e30;
+  DiscreteExtendedKalmanFilter predictor(model, OutputMatrix::Identity(4, 4), dt, blind);
+  predictor.reset(x_hat, Output::Zero(4));
+  predictor.step(0.6, u, Output::Zero(4));
+  EXPECT_LT((predictor.estimate() - euler(x_hat)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST(Ekf, OneStepMatchesTheTextbookFormulasWithDenseInverse) {
@@ -71,11 +73,11 @@ TEST(Ekf, OneStepMatchesTheTextbookFormulasWithDenseInverse) {
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2, 4);
   C(0, 0) = 1;
   C(1, 2) = 1;
-  ExtendedKalmanFilter ekf(model, C, dt);
+  PaperExtendedKalmanFilter ekf(model, C, dt);
   const State x0(1, 1, 1, 1);
-  ekf.reset(x0);
   const Output y(Eigen::Vector2d(0.1, -0.2));
-  ekf.step(0, 0.5, Input::Constant(4, 1.0), y, y);
+  ekf.reset(x0, y);
+  ekf.step(0.5, Input::Constant(4, 1.0), y);
 
   const Eigen::MatrixXd A = 0.5 * model.A1 + 0.5 * model.A2;
   const Eigen::MatrixXd F = A + Eigen::MatrixXd((0.1 * x0.array().cos()).matrix().asDiagonal());
@@ -93,13 +95,13 @@ TEST(Ekf, OneStepMatchesTheTextbookFormulasWithDenseInverse) {
 
 TEST(Ekf, ClipsTheEstimateAndBoundsTheCovariance) {
   NlpvModel model = test_model();
-  EkfOptions options;
+  PaperEkfOptions options;
   options.p_max = 2.0;
   options.p0 = 50.0;  // starts far above the bound
-  ExtendedKalmanFilter ekf(model, OutputMatrix::Identity(4, 4), 0.01, options);
-  ekf.reset(State(3.1, 0, 0, 0));
+  PaperExtendedKalmanFilter ekf(model, OutputMatrix::Identity(4, 4), 0.01, options);
   const Output far(Eigen::Vector4d(100, -100, 100, -100));
-  for (int k = 0; k < 50; ++k) ekf.step(0.01 * k, 0.5, Input::Zero(4), far, far);
+  ekf.reset(State(3.1, 0, 0, 0), far);
+  for (int k = 0; k < 50; ++k) ekf.step(0.5, Input::Zero(4), far);
   EXPECT_LE(ekf.estimate().cwiseAbs().maxCoeff(), 3.14159265358979323846);
   EXPECT_LE(ekf.covariance().diagonal().maxCoeff(), 2.0 + 1e-12);
   EXPECT_GE(
@@ -107,19 +109,19 @@ TEST(Ekf, ClipsTheEstimateAndBoundsTheCovariance) {
       -1e-12);
 }
 
-TEST(HinfObserver, StepIsEulerWithInterpolatedGain) {
+TEST(HinfObserver, StepIsAnEulerPredictionCorrectedWithTheNewMeasurement) {
   const NlpvModel model = test_model();
   GainMatrix L1 = GainMatrix::Identity(4, 4) * 20, L2 = GainMatrix::Identity(4, 4) * 40;
   L2(1, 0) = 5;
   HinfObserver observer(model, OutputMatrix::Identity(4, 4), L1, L2, 0.01);
   const State x_hat(0.5, 0.1, -0.3, 0.2);
-  observer.reset(x_hat);
+  observer.reset(x_hat, Output(Eigen::Vector4d::Constant(9.0)));  // y₀ is not used
   const Output y(Eigen::Vector4d(0.4, 0.0, -0.1, 0.3));
   const Input u = Input::Constant(4, 0.7);
-  observer.step(0.0, 0.25, u, y, Output(Eigen::Vector4d::Zero()));
+  observer.step(0.25, u, y);
   const Eigen::Matrix4d L = 0.75 * L1 + 0.25 * L2;
-  const Eigen::Vector4d expected =
-      x_hat + 0.01 * (model.derivative(x_hat, 0.25, u) + L * (Eigen::Vector4d(y) - x_hat));
+  const Eigen::Vector4d predicted = x_hat + 0.01 * model.derivative(x_hat, 0.25, u);
+  const Eigen::Vector4d expected = predicted + 0.01 * L * (Eigen::Vector4d(y) - predicted);
   EXPECT_LT((observer.estimate() - expected).cwiseAbs().maxCoeff(), 1e-15);
 }
 

@@ -112,6 +112,115 @@ TEST_F(CampaignCli, OnlyTheConfiguredEstimatorsAreStoredExportedAndReported) {
   EXPECT_EQ(series.substr(0, series.find('\n')), "t,x1,x2,x3,x4,hinf_x1,hinf_x2,hinf_x3,hinf_x4");
 }
 
+TEST_F(CampaignCli, HinfAndUkfAloneAreStoredAndReportedAsExactlyThoseTwo) {
+  const std::string base =
+      "[campaign]\nname = \"two\"\nseed = 5\ntrials = 6\nplants = [\"nlpv\"]\n"
+      "scenarios = [\"paper-1\"]\n";
+  const std::string all = run_and_export(
+      "run " + write("all.toml", base) + " --out " + path("all") + " --quiet", path("all"));
+  const std::string two =
+      run_and_export("run " + write("two.toml", base + "estimators = [\"hinf\", \"ukf\"]\n") +
+                         " --out " + path("two") + " --quiet",
+                     path("two"));
+  std::istringstream lines(two);
+  std::string line;
+  std::getline(lines, line);
+  std::size_t hinf_rows = 0, ukf_rows = 0;
+  while (std::getline(lines, line)) {
+    hinf_rows += line.find(",hinf,") != std::string::npos;
+    ukf_rows += line.find(",ukf,") != std::string::npos;
+    EXPECT_NE(all.find("\n" + line + "\n"), std::string::npos) << line;
+  }
+  EXPECT_EQ(hinf_rows, 6u * 4u);
+  EXPECT_EQ(ukf_rows, 6u * 4u);
+  for (const char* other : {",ekf,", ",direct,"}) EXPECT_NE(all.find(other), std::string::npos);
+
+  const nlohmann::json summary = nlohmann::json::parse(slurp(path("two") + "/summary.json"));
+  EXPECT_EQ(summary["campaign"]["estimators"], nlohmann::json({"hinf", "ukf"}));
+  for (const auto& g : summary["groups"])
+    EXPECT_TRUE(g["estimator"] == "hinf" || g["estimator"] == "ukf") << g.dump();
+  for (const auto& p : summary["paired"]) {
+    EXPECT_EQ(p["estimator"], "hinf");
+    EXPECT_EQ(p["reference"], "ukf");
+  }
+  EXPECT_FALSE(summary["paired"].empty());
+  const std::string md = slurp(path("two") + "/report.md");
+  EXPECT_NE(md.find("UKF"), std::string::npos);
+  EXPECT_EQ(md.find("EKF"), std::string::npos);
+  EXPECT_NE(md.find("does not run the baseline"), std::string::npos);
+  const std::string tables = slurp(path("two") + "/tables.csv");
+  EXPECT_EQ(tables.find("ekf"), std::string::npos);
+  EXPECT_EQ(tables.find("direct"), std::string::npos);
+  EXPECT_NE(tables.find("ukf"), std::string::npos);
+  const std::string series = slurp(path("two") + "/fig/series_nlpv_paper-1.csv");
+  EXPECT_EQ(series.substr(0, series.find('\n')),
+            "t,x1,x2,x3,x4,hinf_x1,hinf_x2,hinf_x3,hinf_x4,ukf_x1,ukf_x2,ukf_x3,ukf_x4");
+  // The four-estimator run says in words which estimators lose to the trivial baseline.
+  const std::string all_md = slurp(path("all") + "/report.md");
+  EXPECT_NE(all_md.find("Against the trivial baseline"), std::string::npos);
+  EXPECT_NE(all_md.find("LOSES to the baseline"), std::string::npos);
+}
+
+/// The campaign's stored design list (design_json), read with SQLite directly.
+nlohmann::json stored_design(const std::string& database) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(database.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* statement = nullptr;
+  sqlite3_prepare_v2(db, "SELECT design_json FROM campaign", -1, &statement, nullptr);
+  nlohmann::json design;
+  if (sqlite3_step(statement) == SQLITE_ROW)
+    design =
+        nlohmann::json::parse(reinterpret_cast<const char*>(sqlite3_column_text(statement, 0)));
+  sqlite3_finalize(statement);
+  sqlite3_close(db);
+  return design;
+}
+
+TEST_F(CampaignCli, CalibrationTunesEveryAskingEstimatorByOneRuleAndStoresTheEvidence) {
+  const std::string config =
+      "[campaign]\nseed = 9\ntrials = 4\nplants = [\"nlpv\"]\nscenarios = [\"paper-1\"]\n"
+      "[hinf]\ntuning = \"calibrated\"\ndisk_radii = [0.5, 0.9]\nalphas = [0.0]\n"
+      "noise_weights = [1.0, 10.0]\n[ekf]\nnoise = \"tuned\"\n[ukf]\nnoise = \"tuned\"\n"
+      "[calibration]\ntrials = 3\nq_points = 5\n";
+  const std::string first = run_and_export(
+      "run " + write("cal.toml", config) + " --out " + path("cal") + " --quiet", path("cal"));
+  const nlohmann::json design = stored_design(path("cal/results.sqlite"));
+  ASSERT_TRUE(design.is_array());
+  std::size_t designs = 0, records = 0;
+  for (const auto& entry : design) {
+    if (!entry.contains("calibration")) {
+      ++designs;  // the chosen H∞ design of the case, certified
+      EXPECT_EQ(entry["certified"], true);
+      EXPECT_EQ(entry["scenario"], "paper-1");
+      EXPECT_LT(entry["current_form_bound"].get<double>(), 1.0);
+      continue;
+    }
+    ++records;
+    const auto& record = entry["calibration"];
+    EXPECT_EQ(record["trials"], 3);
+    EXPECT_GE(record["first_trial_index"].get<std::uint64_t>(), std::uint64_t{1} << 62);
+    for (const char* estimator : {"hinf", "ekf", "ukf"}) {
+      ASSERT_TRUE(record.contains(estimator)) << estimator;
+      const auto& candidates = record[estimator]["candidates"];
+      EXPECT_EQ(candidates.size(), std::string(estimator) == "hinf" ? 4u : 5u);
+      // The chosen candidate has the smallest criterion of those that did not diverge.
+      double smallest = INFINITY;
+      for (const auto& c : candidates)
+        if (c["criterion"].is_number()) smallest = std::min(smallest, c["criterion"].get<double>());
+      EXPECT_EQ(record[estimator]["chosen"]["criterion"].get<double>(), smallest) << estimator;
+    }
+  }
+  EXPECT_EQ(designs, 1u);
+  EXPECT_EQ(records, 1u);
+  // Calibration is seeded like the trials: a second run gives the same rows bit for bit.
+  EXPECT_EQ(run_and_export("run " + path("cal.toml") + " --out " + path("cal2") + " --quiet",
+                           path("cal2")),
+            first);
+  const std::string md = slurp(path("cal") + "/report.md");
+  EXPECT_NE(md.find("## Calibration"), std::string::npos);
+  EXPECT_NE(md.find("(calibrated)"), std::string::npos);
+}
+
 TEST_F(CampaignCli, ExportIsByteIdenticalForThreadsShardsMpiAndResume) {
   const std::string campaign = write("small.toml", small_campaign());
   const std::string one = run_and_export(
@@ -260,12 +369,16 @@ TEST_F(CampaignCli, SummaryStatisticsMatchAnIndependentComputationFromTheExport)
     EXPECT_NEAR(g["p95"].get<double>(), type7(v, 0.95), 1e-15);
     ++checked;
   }
-  EXPECT_EQ(checked, 2 * 2 * 4);
+  EXPECT_EQ(checked, 2 * 4 * 4);  // scenarios × the four default estimators × states
+  int pairs = 0;
   for (const auto& p : summary["paired"]) {
     if (p["metric"] != "rmse") continue;
+    ++pairs;
     const std::string key = p["scenario"].get<std::string>() + "/";
-    const auto& h = rmse[key + "hinf/" + std::to_string(p["state"].get<int>())];
-    const auto& e = rmse[key + "ekf/" + std::to_string(p["state"].get<int>())];
+    const std::string state = "/" + std::to_string(p["state"].get<int>());
+    const auto& h = rmse[key + p["estimator"].get<std::string>() + state];
+    const auto& e = rmse[key + p["reference"].get<std::string>() + state];
+    ASSERT_EQ(h.size(), e.size());
     double wins = 0, diff = 0;
     for (std::size_t i = 0; i < h.size(); ++i) {
       wins += h[i] < e[i] ? 1 : h[i] == e[i] ? 0.5 : 0;
@@ -274,6 +387,8 @@ TEST_F(CampaignCli, SummaryStatisticsMatchAnIndependentComputationFromTheExport)
     EXPECT_NEAR(p["win_rate"].get<double>(), wins / h.size(), 1e-15);
     EXPECT_NEAR(p["mean_diff"].get<double>(), diff, 1e-12 * std::abs(diff));
   }
+  // hinf against ekf, ukf and direct; ekf and ukf against the baseline direct.
+  EXPECT_EQ(pairs, 2 * 5 * 4);
 }
 
 struct BadCampaign {

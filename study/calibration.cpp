@@ -1,0 +1,191 @@
+#include "study/calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "study/errors.hpp"
+#include "study/setting_names.hpp"
+
+namespace hinfmc::study {
+
+namespace {
+
+using vocabulary::EstimatorId;
+
+bool runs(const Config& config, EstimatorId id) {
+  const auto& e = config.campaign.estimators;
+  return std::find(e.begin(), e.end(), id) != e.end();
+}
+
+/// The filter's q_d in `setup` (both EKF variants read it: the paper's as q = q_d/Δt).
+void set_q_d(TrialSetup& setup, EstimatorId filter, double q_d) {
+  if (filter == EstimatorId::Ukf) {
+    setup.ukf.filter.noise.q_d = q_d;
+    return;
+  }
+  setup.ekf.noise.q_d = q_d;
+  setup.paper_ekf.q = q_d / setup.scenario.dt;
+}
+
+/// One candidate of one estimator: its settings in words and its running score.
+struct Candidate {
+  EstimatorId estimator;
+  nlohmann::json settings;
+  double q_d = 0;                            ///< tuned filters
+  const DesignedObserver* design = nullptr;  ///< calibrated observer
+  std::unique_ptr<sim::Estimator> instance;
+  double criterion_sum = 0;
+  bool diverged = false;
+};
+
+}  // namespace
+
+bool Calibrator::needed(const Config& config) {
+  return (runs(config, EstimatorId::Ekf) && config.ekf.filter.noise == NoiseModel::Tuned) ||
+         (runs(config, EstimatorId::Ukf) && config.ukf.filter.noise == NoiseModel::Tuned) ||
+         (runs(config, EstimatorId::Hinf) && config.hinf.tuning == HinfTuning::Calibrated);
+}
+
+const std::optional<DesignedObserver>& Calibrator::design(const DesignKey& key) {
+  auto found = designs_.find(key);
+  if (found != designs_.end()) return found->second;
+  const auto& [phi_gain, radius, alpha, weight] = key;
+  Config candidate = config_;
+  candidate.synthesis.disk = true;
+  candidate.synthesis.disk_radius = radius;
+  candidate.synthesis.alpha = alpha;
+  candidate.synthesis.noise_weight = weight;
+  std::optional<DesignedObserver> designed;
+  try {
+    designed = design_observer(candidate, candidate.synthesis.measurement, phi_gain);
+  } catch (const SynthesisFailure&) {
+    // An infeasible or uncertified candidate is not a candidate; the record says so.
+  }
+  return designs_.emplace(key, std::move(designed)).first->second;
+}
+
+CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
+  const CalibrationSettings& settings = config_.calibration;
+  std::vector<Candidate> candidates;
+  nlohmann::json record = {{"plant", to_string(setup.plant)},
+                           {"scenario", setup.scenario.name},
+                           {"trials", settings.trials},
+                           {"from", settings.from},
+                           {"first_trial_index", kCalibrationFirstIndex},
+                           {"rule",
+                            "smallest mean over calibration trials of sum_j mean_{t >= from} "
+                            "(x_j - xhat_j)^2; candidates that diverge in any trial are out"}};
+
+  for (EstimatorId filter : {EstimatorId::Ekf, EstimatorId::Ukf}) {
+    const FilterSettings& f = filter == EstimatorId::Ekf ? config_.ekf.filter : config_.ukf.filter;
+    if (!runs(config_, filter) || f.noise != NoiseModel::Tuned) continue;
+    for (double q_d : settings.q_grid()) {
+      TrialSetup tried = setup;
+      set_q_d(tried, filter, q_d);
+      Candidate c{filter, {{"q_d", q_d}}, q_d, nullptr, make_estimator(tried, filter)};
+      candidates.push_back(std::move(c));
+    }
+  }
+  std::vector<nlohmann::json> infeasible;
+  if (runs(config_, EstimatorId::Hinf) && config_.hinf.tuning == HinfTuning::Calibrated) {
+    const HinfSettings& h = config_.hinf;
+    for (double radius : h.disk_radii)
+      for (double alpha : h.alphas)
+        for (double weight : h.noise_weights) {
+          const nlohmann::json tried = {
+              {"disk_radius", radius}, {"alpha", alpha}, {"noise_weight", weight}};
+          const std::optional<DesignedObserver>& d = design({phi_gain, radius, alpha, weight});
+          // A candidate must be certified twice: by its LMI, and as the discrete observer
+          // that runs (its current-form error map a contraction for every ρ).
+          if (!d || !(d->current_form_bound < 1)) {
+            nlohmann::json out = tried;
+            out["reason"] =
+                !d ? "LMI infeasible or not certified"
+                   : "current-form bound " + setting_text(d->current_form_bound) + " >= 1";
+            infeasible.push_back(out);
+            continue;
+          }
+          TrialSetup with_gains = setup;
+          with_gains.L1 = d->L1;
+          with_gains.L2 = d->L2;
+          Candidate c{EstimatorId::Hinf, tried, 0, &*d,
+                      make_estimator(with_gains, EstimatorId::Hinf)};
+          c.settings["gamma"] = d->gamma;
+          candidates.push_back(std::move(c));
+        }
+  }
+  if (candidates.empty() && infeasible.empty()) return {};
+
+  // Every candidate on the same calibration trials; the criterion window starts at `from`.
+  TrialSetup calibration_setup = setup;
+  calibration_setup.scenario.burn_in = settings.from;
+  std::vector<std::unique_ptr<sim::Estimator>> instances;
+  for (Candidate& c : candidates) instances.push_back(std::move(c.instance));
+  TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
+  for (std::int64_t i = 0; i < settings.trials; ++i) {
+    const TrialResult result = run_trial_with(
+        calibration_setup, config_.campaign.seed,
+        kCalibrationFirstIndex + static_cast<std::uint64_t>(i), workspace, instances);
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      const EstimatorOutcome& outcome = result.outcomes[c];
+      if (outcome.diverged) {
+        candidates[c].diverged = true;
+        continue;
+      }
+      for (double rmse : outcome.metrics[vocabulary::MetricId::Rmse])
+        candidates[c].criterion_sum += rmse * rmse;
+    }
+  }
+
+  CalibrationOutcome outcome;
+  for (EstimatorId estimator : {EstimatorId::Ekf, EstimatorId::Ukf, EstimatorId::Hinf}) {
+    nlohmann::json tried = nlohmann::json::array();
+    const Candidate* best = nullptr;
+    double best_criterion = std::numeric_limits<double>::infinity();
+    for (const Candidate& c : candidates) {
+      if (c.estimator != estimator) continue;
+      const double criterion =
+          c.diverged ? std::numeric_limits<double>::quiet_NaN() : c.criterion_sum / settings.trials;
+      nlohmann::json entry = c.settings;
+      entry["criterion"] = c.diverged ? nlohmann::json(nullptr) : nlohmann::json(criterion);
+      entry["diverged"] = c.diverged;
+      tried.push_back(entry);
+      if (!c.diverged && criterion < best_criterion) {
+        best_criterion = criterion;
+        best = &c;
+      }
+    }
+    if (estimator == EstimatorId::Hinf)
+      for (const nlohmann::json& entry : infeasible) {
+        nlohmann::json e = entry;
+        e["certified"] = false;
+        tried.push_back(e);
+      }
+    if (tried.empty()) continue;
+    const std::string name = vocabulary::info(estimator).name;
+    if (!best)
+      throw SynthesisFailure(
+          "calibration of " + name + " for " + to_string(setup.plant) + " " + setup.scenario.name +
+          ": every candidate of the grid " +
+          (estimator == EstimatorId::Hinf ? "is infeasible or diverges" : "diverges") +
+          " on the calibration trials");
+    record[name] = {{"candidates", tried}, {"chosen", best->settings}};
+    record[name]["chosen"]["criterion"] = best_criterion;
+    if (estimator == EstimatorId::Hinf) {
+      setup.L1 = best->design->L1;
+      setup.L2 = best->design->L2;
+      setup.gamma = best->design->gamma;
+      outcome.hinf_design = *best->design;
+    } else {
+      set_q_d(setup, estimator, best->q_d);
+    }
+  }
+  outcome.record = std::move(record);
+  return outcome;
+}
+
+}  // namespace hinfmc::study

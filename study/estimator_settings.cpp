@@ -1,0 +1,85 @@
+#include "study/estimator_settings.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "study/errors.hpp"
+#include "study/scenario.hpp"
+
+namespace hinfmc::study {
+
+namespace {
+
+void require(bool holds, const std::string& key, double value, const std::string& expected) {
+  if (!holds) throw InvalidSetting(key, setting_text(value), expected);
+}
+
+void require_grid(const std::vector<double>& grid, const std::string& key, double low, double high,
+                  const std::string& expected) {
+  if (grid.empty()) throw InvalidSetting(key, "[]", "a non-empty list of " + expected);
+  for (double value : grid) require(value >= low && value <= high, key, value, expected);
+}
+
+}  // namespace
+
+void FilterSettings::validate() const {
+  require(q > 0 && std::isfinite(q), "q", q, "a variance rate > 0");
+  require(r > 0 && std::isfinite(r), "r", r, "a variance > 0");
+  require(p0 > 0 && std::isfinite(p0), "p0", p0, "an initial variance > 0");
+}
+
+void EkfSettings::validate() const {
+  filter.validate();
+  require(p_max > 0, "p_max", p_max, "a covariance bound > 0");
+  require(clip > 0, "clip", clip, "a bound > 0");
+}
+
+void UkfSettings::validate() const {
+  filter.validate();
+  require(alpha > 0 && alpha <= 1, "alpha", alpha, "0 < alpha <= 1");
+  require(beta >= 0 && std::isfinite(beta), "beta", beta, "beta >= 0");
+  require(kappa > -sim::kStates && kappa <= 100, "kappa", kappa,
+          "-4 < kappa <= 100 (n + kappa > 0)");
+}
+
+void HinfSettings::validate() const {
+  require_grid(disk_radii, "disk_radii", 1e-3, 0.999, "radii r*dt in (0, 1)");
+  require_grid(alphas, "alphas", 0, 1e3, "decay rates in [0, 1000] 1/s");
+  require_grid(noise_weights, "noise_weights", 1e-6, 1e6, "weights in [1e-6, 1e6]");
+}
+
+std::vector<double> CalibrationSettings::q_grid() const {
+  std::vector<double> grid;
+  for (int i = 0; i < q_points; ++i)
+    grid.push_back(q_points == 1 ? q_min
+                                 : q_min * std::pow(q_max / q_min, double(i) / (q_points - 1)));
+  return grid;
+}
+
+void CalibrationSettings::validate() const {
+  if (trials < 1 || trials > 10000)
+    throw InvalidSetting("trials", std::to_string(trials), "1 <= trials <= 10000");
+  require(from >= 0 && std::isfinite(from), "from", from, "a time >= 0 s");
+  require(q_min > 0 && std::isfinite(q_min), "q_min", q_min, "a variance > 0");
+  require(q_max >= q_min && std::isfinite(q_max), "q_max", q_max, "q_max >= q_min");
+  if (q_points < 1 || q_points > 200)
+    throw InvalidSetting("q_points", std::to_string(q_points), "1 <= q_points <= 200");
+}
+
+sim::KalmanNoise resolve_noise(const FilterSettings& settings, const Scenario& scenario,
+                               double tuned_q_d) {
+  const double matched_r = scenario.measurement_noise * scenario.measurement_noise;
+  switch (settings.noise) {
+    case NoiseModel::Matched: {
+      const double step = scenario.dt * scenario.process_noise;
+      return {step * step, matched_r};
+    }
+    case NoiseModel::Paper:
+      return {scenario.dt * settings.q, settings.r};
+    case NoiseModel::Tuned:
+      return {tuned_q_d, matched_r};
+  }
+  return {};
+}
+
+}  // namespace hinfmc::study
