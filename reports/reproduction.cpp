@@ -224,7 +224,7 @@ void fairness_gaps(Document& doc, const ReproductionInput& in) {
     if (!t.rows.empty()) doc.table(std::move(t));
   }
   // 11. The trivial baseline.
-  doc.heading(3, "11. With C = I, not filtering at all (x̂ = y) beats both estimators");
+  doc.heading(3, "11. The paper compares no baseline: with C = I, x̂ = y is the one to beat");
   {
     Table t{
         "Mean RMSE (Monte Carlo) of H∞, the EKF and x̂ = y, and the share of trials in which "
@@ -232,6 +232,26 @@ void fairness_gaps(Document& doc, const ReproductionInput& in) {
         {"Settings", "Scenario", "State", "H∞", "EKF", "x̂ = y", "x̂ = y beats H∞",
          "x̂ = y beats EKF"},
         {}};
+    // The verdict in words: per settings and estimator, the range over the scenarios and
+    // states of the share of trials that x̂ = y wins.
+    std::vector<std::string> verdicts;
+    for (const ReproducedSettings* settings : {&in.faithful, &in.rigorous})
+      for (EstimatorId estimator : {EstimatorId::Hinf, EstimatorId::Ekf}) {
+        double low = INFINITY, high = -INFINITY;
+        for (const char* scenario : {"paper-1", "paper-2"})
+          for (int state = 1; state <= 4; ++state)
+            if (const vocabulary::PairedCell* p = settings->summary.pair(
+                    {"nlpv", scenario}, estimator, EstimatorId::Direct, state, MetricId::Rmse)) {
+              low = std::min(low, 1 - p->comparison.win_rate);
+              high = std::max(high, 1 - p->comparison.win_rate);
+            }
+        if (low <= high)
+          verdicts.push_back(settings->label + ", " + info(estimator).label + ": x̂ = y wins " +
+                             (low == high
+                                  ? fmt(100 * low, "%.0f %%")
+                                  : fmt(100 * low, "%.0f") + "–" + fmt(100 * high, "%.0f %%")) +
+                             " of the trials");
+      }
     for (const ReproducedSettings* settings : {&in.faithful, &in.rigorous})
       for (const char* scenario : {"paper-1", "paper-2"})
         for (int state = 1; state <= 4; ++state) {
@@ -258,6 +278,7 @@ void fairness_gaps(Document& doc, const ReproductionInput& in) {
         "). The paper's comparison lacks this baseline; with C = I estimation pays off only "
         "if it filters the noise better than that, and angles-only measurement (C picks θ1, "
         "θ2) is where estimation matters.");
+    if (!verdicts.empty()) doc.bullets(verdicts);
     doc.table(std::move(t));
   }
   // 12. Information pattern.

@@ -92,6 +92,9 @@ void fixed_size_joseph(State& x, StateMatrix& Pm, const OutputMatrix& C, double 
   x += K * innovation;
   const StateMatrix I_KC = StateMatrix::Identity() - K * Cp;
   Pm = I_KC * Pm * I_KC.transpose() + r * (K * K.transpose());
+  // The products are symmetric only to rounding, which an update with a small r (P shrinks by
+  // up to λmax(P⁻)/r) would let grow relative to P: symmetrize.
+  Pm = 0.5 * (Pm + Pm.transpose()).eval();
 }
 
 }  // namespace

@@ -93,7 +93,9 @@ vocabulary::ReproducedSettings run_settings(const Config& config, const std::str
 
 /// How often the true state leaves the paper EKF's clip box [−clip, clip], per state, in
 /// trial 0 of each scenario of the paper-faithful settings.
-OrderedJson clip_evidence(const Config& faithful) {
+OrderedJson clip_evidence(Config faithful) {
+  // Only the true trajectory matters here: the cheapest estimator, no LMI.
+  faithful.campaign.estimators = {vocabulary::EstimatorId::Direct};
   OrderedJson evidence = OrderedJson::object();
   for (const std::string& name : faithful.campaign.scenarios) {
     Scenario scenario = find_scenario(name, faithful.scenarios);
