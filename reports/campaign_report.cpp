@@ -122,6 +122,16 @@ std::string design_number(const OrderedJson& value, int digits = 4) {
   return value.is_number() ? significant(value.get<double>(), digits) : text_or(value, "n/a");
 }
 
+/// "q_d = 1e-06", "disk_radius = 0.7, alpha = 1, noise_weight = 10, gamma = 1.2".
+std::string candidate_settings(const OrderedJson& entry) {
+  std::string text;
+  for (const auto& [key, value] : entry.items()) {
+    if (key == "criterion" || key == "diverged" || key == "certified" || key == "reason") continue;
+    text += (text.empty() ? "" : ", ") + key + " = " + design_number(value);
+  }
+  return text;
+}
+
 void design_section(Document& doc, const ReportInput& input) {
   doc.heading(2, "Certified design", "design");
   const OrderedJson stored = input.design.is_array()    ? input.design
@@ -148,19 +158,23 @@ void design_section(Document& doc, const ReportInput& input) {
   }
 
   Table overview{"",
-                 {"Φ gain", "Formulation", "γ", "Certified", "Feasible", "min eig P",
-                  "Solver status", "Iterations", "Seconds"},
+                 {"Case", "Tuning", "Φ gain", "Formulation", "γ", "Certified", "Feasible",
+                  "min eig P", "Current-form bound", "Solver status", "Iterations", "Seconds"},
                  {}};
   for (const auto& d : designs) {
     const OrderedJson& certificate = member(d, "certificate");
     const OrderedJson& solver = member(d, "solver");
+    const bool calibrated = d.contains("scenario");
     overview.rows.push_back(
-        {design_number(member(d, "phi_gain")), text_or(member(d, "formulation"), "n/a"),
+        {calibrated ? text_or(member(d, "plant"), "") + " " + text_or(member(d, "scenario"), "")
+                    : "every case",
+         calibrated ? "calibrated: " + candidate_settings(member(d, "tuning")) : "fixed",
+         design_number(member(d, "phi_gain")), text_or(member(d, "formulation"), "n/a"),
          design_number(member(d, "gamma"), 6), text_or(member(d, "certified"), "n/a"),
          text_or(member(certificate, "feasible"), "n/a"),
          design_number(member(certificate, "min_eigenvalue_P")),
-         text_or(member(solver, "status"), "n/a"), text_or(member(solver, "iterations"), "n/a"),
-         design_number(member(solver, "seconds"))});
+         design_number(member(d, "current_form_bound")), text_or(member(solver, "status"), "n/a"),
+         text_or(member(solver, "iterations"), "n/a"), design_number(member(solver, "seconds"))});
   }
   doc.table(std::move(overview));
 
@@ -226,16 +240,6 @@ void design_section(Document& doc, const ReportInput& input) {
   }
 }
 
-/// "q_d = 1e-06", "disk_radius = 0.7, alpha = 1, noise_weight = 10, gamma = 1.2".
-std::string candidate_settings(const OrderedJson& entry) {
-  std::string text;
-  for (const auto& [key, value] : entry.items()) {
-    if (key == "criterion" || key == "diverged" || key == "certified" || key == "reason") continue;
-    text += (text.empty() ? "" : ", ") + key + " = " + design_number(value);
-  }
-  return text;
-}
-
 void calibration_section(Document& doc, const ReportInput& input) {
   std::vector<OrderedJson> records;
   if (input.design.is_array())
@@ -270,9 +274,10 @@ void calibration_section(Document& doc, const ReportInput& input) {
     }
 }
 
-/// Whether each estimator beats the trivial baseline (x̂ = y, finite-difference rates), said in
-/// words per case: an estimator that is worse than the baseline, with a paired 95 % CI that
-/// excludes zero, is named with the states it loses on.
+/// Whether each estimator beats the trivial baseline (x̂ = y, finite-difference rates): one
+/// sentence per estimator, then a table of the verdict per case and state. An estimator
+/// loses on a state when it is worse by the headline metric and the paired 95 % CI of the
+/// difference excludes zero; it beats the baseline in the mirror case; otherwise no verdict.
 void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
                       const std::vector<Case>& cases) {
   using vocabulary::EstimatorId;
@@ -281,52 +286,56 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
   const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
   doc.heading(2, "Against the trivial baseline", "baseline");
   if (std::find(estimators.begin(), estimators.end(), baseline) == estimators.end()) {
-    doc.paragraph(std::string("This campaign does not run the baseline `") + info(baseline).name +
-                  "` (" + info(baseline).description +
+    doc.paragraph(std::string("This campaign does not run the baseline ") + info(baseline).name +
+                  " (" + info(baseline).description +
                   "): add it to [campaign] estimators to learn whether estimation helps at all.");
     return;
   }
-  doc.paragraph(std::string("Each estimator against `") + info(baseline).name + "` (" +
-                info(baseline).description + ") on the same trials, by " + metric.label +
-                ": an estimator loses on a state when its mean is worse and the paired 95 % CI "
-                "of the difference excludes zero.");
   const double sign = metric.better == statistics::Better::Lower ? 1.0 : -1.0;
+  Table t{std::string(metric.label) + " difference estimator − " + info(baseline).label +
+              " (mean ± paired CI95) and the verdict",
+          {"Estimator", "Case", "x1", "x2", "x3", "x4"},
+          {}};
+  std::vector<std::string> sentences;
   for (EstimatorId estimator : estimators) {
     if (estimator == baseline) continue;
-    std::vector<std::string> losses, wins;
+    int lost = 0, won = 0, judged = 0;
     for (const Case& c : cases) {
-      std::string lost, won;
+      std::vector<std::string> row{info(estimator).label, case_title(c)};
       for (int state = 1; state <= 4; ++state) {
         const vocabulary::PairedCell* p =
             summary.pair(c.id(), estimator, baseline, state, metric.id);
-        if (!p || !std::isfinite(p->comparison.ci95)) continue;
-        const double worse_by = sign * p->comparison.mean_diff;
-        const std::string label = "x" + std::to_string(state) + " (" +
-                                  significant(p->comparison.mean_diff) + " ± " +
-                                  significant(p->comparison.ci95) + ")";
-        if (worse_by - p->comparison.ci95 > 0)
-          lost += (lost.empty() ? "" : ", ") + label;
-        else if (worse_by + p->comparison.ci95 < 0)
-          won += (won.empty() ? "" : ", ") + label;
+        if (!p || !std::isfinite(p->comparison.ci95)) {
+          row.push_back("n/a");
+          continue;
+        }
+        ++judged;
+        const statistics::PairedComparison& cmp = p->comparison;
+        const double worse_by = sign * cmp.mean_diff;
+        const char* verdict = "no verdict";
+        if (worse_by - cmp.ci95 > 0) {
+          verdict = "LOSES";
+          ++lost;
+        } else if (worse_by + cmp.ci95 < 0) {
+          verdict = "beats";
+          ++won;
+        }
+        row.push_back(std::string(verdict) + " (" + mean_ci(cmp.mean_diff, cmp.ci95) + ")");
       }
-      if (!lost.empty()) losses.push_back(case_title(c) + ": " + lost);
-      if (!won.empty()) wins.push_back(case_title(c) + ": " + won);
+      t.rows.push_back(std::move(row));
     }
     const std::string who = info(estimator).label;
-    if (losses.empty()) {
-      doc.paragraph(who + " does not lose to the baseline on any state of any case.");
-    } else {
-      std::string text = who + " LOSES to the baseline (" + metric.label + " difference " + who +
-                         " − " + info(baseline).label + " ± CI95) on ";
-      for (std::size_t i = 0; i < losses.size(); ++i) text += (i ? "; " : "") + losses[i];
-      doc.paragraph(text + ".");
-    }
-    if (!wins.empty()) {
-      std::string text = who + " beats the baseline on ";
-      for (std::size_t i = 0; i < wins.size(); ++i) text += (i ? "; " : "") + wins[i];
-      doc.paragraph(text + ".");
-    }
+    sentences.push_back(who +
+                        (lost > 0 ? " LOSES to the baseline" : " does not lose to the baseline") +
+                        " on " + std::to_string(lost) + " of " + std::to_string(judged) +
+                        " case–states and beats it on " + std::to_string(won) + ".");
   }
+  doc.paragraph(std::string("Each estimator against ") + info(baseline).name + " (" +
+                info(baseline).description + ") on the same trials, by " + metric.label +
+                ": it loses on a state when it is worse and the paired 95 % CI of the "
+                "difference excludes zero, and beats the baseline in the mirror case.");
+  doc.bullets(sentences);
+  doc.table(std::move(t));
 }
 
 void error_section(Document& doc, const vocabulary::CampaignSummary& summary,

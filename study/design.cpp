@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "sim/arm.hpp"
 #include "study/errors.hpp"
@@ -142,14 +143,48 @@ synthesis::SynthesisProblem make_problem(const Config& config, Measurement measu
   return problem;
 }
 
+namespace {
+
+/// ‖X‖_N = ‖N^½ X N^−½‖₂ for a symmetric positive definite N.
+class WeightedNorm {
+ public:
+  explicit WeightedNorm(const Eigen::MatrixXd& N) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(N);
+    root_ = eigen.operatorSqrt();
+    inverse_root_ = eigen.operatorInverseSqrt();
+  }
+  double operator()(const Eigen::MatrixXd& X) const {
+    return Eigen::JacobiSVD<Eigen::MatrixXd>(root_ * X * inverse_root_).singularValues()[0];
+  }
+
+ private:
+  Eigen::MatrixXd root_, inverse_root_;
+};
+
+/// The solution N of MᵀNM − N = −I (a Lyapunov function of x ↦ Mx), or nothing when M is not
+/// Schur stable or the solution is not positive definite. vec(N) = (I − Mᵀ⊗Mᵀ)⁻¹ vec(I).
+std::optional<Eigen::MatrixXd> discrete_lyapunov(const Eigen::MatrixXd& M) {
+  const Eigen::Index n = M.rows();
+  Eigen::MatrixXd K = Eigen::MatrixXd::Identity(n * n, n * n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) K.block(i * n, j * n, n, n) -= M(j, i) * M.transpose();
+  const Eigen::VectorXd identity =
+      Eigen::Map<const Eigen::VectorXd>(Eigen::MatrixXd::Identity(n, n).eval().data(), n * n);
+  const Eigen::VectorXd solution = K.fullPivLu().solve(identity);
+  Eigen::MatrixXd N = Eigen::Map<const Eigen::MatrixXd>(solution.data(), n, n);
+  N = 0.5 * (N + N.transpose()).eval();
+  if (!N.allFinite() ||
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(N).eigenvalues().minCoeff() <= 0)
+    return std::nullopt;
+  return N;
+}
+
+}  // namespace
+
 double current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::MatrixXd& C,
                           const std::vector<Eigen::MatrixXd>& L, const Eigen::MatrixXd& P,
                           double dt) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(P);
-  const Eigen::MatrixXd root = eigen.operatorSqrt(), inverse_root = eigen.operatorInverseSqrt();
-  auto norm_P = [&](const Eigen::MatrixXd& X) {
-    return Eigen::JacobiSVD<Eigen::MatrixXd>(root * X * inverse_root).singularValues()[0];
-  };
+  const WeightedNorm norm_P(P);
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(C.cols(), C.cols());
   // Any number of vertices: M(ρ) = I + Δt(A − LC) − Δt²LCA, each part bounded at the
   // vertices (an affine or bilinear function of ρ, and a norm is convex).
@@ -159,22 +194,38 @@ double current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::Ma
     injection = std::max(injection, norm_P(L[i] * C));
     model = std::max(model, norm_P(A[i]));
   }
-  const double vertex_bound = euler + dt * dt * injection * model;
-  if (A.size() != 2) return vertex_bound;
+  double bound = euler + dt * dt * injection * model;
+  if (A.size() != 2) return bound;
   // Two vertices: M(ρ) = (G₀ + ρG₁)(H₀ + ρH₁) = M₀ + ρM₁ + ρ²M₂ on ρ ∈ [0, 1]. On a grid of
   // spacing h every ρ is within h/2 of a node, and ‖M′(ρ)‖ <= ‖M₁‖ + 2‖M₂‖, so
-  // max_ρ ‖M(ρ)‖ <= max over the nodes + (h/2)(‖M₁‖ + 2‖M₂‖): a rigorous and tight bound.
+  // max_ρ ‖M(ρ)‖ <= max over the nodes + (h/2)(‖M₁‖ + 2‖M₂‖), in any fixed norm. The norms
+  // tried: the LMI's P, and the discrete Lyapunov functions of M(0), M(½), M(1) and of their
+  // sum; any one below 1 is a common norm in which every M(ρ) contracts.
   const Eigen::MatrixXd G0 = I - dt * L[0] * C, G1 = -dt * (L[1] - L[0]) * C;
   const Eigen::MatrixXd H0 = I + dt * A[0], H1 = dt * (A[1] - A[0]);
   const Eigen::MatrixXd M0 = G0 * H0, M1 = G1 * H0 + G0 * H1, M2 = G1 * H1;
-  constexpr int kIntervals = 1000;
-  double largest = 0;
-  for (int k = 0; k <= kIntervals; ++k) {
-    const double rho = double(k) / kIntervals;
-    largest = std::max(largest, norm_P(M0 + rho * M1 + rho * rho * M2));
+  auto M = [&](double rho) { return Eigen::MatrixXd(M0 + rho * M1 + rho * rho * M2); };
+  std::vector<Eigen::MatrixXd> norms{P};
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(I.rows(), I.cols());
+  bool all = true;
+  for (double rho : {0.0, 0.5, 1.0}) {
+    if (const auto N = discrete_lyapunov(M(rho))) {
+      norms.push_back(*N);
+      sum += *N;
+    } else {
+      all = false;
+    }
   }
-  const double grid_bound = largest + 0.5 / kIntervals * (norm_P(M1) + 2 * norm_P(M2));
-  return std::min(vertex_bound, grid_bound);
+  if (all) norms.push_back(sum);
+  constexpr int kIntervals = 1000;
+  for (const Eigen::MatrixXd& N : norms) {
+    const WeightedNorm norm(N);
+    double largest = 0;
+    for (int k = 0; k <= kIntervals && largest < bound; ++k)
+      largest = std::max(largest, norm(M(double(k) / kIntervals)));
+    bound = std::min(bound, largest + 0.5 / kIntervals * (norm(M1) + 2 * norm(M2)));
+  }
+  return bound;
 }
 
 DesignedObserver design_observer(const Config& config, Measurement measurement, double phi_gain) {

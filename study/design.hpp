@@ -34,18 +34,19 @@ struct DesignedObserver {
   sim::GainMatrix L1, L2;  ///< certified vertex gains (first two vertices)
   double gamma = 0;
   double L_f = 0;  ///< the value the LMI used
-  /// The current-observer form's linear error map (I − ΔtL(ρ)C)(I + ΔtA(ρ)) in the norm of
-  /// the LMI's P: a bound valid for every ρ in the simplex (see current_form_bound()); < 1
-  /// certifies it a contraction, for arbitrarily fast ρ(t). NaN without a disk region.
+  /// A bound of the current-observer form's linear error map (I − ΔtL(ρ)C)(I + ΔtA(ρ)) in one
+  /// norm for every ρ in the simplex (see current_form_bound()); < 1 certifies it a
+  /// contraction, for arbitrarily fast ρ(t). NaN without a disk region.
   double current_form_bound = 0;
 };
 
 /// An upper bound of ‖(I − ΔtL(ρ)C)(I + ΔtA(ρ))‖_P over the simplex, ‖X‖_P = ‖P^½ X P^−½‖₂.
 /// Any number of vertices: maxᵢ ‖I + Δt(Aᵢ − LᵢC)‖_P + Δt² maxᵢ ‖LᵢC‖_P maxⱼ ‖Aⱼ‖_P (the disk
-/// LMI alone guarantees the first term <= disk_radius). Two vertices: the smaller of that and
-/// the maximum over a grid of 1001 values of ρ plus the grid's Lipschitz remainder (the map is
-/// quadratic in ρ), which is tight. Below 1, the error map contracts in one common norm for
-/// every ρ, hence for any sequence ρ_k.
+/// LMI alone guarantees the first term <= disk_radius). Two vertices: the smallest of that and,
+/// in each of a few norms (P, and the discrete Lyapunov functions of the map at ρ = 0, ½, 1
+/// and of their sum), the maximum over a grid of 1001 values of ρ plus the grid's Lipschitz
+/// remainder (the map is quadratic in ρ). Below 1, the error map contracts in one common norm
+/// for every ρ, hence for any sequence ρ_k.
 double current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::MatrixXd& C,
                           const std::vector<Eigen::MatrixXd>& L, const Eigen::MatrixXd& P,
                           double dt);
