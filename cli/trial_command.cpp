@@ -100,8 +100,12 @@ void run_trial_command(const TrialOptions& options) {
                    : vertices_only(config);
   TrialSetup setup = make_trial_setup(config, scenario, plant, observer);
   Json calibration = nullptr;
-  if (Calibrator::needed(config))
-    calibration = Calibrator(config).calibrate(setup, scenario.phi_gain).record;
+  double L_f = observer.L_f;
+  if (Calibrator::needed(config)) {
+    const CalibrationOutcome calibrated = Calibrator(config).calibrate(setup, scenario.phi_gain);
+    calibration = calibrated.record;
+    if (calibrated.hinf_design) L_f = calibrated.hinf_design->L_f;
+  }
   TrialWorkspace workspace{sim::Arm(config.arm)};
 
   std::ostringstream csv;
@@ -138,7 +142,7 @@ void run_trial_command(const TrialOptions& options) {
   out["payload"] = result.payload;
   out["delta_a_norm"] = result.delta_a_norm;
   out["gamma"] = runs_hinf(config) ? Json(setup.gamma) : Json(nullptr);
-  out["L_f"] = observer.L_f;
+  out["L_f"] = L_f;
   out["measure"] = to_string(config.synthesis.measurement);
   out["ekf_variant"] = kEkfVariantNames.name(config.ekf.variant);
   out["calibration"] = calibration;

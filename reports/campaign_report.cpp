@@ -202,11 +202,13 @@ void design_section(Document& doc, const ReportInput& input) {
     const OrderedJson& bound = member(d, "current_form_bound");
     if (bound.is_number())
       doc.paragraph(
-          "The observer runs in its current-observer form, whose linear error map is "
-          "(I − ΔtL(ρ)C)(I + ΔtA(ρ)); its P-norm is at most " +
-          design_number(bound) + " for every ρ (" +
-          (bound.get<double>() < 1 ? "< 1: a certified contraction, for arbitrarily fast ρ(t)"
-                                   : "≥ 1: NOT certified as a contraction in this norm") +
+          "The observer runs in its current-observer form, whose error is e⁺ = M(ρ)e + "
+          "ΔtG(ρ)δ + noise with M(ρ) = (I − ΔtL(ρ)C)(I + ΔtA(ρ)), G(ρ) = I − ΔtL(ρ)C and "
+          "‖δ‖ ≤ L_f‖e‖; its contraction factor is at most " +
+          design_number(bound) + " for every ρ, in the norm of " +
+          text_or(member(d, "current_form_norm"), "n/a") + " (" +
+          (bound.get<double>() < 1 ? "< 1: certified contracting, for arbitrarily fast ρ(t)"
+                                   : "≥ 1: NOT certified contracting by this bound") +
           ").");
 
     Table blocks{"Certificate: largest eigenvalue of each LMI block (negative = holds)",
@@ -302,16 +304,35 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
     int lost = 0, won = 0, judged = 0;
     for (const Case& c : cases) {
       std::vector<std::string> row{info(estimator).label, case_title(c)};
+      // A trial in which the estimator diverged has no metric and drops out of the paired
+      // comparison; a divergence is a loss to a baseline that cannot diverge on its own.
+      std::int64_t diverged = 0;
+      for (const vocabulary::DivergenceCount& d : summary.diverged)
+        if (d.where == c.id() && d.estimator == estimator) diverged += d.trials;
       for (int state = 1; state <= 4; ++state) {
+        // The pair is stored as (estimator, baseline), or as (baseline, estimator) when the
+        // baseline is the campaign's first estimator: then the difference changes sign.
+        double orientation = 1;
         const vocabulary::PairedCell* p =
             summary.pair(c.id(), estimator, baseline, state, metric.id);
+        if (!p) {
+          p = summary.pair(c.id(), baseline, estimator, state, metric.id);
+          orientation = -1;
+        }
+        if (diverged > 0) {
+          ++judged;
+          ++lost;
+          row.push_back("LOSES (diverged in " + std::to_string(diverged) + " trials)");
+          continue;
+        }
         if (!p || !std::isfinite(p->comparison.ci95)) {
           row.push_back("n/a");
           continue;
         }
         ++judged;
         const statistics::PairedComparison& cmp = p->comparison;
-        const double worse_by = sign * cmp.mean_diff;
+        const double mean_diff = orientation * cmp.mean_diff;
+        const double worse_by = sign * mean_diff;
         const char* verdict = "no verdict";
         if (worse_by - cmp.ci95 > 0) {
           verdict = "LOSES";
@@ -320,7 +341,7 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
           verdict = "beats";
           ++won;
         }
-        row.push_back(std::string(verdict) + " (" + mean_ci(cmp.mean_diff, cmp.ci95) + ")");
+        row.push_back(std::string(verdict) + " (" + mean_ci(mean_diff, cmp.ci95) + ")");
       }
       t.rows.push_back(std::move(row));
     }
@@ -333,7 +354,8 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
   doc.paragraph(std::string("Each estimator against ") + info(baseline).name + " (" +
                 info(baseline).description + ") on the same trials, by " + metric.label +
                 ": it loses on a state when it is worse and the paired 95 % CI of the "
-                "difference excludes zero, and beats the baseline in the mirror case.");
+                "difference excludes zero, and beats the baseline in the mirror case; a case in "
+                "which it diverged in any trial is a loss on every state.");
   doc.bullets(sentences);
   doc.table(std::move(t));
 }

@@ -23,12 +23,12 @@ void require_selector(const OutputMatrix& C, const char* who) {
   }
 }
 
-/// K = P⁻Cᵀ S⁻¹ with S = C P⁻ Cᵀ + rI, for a C that selects states, in fixed-size types.
-/// S⁻¹ is Eigen's closed-form inverse of the p×p S (p <= 4): a Cholesky solve with a
-/// matrix right-hand side goes through Eigen's blocked triangular solver even at these
-/// sizes and costs more than the rest of the step. S is symmetric positive definite with
-/// eigenvalues in [r, λmax(P⁻) + r] (C selects states, ‖C‖₂ = 1), so the cofactor inverse
-/// loses about log10(cond S) = log10(1 + λmax(P⁻)/r) digits: 5 for P⁻ = I and the matched r.
+/// K = P⁻Cᵀ S⁻¹ with S = C P⁻ Cᵀ + rI, for a C that selects states, in fixed-size types — the
+/// paper EKF's gain. S⁻¹ is Eigen's closed-form inverse of the p×p S (p <= 4). For a positive
+/// semidefinite P⁻, S has eigenvalues in [r, λmax(P⁻) + r] and the cofactor inverse loses
+/// about log10(1 + λmax(P⁻)/r) digits; but the paper's Euler covariance step can make P⁻
+/// indefinite, and then S can be singular or indefinite and the gain explode — which is the
+/// paper's filter as printed, and what its reproduction shows (gap 9).
 template <int P>
 GainMatrix fixed_size_gain(const StateMatrix& P_pred, const OutputMatrix& C, double r) {
   const Eigen::Matrix<double, P, kStates> Cp = C;
@@ -65,16 +65,17 @@ void wrap_angles(State& x) {
 
 void validate(const DiscreteFilterOptions& o, const char* who) {
   if (!(o.noise.q_d >= 0 && o.noise.r > 0 && o.p0 > 0 && std::isfinite(o.noise.q_d) &&
-        std::isfinite(o.noise.r) && std::isfinite(o.p0)))
-    throw std::invalid_argument(std::string(who) + ": q_d >= 0, r > 0 and p0 > 0 required");
+        std::isfinite(o.noise.r) && std::isfinite(o.p0) && o.noise.shape.allFinite() &&
+        o.noise.shape.isApprox(o.noise.shape.transpose())))
+    throw std::invalid_argument(std::string(who) +
+                                ": q_d >= 0, a finite symmetric shape, r > 0 and p0 > 0 required");
 }
 
 }  // namespace
 
-StateMatrix propagate_covariance(const StateMatrix& P, const StateMatrix& Phi, double q_d) {
-  StateMatrix predicted = Phi * P * Phi.transpose();
-  predicted.diagonal().array() += q_d;
-  return predicted;
+StateMatrix propagate_covariance(const StateMatrix& P, const StateMatrix& Phi,
+                                 const StateMatrix& Q_d) {
+  return Phi * P * Phi.transpose() + Q_d;
 }
 
 namespace {
@@ -171,7 +172,11 @@ void PaperExtendedKalmanFilter::step(double rho, const Input& /*u: eq. 31 has no
 
 DiscreteExtendedKalmanFilter::DiscreteExtendedKalmanFilter(NlpvModel model, OutputMatrix C,
                                                            double dt, DiscreteFilterOptions options)
-    : model_(std::move(model)), C_(std::move(C)), dt_(dt), options_(options) {
+    : model_(std::move(model)),
+      C_(std::move(C)),
+      dt_(dt),
+      options_(options),
+      Q_d_(options_.noise.Q_d()) {
   validate(options_, "the discrete EKF");
   require_selector(C_, "the discrete EKF");
 }
@@ -193,7 +198,7 @@ void DiscreteExtendedKalmanFilter::step(double rho, const Input& u, const Output
   StateMatrix Phi = dt_ * A;
   Phi.diagonal() += State::Ones() + (dt_ * model_.phi_gain) * cos_x;
   x_hat_ += dt_ * (A * x_hat_ + model_.B * u + model_.phi_gain * sin_x);
-  P_ = propagate_covariance(P_, Phi, options_.noise.q_d);
+  P_ = propagate_covariance(P_, Phi, Q_d_);
   joseph_update(x_hat_, P_, C_, options_.noise.r, y_next);
   if (options_.wrap_angles) wrap_angles(x_hat_);
 }
@@ -211,7 +216,12 @@ SigmaPointWeights::SigmaPointWeights(const UnscentedOptions& o) {
 
 UnscentedKalmanFilter::UnscentedKalmanFilter(NlpvModel model, OutputMatrix C, double dt,
                                              UnscentedOptions options)
-    : model_(std::move(model)), C_(std::move(C)), dt_(dt), options_(options), weights_(options_) {
+    : model_(std::move(model)),
+      C_(std::move(C)),
+      dt_(dt),
+      options_(options),
+      weights_(options_),
+      Q_d_(options_.filter.noise.Q_d()) {
   validate(options_.filter, "the UKF");
   require_selector(C_, "the UKF");
   if (!(options_.alpha > 0 && options_.alpha <= 1 && options_.beta >= 0 &&
@@ -270,7 +280,7 @@ void UnscentedKalmanFilter::step(double rho, const Input& u, const Output& y_nex
     x_hat_.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
-  P_pred.diagonal().array() += options_.filter.noise.q_d;
+  P_pred += Q_d_;
   x_hat_ = predicted;
   P_ = P_pred;
   joseph_update(x_hat_, P_, C_, options_.filter.noise.r, y_next);

@@ -95,16 +95,25 @@ class PaperExtendedKalmanFilter final : public Estimator {
 };
 
 /// Per-step noise covariances of the discrete filters: x_{k+1} = F(x_k) + w_k with
-/// w_k ~ N(0, q_d I), y_k = Cx_k + v_k with v_k ~ N(0, r I). The study resolves them from
-/// its noise model ("matched", "paper", "tuned"; README, "Noise models").
+/// w_k ~ N(0, Q_d), Q_d = q_d·shape, and y_k = Cx_k + v_k with v_k ~ N(0, r I). The study
+/// resolves them from its noise model ("matched", "paper", "tuned"; README, "Noise models").
 struct KalmanNoise {
   double q_d = 2.5e-9;  ///< Δt²σ_ω² for the paper's σ_ω = 5·10⁻³ and Δt = 0.01
-  double r = 9e-6;      ///< σ_v² for the paper's σ_v = 3·10⁻³
+  /// Q_d / q_d, symmetric positive semidefinite: I, or the structure of a noise that enters
+  /// the acceleration rows only (the multibody plant's matched noise).
+  StateMatrix shape = StateMatrix::Identity();
+  double r = 9e-6;  ///< σ_v² for the paper's σ_v = 3·10⁻³
+  StateMatrix Q_d() const { return q_d * shape; }
 };
 
-/// The discrete covariance prediction P⁻ = Φ P Φᵀ + q_d I: a congruence plus a PSD term, so a
+/// The discrete covariance prediction P⁻ = Φ P Φᵀ + Q_d: a congruence plus a PSD term, so a
 /// symmetric positive semidefinite P stays so (up to rounding).
-StateMatrix propagate_covariance(const StateMatrix& P, const StateMatrix& Phi, double q_d);
+StateMatrix propagate_covariance(const StateMatrix& P, const StateMatrix& Phi,
+                                 const StateMatrix& Q_d);
+/// The same with Q_d = q_d I.
+inline StateMatrix propagate_covariance(const StateMatrix& P, const StateMatrix& Phi, double q_d) {
+  return propagate_covariance(P, Phi, StateMatrix(q_d * StateMatrix::Identity()));
+}
 
 /// The Kalman update for a C that selects states, in Joseph form:
 ///   S = CP⁻Cᵀ + rI,  K = P⁻CᵀS⁻¹,  x = x̄ + K(y − Cx̄),  P = (I − KC)P⁻(I − KC)ᵀ + r KKᵀ.
@@ -119,7 +128,7 @@ struct DiscreteFilterOptions {
 
 /// The EKF of the model it runs (the default EKF of the study):
 ///   predict  x̄ = x̂ + Δt f(x̂, ρ, u),  F = A(ρ) + ∂Φ/∂x(x̂),  Φ_d = I + ΔtF (the exact
-///            Jacobian of the Euler map),  P⁻ = Φ_d P Φ_dᵀ + q_d I
+///            Jacobian of the Euler map),  P⁻ = Φ_d P Φ_dᵀ + Q_d
 ///   correct  S = CP⁻Cᵀ + rI,  K = P⁻CᵀS⁻¹,  x̂ = x̄ + K(y_{k+1} − Cx̄),
 ///            P = (I − KC)P⁻(I − KC)ᵀ + r KKᵀ  (Joseph form)
 /// Both covariance steps map symmetric positive semidefinite P to symmetric positive
@@ -141,6 +150,7 @@ class DiscreteExtendedKalmanFilter final : public Estimator {
   OutputMatrix C_;
   double dt_;
   DiscreteFilterOptions options_;
+  StateMatrix Q_d_;
   State x_hat_ = State::Zero();
   StateMatrix P_ = StateMatrix::Identity();
 };
@@ -191,7 +201,7 @@ bool unscented_transform(const State& mean, const StateMatrix& covariance,
 
 /// Unscented Kalman filter on the same Euler model and noise as the discrete EKF:
 ///   predict  the 2n + 1 sigma points of (x̂, P) through F(χ) = χ + Δt f(χ, ρ, u):
-///            x̄ = Σ Wᵐ F(χ),  P⁻ = Σ Wᶜ (F(χ) − x̄)(F(χ) − x̄)ᵀ + q_d I
+///            x̄ = Σ Wᵐ F(χ),  P⁻ = Σ Wᶜ (F(χ) − x̄)(F(χ) − x̄)ᵀ + Q_d
 ///   correct  the measurement y = Cx + v is linear, for which the unscented transform is
 ///            exact, so the update is the discrete EKF's Joseph-form update with C.
 /// On a linear model it equals the discrete EKF (tested to 1e-10). A covariance that is
@@ -204,7 +214,7 @@ class UnscentedKalmanFilter final : public Estimator {
   void step(double rho, const Input& u, const Output& y_next) override;
   const State& estimate() const override { return x_hat_; }
   const StateMatrix& covariance() const { return P_; }
-  /// The sigma-point prediction (x̄, P⁻ without q_d) from the current (x̂, P) — equal to
+  /// The sigma-point prediction (x̄, P⁻ without Q_d) from the current (x̂, P) — equal to
   /// unscented_transform() of the Euler map, computed in closed form (see estimators.cpp).
   /// False when P has no Cholesky factor.
   bool predict(double rho, const Input& u, State& mean, StateMatrix& covariance) const;
@@ -215,6 +225,7 @@ class UnscentedKalmanFilter final : public Estimator {
   double dt_;
   UnscentedOptions options_;
   SigmaPointWeights weights_;
+  StateMatrix Q_d_;
   State x_hat_ = State::Zero();
   StateMatrix P_ = StateMatrix::Identity();
 };

@@ -179,6 +179,7 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
       setup.L1 = best->design->L1;
       setup.L2 = best->design->L2;
       setup.gamma = best->design->gamma;
+      setup.noise_weight = best->design->result.problem.noise_weight;
       outcome.hinf_design = *best->design;
     } else {
       set_q_d(setup, estimator, best->q_d);

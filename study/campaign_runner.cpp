@@ -159,6 +159,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     nlohmann::json entry = synthesis::to_json(observer.result);
     entry["phi_gain"] = phi_gain;
     entry["current_form_bound"] = finite_or_null(observer.current_form_bound);
+    entry["current_form_norm"] = observer.current_form_norm;
     design.push_back(entry);
   }
   // Calibration (tuned noise, calibrated H∞) per case, on trials disjoint from the campaign's;
@@ -177,6 +178,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
         nlohmann::json entry = synthesis::to_json(calibrated.hinf_design->result);
         entry["phi_gain"] = scenario.phi_gain;
         entry["current_form_bound"] = finite_or_null(calibrated.hinf_design->current_form_bound);
+        entry["current_form_norm"] = calibrated.hinf_design->current_form_norm;
         entry["plant"] = to_string(plant);
         entry["scenario"] = scenario.name;
         entry["tuning"] = calibrated.record["hinf"]["chosen"];

@@ -33,7 +33,8 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
                                   d.contains("gamma") && d["gamma"].is_number()
                                       ? d["gamma"].get<double>()
                                       : std::numeric_limits<double>::quiet_NaN(),
-                                  d.value("certified", false)});
+                                  d.value("certified", false), d.value("plant", ""),
+                                  d.value("scenario", "")});
 
   const auto comparisons = vocabulary::comparisons_of(info.estimators);
   const std::vector<vocabulary::Case> cases = results.cases();

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "study/calibration.hpp"
 #include "study/errors.hpp"
 #include "study/output.hpp"
 #include "study/setting_names.hpp"
@@ -134,8 +135,8 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
   reader.validated([&] { s.validate(); });
 }
 
-void read_filter(TomlReader& reader, FilterSettings& f) {
-  f.noise = read_choice(reader, "noise", kNoiseModelNames, f.noise);
+void read_filter(TomlReader& reader, FilterSettings& f, NoiseModel default_noise) {
+  f.noise = read_choice(reader, "noise", kNoiseModelNames, default_noise);
   f.q = reader.number("q", f.q);
   f.r = reader.number("r", f.r);
   f.p0 = reader.number("p0", f.p0);
@@ -144,7 +145,9 @@ void read_filter(TomlReader& reader, FilterSettings& f) {
 
 void read_ekf(TomlReader& reader, EkfSettings& ekf) {
   ekf.variant = read_choice(reader, "variant", kEkfVariantNames, ekf.variant);
-  read_filter(reader, ekf.filter);
+  // The paper's EKF is run as printed unless told otherwise: its q and r by default.
+  read_filter(reader, ekf.filter,
+              ekf.variant == EkfVariant::Paper ? NoiseModel::Paper : ekf.filter.noise);
   ekf.p_max = reader.number("p_max", ekf.p_max);
   ekf.clip = reader.number("clip", ekf.clip);
   reader.reject_unknown_keys();
@@ -152,7 +155,7 @@ void read_ekf(TomlReader& reader, EkfSettings& ekf) {
 }
 
 void read_ukf(TomlReader& reader, UkfSettings& ukf) {
-  read_filter(reader, ukf.filter);
+  read_filter(reader, ukf.filter, ukf.filter.noise);
   ukf.alpha = reader.number("alpha", ukf.alpha);
   ukf.beta = reader.number("beta", ukf.beta);
   ukf.kappa = reader.number("kappa", ukf.kappa);
@@ -373,6 +376,13 @@ void Config::validate() const {
   validate_part("ukf", [&] { ukf.validate(); });
   validate_part("hinf", [&] { hinf.validate(); });
   validate_part("calibration", [&] { calibration.validate(); });
+  if (hinf.tuning == HinfTuning::Calibrated &&
+      synthesis.formulation != synthesis::Formulation::BoundedReal)
+    for (double weight : hinf.noise_weights)
+      if (weight != 1.0)
+        throw InvalidSetting("hinf.noise_weights", setting_text(weight),
+                             "only 1 with [synthesis] formulation = \"paper\" (it has no noise "
+                             "channel to weigh)");
   validate_part("uncertainty", [&] { uncertainty.validate(); });
   validate_part("simulation", [&] { validate_simulation(*this); });
   for (const Scenario& s : scenarios) validate_part("scenario." + s.name, [&] { s.validate(); });
@@ -401,6 +411,11 @@ void Config::validate_for_trials() const {
       throw InvalidSetting("scenario." + name + ".dt", setting_text(scenario.dt),
                            "the [synthesis] dt = " + setting_text(synthesis.dt) +
                                " the observer gains are certified for");
+    // The calibration criterion needs samples after `from` in every case it tunes.
+    if (Calibrator::needed(*this) && !(calibration.from < scenario.duration))
+      throw InvalidSetting("calibration.from", setting_text(calibration.from),
+                           "a time before the end of scenario " + name + " (" +
+                               setting_text(scenario.duration) + " s)");
   }
 }
 

@@ -181,11 +181,20 @@ std::optional<Eigen::MatrixXd> discrete_lyapunov(const Eigen::MatrixXd& M) {
 
 }  // namespace
 
-double current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::MatrixXd& C,
-                          const std::vector<Eigen::MatrixXd>& L, const Eigen::MatrixXd& P,
-                          double dt) {
-  const WeightedNorm norm_P(P);
+CurrentFormBound current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::MatrixXd& C,
+                                    const std::vector<Eigen::MatrixXd>& L, const Eigen::MatrixXd& P,
+                                    double dt, double L_f) {
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(C.cols(), C.cols());
+  // The nonlinear part: e⁺ = M(ρ)e + Δt G(ρ)δ + (noise), G = I − ΔtL(ρ)C, ‖δ‖₂ <= L_f‖e‖₂,
+  // so in the norm of N the factor grows by Δt L_f √cond(N) max_ρ ‖G(ρ)‖_N (G affine in ρ).
+  auto nonlinear_term = [&](const Eigen::MatrixXd& N, const WeightedNorm& norm) {
+    const Eigen::VectorXd eigenvalues =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(N).eigenvalues();
+    double G = 0;
+    for (const Eigen::MatrixXd& Li : L) G = std::max(G, norm(I - dt * Li * C));
+    return dt * L_f * std::sqrt(eigenvalues.maxCoeff() / eigenvalues.minCoeff()) * G;
+  };
+  const WeightedNorm norm_P(P);
   // Any number of vertices: M(ρ) = I + Δt(A − LC) − Δt²LCA, each part bounded at the
   // vertices (an affine or bilinear function of ρ, and a norm is convex).
   double euler = 0, injection = 0, model = 0;
@@ -194,8 +203,9 @@ double current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::Ma
     injection = std::max(injection, norm_P(L[i] * C));
     model = std::max(model, norm_P(A[i]));
   }
-  double bound = euler + dt * dt * injection * model;
-  if (A.size() != 2) return bound;
+  CurrentFormBound best{euler + dt * dt * injection * model + nonlinear_term(P, norm_P),
+                        "P (vertex bound)"};
+  if (A.size() != 2) return best;
   // Two vertices: M(ρ) = (G₀ + ρG₁)(H₀ + ρH₁) = M₀ + ρM₁ + ρ²M₂ on ρ ∈ [0, 1]. On a grid of
   // spacing h every ρ is within h/2 of a node, and ‖M′(ρ)‖ <= ‖M₁‖ + 2‖M₂‖, so
   // max_ρ ‖M(ρ)‖ <= max over the nodes + (h/2)(‖M₁‖ + 2‖M₂‖), in any fixed norm. The norms
@@ -205,27 +215,29 @@ double current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::Ma
   const Eigen::MatrixXd H0 = I + dt * A[0], H1 = dt * (A[1] - A[0]);
   const Eigen::MatrixXd M0 = G0 * H0, M1 = G1 * H0 + G0 * H1, M2 = G1 * H1;
   auto M = [&](double rho) { return Eigen::MatrixXd(M0 + rho * M1 + rho * rho * M2); };
-  std::vector<Eigen::MatrixXd> norms{P};
+  std::vector<std::pair<Eigen::MatrixXd, std::string>> norms{{P, "P"}};
   Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(I.rows(), I.cols());
   bool all = true;
-  for (double rho : {0.0, 0.5, 1.0}) {
+  for (const auto& [rho, name] :
+       {std::pair{0.0, "0"}, std::pair{0.5, "1/2"}, std::pair{1.0, "1"}}) {
     if (const auto N = discrete_lyapunov(M(rho))) {
-      norms.push_back(*N);
+      norms.emplace_back(*N, std::string("Lyapunov of M(") + name + ")");
       sum += *N;
     } else {
       all = false;
     }
   }
-  if (all) norms.push_back(sum);
+  if (all) norms.emplace_back(sum, "Lyapunov of M(0) + M(1/2) + M(1)");
   constexpr int kIntervals = 1000;
-  for (const Eigen::MatrixXd& N : norms) {
+  for (const auto& [N, name] : norms) {
     const WeightedNorm norm(N);
+    const double extra = nonlinear_term(N, norm) + 0.5 / kIntervals * (norm(M1) + 2 * norm(M2));
     double largest = 0;
-    for (int k = 0; k <= kIntervals && largest < bound; ++k)
+    for (int k = 0; k <= kIntervals && largest + extra < best.value; ++k)
       largest = std::max(largest, norm(M(double(k) / kIntervals)));
-    bound = std::min(bound, largest + 0.5 / kIntervals * (norm(M1) + 2 * norm(M2)));
+    if (largest + extra < best.value) best = {largest + extra, name};
   }
-  return bound;
+  return best;
 }
 
 DesignedObserver design_observer(const Config& config, Measurement measurement, double phi_gain) {
@@ -243,10 +255,14 @@ DesignedObserver design_observer(const Config& config, Measurement measurement, 
   designed.L1 = result.gains()[0];
   designed.L2 = result.gains()[std::min<std::size_t>(1, result.gains().size() - 1)];
   designed.gamma = result.gamma;
-  designed.current_form_bound =
-      problem.disk
-          ? current_form_bound(problem.A, problem.C, result.gains(), result.P, problem.disk->dt)
-          : std::numeric_limits<double>::quiet_NaN();
+  if (problem.disk) {
+    const CurrentFormBound bound = current_form_bound(problem.A, problem.C, result.gains(),
+                                                      result.P, problem.disk->dt, problem.L_f);
+    designed.current_form_bound = bound.value;
+    designed.current_form_norm = bound.norm;
+  } else {
+    designed.current_form_bound = std::numeric_limits<double>::quiet_NaN();
+  }
   return designed;
 }
 
@@ -281,19 +297,23 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.L1 = observer.L1;
   setup.L2 = observer.L2;
   setup.gamma = observer.gamma;
+  setup.noise_weight = observer.result.problem.noise_weight;
   // Noise models resolved for this scenario; a tuned q_d stays NaN until calibrate() sets
   // it (an estimator refuses a NaN q_d, so a forgotten calibration cannot run silently).
   const double untuned = std::numeric_limits<double>::quiet_NaN();
+  const ProcessNoiseEntry entry = plant == PlantKind::Multibody ? ProcessNoiseEntry::Accelerations
+                                                                : ProcessNoiseEntry::EveryState;
   setup.ekf_variant = config.ekf.variant;
-  setup.ekf.noise = resolve_noise(config.ekf.filter, scenario, untuned);
+  setup.ekf.noise = resolve_noise(config.ekf.filter, scenario, entry, untuned);
   setup.ekf.p0 = config.ekf.filter.p0;
   setup.ekf.wrap_angles = config.ekf.filter.wrap_angles;
+  // The paper's Q is q I: its variant takes the scalar (a matched multibody shape is lost).
   setup.paper_ekf.q = setup.ekf.noise.q_d / scenario.dt;
   setup.paper_ekf.r = setup.ekf.noise.r;
   setup.paper_ekf.p0 = config.ekf.filter.p0;
   setup.paper_ekf.p_max = config.ekf.p_max;
   setup.paper_ekf.clip = config.ekf.clip;
-  setup.ukf.filter.noise = resolve_noise(config.ukf.filter, scenario, untuned);
+  setup.ukf.filter.noise = resolve_noise(config.ukf.filter, scenario, entry, untuned);
   setup.ukf.filter.p0 = config.ukf.filter.p0;
   setup.ukf.filter.wrap_angles = config.ukf.filter.wrap_angles;
   setup.ukf.alpha = config.ukf.alpha;

@@ -7,6 +7,7 @@
 // Thread safety: design_observer() may be called from any thread (Ipopt is serialized
 // inside the synthesis layer); it builds its own Arm.
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "sim/nlpv_model.hpp"
@@ -34,22 +35,29 @@ struct DesignedObserver {
   sim::GainMatrix L1, L2;  ///< certified vertex gains (first two vertices)
   double gamma = 0;
   double L_f = 0;  ///< the value the LMI used
-  /// A bound of the current-observer form's linear error map (I − ΔtL(ρ)C)(I + ΔtA(ρ)) in one
-  /// norm for every ρ in the simplex (see current_form_bound()); < 1 certifies it a
-  /// contraction, for arbitrarily fast ρ(t). NaN without a disk region.
+  /// A contraction factor of the current-observer form's error (linear map and Lipschitz
+  /// term) in one norm for every ρ in the simplex (see current_form_bound()); < 1 certifies
+  /// the error dynamics contracting, for arbitrarily fast ρ(t). NaN without a disk region.
   double current_form_bound = 0;
+  std::string current_form_norm;  ///< the norm the bound holds in
 };
 
-/// An upper bound of ‖(I − ΔtL(ρ)C)(I + ΔtA(ρ))‖_P over the simplex, ‖X‖_P = ‖P^½ X P^−½‖₂.
-/// Any number of vertices: maxᵢ ‖I + Δt(Aᵢ − LᵢC)‖_P + Δt² maxᵢ ‖LᵢC‖_P maxⱼ ‖Aⱼ‖_P (the disk
-/// LMI alone guarantees the first term <= disk_radius). Two vertices: the smallest of that and,
-/// in each of a few norms (P, and the discrete Lyapunov functions of the map at ρ = 0, ½, 1
-/// and of their sum), the maximum over a grid of 1001 values of ρ plus the grid's Lipschitz
-/// remainder (the map is quadratic in ρ). Below 1, the error map contracts in one common norm
-/// for every ρ, hence for any sequence ρ_k.
-double current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::MatrixXd& C,
-                          const std::vector<Eigen::MatrixXd>& L, const Eigen::MatrixXd& P,
-                          double dt);
+/// A contraction factor of the current-observer form's error, e⁺ = M(ρ)e + ΔtG(ρ)δ + noise with
+/// M(ρ) = (I − ΔtL(ρ)C)(I + ΔtA(ρ)), G(ρ) = I − ΔtL(ρ)C and ‖δ‖₂ <= L_f‖e‖₂, valid in one norm
+/// ‖X‖_N = ‖N^½ X N^−½‖₂ for every ρ in the simplex: max_ρ ‖M(ρ)‖_N + Δt L_f √cond(N)
+/// max_ρ ‖G(ρ)‖_N. Any number of vertices: N = P and M bounded part by part at the vertices,
+/// maxᵢ ‖I + Δt(Aᵢ − LᵢC)‖_P + Δt² maxᵢ ‖LᵢC‖_P maxⱼ ‖Aⱼ‖_P (the disk LMI alone guarantees the
+/// first term <= disk_radius). Two vertices: also, in P and in the discrete Lyapunov functions
+/// of M at ρ = 0, ½, 1 and their sum, the maximum of ‖M‖_N over a grid of 1001 values of ρ plus
+/// the grid's Lipschitz remainder (M is quadratic in ρ); the smallest wins. Below 1, the
+/// error contracts in one common norm for every ρ, hence for any sequence ρ_k.
+struct CurrentFormBound {
+  double value = 0;
+  std::string norm;  ///< which norm gave it ("P", "Lyapunov of M(1/2)", ...)
+};
+CurrentFormBound current_form_bound(const std::vector<Eigen::MatrixXd>& A, const Eigen::MatrixXd& C,
+                                    const std::vector<Eigen::MatrixXd>& L, const Eigen::MatrixXd& P,
+                                    double dt, double L_f);
 
 /// The LMI problem for `config.synthesis` with measurement `measurement` and Φ gain
 /// `phi_gain` (used when L_f is to be estimated).

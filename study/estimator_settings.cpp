@@ -67,17 +67,29 @@ void CalibrationSettings::validate() const {
 }
 
 sim::KalmanNoise resolve_noise(const FilterSettings& settings, const Scenario& scenario,
-                               double tuned_q_d) {
+                               ProcessNoiseEntry entry, double tuned_q_d) {
   const double matched_r = scenario.measurement_noise * scenario.measurement_noise;
+  const sim::StateMatrix I = sim::StateMatrix::Identity();
   switch (settings.noise) {
     case NoiseModel::Matched: {
       const double step = scenario.dt * scenario.process_noise;
-      return {step * step, matched_r};
+      sim::StateMatrix shape = I;
+      if (entry == ProcessNoiseEntry::Accelerations) {
+        // Per joint (θ, θ̇): Δθ = Δt²ω/2, Δθ̇ = Δt ω, in units of (Δt σ_ω)².
+        const double dt = scenario.dt;
+        shape.setZero();
+        for (int angle : {0, 2}) {
+          shape(angle, angle) = dt * dt / 4;
+          shape(angle, angle + 1) = shape(angle + 1, angle) = dt / 2;
+          shape(angle + 1, angle + 1) = 1;
+        }
+      }
+      return {step * step, shape, matched_r};
     }
     case NoiseModel::Paper:
-      return {scenario.dt * settings.q, settings.r};
+      return {scenario.dt * settings.q, I, settings.r};
     case NoiseModel::Tuned:
-      return {tuned_q_d, matched_r};
+      return {tuned_q_d, I, matched_r};
   }
   return {};
 }

@@ -4,8 +4,11 @@
 // covariances for one scenario (DESIGN.md §11).
 //
 // Noise models (the same three for the EKF and the UKF):
-//   matched  the scenario's true noise: ω is drawn once per sample and held over it as an
-//            additive term of ẋ, so one Euler step adds Δt·ω: Q_d = (Δt σ_ω)² I; R = σ_v² I.
+//   matched  the scenario's true noise: ω is drawn once per sample and held over it. The nlpv
+//            plant adds it to every row of ẋ, so one step adds Δt·ω: Q_d = (Δt σ_ω)² I. The
+//            multibody plant applies its acceleration rows only (ω₂, ω₄ as joint
+//            accelerations), so a step adds Δt·ω to each rate and Δt²ω/2 to its angle:
+//            per joint Q_d = (Δt σ_ω)² [[Δt²/4, Δt/2], [Δt/2, 1]]. R = σ_v² I.
 //   paper    the paper's Q = q I, R = r I (q = r = 0.005) as rates of the Euler covariance
 //            step: Q_d = Δt q I (what P + Δt(FP + PFᵀ + qI) adds per step), R = r I.
 //   tuned    R matched; Q_d = q_d I with q_d chosen on calibration trials (Calibration).
@@ -86,8 +89,13 @@ struct CalibrationSettings {
 
 inline constexpr std::uint64_t kCalibrationFirstIndex = std::uint64_t{1} << 62;
 
-/// Q_d and R of `noise` for `scenario` (matched, paper), or of the tuned q_d.
+/// Where a plant adds ω (sim/plants.hpp): to every row of ẋ (nlpv), or as joint
+/// accelerations only (multibody: a rigid arm's kinematic rows take no force).
+enum class ProcessNoiseEntry { EveryState, Accelerations };
+
+/// Q_d and R of `noise` for `scenario` on a plant that adds ω as `entry` says (matched,
+/// paper), or of the tuned q_d (shape I).
 sim::KalmanNoise resolve_noise(const FilterSettings& settings, const Scenario& scenario,
-                               double tuned_q_d);
+                               ProcessNoiseEntry entry, double tuned_q_d);
 
 }  // namespace hinfmc::study

@@ -154,16 +154,22 @@ OrderedJson covariance_evidence(const Config& rigorous, std::int64_t trials) {
         {"median_divergence_time",
          times.empty() ? OrderedJson(nullptr) : OrderedJson(times[times.size() / 2])}};
   }
-  evidence["q_d"] = std::pow(0.01 * 5e-3, 2);
-  evidence["r"] = 9e-6;
+  const sim::KalmanNoise matched =
+      resolve_noise(angles.ekf.filter, paper_scenario(1), ProcessNoiseEntry::EveryState, 0);
+  evidence["q_d"] = matched.q_d;
+  evidence["r"] = matched.r;
   return evidence;
 }
 
 OrderedJson fairness_evidence(const Config& faithful, const Config& rigorous, std::int64_t trials) {
+  FilterSettings matched;
+  matched.noise = NoiseModel::Matched;
+  const Scenario scenario = paper_scenario(1);
   return {{"clip", clip_evidence(faithful)},
           {"covariance_step", covariance_evidence(rigorous, trials)},
-          {"paper_q_d", 0.01 * faithful.ekf.filter.q},
-          {"matched_q_d", std::pow(0.01 * 5e-3, 2)}};
+          {"paper_q_d",
+           resolve_noise(faithful.ekf.filter, scenario, ProcessNoiseEntry::EveryState, 0).q_d},
+          {"matched_q_d", resolve_noise(matched, scenario, ProcessNoiseEntry::EveryState, 0).q_d}};
 }
 
 double max_gain_norm(const synthesis::SynthesisResult& result) {

@@ -265,8 +265,8 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
       omega[i] = scenario.process_noise * process_stream.normal();
     if (track_l2) {
       error_energy += (x - hinf->estimate()).squaredNorm();
-      disturbance_energy +=
-          plant->disturbance(nominal, rho, u, omega).squaredNorm() + v.squaredNorm();
+      disturbance_energy += plant->disturbance(nominal, rho, u, omega).squaredNorm() +
+                            v.squaredNorm() / (setup.noise_weight * setup.noise_weight);
     }
     x = plant->step(u, omega);
     std::tie(y, v) = measure(x);

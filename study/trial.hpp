@@ -76,6 +76,9 @@ struct TrialSetup {
   /// Certified observer gains for the scenario's C (4 × p each).
   sim::GainMatrix L1, L2;
   double gamma = 0;
+  /// The design's noise weight w: γ bounds ‖e‖₂ / ‖(w̃, v/w)‖₂, so the empirical L2 gain
+  /// weighs v by 1/w.
+  double noise_weight = 1.0;
   /// The estimators' settings, with the noise models resolved for this scenario (and the
   /// tuned q_d of its calibration, when one ran).
   EkfVariant ekf_variant = EkfVariant::Discrete;
@@ -106,7 +109,8 @@ struct TrialResult {
   std::vector<EstimatorOutcome> outcomes;
   /// The outcome of `estimator`, or nullptr when the setup did not run it.
   const EstimatorOutcome* outcome(vocabulary::EstimatorId estimator) const;
-  /// √(Σ‖e‖² / Σ(‖w̃‖² + ‖v‖²)) of the H∞ observer when it runs and x̂₀ = x₀, NaN otherwise.
+  /// √(Σ‖e‖² / Σ(‖w̃‖² + ‖v/w‖²)) of the H∞ observer when it runs and x̂₀ = x₀ (w the
+  /// design's noise weight), NaN otherwise.
   double l2_gain = 0;
   std::int64_t samples = 0;  ///< samples that entered the metrics
 };

@@ -54,6 +54,8 @@ struct DesignInfo {
   std::string formulation;
   double gamma = 0;  ///< NaN when not certified
   bool certified = false;
+  /// The case a calibrated design belongs to; empty for a design shared by every case.
+  std::string plant, scenario;
 };
 
 struct GroupCell {

@@ -163,11 +163,17 @@ OrderedJson to_json(const CampaignSummary& s) {
       {"estimators", estimators},
       {"config", c.config}};
   OrderedJson design = OrderedJson::array();
-  for (const DesignInfo& d : s.design)
-    design.push_back({{"phi_gain", d.phi_gain},
-                      {"formulation", d.formulation},
-                      {"gamma", json_number(d.gamma)},
-                      {"certified", d.certified}});
+  for (const DesignInfo& d : s.design) {
+    OrderedJson entry = {{"phi_gain", d.phi_gain},
+                         {"formulation", d.formulation},
+                         {"gamma", json_number(d.gamma)},
+                         {"certified", d.certified}};
+    if (!d.scenario.empty()) {
+      entry["plant"] = d.plant;
+      entry["scenario"] = d.scenario;
+    }
+    design.push_back(entry);
+  }
   summary["design"] = design;
   OrderedJson groups = OrderedJson::array();
   for (const GroupCell& g : s.groups) {

@@ -317,7 +317,7 @@ vocabulary::CampaignSummary to_summary(const OrderedJson& j) {
   s.campaign.config = c["config"];
   s.campaign.estimators = {vocabulary::EstimatorId::Hinf, vocabulary::EstimatorId::Ekf};
   for (const auto& d : j["design"])
-    s.design.push_back({d["phi_gain"], d["formulation"], d["gamma"], d["certified"]});
+    s.design.push_back({d["phi_gain"], d["formulation"], d["gamma"], d["certified"], "", ""});
   for (const auto& g : j["groups"]) {
     hinfmc::statistics::Summary st;
     st.n = g["n"];

@@ -214,7 +214,8 @@ TEST(EkfDiscrete, LinearGaussianCovarianceConvergesToTheRiccatiSolution) {
     for (const OutputMatrix& C : {full_output(), angles_output()}) {
       const int p = static_cast<int>(C.rows());
       DiscreteFilterOptions options;
-      options.noise = {2.5e-9, 9e-6};
+      options.noise.q_d = 2.5e-9;
+      options.noise.r = 9e-6;
       const Eigen::MatrixXd Q = options.noise.q_d * Eigen::MatrixXd::Identity(4, 4);
       const Eigen::MatrixXd R = options.noise.r * Eigen::MatrixXd::Identity(p, p);
       const Eigen::MatrixXd Cd = C;

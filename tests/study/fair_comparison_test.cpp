@@ -365,5 +365,59 @@ TEST(FairComparison, TunedNoiseIsChosenOnItsOwnTrialsByTheDocumentedRuleReproduc
               chosen_criterion, survivors, grid.size());
 }
 
+TEST(CurrentFormBound, IsTightOnADiagonalSystemAndAddsTheLipschitzTerm) {
+  // Diagonal A_i, L_i and C = I: M(ρ) = (I − ΔtL(ρ))(I + ΔtA(ρ)) is diagonal, so in P = I (and
+  // in any diagonal Lyapunov norm) ‖M(ρ)‖ = max_j |m_j(ρ)|, known exactly on a dense sweep.
+  const double dt = 0.01;
+  const Eigen::Vector4d a1(-1, -2, 0.5, -4), a2(-3, 1, -2, -0.5);
+  const Eigen::Vector4d l1(40, 90, 150, 20), l2(70, 30, 110, 60);
+  const std::vector<Eigen::MatrixXd> A{a1.asDiagonal().toDenseMatrix(),
+                                       a2.asDiagonal().toDenseMatrix()};
+  const std::vector<Eigen::MatrixXd> L{l1.asDiagonal().toDenseMatrix(),
+                                       l2.asDiagonal().toDenseMatrix()};
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(4, 4);
+  double exact = 0, G = 0;
+  for (int k = 0; k <= 100000; ++k) {
+    const double rho = k / 100000.0;
+    const Eigen::Vector4d m =
+        ((Eigen::Vector4d::Ones() - dt * ((1 - rho) * l1 + rho * l2)).array() *
+         (Eigen::Vector4d::Ones() + dt * ((1 - rho) * a1 + rho * a2)).array());
+    exact = std::max(exact, m.cwiseAbs().maxCoeff());
+  }
+  for (const Eigen::MatrixXd& Li : L) G = std::max(G, (I - dt * Li).cwiseAbs().maxCoeff());
+  const CurrentFormBound linear = current_form_bound(A, I, L, I, dt, 0.0);
+  EXPECT_GE(linear.value, exact);
+  EXPECT_LE(linear.value, exact + 2e-3) << linear.norm;  // the grid's remainder is ~1e-3
+  // With ‖δ‖ <= L_f‖e‖ in a norm of condition 1 the factor grows by Δt·L_f·max‖G‖.
+  const CurrentFormBound nonlinear = current_form_bound(A, I, L, I, dt, 0.5);
+  EXPECT_GE(nonlinear.value, exact + dt * 0.5 * G - 1e-12);
+  EXPECT_LE(nonlinear.value, linear.value + dt * 0.5 * G + 1e-12);
+}
+
+TEST(CurrentFormBound, NeverBelowTheSpectralRadiusOfAnyFrozenErrorMap) {
+  // Any norm bound of M(ρ) is >= its spectral radius; checked on the default design.
+  const Config config = default_config();
+  const DesignedObserver designed = design_observer(config, Measurement::Full, 0.5);
+  const synthesis::SynthesisProblem& problem = designed.result.problem;
+  const double dt = config.synthesis.dt;
+  const CurrentFormBound bound =
+      current_form_bound(problem.A, problem.C, designed.result.gains(), designed.result.P, dt, 0.0);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(4, 4);
+  double radius = 0;
+  for (int k = 0; k <= 1000; ++k) {
+    const double rho = k / 1000.0;
+    const Eigen::MatrixXd Lr =
+        (1 - rho) * designed.result.gains()[0] + rho * designed.result.gains()[1];
+    const Eigen::MatrixXd Ar = (1 - rho) * problem.A[0] + rho * problem.A[1];
+    const Eigen::MatrixXd M = (I - dt * Lr * problem.C) * (I + dt * Ar);
+    radius = std::max(radius,
+                      Eigen::EigenSolver<Eigen::MatrixXd>(M).eigenvalues().cwiseAbs().maxCoeff());
+  }
+  EXPECT_GE(bound.value, radius);
+  EXPECT_LT(radius, 1.0);
+  std::printf("default design: spectral radius %.4f, linear bound %.4f (%s), with L_f %.4f\n",
+              radius, bound.value, bound.norm.c_str(), designed.current_form_bound);
+}
+
 }  // namespace
 }  // namespace hinfmc::study
