@@ -75,6 +75,44 @@ TEST(Config, ExampleCampaignFileParsesWithEveryTable) {
   EXPECT_EQ(config.campaign.burn_in, 0.5);
 }
 
+TEST(Config, EstimatorTablesParseValidateAndDefaultThePaperVariantToThePapersNoise) {
+  const Config paper = parse_config("[ekf]\nvariant = \"paper\"\n", "t.toml");
+  EXPECT_EQ(paper.ekf.filter.noise, NoiseModel::Paper);  // §3.5 as printed: q = r = 0.005
+  const Config discrete = parse_config("[ekf]\nnoise = \"tuned\"\n", "t.toml");
+  EXPECT_EQ(discrete.ekf.variant, EkfVariant::Discrete);
+  EXPECT_EQ(discrete.ekf.filter.noise, NoiseModel::Tuned);
+  EXPECT_EQ(message_of("[ekf]\nnoise = \"exact\"\n"),
+            "test.toml: [ekf] noise = 'exact': expected matched, paper or tuned");
+  EXPECT_EQ(message_of("[ukf]\nalpha = 0\n"),
+            "test.toml: [ukf] alpha = 0: expected 0 < alpha <= 1");
+  EXPECT_EQ(
+      message_of("[hinf]\ntuning = \"calibrated\"\nnoise_weights = []\n"),
+      "test.toml: [hinf] noise_weights = an array: expected a non-empty list of weights in [1e-6, "
+      "1e6]");
+  // The paper formulation has no noise channel: a calibrated grid of weights is refused.
+  Config c = default_config();
+  c.hinf.tuning = HinfTuning::Calibrated;
+  c.synthesis.formulation = synthesis::Formulation::Paper;
+  try {
+    c.validate();
+    ADD_FAILURE() << "accepted";
+  } catch (const InvalidSetting& error) {
+    EXPECT_EQ(error.field, "hinf.noise_weights");
+  }
+  // The calibration criterion's window must lie inside every scenario it tunes.
+  c = default_config();
+  c.ekf.filter.noise = NoiseModel::Tuned;
+  c.calibration.from = 10.0;
+  try {
+    c.validate_for_trials();
+    ADD_FAILURE() << "accepted";
+  } catch (const InvalidSetting& error) {
+    EXPECT_EQ(error.field, "calibration.from");
+  }
+  c.ekf.filter.noise = NoiseModel::Matched;  // nothing tuned: the window does not matter
+  EXPECT_NO_THROW(c.validate_for_trials());
+}
+
 TEST(Config, SettingsBuiltInCodeValidateThemselvesNamingTheField) {
   EXPECT_NO_THROW(default_config().validate());
   auto field_of = [](const Config& config) {
