@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 namespace hinfmc::sim {
 
@@ -30,26 +31,36 @@ void require_selector(const OutputMatrix& C, const char* who) {
 /// indefinite, and then S can be singular or indefinite and the gain explode — which is the
 /// paper's filter as printed, and what its reproduction shows (gap 9).
 template <int P>
-GainMatrix fixed_size_gain(const StateMatrix& P_pred, const OutputMatrix& C, double r) {
-  const Eigen::Matrix<double, P, kStates> Cp = C;
+Eigen::Matrix<double, kStates, P> fixed_size_gain(const StateMatrix& P_pred,
+                                                  const Eigen::Matrix<double, P, kStates>& Cp,
+                                                  double r) {
   const Eigen::Matrix<double, kStates, P> PCt = P_pred * Cp.transpose();
   Eigen::Matrix<double, P, P> S = Cp * PCt;
   S.diagonal().array() += r;
   return PCt * S.inverse();
 }
 
-GainMatrix kalman_gain(const StateMatrix& P_pred, const OutputMatrix& C, double r) {
-  static_assert(kMaxOutputs == 4, "kalman_gain dispatches on p = 1..4");
+/// Calls f(std::integral_constant<int, p>) for the p = C.rows() measured outputs (1..4), so
+/// the Kalman algebra runs in fixed-size types.
+template <typename Function>
+decltype(auto) with_output_count(const OutputMatrix& C, Function&& f) {
+  static_assert(kMaxOutputs == 4, "with_output_count dispatches on p = 1..4");
   switch (C.rows()) {
     case 1:
-      return fixed_size_gain<1>(P_pred, C, r);
+      return f(std::integral_constant<int, 1>{});
     case 2:
-      return fixed_size_gain<2>(P_pred, C, r);
+      return f(std::integral_constant<int, 2>{});
     case 3:
-      return fixed_size_gain<3>(P_pred, C, r);
+      return f(std::integral_constant<int, 3>{});
     default:
-      return fixed_size_gain<4>(P_pred, C, r);
+      return f(std::integral_constant<int, 4>{});
   }
+}
+
+GainMatrix kalman_gain(const StateMatrix& P_pred, const OutputMatrix& C, double r) {
+  return with_output_count(C, [&](auto p) {
+    return GainMatrix(fixed_size_gain<p()>(P_pred, Eigen::Matrix<double, p(), kStates>(C), r));
+  });
 }
 
 /// θ into (−π, π].
@@ -78,39 +89,18 @@ StateMatrix propagate_covariance(const StateMatrix& P, const StateMatrix& Phi,
   return Phi * P * Phi.transpose() + Q_d;
 }
 
-namespace {
-
-/// joseph_update() for p measured states, every product in fixed-size types.
-template <int P>
-void fixed_size_joseph(State& x, StateMatrix& Pm, const OutputMatrix& C, double r,
-                       const Output& y) {
-  const Eigen::Matrix<double, P, kStates> Cp = C;
-  const Eigen::Matrix<double, kStates, P> PCt = Pm * Cp.transpose();
-  Eigen::Matrix<double, P, P> S = Cp * PCt;
-  S.diagonal().array() += r;
-  const Eigen::Matrix<double, kStates, P> K = PCt * S.inverse();
-  const Eigen::Matrix<double, P, 1> innovation = Eigen::Matrix<double, P, 1>(y) - Cp * x;
-  x += K * innovation;
-  const StateMatrix I_KC = StateMatrix::Identity() - K * Cp;
-  Pm = I_KC * Pm * I_KC.transpose() + r * (K * K.transpose());
-  // The products are symmetric only to rounding, which an update with a small r (P shrinks by
-  // up to λmax(P⁻)/r) would let grow relative to P: symmetrize.
-  Pm = 0.5 * (Pm + Pm.transpose()).eval();
-}
-
-}  // namespace
-
 void joseph_update(State& x, StateMatrix& P, const OutputMatrix& C, double r, const Output& y) {
-  switch (C.rows()) {
-    case 1:
-      return fixed_size_joseph<1>(x, P, C, r, y);
-    case 2:
-      return fixed_size_joseph<2>(x, P, C, r, y);
-    case 3:
-      return fixed_size_joseph<3>(x, P, C, r, y);
-    default:
-      return fixed_size_joseph<4>(x, P, C, r, y);
-  }
+  with_output_count(C, [&](auto p) {
+    const Eigen::Matrix<double, p(), kStates> Cp = C;
+    const Eigen::Matrix<double, kStates, p()> K = fixed_size_gain<p()>(P, Cp, r);
+    const Eigen::Matrix<double, p(), 1> innovation = Eigen::Matrix<double, p(), 1>(y) - Cp * x;
+    x += K * innovation;
+    const StateMatrix I_KC = StateMatrix::Identity() - K * Cp;
+    P = I_KC * P * I_KC.transpose() + r * (K * K.transpose());
+    // The products are symmetric only to rounding, which an update with a small r (P shrinks
+    // by up to λmax(P⁻)/r) would let grow relative to P: symmetrize.
+    P = 0.5 * (P + P.transpose()).eval();
+  });
 }
 
 // --- H∞ observer ----------------------------------------------------------------------
