@@ -185,9 +185,10 @@ void DiscreteExtendedKalmanFilter::step(double rho, const Input& u, const Output
   State sin_x, cos_x;
   for (int j = 0; j < kStates; ++j) ::sincos(x_hat_[j], &sin_x[j], &cos_x[j]);
   const StateMatrix A = model_.A(rho);
+  const State a = model_.phi_weights();
   StateMatrix Phi = dt_ * A;
-  Phi.diagonal() += State::Ones() + (dt_ * model_.phi_gain) * cos_x;
-  x_hat_ += dt_ * (A * x_hat_ + model_.B * u + model_.phi_gain * sin_x);
+  Phi.diagonal() += State::Ones() + dt_ * a.cwiseProduct(cos_x);
+  x_hat_ += dt_ * (A * x_hat_ + model_.B * u + a.cwiseProduct(sin_x));
   P_ = propagate_covariance(P_, Phi, Q_d_);
   joseph_update(x_hat_, P_, C_, options_.noise.r, y_next);
   if (options_.wrap_angles) wrap_angles(x_hat_);
@@ -239,7 +240,7 @@ bool UnscentedKalmanFilter::predict(double rho, const Input& u, State& mean,
   const StateMatrix S = w.spread * StateMatrix(cholesky.matrixL());
   const StateMatrix A = model_.A(rho);
   const StateMatrix AS = A * S;
-  const double a = model_.phi_gain;
+  const State a = model_.phi_weights();
   State sin_x, cos_x;
   for (int j = 0; j < kStates; ++j) ::sincos(x_hat_[j], &sin_x[j], &cos_x[j]);
   StateMatrix odd, even;
@@ -251,10 +252,10 @@ bool UnscentedKalmanFilter::predict(double rho, const Input& u, State& mean,
         ::sincos(0.5 * s, &half_sin, &half_cos);
         sin_s = 2 * half_sin * half_cos;
       }
-      odd(j, i) = s + dt_ * (AS(j, i) + a * cos_x[j] * sin_s);
-      even(j, i) = -2 * dt_ * a * sin_x[j] * half_sin * half_sin;
+      odd(j, i) = s + dt_ * (AS(j, i) + a[j] * cos_x[j] * sin_s);
+      even(j, i) = -2 * dt_ * a[j] * sin_x[j] * half_sin * half_sin;
     }
-  const State center = x_hat_ + dt_ * (A * x_hat_ + model_.B * u + a * sin_x);
+  const State center = x_hat_ + dt_ * (A * x_hat_ + model_.B * u + a.cwiseProduct(sin_x));
   const State shift = (2 * w.other) * even.rowwise().sum();  // x̄ − F(x̂)
   const StateMatrix centred_even = even.colwise() - shift;
   mean = center + shift;

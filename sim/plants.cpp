@@ -25,7 +25,8 @@ void NlpvPlant::reset(const State& x0, double t0) {
 }
 
 State NlpvPlant::f(double t, const State& x, const Input& u, const State& omega) const {
-  return truth_.derivative(x, rho_(t), u) + uncertainty_.at(t) * x + omega;
+  return truth_.derivative(x, rho_(t), u) +
+         driven_rows(truth_.input, State(uncertainty_.at(t) * x + omega));
 }
 
 const State& NlpvPlant::step(const Input& u, const State& omega) {

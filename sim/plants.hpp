@@ -42,7 +42,8 @@ class Plant {
                             const State& omega) = 0;
 };
 
-/// `nlpv`: ẋ = A_true(ρ(t))x + ΔA(t)x + Bu + Φ(x) + ω, integrated by classical RK4
+/// `nlpv`: ẋ = A_true(ρ(t))x + Bu + Φ(x) + S(ΔA(t)x + ω), S the rows the truth's input
+/// model drives (every row, or the acceleration rows for torque), integrated by classical RK4
 /// (default) or forward Euler (the paper's MATLAB loop), ρ(t) evaluated at stage times.
 class NlpvPlant final : public Plant {
  public:

@@ -122,7 +122,7 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
 
   // Every candidate on the same calibration trials; the criterion window starts at `from`.
   TrialSetup calibration_setup = setup;
-  calibration_setup.scenario.burn_in = settings.from;
+  calibration_setup.metrics.steady_from = settings.from;
   std::vector<std::unique_ptr<sim::Estimator>> instances;
   for (Candidate& c : candidates) instances.push_back(std::move(c.instance));
   TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
@@ -136,7 +136,7 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
         candidates[c].diverged = true;
         continue;
       }
-      for (double rmse : outcome.metrics[vocabulary::MetricId::Rmse])
+      for (double rmse : outcome.metrics[vocabulary::MetricId::SteadyRmse])
         candidates[c].criterion_sum += rmse * rmse;
     }
   }

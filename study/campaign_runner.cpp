@@ -100,9 +100,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   config.validate_for_trials();
   std::vector<Scenario> scenarios;
   for (const std::string& name : campaign.scenarios) {
-    Scenario scenario = find_scenario(name, config.scenarios);
-    scenario.burn_in = campaign.burn_in;
-    scenarios.push_back(scenario);
+    scenarios.push_back(find_scenario(name, config.scenarios));
   }
   CampaignRecord record;
   record.name = campaign.name;

@@ -252,7 +252,7 @@ Scenario read_scenario(TomlReader& reader, const std::string& name) {
   s.rho_offset = reader.number("rho_offset", s.rho_offset);
   s.rho_amplitude = reader.number("rho_amplitude", s.rho_amplitude);
   s.rho_frequency = reader.number("rho_frequency", s.rho_frequency);
-  s.burn_in = reader.number("burn_in", s.burn_in);
+  s.input_model = read_choice(reader, "input", kInputModelNames, s.input_model);
   reader.reject_unknown_keys();
   reader.validated([&] { s.validate(); });
   return s;
@@ -303,10 +303,15 @@ void read_campaign(TomlReader& reader, CampaignSettings& c) {
   reader.validated([&] { c.validate(); });
 }
 
-void read_metrics(TomlReader& reader, CampaignSettings& c) {
-  c.burn_in = reader.number("burn_in", c.burn_in);
-  if (c.burn_in < 0) reader.fail("burn_in", "expected a time >= 0 s");
+void read_metrics(TomlReader& reader, MetricSettings& m) {
+  if (reader.has("burn_in"))
+    reader.fail("burn_in", "renamed: the steady-state window starts at steady_from (s); the "
+                           "full-horizon RMSE is always kept beside it");
+  m.steady_from = reader.number("steady_from", m.steady_from);
+  m.convergence_band = reader.number("convergence_band", m.convergence_band);
+  m.convergence_floor = reader.number("convergence_floor", m.convergence_floor);
   reader.reject_unknown_keys();
+  reader.validated([&] { m.validate(); });
 }
 
 }  // namespace
@@ -369,8 +374,7 @@ void Config::validate() const {
         "polytope.A", std::to_string(user_vertices.size()) + " matrices",
         "one 4x4 matrix per operating point (" + std::to_string(operating_points.size()) + ")");
   validate_part("campaign", [&] { campaign.validate(); });
-  if (!(campaign.burn_in >= 0))
-    throw InvalidSetting("metrics.burn_in", setting_text(campaign.burn_in), "a time >= 0 s");
+  validate_part("metrics", [&] { metrics.validate(); });
   validate_part("synthesis", [&] { synthesis.validate(); });
   validate_part("ekf", [&] { ekf.validate(); });
   validate_part("ukf", [&] { ukf.validate(); });
@@ -394,8 +398,8 @@ void Config::validate() const {
       throw InvalidSetting("campaign.scenarios", scenario,
                            e.expected + " (a [scenario.NAME] table)");
     }
-    if (campaign.burn_in >= found.duration)
-      throw InvalidSetting("metrics.burn_in", setting_text(campaign.burn_in),
+    if (metrics.steady_from >= found.duration)
+      throw InvalidSetting("metrics.steady_from", setting_text(metrics.steady_from),
                            "less than scenario " + scenario + "'s duration");
   }
 }
@@ -450,7 +454,7 @@ Config parse_config(const std::string& text, const std::string& name) {
   }
   if (const toml::table* table = top.table("metrics")) {
     TomlReader reader(*table, name + ": [metrics]");
-    read_metrics(reader, config.campaign);
+    read_metrics(reader, config.metrics);
   }
   if (const toml::table* table = top.table("synthesis")) {
     TomlReader reader(*table, name + ": [synthesis]");
@@ -546,7 +550,7 @@ nlohmann::json scenario_json(const Scenario& s) {
           {"rho_offset", s.rho_offset},
           {"rho_amplitude", s.rho_amplitude},
           {"rho_frequency", s.rho_frequency},
-          {"burn_in", s.burn_in}};
+          {"input", kInputModelNames.name(s.input_model)}};
 }
 
 }  // namespace
@@ -580,7 +584,9 @@ nlohmann::json to_json(const Config& config) {
                    {"scenarios", c.scenarios},
                    {"estimators", vocabulary::names_of(c.estimators)},
                    {"block_size", c.block_size}};
-  j["metrics"] = {{"burn_in", c.burn_in}};
+  j["metrics"] = {{"steady_from", config.metrics.steady_from},
+                  {"convergence_band", config.metrics.convergence_band},
+                  {"convergence_floor", config.metrics.convergence_floor}};
   const SynthesisSettings& s = config.synthesis;
   j["synthesis"] = {
       {"formulation", kFormulationNames.name(s.formulation)},

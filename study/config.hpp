@@ -10,6 +10,7 @@
 //   [ekf]          the EKF's variant, noise model, P₀ (EkfSettings)
 //   [ukf]          the UKF's noise model, P₀ and sigma-point parameters (UkfSettings)
 //   [calibration]  the trials "tuned" and "calibrated" choose on (CalibrationSettings)
+//   [metrics]      the steady-state window and the convergence band (MetricSettings)
 //   [uncertainty]  per-trial payload, ΔA and link perturbations (UncertaintyModel)
 //   [simulation]   plant integrators and divergence threshold
 //   [scenario.NAME] user scenarios; each starts from `base` (paper-1 or paper-2)
@@ -26,6 +27,7 @@
 #include "sim/arm.hpp"
 #include "sim/estimators.hpp"
 #include "study/estimator_settings.hpp"
+#include "study/metrics.hpp"
 #include "study/scenario.hpp"
 #include "study/trial.hpp"
 #include "synthesis/formulations.hpp"
@@ -65,7 +67,6 @@ struct CampaignSettings {
   /// is compared with each of the others.
   std::vector<vocabulary::EstimatorId> estimators = vocabulary::all_estimators();
   std::int64_t block_size = 8;  ///< trial indices per database transaction
-  double burn_in = 0.0;         ///< [metrics] burn_in, s, applied to every scenario
   /// InvalidSetting naming the field (e.g. "trials") when a value is impossible.
   void validate() const;
 };
@@ -81,6 +82,7 @@ struct Config {
   /// when present they replace the arm's linearizations (one per operating point).
   std::vector<sim::StateMatrix> user_vertices;
   CampaignSettings campaign;
+  MetricSettings metrics;  ///< [metrics]: steady-state window, convergence band
   SynthesisSettings synthesis;
   HinfSettings hinf;
   EkfSettings ekf;

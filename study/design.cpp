@@ -301,8 +301,11 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   // Noise models resolved for this scenario; a tuned q_d stays NaN until calibrate() sets
   // it (an estimator refuses a NaN q_d, so a forgotten calibration cannot run silently).
   const double untuned = std::numeric_limits<double>::quiet_NaN();
-  const ProcessNoiseEntry entry = plant == PlantKind::Multibody ? ProcessNoiseEntry::Accelerations
-                                                                : ProcessNoiseEntry::EveryState;
+  // ω reaches the multibody arm, and a torque-input nlpv plant, on the acceleration rows only.
+  const ProcessNoiseEntry entry =
+      plant == PlantKind::Multibody || scenario.input_model == sim::InputModel::Torque
+          ? ProcessNoiseEntry::Accelerations
+          : ProcessNoiseEntry::EveryState;
   setup.ekf_variant = config.ekf.variant;
   setup.ekf.noise = resolve_noise(config.ekf.filter, scenario, entry, untuned);
   setup.ekf.p0 = config.ekf.filter.p0;
@@ -324,6 +327,7 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.multibody = config.multibody;
   setup.uncertainty = config.uncertainty;
   setup.divergence_threshold = config.divergence_threshold;
+  setup.metrics = config.metrics;
   if (std::abs(config.synthesis.dt - scenario.dt) > 1e-12)
     throw InputError("scenario " + scenario.name + ": dt = " + std::to_string(scenario.dt) +
                      " differs from [synthesis] dt = " + std::to_string(config.synthesis.dt) +

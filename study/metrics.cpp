@@ -2,11 +2,40 @@
 
 #include <cmath>
 
+#include "study/errors.hpp"
+
 namespace hinfmc::study {
 
-void MetricsAccumulator::add(const sim::State& x, const sim::State& x_hat) {
+void MetricSettings::validate() const {
+  if (!(steady_from >= 0 && std::isfinite(steady_from)))
+    throw InvalidSetting("steady_from", setting_text(steady_from), "a time >= 0 s");
+  if (!(convergence_band >= 1 && std::isfinite(convergence_band)))
+    throw InvalidSetting("convergence_band", setting_text(convergence_band),
+                         "a multiple >= 1 of the steady RMSE");
+  if (!(convergence_floor >= 0 && std::isfinite(convergence_floor)))
+    throw InvalidSetting("convergence_floor", setting_text(convergence_floor),
+                         "a finite error >= 0");
+}
+
+MetricsAccumulator::MetricsAccumulator(MetricSettings settings, double dt)
+    : settings_(settings), dt_(dt), steady_from_(settings.steady_from - 1e-3 * dt) {}
+
+void MetricsAccumulator::add(double t, const sim::State& x, const sim::State& x_hat) {
   ++n_;
-  squared_error_ += (x - x_hat).cwiseAbs2();
+  last_t_ = t;
+  const sim::State error = x - x_hat;
+  squared_error_ += error.cwiseAbs2();
+  if (t >= steady_from_) {
+    ++steady_n_;
+    steady_squared_error_ += error.cwiseAbs2();
+    peak_ = peak_.cwiseMax(error.cwiseAbs());
+  }
+  for (int j = 0; j < sim::kStates; ++j) {
+    std::vector<Excursion>& stack = suffix_maxima_[static_cast<std::size_t>(j)];
+    const double magnitude = std::abs(error[j]);
+    while (!stack.empty() && stack.back().magnitude <= magnitude) stack.pop_back();
+    stack.push_back({t, magnitude});
+  }
   const sim::State delta = x - mean_;
   mean_ += delta / static_cast<double>(n_);
   m2_ += delta.cwiseProduct(x - mean_);
@@ -21,17 +50,34 @@ void StateMetrics::invalidate() {
 StateMetrics MetricsAccumulator::result() const {
   using vocabulary::MetricId;
   StateMetrics metrics;
-  if (n_ == 0) {
+  if (n_ == 0 || steady_n_ == 0) {
     metrics.invalidate();
     return metrics;
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int j = 0; j < sim::kStates; ++j) {
     const double rmse = std::sqrt(squared_error_[j] / static_cast<double>(n_));
+    const double steady_rmse = std::sqrt(steady_squared_error_[j] / static_cast<double>(steady_n_));
     const double range = max_[j] - min_[j];
+    metrics[MetricId::SteadyRmse][j] = steady_rmse;
     metrics[MetricId::Rmse][j] = rmse;
+    metrics[MetricId::PeakError][j] = peak_[j];
     metrics[MetricId::Nrmse][j] = range > 0 ? 100.0 * rmse / range : nan;
     metrics[MetricId::R2][j] = m2_[j] > 0 ? 1.0 - squared_error_[j] / m2_[j] : nan;
+
+    // The last excursion above the band is the latest suffix maximum above it (magnitudes
+    // decrease along the stack, so it is the last entry still above the band).
+    const double band = std::max(settings_.convergence_band * steady_rmse,
+                                 settings_.convergence_floor);
+    const std::vector<Excursion>& stack = suffix_maxima_[static_cast<std::size_t>(j)];
+    const Excursion* last_out = nullptr;
+    for (const Excursion& e : stack)
+      if (e.magnitude > band) last_out = &e;
+    double convergence = 0.0;
+    if (last_out)
+      convergence = last_out->t >= last_t_ ? std::numeric_limits<double>::infinity()
+                                           : last_out->t + dt_;
+    metrics[MetricId::ConvergenceTime][j] = convergence;
   }
   return metrics;
 }

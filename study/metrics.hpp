@@ -1,20 +1,40 @@
 #pragma once
-// The computation of the vocabulary's metrics (vocabulary/metrics.hpp; DESIGN.md §7), accumulated
-// in one pass over the samples (no time series kept), per state j over samples k = k₀..N (k₀ =
-// first sample at or after the burn-in time):
-//   RMSE_j  = √( mean_k (x_j − x̂_j)² )
-//   NRMSE_j = RMSE_j / (max_k x_j − min_k x_j) · 100 %
-//   R²_j    = 1 − Σ_k (x_j − x̂_j)² / Σ_k (x_j − x̄_j)²
-// Sums of squares about the mean use Welford's update, which stays accurate when the
-// state's mean is large compared with its spread.
+// The computation of the vocabulary's metrics (vocabulary/metrics.hpp; DESIGN.md §7, §11),
+// accumulated in one pass over the samples k = 0..N, per state j, with e = x_j − x̂_j:
+//   steady RMSE_j  = √( mean_{t_k >= T_s} e² )          (T_s = MetricSettings::steady_from)
+//   RMSE_j         = √( mean_k e² )                      (whole horizon, the paper's)
+//   peak error_j   = max_{t_k >= T_s} |e|
+//   convergence_j  = t_{m+1}, m the last sample with |e| > band_j,
+//                    band_j = max(convergence_band · steady RMSE_j, convergence_floor);
+//                    0 when no sample leaves the band, +∞ ("never") when the last one does
+//   NRMSE_j        = RMSE_j / (max_k x_j − min_k x_j) · 100 %
+//   R²_j           = 1 − Σ_k e² / Σ_k (x_j − x̄_j)²
+// The band is a multiple of the steady RMS error rather than of its σ: a biased estimator
+// with small σ would otherwise never "converge". A band of 5 steady RMS errors is left by
+// Gaussian noise alone with probability 6·10⁻⁷ per sample, so a converged estimator is not
+// declared unconverged by its own noise over 10³ samples (3σ would be left ~3 times).
+//
+// The band is known only at the end, so the accumulator keeps, per state, the samples whose
+// |e| exceeds every later |e| (a monotone stack, usually a handful of entries): the last
+// sample above any band is among them. Sums of squares about the mean use Welford's update.
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "sim/nlpv_model.hpp"
 #include "vocabulary/metrics.hpp"
 
 namespace hinfmc::study {
+
+/// [metrics]: the steady-state window and the convergence band (README "Metrics").
+struct MetricSettings {
+  double steady_from = 1.0;        ///< T_s, s: the steady-state window is [T_s, T]
+  double convergence_band = 5.0;   ///< the band in multiples of the steady RMSE
+  double convergence_floor = 1e-3; ///< the band's absolute lower bound (state units)
+  /// InvalidSetting naming the field when a value is impossible.
+  void validate() const;
+};
 
 /// Every metric of the vocabulary per state: values[metric][j] for x_{j+1}.
 struct StateMetrics {
@@ -32,17 +52,32 @@ struct StateMetrics {
 
 class MetricsAccumulator {
  public:
-  void add(const sim::State& x, const sim::State& x_hat);
+  /// `dt` is the sample interval (the convergence time is the sample after the last excursion).
+  MetricsAccumulator(MetricSettings settings, double dt);
+  /// Sample k at time t (samples must come in order, k = 0..N).
+  void add(double t, const sim::State& x, const sim::State& x_hat);
   StateMetrics result() const;
   std::int64_t count() const { return n_; }
+  std::int64_t steady_count() const { return steady_n_; }
 
  private:
-  std::int64_t n_ = 0;
+  struct Excursion {
+    double t, magnitude;
+  };
+  MetricSettings settings_;
+  double dt_;
+  double steady_from_;  // T_s less Δt/1000, so that a T_s on the sample grid is not lost
+  double last_t_ = -std::numeric_limits<double>::infinity();
+  std::int64_t n_ = 0, steady_n_ = 0;
   sim::State squared_error_ = sim::State::Zero();
+  sim::State steady_squared_error_ = sim::State::Zero();
+  sim::State peak_ = sim::State::Zero();
   sim::State mean_ = sim::State::Zero();
   sim::State m2_ = sim::State::Zero();  // Σ (x − x̄)², Welford
   sim::State min_ = sim::State::Constant(std::numeric_limits<double>::infinity());
   sim::State max_ = sim::State::Constant(-std::numeric_limits<double>::infinity());
+  // Per state, samples whose |e| exceeds all later ones: t increasing, magnitude decreasing.
+  std::array<std::vector<Excursion>, sim::kStates> suffix_maxima_;
 };
 
 }  // namespace hinfmc::study

@@ -48,7 +48,6 @@ void Scenario::validate() const {
     fail("process_noise", process_noise, "a finite std >= 0");
   if (!(measurement_noise >= 0 && std::isfinite(measurement_noise)))
     fail("measurement_noise", measurement_noise, "a finite std >= 0");
-  if (!(burn_in >= 0 && burn_in < duration)) fail("burn_in", burn_in, "0 <= burn_in < T");
   if (!B.allFinite() || B.cols() < 1 || B.cols() > sim::kMaxInputs)
     throw InvalidSetting("B", "a " + std::to_string(B.cols()) + "-column matrix",
                          "a finite 4 x m matrix, 1 <= m <= 4");

@@ -7,6 +7,8 @@
 // ω_k = 5·10⁻³ N(0, I₄), v_k = 3·10⁻³ N(0, I_p) per sample, C = I (paper) or angles.
 //   paper-1: B = I₄, u(t) = sin(2t)·1₄, Φ = 0.5 sin(x)
 //   paper-2: B = diag(1, 1, 0.05, 0.05), u(t) = sin(4t)·1₄
+// Both use the paper's input model (Bu on every row); `input = "torque"` drives the
+// acceleration rows only.
 #include <string>
 #include <vector>
 
@@ -45,7 +47,9 @@ struct Scenario {
   double phi_gain = 0.5;  ///< a in Φ(x) = a·sin(x)
   ScheduleKind schedule = ScheduleKind::Sine;
   double rho_offset = 0.5, rho_amplitude = 0.5, rho_frequency = 1.0;
-  double burn_in = 0.0;  ///< s; metrics use samples with t >= burn_in
+  /// How Bu, Φ, ΔA·x and ω enter the nlpv plant and every estimator's model: on every row
+  /// (paper, as printed) or on the acceleration rows only (torque, as on the multibody arm).
+  sim::InputModel input_model = sim::InputModel::Paper;
 
   int steps() const;  ///< N = round(T / Δt); samples k = 0..N
   sim::Input input(double t) const;

@@ -69,6 +69,8 @@ inline constexpr NameTable<PlantKind, 2> kPlantNames{
     {{{PlantKind::Nlpv, "nlpv"}, {PlantKind::Multibody, "multibody"}}}};
 inline constexpr NameTable<Measurement, 2> kMeasurementNames{
     {{{Measurement::Full, "full"}, {Measurement::Angles, "angles"}}}};
+inline constexpr NameTable<sim::InputModel, 2> kInputModelNames{
+    {{{sim::InputModel::Paper, "paper"}, {sim::InputModel::Torque, "torque"}}}};
 inline constexpr NameTable<ScheduleKind, 3> kScheduleNames{
     {{{ScheduleKind::Sine, "sine"},
       {ScheduleKind::Constant, "constant"},

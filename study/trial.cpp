@@ -123,8 +123,9 @@ sim::NlpvModel TrialSetup::nominal_model() const {
   sim::NlpvModel model;
   model.A1 = A1;
   model.A2 = A2;
-  model.B = scenario.B;
+  model.B = sim::driven_input_rows(scenario.input_model, scenario.B);
   model.phi_gain = scenario.phi_gain;
+  model.input = scenario.input_model;
   return model;
 }
 
@@ -212,7 +213,8 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
   };
   std::vector<Run> runs;
   for (std::size_t i = 0; i < estimators.size(); ++i) {
-    runs.push_back(Run{estimators[i].get(), {}, sim::State::Zero()});
+    runs.push_back(
+        Run{estimators[i].get(), MetricsAccumulator(setup.metrics, scenario.dt), sim::State::Zero()});
     EstimatorOutcome outcome;
     if (ids) outcome.estimator = (*ids)[i];
     result.outcomes.push_back(outcome);
@@ -235,9 +237,6 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
     run.shown = run.estimator->estimate();
   }
   const int steps = scenario.steps();
-  // A sample enters the metrics when t_k >= burn-in (with a tolerance of Δt/1000 so that
-  // a burn-in on the sample grid is not lost to rounding).
-  const double metrics_from = scenario.burn_in - 1e-3 * scenario.dt;
   Sample sample{0, 0, x, {}, y};
   if (ids)
     for (std::size_t i = 0; i < runs.size(); ++i)
@@ -247,11 +246,9 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
     const double t = k * scenario.dt;
     const double rho =
         scenario.schedule == ScheduleKind::Measured ? measured_rho(setup, y) : scenario.rho(t);
-    if (t >= metrics_from) {
-      ++result.samples;
-      for (std::size_t i = 0; i < runs.size(); ++i)
-        if (!result.outcomes[i].diverged) runs[i].metrics.add(x, runs[i].estimator->estimate());
-    }
+    ++result.samples;
+    for (std::size_t i = 0; i < runs.size(); ++i)
+      if (!result.outcomes[i].diverged) runs[i].metrics.add(t, x, runs[i].estimator->estimate());
     if (sink) {
       sample.t = t;
       sample.rho = rho;

@@ -15,7 +15,8 @@
 //     information pattern of sim/estimators.hpp: x̂_k uses y_0..y_k)
 //     an estimate that turns non-finite or leaves |x̂| <= divergence_threshold is marked
 //     diverged at t_{k+1} and no longer stepped (its metrics become NaN)
-//   metrics over samples with t_k >= burn-in, accumulated on the fly (nothing stored)
+//   metrics over every sample k = 0..N (steady-state ones over t_k >= T_s), accumulated on
+//   the fly (study/metrics.hpp)
 //
 // Thread safety: `setup` is read-only and may be shared by all threads; a TrialWorkspace
 // (which owns a Simbody Arm) belongs to one thread. Results depend only on
@@ -89,6 +90,7 @@ struct TrialSetup {
   sim::SimulationOptions multibody;
   UncertaintyModel uncertainty;
   double divergence_threshold = 1e3;  ///< |x̂_j| beyond this is divergence
+  MetricSettings metrics;             ///< the steady-state window and the convergence band
 
   sim::NlpvModel nominal_model() const;
 };
@@ -112,7 +114,7 @@ struct TrialResult {
   /// √(Σ‖e‖² / Σ(‖w̃‖² + ‖v/w‖²)) of the H∞ observer when it runs and x̂₀ = x₀ (w the
   /// design's noise weight), NaN otherwise.
   double l2_gain = 0;
-  std::int64_t samples = 0;  ///< samples that entered the metrics
+  std::int64_t samples = 0;  ///< samples k = 0..N simulated
 };
 
 /// One sample of a trial, for series output (not kept by the trial).

@@ -72,7 +72,7 @@ TEST(Config, ExampleCampaignFileParsesWithEveryTable) {
   EXPECT_EQ(config.campaign.estimators.size(), 4u);
   ASSERT_EQ(config.scenarios.size(), 1u);
   EXPECT_EQ(config.scenarios[0].schedule, ScheduleKind::Measured);
-  EXPECT_EQ(config.campaign.burn_in, 0.5);
+  EXPECT_EQ(config.metrics.steady_from, 0.5);
 }
 
 TEST(Config, EstimatorTablesParseValidateAndDefaultThePaperVariantToThePapersNoise) {
@@ -151,8 +151,11 @@ TEST(Config, SettingsBuiltInCodeValidateThemselvesNamingTheField) {
   c.calibration.trials = 0;
   EXPECT_EQ(field_of(c), "calibration.trials");
   c = default_config();
-  c.campaign.burn_in = 20;
-  EXPECT_EQ(field_of(c), "metrics.burn_in");
+  c.metrics.steady_from = 20;
+  EXPECT_EQ(field_of(c), "metrics.steady_from");
+  c = default_config();
+  c.metrics.convergence_band = 0.5;
+  EXPECT_EQ(field_of(c), "metrics.convergence_band");
   c = default_config();
   Scenario fast = paper_scenario(1);
   fast.name = "fast";

@@ -173,7 +173,7 @@ TEST(FairComparison, LinearGaussianCampaignErrorMatchesTheRiccatiSolution) {
   scenario.phi_gain = 0;
   scenario.schedule = ScheduleKind::Constant;
   scenario.rho_offset = 0;
-  scenario.burn_in = 5.0;
+  config.metrics.steady_from = 5.0;
   scenario.measurement = Measurement::Angles;
   const TrialSetup setup =
       make_trial_setup(config, scenario, PlantKind::Nlpv, vertices_only(config));
@@ -246,7 +246,7 @@ TEST(FairComparison, LinearGaussianCampaignErrorMatchesTheRiccatiSolution) {
       continue;
     }
     for (int j = 0; j < sim::kStates; ++j)
-      mse[j].push_back(std::pow(ekf.metrics[MetricId::Rmse][j], 2));
+      mse[j].push_back(std::pow(ekf.metrics[MetricId::SteadyRmse][j], 2));
   }
   EXPECT_EQ(diverged, 0);
   for (int j = 0; j < sim::kStates; ++j) {
@@ -269,8 +269,8 @@ TEST(FairComparison, DirectBaselineErrorIsTheMeasurementNoiseWithFullMeasurement
   Config config = default_config();
   config.synthesis.measurement = Measurement::Full;
   config.campaign.estimators = {EstimatorId::Direct};
+  config.metrics.steady_from = 0.5;
   Scenario scenario = paper_scenario(1);
-  scenario.burn_in = 0.5;
   const double sigma2 = scenario.measurement_noise * scenario.measurement_noise;
   const int trials = 100;
   for (PlantKind plant : {PlantKind::Nlpv, PlantKind::Multibody}) {
@@ -292,7 +292,7 @@ TEST(FairComparison, DirectBaselineErrorIsTheMeasurementNoiseWithFullMeasurement
       const EstimatorOutcome& outcome = *result.outcome(EstimatorId::Direct);
       ASSERT_FALSE(outcome.diverged);
       for (int j = 0; j < sim::kStates; ++j)
-        mse[j].push_back(std::pow(outcome.metrics[MetricId::Rmse][j], 2));
+        mse[j].push_back(std::pow(outcome.metrics[MetricId::SteadyRmse][j], 2));
     }
     for (int j = 0; j < sim::kStates; ++j) {
       const statistics::Summary s = statistics::summarize(mse[j]);
@@ -344,14 +344,14 @@ TEST(FairComparison, TunedNoiseIsChosenOnItsOwnTrialsByTheDocumentedRuleReproduc
   // The criterion is what the rule says, recomputed from ordinary trials of the calibrated
   // setup on the calibration indices: mean over trials of Σ_j RMSE²_j from t = `from`.
   TrialSetup check = setup;
-  check.scenario.burn_in = config.calibration.from;
+  check.metrics.steady_from = config.calibration.from;
   TrialWorkspace workspace{sim::Arm(config.arm)};
   double sum = 0;
   for (std::int64_t i = 0; i < config.calibration.trials; ++i) {
     const TrialResult result =
         run_trial(check, config.campaign.seed,
                   kCalibrationFirstIndex + static_cast<std::uint64_t>(i), workspace);
-    for (double rmse : result.outcome(EstimatorId::Ekf)->metrics[MetricId::Rmse])
+    for (double rmse : result.outcome(EstimatorId::Ekf)->metrics[MetricId::SteadyRmse])
       sum += rmse * rmse;
   }
   EXPECT_NEAR(sum / config.calibration.trials, chosen_criterion, 1e-12 * chosen_criterion);

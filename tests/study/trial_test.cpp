@@ -128,19 +128,26 @@ TEST(Trial, DivergingEstimatorIsMarkedWithTimeAndTheTrialCompletes) {
   EXPECT_EQ(samples, setup.scenario.steps() + 1);
 }
 
-TEST(Trial, BurnInDropsTheEarlySamples) {
+TEST(Trial, TheSteadyStateWindowDropsTheTransientAndNothingElse) {
   const Config config = default_config();
   const DesignedObserver observer = design_observer(config, Measurement::Full, 0.5);
   TrialSetup setup = make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, observer);
   TrialWorkspace workspace{sim::Arm(config.arm)};
+  setup.metrics.steady_from = 0;
   const TrialResult all = run_trial(setup, 2, 0, workspace);
-  setup.scenario.burn_in = 1.0;
+  setup.metrics.steady_from = 1.0;
   const TrialResult late = run_trial(setup, 2, 0, workspace);
   EXPECT_EQ(all.samples, 1001);
-  EXPECT_EQ(late.samples, 901);
-  // The initial error x̂₀ − x₀ = 1 is transient: dropping it lowers the H∞ RMSE.
-  EXPECT_LT(late.outcome(EstimatorId::Hinf)->metrics[MetricId::Rmse][0],
-            all.outcome(EstimatorId::Hinf)->metrics[MetricId::Rmse][0]);
+  EXPECT_EQ(late.samples, 1001);
+  const StateMetrics& a = all.outcome(EstimatorId::Hinf)->metrics;
+  const StateMetrics& b = late.outcome(EstimatorId::Hinf)->metrics;
+  // From T_s = 0 the steady RMSE is the full-horizon one; the initial error x̂₀ − x₀ = 1 is
+  // transient, so dropping the first second lowers it. The full-horizon RMSE is unchanged.
+  EXPECT_EQ(a[MetricId::SteadyRmse][0], a[MetricId::Rmse][0]);
+  EXPECT_LT(b[MetricId::SteadyRmse][0], a[MetricId::SteadyRmse][0]);
+  EXPECT_EQ(b[MetricId::Rmse][0], a[MetricId::Rmse][0]);
+  EXPECT_GE(a[MetricId::PeakError][0], 1.0 - 1e-12);  // the initial error itself
+  EXPECT_LT(b[MetricId::PeakError][0], a[MetricId::PeakError][0]);
 }
 
 }  // namespace
