@@ -4,6 +4,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "reports/findings.hpp"
+
 namespace hinfmc::cli {
 
 namespace {
@@ -30,17 +32,21 @@ std::string format_tables(const vocabulary::CampaignSummary& summary) {
   const auto comparisons = summary.comparisons();
   const vocabulary::MetricInfo& headline = info(vocabulary::kHeadlineMetric);
   std::ostringstream out;
+  // The findings first (the same rule as the report's), then the error tables.
+  out << reports::findings_text(reports::find_findings(summary));
   for (const vocabulary::Case& c : summary.cases()) {
     const vocabulary::GroupCell* first =
         estimators.empty() ? nullptr : summary.group(c, estimators[0], 1, headline.id);
     out << "\n"
-        << c.scenario << " on the " << c.plant << " plant (mean ± 95 % CI over "
+        << c.scenario << " on the " << c.plant << " plant, " << c.measurement
+        << " measurement (mean ± 95 % CI over "
         << (first ? first->stats.n : 0) << " trials";
     if (!comparisons.empty())
       out << "; win = share of trials where the first estimator beats the other on "
           << headline.label << "; p = Wilcoxon";
     out << ")\nState |";
     for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+      if (m.scale_dependent) continue;  // NRMSE and R²: in the report's tables only
       for (std::size_t e = 0; e < estimators.size(); ++e) {
         std::string title = e == 0 ? std::string(m.label) + " " + info(estimators[e]).label
                                    : std::string(info(estimators[e]).label);
@@ -54,6 +60,7 @@ std::string format_tables(const vocabulary::CampaignSummary& summary) {
     for (int state = 1; state <= 4; ++state) {
       out << "x" << state << "    |";
       for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+        if (m.scale_dependent) continue;
         for (vocabulary::EstimatorId e : estimators)
           out << ' ' << cell(summary.group(c, e, state, m.id), m.digits, kWidth);
         out << " |";
@@ -71,7 +78,7 @@ std::string format_tables(const vocabulary::CampaignSummary& summary) {
   }
   out << "\nfailed trials: " << summary.failed_trials << "; diverged:";
   for (const vocabulary::DivergenceCount& d : summary.diverged)
-    out << " " << d.where.plant << "/" << d.where.scenario << "/" << info(d.estimator).name << " "
+    out << " " << d.where.label() << "/" << info(d.estimator).name << " "
         << d.trials;
   out << "\n";
   return out.str();

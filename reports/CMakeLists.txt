@@ -3,6 +3,7 @@
 add_library(hinfmc_reports STATIC
   campaign_report.cpp
   document.cpp
+  findings.cpp
   gnuplot.cpp
   report_figures.cpp
   report_tables.cpp

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "reports/document.hpp"
+#include "reports/findings.hpp"
 #include "reports/report_figures.hpp"
 #include "reports/report_tables.hpp"
 
@@ -35,7 +36,7 @@ std::string text_or(const OrderedJson& value, const std::string& fallback) {
 }
 
 std::string case_title(const Case& c) {
-  return c.plant + " plant, scenario " + c.scenario;
+  return c.plant + " plant, scenario " + c.scenario + ", " + c.measurement + " measurement";
 }
 
 std::string mean_ci(double mean, double ci95) {
@@ -78,7 +79,7 @@ void flatten(const OrderedJson& value, const std::string& prefix,
 
 void settings_section(Document& doc, const vocabulary::CampaignSummary& summary) {
   const vocabulary::CampaignInfo& campaign = summary.campaign;
-  doc.heading(2, "Campaign settings", "settings");
+  doc.heading(2, "Appendix: campaign settings", "settings");
   Table t{"", {"Setting", "Value"}, {}};
   t.rows = {{"Name", campaign.name},
             {"Seed", std::to_string(campaign.seed)},
@@ -139,7 +140,7 @@ void design_section(Document& doc, const ReportInput& input) {
                                                         : OrderedJson::array();
   OrderedJson designs = OrderedJson::array();
   for (const auto& d : stored)
-    if (!d.contains("calibration")) designs.push_back(d);
+    if (!d.contains("calibration") && !d.contains("coverage")) designs.push_back(d);
   if (designs.empty()) {
     doc.paragraph(
         "No synthesis result is stored with this campaign; the summary lists the designs "
@@ -276,6 +277,113 @@ void calibration_section(Document& doc, const ReportInput& input) {
     }
 }
 
+/// The first section: the summary figure of each measurement configuration, then per case
+/// the ranking, the pair verdicts, the baseline check and the certificate coverage
+/// (reports/findings.hpp holds the rule).
+void findings_section(Document& doc, const ReportInput& input,
+                      const std::vector<FigureFile>& figures) {
+  const vocabulary::CampaignSummary& summary = input.summary;
+  const Findings findings = find_findings(summary);
+  const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
+  const OrderedJson& metrics = member(summary.campaign.config, "metrics");
+  doc.heading(2, "Findings", "findings");
+  doc.paragraph(
+      std::string("Every verdict is on the ") + metric.label + " (the error over [T_s, T], T_s = " +
+      text_or(member(metrics, "steady_from"), "1 s") +
+      " s: the initial error x̂₀ − x₀ is left out; the full-horizon RMSE, peak error and "
+      "convergence time are in the error tables). An estimator is better than another on a "
+      "state when the mean paired difference favours it and the Wilcoxon signed-rank p-value, "
+      "Holm-adjusted over every pair and state of the case, is below " +
+      significant(kAlpha, 2) +
+      "; an estimator that diverged in any trial of a case loses there on every state.");
+  for (const FigureFile& f : figures)
+    if (f.case_index == detail::kSummaryFigure)
+      doc.figure({f.stem, f.alt, f.caption, f.width, f.height});
+
+  std::vector<std::string> baseline_lines, coverage_lines;
+  for (const CaseFindings& c : findings.cases) {
+    if (findings.baseline_runs) baseline_lines.push_back(c.where.label() + ": " + c.baseline + ".");
+    coverage_lines.push_back(c.where.label() + ": " + coverage_sentence(c, findings.L_phi));
+  }
+  if (findings.baseline_runs) {
+    doc.heading(3, "Against the trivial baseline");
+    doc.bullets(baseline_lines);
+  } else {
+    doc.paragraph(std::string("This campaign does not run the baseline ") +
+                  info(vocabulary::kBaselineEstimator).name +
+                  ": add it to [campaign] estimators to learn whether estimation helps at all.");
+  }
+  doc.heading(3, "Certificate coverage");
+  std::string note;
+  if (input.design.is_array())
+    for (const auto& d : input.design)
+      if (d.contains("coverage")) {
+        const OrderedJson& cov = d["coverage"];
+        note = "Coverage is judged against L_φ = " + design_number(member(cov, "L_phi")) + " (" +
+               (text_or(member(cov, "formulation"), "") == "paper"
+                    ? "the paper formulation: L_φ enters LMI (21)"
+                    : "the bounded-real design takes ΔA·x as a disturbance, so its γ holds for "
+                      "any ΔA and grows with it; L_φ is the uncertainty set the study declares "
+                      "certified") +
+               ").";
+        const OrderedJson& payload = member(cov, "payload_certificate");
+        if (payload.is_object())
+          note += std::string(" L_phi = \"payload\": the payload range [") +
+                  design_number(member(payload, "payload_range")[0]) + ", " +
+                  design_number(member(payload, "payload_range")[1]) + "] kg needs L_φ = " +
+                  design_number(member(payload, "wanted_L_phi")) + "; " +
+                  (member(payload, "feasible") == true
+                       ? "certified."
+                       : "NOT certifiable: the largest certifiable interval is [" +
+                             design_number(member(payload, "certified_payload")[0]) + ", " +
+                             design_number(member(payload, "certified_payload")[1]) +
+                             "] kg (L_φ = " + design_number(member(payload, "certified_L_phi")) +
+                             "), and the campaign ran with that design.");
+      }
+  if (!note.empty()) doc.paragraph(note);
+  doc.bullets(coverage_lines);
+
+  for (const CaseFindings& c : findings.cases) {
+    doc.heading(3, "Findings: " + c.where.plant + " plant, scenario " + c.where.scenario + ", " +
+                       c.where.measurement + " measurement");
+    std::string text = c.best + ".";
+    for (const PairVerdict& v : c.verdicts) text += " " + v.sentence;
+    doc.paragraph(text);
+    Table ranking{std::string(metric.label) + " per state, best first (mean ± 95 % CI)",
+                  {"State"},
+                  {}};
+    for (std::size_t r = 0; r < summary.campaign.estimators.size(); ++r)
+      ranking.header.push_back("rank " + std::to_string(r + 1));
+    for (const StateRanking& r : c.ranking) {
+      std::vector<std::string> row{"x" + std::to_string(r.state)};
+      for (const RankedEstimator& e : r.ranked)
+        row.push_back(std::string(info(e.estimator).label) + " " + mean_ci(e.mean, e.ci95));
+      ranking.rows.push_back(std::move(row));
+    }
+    doc.table(std::move(ranking));
+    Table pairs{"Paired verdicts: Holm-adjusted Wilcoxon p and the first estimator's win rate",
+                {"Pair", "x1", "x2", "x3", "x4"},
+                {}};
+    for (const PairVerdict& v : c.verdicts) {
+      std::vector<std::string> row{std::string(info(v.first).label) + " vs " + info(v.second).label};
+      for (std::size_t s = 0; s < v.states.size(); ++s) {
+        const char* word = v.states[s] == Verdict::FirstBetter    ? info(v.first).label
+                           : v.states[s] == Verdict::SecondBetter ? info(v.second).label
+                           : v.states[s] == Verdict::NoDifference ? "no difference"
+                                                                  : "undefined";
+        row.push_back(std::string(word) + (v.states[s] == Verdict::FirstBetter ||
+                                                   v.states[s] == Verdict::SecondBetter
+                                               ? " better"
+                                               : "") +
+                      " (p_Holm " + detail::p_value_text(v.holm_p[s]) + ", win " +
+                      significant(v.win_rate[s], 2) + ")");
+      }
+      pairs.rows.push_back(std::move(row));
+    }
+    if (!pairs.rows.empty()) doc.table(std::move(pairs));
+  }
+}
+
 /// Whether each estimator beats the trivial baseline (x̂ = y, finite-difference rates): one
 /// sentence per estimator, then a table of the verdict per case and state. An estimator
 /// loses on a state when it is worse by the headline metric and the paired 95 % CI of the
@@ -286,7 +394,7 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
   const EstimatorId baseline = vocabulary::kBaselineEstimator;
   const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
   const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
-  doc.heading(2, "Against the trivial baseline", "baseline");
+  doc.heading(2, "The baseline check in detail", "baseline");
   if (std::find(estimators.begin(), estimators.end(), baseline) == estimators.end()) {
     doc.paragraph(std::string("This campaign does not run the baseline ") + info(baseline).name +
                   " (" + info(baseline).description +
@@ -325,7 +433,7 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
           row.push_back("LOSES (diverged in " + std::to_string(diverged) + " trials)");
           continue;
         }
-        if (!p || !std::isfinite(p->comparison.ci95)) {
+        if (!p || std::isnan(p->holm_p)) {
           row.push_back("n/a");
           continue;
         }
@@ -334,10 +442,10 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
         const double mean_diff = orientation * cmp.mean_diff;
         const double worse_by = sign * mean_diff;
         const char* verdict = "no verdict";
-        if (worse_by - cmp.ci95 > 0) {
+        if (p->holm_p < kAlpha && worse_by > 0) {
           verdict = "LOSES";
           ++lost;
-        } else if (worse_by + cmp.ci95 < 0) {
+        } else if (p->holm_p < kAlpha && worse_by < 0) {
           verdict = "beats";
           ++won;
         }
@@ -353,9 +461,11 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
   }
   doc.paragraph(std::string("Each estimator against ") + info(baseline).name + " (" +
                 info(baseline).description + ") on the same trials, by " + metric.label +
-                ": it loses on a state when it is worse and the paired 95 % CI of the "
-                "difference excludes zero, and beats the baseline in the mirror case; a case in "
-                "which it diverged in any trial is a loss on every state.");
+                ": it loses on a state when it is worse on average and the Holm-adjusted Wilcoxon "
+                "p-value is below " +
+                significant(kAlpha, 2) +
+                " (the rule of the findings), and beats the baseline in the mirror case; a case "
+                "in which it diverged in any trial is a loss on every state.");
   doc.bullets(sentences);
   doc.table(std::move(t));
 }
@@ -366,7 +476,13 @@ void error_section(Document& doc, const vocabulary::CampaignSummary& summary,
   doc.paragraph(
       "Per state and metric over the trials where the metric is defined (diverged runs "
       "excluded): n, mean ± half-width of the 95 % confidence interval of the mean, and "
-      "median [5 %, 95 % quantiles].");
+      "median [5 %, 95 % quantiles]. Steady RMSE and peak error cover [T_s, T]; RMSE, NRMSE "
+      "and R² the whole horizon. The convergence time is the first time after which the error "
+      "stays inside max(band × steady RMSE, floor) ([metrics] convergence_band, "
+      "convergence_floor); trials that never converge are counted as \"never\" beside n and "
+      "left out of its mean. NRMSE and R² are scale-dependent (they divide by the true "
+      "state's range or variance, so the same error scores differently on a small and a large "
+      "signal): they are kept for comparison with the paper's tables only.");
   std::vector<std::string> header{"State", "Metric"};
   for (vocabulary::EstimatorId e : summary.campaign.estimators) {
     const std::string label = info(e).label;
@@ -378,10 +494,16 @@ void error_section(Document& doc, const vocabulary::CampaignSummary& summary,
     Table t{"", header, {}};
     for (int state = 1; state <= 4; ++state)
       for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
-        std::vector<std::string> row{"x" + std::to_string(state), m.label};
+        std::vector<std::string> row{
+            "x" + std::to_string(state),
+            std::string(m.label) + (m.scale_dependent ? " (scale-dependent)" : "")};
         for (vocabulary::EstimatorId e : summary.campaign.estimators) {
           const vocabulary::GroupCell* g = summary.group(c.id(), e, state, m.id);
-          row.push_back(g ? std::to_string(g->stats.n) : "n/a");
+          row.push_back(!g ? "n/a"
+                        : g->infinite > 0
+                            ? std::to_string(g->stats.n) + " (+" + std::to_string(g->infinite) +
+                                  " never)"
+                            : std::to_string(g->stats.n));
           row.push_back(g ? mean_ci(g->stats.mean, g->stats.ci95) : "n/a");
           row.push_back(median_range(g));
         }
@@ -409,21 +531,23 @@ void paired_section(Document& doc, const vocabulary::CampaignSummary& summary,
           3, "Paired " + detail::comparison_label(estimator, reference) + ": " + case_title(c));
       Table t{"",
               {"State", "Metric", "n", "Mean difference ± CI95", a + " win rate", "Wilcoxon p",
-               "p from"},
+               "p from", "Holm p"},
               {}};
       for (int state = 1; state <= 4; ++state)
         for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
           const vocabulary::PairedCell* p = summary.pair(c.id(), estimator, reference, state, m.id);
           if (!p) {
             t.rows.push_back(
-                {"x" + std::to_string(state), m.label, "n/a", "n/a", "n/a", "n/a", "n/a"});
+                {"x" + std::to_string(state), m.label, "n/a", "n/a", "n/a", "n/a", "n/a", "n/a"});
             continue;
           }
           const statistics::PairedComparison& cmp = p->comparison;
           t.rows.push_back({"x" + std::to_string(state), m.label, std::to_string(cmp.n),
                             mean_ci(cmp.mean_diff, cmp.ci95), significant(cmp.win_rate),
                             detail::p_value_text(cmp.wilcoxon_p),
-                            cmp.wilcoxon_exact ? "exact" : "normal approx."});
+                            cmp.wilcoxon_exact ? "exact" : "normal approx.",
+                            m.id == vocabulary::kHeadlineMetric ? detail::p_value_text(p->holm_p)
+                                                                : "—"});
         }
       doc.table(std::move(t));
     }
@@ -434,19 +558,20 @@ void failure_section(Document& doc, const ReportInput& input) {
   const vocabulary::CampaignSummary& summary = input.summary;
   doc.heading(2, "Failures and divergence", "failures");
   doc.paragraph("Failed trials: " + std::to_string(summary.failed_trials) + ".");
-  Table reasons{
-      "Failed trials by reason", {"Plant", "Scenario", "Reason", "Trials", "First trial"}, {}};
+  Table reasons{"Failed trials by reason",
+                {"Plant", "Scenario", "Measurement", "Reason", "Trials", "First trial"},
+                {}};
   for (const vocabulary::FailureReason& r : summary.failure_reasons)
-    reasons.rows.push_back({r.where.plant, r.where.scenario, r.reason, std::to_string(r.count),
-                            std::to_string(r.first_trial)});
+    reasons.rows.push_back({r.where.plant, r.where.scenario, r.where.measurement, r.reason,
+                            std::to_string(r.count), std::to_string(r.first_trial)});
   if (!reasons.rows.empty()) doc.table(std::move(reasons));
 
   Table diverged{"Trials in which an estimator diverged",
-                 {"Plant", "Scenario", "Estimator", "Diverged trials"},
+                 {"Plant", "Scenario", "Measurement", "Estimator", "Diverged trials"},
                  {}};
   for (const vocabulary::DivergenceCount& d : summary.diverged)
-    diverged.rows.push_back(
-        {d.where.plant, d.where.scenario, info(d.estimator).label, std::to_string(d.trials)});
+    diverged.rows.push_back({d.where.plant, d.where.scenario, d.where.measurement,
+                             info(d.estimator).label, std::to_string(d.trials)});
   if (!diverged.rows.empty()) doc.table(std::move(diverged));
 
   const vocabulary::MetricInfo& headline = info(vocabulary::kHeadlineMetric);
@@ -476,8 +601,7 @@ void figure_section(Document& doc, const ReportInput& input, const std::vector<C
     if (!representative) {
       bool stored_empty = false;
       for (const auto& r : input.representative)
-        stored_empty = stored_empty || (r.plant == cases[i].plant &&
-                                        r.scenario == cases[i].scenario && r.rows.empty());
+        stored_empty = stored_empty || (cases[i].holds(r) && r.rows.empty());
       doc.paragraph(stored_empty ? "The representative trial of this case has no stored samples."
                                  : "No representative trial series is stored for this case.");
     }
@@ -512,16 +636,17 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
     doc.paragraph("Campaign " + (campaign.name.empty() ? std::string("(unnamed)") : campaign.name) +
                   ": " + std::to_string(campaign.trials_stored) + " trials stored on " +
                   std::to_string(cases.size()) +
-                  " plant × scenario cases. Every number below is read from the campaign's "
-                  "stored results.");
+                  " plant × scenario × measurement cases. Every number below is read from the "
+                  "campaign's stored results; the settings are in the appendix.");
+    findings_section(doc, input, figures);
     baseline_section(doc, input.summary, cases);
-    settings_section(doc, input.summary);
     design_section(doc, input);
     calibration_section(doc, input);
     error_section(doc, input.summary, cases);
     paired_section(doc, input.summary, cases);
     failure_section(doc, input);
     figure_section(doc, input, cases, figures);
+    settings_section(doc, input.summary);
     detail::write_text(staging + "/report.md", doc.markdown());
     detail::write_text(staging + "/report.html", doc.html(input.title));
 

@@ -1,6 +1,7 @@
 #include "reports/report_figures.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -132,8 +133,7 @@ CaseData case_data(const std::vector<vocabulary::TrialRow>& rows, const Case& c,
   CaseData data{estimators, {}};
   std::map<long long, TrialValues> by_trial;  // ordered: the convergence figure needs trial order
   for (const vocabulary::TrialRow& row : rows) {
-    if (row.plant != c.plant || row.scenario != c.scenario || row.state < 1 || row.state > 4 ||
-        !row.estimator)
+    if (!c.holds(row) || row.state < 1 || row.state > 4 || !row.estimator)
       continue;
     const auto at = std::find(estimators.begin(), estimators.end(), *row.estimator);
     if (at == estimators.end()) continue;
@@ -155,7 +155,7 @@ CaseData case_data(const std::vector<vocabulary::TrialRow>& rows, const Case& c,
 }
 
 std::string where(const Case& c) {
-  return c.plant + " plant, scenario " + c.scenario;
+  return c.plant + " plant, scenario " + c.scenario + ", " + c.measurement + " measurement";
 }
 
 std::string join(const std::vector<std::string>& parts) {
@@ -200,6 +200,82 @@ std::string colour_legend(const std::vector<EstimatorId>& estimators) {
                                                      : ", ") +
             info(estimators[e]).label + " (" + info(estimators[e]).colour_name + ")";
   return text;
+}
+
+/// The findings' figure of one measurement configuration: the headline metric's mean ± 95 %
+/// CI from the summary, per state (x axis) and estimator (offset markers), one panel per
+/// plant × scenario case, on a log axis when the values span more than kLogSpan.
+FigureFile summary_figure(const vocabulary::CampaignSummary& summary, const std::string& measurement,
+                          const std::vector<Case>& cases, const std::string& fig_dir) {
+  const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
+  const std::string metric = headline().label;
+  const std::string stem = "summary_" + measurement;
+  DataFile data(fig_dir + "/" + stem + ".dat");
+  std::vector<const Case*> panels;
+  for (const Case& c : cases)
+    if (c.measurement == measurement) panels.push_back(&c);
+  const std::size_t columns = std::min<std::size_t>(2, panels.size());
+  const std::size_t rows = (panels.size() + columns - 1) / columns;
+  const double count = static_cast<double>(estimators.size());
+  std::ostringstream s;
+  s << kScriptHead << "set multiplot layout " << rows << "," << columns
+    << " margins 0.07,0.98,0.14,0.92 spacing 0.07,0.12 title "
+    << quoted(literal(metric + " (mean ± 95 % CI), " + measurement + " measurement")) << "\n"
+    << "set xrange [0.5:4.5]\nset xtics ('x_1' 1, 'x_2' 2, 'x_3' 3, 'x_4' 4)\n"
+    << "set ylabel " << quoted(metric) << "\nset pointsize 1.1\n"
+    << "set key at screen 0.5, screen 0.01 center bottom horizontal maxrows 1 font ',11'\n";
+  bool key_drawn = false;
+  for (const Case* c : panels) {
+    Range y;
+    std::vector<std::array<double, 4>> means(estimators.size()), cis(estimators.size());
+    for (std::size_t e = 0; e < estimators.size(); ++e)
+      for (int j = 0; j < 4; ++j) {
+        const vocabulary::GroupCell* g = summary.group(c->id(), estimators[e], j + 1, headline().id);
+        means[e][j] = g ? g->stats.mean : kNaN;
+        cis[e][j] = g && std::isfinite(g->stats.ci95) ? g->stats.ci95 : 0.0;
+        y.add(means[e][j]);
+        if (std::isfinite(means[e][j])) y.add(means[e][j] + cis[e][j]);
+      }
+    // On a log axis a CI reaching zero or below is drawn down to the panel's floor.
+    const double floor = y.wants_log() ? y.lo / std::pow(y.hi / y.lo, 0.05) : -kInf;
+    std::vector<std::string> clauses;
+    for (std::size_t e = 0; e < estimators.size(); ++e) {
+      const vocabulary::EstimatorInfo& estimator = info(estimators[e]);
+      std::vector<std::vector<double>> points;
+      const double offset = 0.6 * ((static_cast<double>(e) + 0.5) / count - 0.5);
+      for (int j = 0; j < 4; ++j)
+        if (std::isfinite(means[e][j]))
+          points.push_back({j + 1 + offset, means[e][j], std::max(means[e][j] - cis[e][j], floor),
+                            means[e][j] + cis[e][j]});
+      const int index = data.add(std::string(estimator.name) + " " + c->key +
+                                     " x_position mean ci_low ci_high",
+                                 points);
+      if (index >= 0)
+        clauses.push_back(data.source(index) + " using 1:2:3:4 with yerrorbars pt 7 lw 2 lc rgb '" +
+                          estimator.colour + "' title '" + estimator.label + "'");
+    }
+    s << "set title " << quoted(literal(c->plant + ", " + c->scenario)) << "\n";
+    if (clauses.empty()) {
+      s << empty_panel("no finite " + metric);
+      continue;
+    }
+    s << y.y_axis() << "plot " << join(clauses) << "\n";
+    if (!key_drawn) s << "unset key\n";
+    key_drawn = true;
+  }
+  s << "unset multiplot\n";
+  data.write();
+  const int height = static_cast<int>(120 + 280 * rows);
+  plot(s.str(), fig_dir + "/" + stem, 1100, height);
+  return {stem, metric + " per state and estimator, " + measurement + " measurement",
+          metric + " of every estimator (" + colour_legend(estimators) +
+              ") per state, mean over the trials with its 95 % confidence interval, one panel "
+              "per plant and scenario measured by the " + measurement +
+              " configuration (log axis where a panel's values span more than a factor " +
+              significant(Range::kLogSpan, 2) +
+              "; on it a CI reaching zero is drawn to the panel's floor). Diverged runs are "
+              "left out of the means and counted in the findings.",
+          kSummaryFigure};
 }
 
 FigureFile box_figure(const Case& c, const CaseData& data_in, const std::string& fig_dir,
@@ -558,6 +634,15 @@ std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector
   const std::vector<EstimatorId>& estimators = input.summary.campaign.estimators;
   std::vector<CaseData> data(cases.size());
   std::vector<std::function<FigureFile()>> jobs;
+  std::vector<std::string> measurements;
+  for (const Case& c : cases)
+    if (std::find(measurements.begin(), measurements.end(), c.measurement) == measurements.end())
+      measurements.push_back(c.measurement);
+  if (!input.summary.groups.empty())
+    for (const std::string& m : measurements)
+      jobs.push_back([&input, m, &cases, &fig_dir] {
+        return summary_figure(input.summary, m, cases, fig_dir);
+      });
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     data[i] = case_data(input.rows, c, estimators);
@@ -579,7 +664,7 @@ std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector
     }
     int copies = 0;
     for (const vocabulary::RepresentativeTrial& r : input.representative) {
-      if (r.plant != c.plant || r.scenario != c.scenario || r.rows.empty()) continue;
+      if (!c.holds(r) || r.rows.empty()) continue;
       std::string stem =
           "series_" + c.key + (copies ? "-" + std::to_string(copies + 1) : std::string());
       ++copies;

@@ -4,6 +4,9 @@
 // drawn by gnuplot (reports::plot) from a data file written next to it, so a reader can
 // replot it:
 //
+//   fig/summary_<measurement>.{dat,svg,png}  the findings' figure: per measurement
+//                                           configuration, M mean ± 95 % CI per state and
+//                                           estimator, one panel per plant × scenario
 //   fig/box_<M>_<key>.{dat,svg,png}         M per state and estimator, box plots (1×4 panels)
 //   fig/hist_diff_<a>-<b>_<key>.{dat,svg,png}  per comparison a vs b: histogram of the paired
 //                                           difference M(a) − M(b) per state (2×2 panels)
@@ -32,14 +35,16 @@ struct FigureFile {
   std::string stem;     ///< file name without extension, inside fig/
   std::string alt;      ///< short description for alt text
   std::string caption;  ///< what the figure shows, with the counts it was drawn from
-  std::size_t case_index = 0;
+  std::size_t case_index = 0;  ///< kSummaryFigure for a findings figure (every case)
   /// Size in pixels, read back from the SVG's viewBox (0 when absent), so a page can
   /// reserve the figure's aspect ratio before it loads.
   int width = 0, height = 0;
 };
 
+inline constexpr std::size_t kSummaryFigure = static_cast<std::size_t>(-1);
+
 /// Draws every figure of the cases into `fig_dir` (which must exist) and returns them in
-/// report order. Throws std::runtime_error when a file cannot be written or gnuplot fails.
+/// report order: the summary figures (one per measurement configuration) first. Throws std::runtime_error when a file cannot be written or gnuplot fails.
 std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector<Case>& cases,
                                      const std::string& fig_dir);
 

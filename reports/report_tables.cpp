@@ -100,23 +100,25 @@ std::string csv_number(double value) {
 }  // namespace
 
 std::vector<Case> report_cases(const ReportInput& input) {
-  std::vector<std::pair<std::string, std::string>> pairs;
-  auto add = [&](const std::string& plant, const std::string& scenario) {
-    if (std::find(pairs.begin(), pairs.end(), std::make_pair(plant, scenario)) == pairs.end())
-      pairs.emplace_back(plant, scenario);
+  std::vector<vocabulary::Case> ids;
+  auto add = [&](const std::string& plant, const std::string& scenario,
+                 const std::string& measurement) {
+    const vocabulary::Case id{plant, scenario, measurement};
+    if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
   };
-  for (const vocabulary::Case& c : input.summary.cases()) add(c.plant, c.scenario);
-  for (const vocabulary::TrialRow& row : input.rows) add(row.plant, row.scenario);
-  for (const vocabulary::RepresentativeTrial& r : input.representative) add(r.plant, r.scenario);
+  for (const vocabulary::Case& c : input.summary.cases()) add(c.plant, c.scenario, c.measurement);
+  for (const vocabulary::TrialRow& row : input.rows) add(row.plant, row.scenario, row.measurement);
+  for (const vocabulary::RepresentativeTrial& r : input.representative)
+    add(r.plant, r.scenario, r.measurement);
 
   std::vector<Case> cases;
   std::set<std::string> keys;
-  for (const auto& [plant, scenario] : pairs) {
-    const std::string base = file_safe(plant + "_" + scenario);
+  for (const vocabulary::Case& id : ids) {
+    const std::string base = file_safe(id.plant + "_" + id.scenario + "_" + id.measurement);
     std::string key = base;
     for (int suffix = 2; keys.count(key); ++suffix) key = base + "-" + std::to_string(suffix);
     keys.insert(key);
-    cases.push_back({plant, scenario, key});
+    cases.push_back({id.plant, id.scenario, id.measurement, key});
   }
   return cases;
 }
@@ -172,7 +174,8 @@ std::string latex_tables(const vocabulary::CampaignSummary& summary,
         n_min == n_max ? std::to_string(n_max) + " trials"
                        : std::to_string(n_min) + " to " + std::to_string(n_max) + " trials";
     const std::string where = "the \\texttt{" + latex_escape(c.plant) +
-                              "} plant, scenario \\texttt{" + latex_escape(c.scenario) + "}";
+                              "} plant, scenario \\texttt{" + latex_escape(c.scenario) +
+                              "}, " + latex_escape(c.measurement) + " measurement";
     const std::size_t width = estimators.size();
 
     tex << "\n\\begin{table}[htbp]\n  \\centering\n"
@@ -234,23 +237,25 @@ std::string latex_tables(const vocabulary::CampaignSummary& summary,
 std::string csv_tables(const vocabulary::CampaignSummary& summary) {
   using vocabulary::info;
   std::ostringstream csv;
-  csv << "plant,scenario,estimator,state,metric,n,mean,ci95,std,min,p05,median,p95,max,win_rate,"
-         "wilcoxon_p,wilcoxon_exact\n";
+  csv << "plant,scenario,measurement,estimator,state,metric,n,infinite,mean,ci95,std,min,p05,"
+         "median,p95,max,win_rate,wilcoxon_p,wilcoxon_exact,holm_p\n";
   for (const vocabulary::GroupCell& g : summary.groups) {
     const statistics::Summary& st = g.stats;
     csv << csv_field(g.where.plant) << ',' << csv_field(g.where.scenario) << ','
-        << info(g.estimator).name << ',' << g.state << ',' << info(g.metric).name << ',' << st.n;
+        << csv_field(g.where.measurement) << ',' << info(g.estimator).name << ',' << g.state << ','
+        << info(g.metric).name << ',' << st.n << ',' << g.infinite;
     for (double value : {st.mean, st.ci95, st.std, st.min, st.p05, st.median, st.p95, st.max})
       csv << ',' << csv_number(value);
-    csv << ",,,\n";
+    csv << ",,,,\n";
   }
   for (const vocabulary::PairedCell& p : summary.paired) {
     const statistics::PairedComparison& cmp = p.comparison;
     csv << csv_field(p.where.plant) << ',' << csv_field(p.where.scenario) << ','
-        << info(p.estimator).name << '-' << info(p.reference).name << ',' << p.state << ','
-        << info(p.metric).name << ',' << cmp.n << ',' << csv_number(cmp.mean_diff) << ','
-        << csv_number(cmp.ci95) << ",,,,,,," << csv_number(cmp.win_rate) << ','
-        << csv_number(cmp.wilcoxon_p) << ',' << (cmp.wilcoxon_exact ? "true" : "false") << '\n';
+        << csv_field(p.where.measurement) << ',' << info(p.estimator).name << '-'
+        << info(p.reference).name << ',' << p.state << ',' << info(p.metric).name << ',' << cmp.n
+        << ",," << csv_number(cmp.mean_diff) << ',' << csv_number(cmp.ci95) << ",,,,,,,"
+        << csv_number(cmp.win_rate) << ',' << csv_number(cmp.wilcoxon_p) << ','
+        << (cmp.wilcoxon_exact ? "true" : "false") << ',' << csv_number(p.holm_p) << '\n';
   }
   return csv.str();
 }

@@ -15,11 +15,16 @@ namespace hinfmc::reports::detail {
 /// every character outside [A-Za-z0-9.-] replaced by '_' (made unique by a numeric suffix),
 /// so it can name figure files.
 struct Case {
-  std::string plant, scenario, key;
-  vocabulary::Case id() const { return {plant, scenario}; }
+  std::string plant, scenario, measurement, key;
+  vocabulary::Case id() const { return {plant, scenario, measurement}; }
+  /// Whether a stored row or series belongs to this case.
+  template <typename Row>
+  bool holds(const Row& row) const {
+    return row.plant == plant && row.scenario == scenario && row.measurement == measurement;
+  }
 };
 
-/// The plant × scenario pairs in the order the summary's groups list them, then any that
+/// The plant × scenario × measurement cases in the order the summary's groups list them, then any that
 /// only the metric rows or representative trials name.
 std::vector<Case> report_cases(const ReportInput& input);
 

@@ -192,4 +192,21 @@ PairedComparison compare_paired(const std::vector<double>& a, const std::vector<
   return comparison;
 }
 
+std::vector<double> holm_adjust(const std::vector<double>& p) {
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!std::isnan(p[i])) order.push_back(i);
+  // Stable, so equal p-values keep their input order (R's order() is stable too).
+  std::stable_sort(order.begin(), order.end(),
+                   [&p](std::size_t a, std::size_t b) { return p[a] < p[b]; });
+  std::vector<double> adjusted(p.size(), std::numeric_limits<double>::quiet_NaN());
+  const double m = static_cast<double>(order.size());
+  double running_max = 0;
+  for (std::size_t rank = 0; rank < order.size(); ++rank) {
+    running_max = std::max(running_max, (m - static_cast<double>(rank)) * p[order[rank]]);
+    adjusted[order[rank]] = std::min(1.0, running_max);
+  }
+  return adjusted;
+}
+
 }  // namespace hinfmc::statistics

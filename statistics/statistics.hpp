@@ -117,6 +117,13 @@ struct PairedComparison {
 PairedComparison compare_paired(const std::vector<double>& a, const std::vector<double>& b,
                                 Better better);
 
+/// Holm's step-down adjustment of a family of p-values (R's p.adjust(p, "holm")): with the
+/// m non-NaN p-values sorted ascending, p_(1) <= … <= p_(m),
+///   adjusted p_(i) = min(1, max_{j <= i} (m − j + 1) p_(j)),
+/// returned in the input's order; NaN entries stay NaN and do not count in m (as R drops NA).
+/// It controls the family-wise error rate at the nominal level under any dependence.
+std::vector<double> holm_adjust(const std::vector<double>& p);
+
 /// Streaming count, mean and variance in one pass (Welford's update), mergeable across
 /// threads (Chan, Golub & LeVeque's pairwise combination):
 ///   add(x):    n ← n + 1;  δ = x − mean;  mean ← mean + δ/n;  M2 ← M2 + δ (x − mean)

@@ -21,11 +21,14 @@ std::vector<std::uint8_t> encode_block(const std::vector<TrialRecord>& records) 
     j.push_back({{"trial", r.trial},
                  {"plant", r.plant},
                  {"scenario", r.scenario},
+                 {"measurement", r.measurement},
                  {"failed", r.failed},
                  {"reason", r.reason},
                  {"wall_seconds", r.wall_seconds},
                  {"payload", r.result.payload},
                  {"delta_a_norm", r.result.delta_a_norm},
+                 {"uncertainty_norm", r.result.uncertainty_norm},
+                 {"covered", r.result.covered},
                  {"l2_gain", r.result.l2_gain},
                  {"samples", r.result.samples},
                  {"outcomes", outcomes},
@@ -42,11 +45,14 @@ std::vector<TrialRecord> decode_block(const std::vector<std::uint8_t>& bytes) {
     r.trial = e["trial"];
     r.plant = e["plant"];
     r.scenario = e["scenario"];
+    r.measurement = e["measurement"];
     r.failed = e["failed"];
     r.reason = e["reason"];
     r.wall_seconds = e["wall_seconds"];
     r.result.payload = e["payload"];
     r.result.delta_a_norm = e["delta_a_norm"];
+    r.result.uncertainty_norm = e["uncertainty_norm"];
+    r.result.covered = e["covered"];
     r.result.l2_gain = e["l2_gain"];
     r.result.samples = e["samples"];
     for (const nlohmann::json& o : e["outcomes"]) {

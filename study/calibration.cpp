@@ -53,7 +53,7 @@ bool Calibrator::needed(const Config& config) {
 const std::optional<DesignedObserver>& Calibrator::design(const DesignKey& key) {
   auto found = designs_.find(key);
   if (found != designs_.end()) return found->second;
-  const auto& [phi_gain, radius, alpha, weight] = key;
+  const auto& [phi_gain, radius, alpha, weight, measurement] = key;
   Config candidate = config_;
   candidate.synthesis.disk = true;
   candidate.synthesis.disk_radius = radius;
@@ -61,7 +61,7 @@ const std::optional<DesignedObserver>& Calibrator::design(const DesignKey& key) 
   candidate.synthesis.noise_weight = weight;
   std::optional<DesignedObserver> designed;
   try {
-    designed = design_observer(candidate, candidate.synthesis.measurement, phi_gain);
+    designed = design_observer(candidate, measurement, phi_gain);
   } catch (const SynthesisFailure&) {
     // An infeasible or uncertified candidate is not a candidate; the record says so.
   }
@@ -73,6 +73,7 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   std::vector<Candidate> candidates;
   nlohmann::json record = {{"plant", to_string(setup.plant)},
                            {"scenario", setup.scenario.name},
+                           {"measurement", to_string(setup.scenario.measurement)},
                            {"trials", settings.trials},
                            {"from", settings.from},
                            {"first_trial_index", kCalibrationFirstIndex},
@@ -91,32 +92,54 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
     }
   }
   std::vector<nlohmann::json> infeasible;
+  bool current_form_fallback = false;
   if (runs(config_, EstimatorId::Hinf) && config_.hinf.tuning == HinfTuning::Calibrated) {
     const HinfSettings& h = config_.hinf;
+    struct Certified {
+      nlohmann::json settings;
+      const DesignedObserver* design;
+    };
+    std::vector<Certified> certified;
+    bool any_contracting = false;
     for (double radius : h.disk_radii)
       for (double alpha : h.alphas)
         for (double weight : h.noise_weights) {
           const nlohmann::json tried = {
               {"disk_radius", radius}, {"alpha", alpha}, {"noise_weight", weight}};
-          const std::optional<DesignedObserver>& d = design({phi_gain, radius, alpha, weight});
-          // A candidate must be certified twice: by its LMI, and as the discrete observer
-          // that runs (its current-form error map a contraction for every ρ).
-          if (!d || !(d->current_form_bound < 1)) {
+          const std::optional<DesignedObserver>& d =
+              design({phi_gain, radius, alpha, weight, setup.scenario.measurement});
+          if (!d) {
             nlohmann::json out = tried;
-            out["reason"] =
-                !d ? "LMI infeasible or not certified"
-                   : "current-form bound " + setting_text(d->current_form_bound) + " >= 1";
+            out["reason"] = "LMI infeasible or not certified";
             infeasible.push_back(out);
             continue;
           }
-          TrialSetup with_gains = setup;
-          with_gains.L1 = d->L1;
-          with_gains.L2 = d->L2;
-          Candidate c{EstimatorId::Hinf, tried, 0, &*d,
-                      make_estimator(with_gains, EstimatorId::Hinf)};
-          c.settings["gamma"] = d->gamma;
-          candidates.push_back(std::move(c));
+          certified.push_back({tried, &*d});
+          any_contracting = any_contracting || d->current_form_bound < 1;
         }
+    // A candidate must be certified twice: by its LMI, and as the discrete observer that runs
+    // (its current-form error map a contraction for every ρ). When no LMI-certified
+    // candidate passes the second test (the bound is sufficient, not necessary: with angles
+    // only it exceeds 1 for the whole default grid), the LMI-certified ones compete and the
+    // record says that none is certified contracting in its current form.
+    current_form_fallback = !certified.empty() && !any_contracting;
+    for (const Certified& c : certified) {
+      const DesignedObserver& d = *c.design;
+      if (!current_form_fallback && !(d.current_form_bound < 1)) {
+        nlohmann::json out = c.settings;
+        out["reason"] = "current-form bound " + setting_text(d.current_form_bound) + " >= 1";
+        infeasible.push_back(out);
+        continue;
+      }
+      TrialSetup with_gains = setup;
+      with_gains.L1 = d.L1;
+      with_gains.L2 = d.L2;
+      Candidate candidate{EstimatorId::Hinf, c.settings, 0, &d,
+                          make_estimator(with_gains, EstimatorId::Hinf)};
+      candidate.settings["gamma"] = d.gamma;
+      if (current_form_fallback) candidate.settings["current_form_bound"] = d.current_form_bound;
+      candidates.push_back(std::move(candidate));
+    }
   }
   if (candidates.empty() && infeasible.empty()) return {};
 
@@ -174,6 +197,8 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
           (estimator == EstimatorId::Hinf ? "is infeasible or diverges" : "diverges") +
           " on the calibration trials");
     record[name] = {{"candidates", tried}, {"chosen", best->settings}};
+    if (estimator == EstimatorId::Hinf)
+      record[name]["current_form_fallback"] = current_form_fallback;
     record[name]["chosen"]["criterion"] = best_criterion;
     if (estimator == EstimatorId::Hinf) {
       setup.L1 = best->design->L1;

@@ -48,7 +48,8 @@ class Calibrator {
   CalibrationOutcome calibrate(TrialSetup& setup, double phi_gain);
 
  private:
-  using DesignKey = std::tuple<double, double, double, double>;  ///< Φ gain, r, α, w
+  /// Φ gain, r, α, w and the C the gains are for.
+  using DesignKey = std::tuple<double, double, double, double, Measurement>;
   /// The certified design for the key, or nothing when the synthesis failed (cached).
   const std::optional<DesignedObserver>& design(const DesignKey& key);
 

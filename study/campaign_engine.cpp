@@ -40,6 +40,7 @@ std::vector<TrialRecord> compute_block(const std::vector<std::int64_t>& indices,
     r.trial = items[k].trial;
     r.plant = cases[items[k].case_index].plant;
     r.scenario = cases[items[k].case_index].scenario;
+    r.measurement = cases[items[k].case_index].measurement;
     const auto start = std::chrono::steady_clock::now();
     try {
       trial(items[k], thread, r);

@@ -42,7 +42,7 @@ struct TrialItem {
 
 /// The names a case's records carry (the engine does not interpret them).
 struct CaseLabel {
-  std::string plant, scenario;
+  std::string plant, scenario, measurement;
 };
 
 /// Fills record.result (and record.series) for the item; record.trial, plant and scenario

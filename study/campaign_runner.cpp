@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "study/calibration.hpp"
@@ -137,53 +138,97 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     throw InputError("rank " + std::to_string(mpi.rank()) + ": rank 0 rejected the input");
   }
 
-  // --- Design once per distinct Φ gain (Ipopt runs serialized inside) --------------------
+  // --- Design once per distinct Φ gain and measurement (Ipopt runs serialized inside) ------
   // A campaign without the H∞ observer solves no LMI (its trials need only the vertices);
-  // a calibrated observer is designed per case by the calibration instead.
-  std::map<double, DesignedObserver> designs;
+  // a calibrated observer is designed per case by the calibration instead. L_phi = "payload"
+  // is resolved first: the L_φ covering the payload range, or the largest certifiable part.
+  const std::vector<Measurement> measurements = config.campaign_measurements();
+  Config effective = config;
+  std::optional<PayloadCertificate> payload_certificate;
+  if (config.synthesis.L_phi_from_payload) {
+    const auto [lo, hi] = payload_range(config.uncertainty);
+    effective.synthesis.L_phi_from_payload = false;
+    effective.synthesis.L_phi = payload_L_phi(config, lo, hi);
+  }
+  std::map<std::pair<double, Measurement>, DesignedObserver> designs;
   auto finite_or_null = [](double value) {
     return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
   };
   const DesignedObserver no_gains = vertices_only(config);
   if (runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed)
-    for (const Scenario& scenario : scenarios)
-      if (!designs.count(scenario.phi_gain))
-        designs.emplace(scenario.phi_gain,
-                        design_observer(config, config.synthesis.measurement, scenario.phi_gain));
+    for (Measurement measurement : measurements)
+      for (const Scenario& scenario : scenarios) {
+        const auto key = std::make_pair(scenario.phi_gain, measurement);
+        if (designs.count(key)) continue;
+        if (config.synthesis.L_phi_from_payload) {
+          PayloadCertificate certificate;
+          designs.emplace(key,
+                          design_for_payload(config, measurement, scenario.phi_gain, certificate));
+          // The campaign runs with what was certified (the smallest certified L_φ over the
+          // designs, so that coverage never claims more than every design holds).
+          if (!payload_certificate || certificate.certified_L_phi < payload_certificate->certified_L_phi)
+            payload_certificate = certificate;
+          effective.synthesis.L_phi = payload_certificate->certified_L_phi;
+        } else {
+          designs.emplace(key, design_observer(config, measurement, scenario.phi_gain));
+        }
+      }
   std::vector<TrialSetup> setups;
   std::vector<CaseLabel> cases;
   nlohmann::json design = nlohmann::json::array();
-  for (const auto& [phi_gain, observer] : designs) {
+  for (const auto& [key, observer] : designs) {
     nlohmann::json entry = synthesis::to_json(observer.result);
-    entry["phi_gain"] = phi_gain;
+    entry["phi_gain"] = key.first;
+    entry["measurement"] = to_string(key.second);
     entry["current_form_bound"] = finite_or_null(observer.current_form_bound);
     entry["current_form_norm"] = observer.current_form_norm;
     design.push_back(entry);
   }
+  // What a trial's coverage is judged against (study/trial.hpp: TrialResult::covered).
+  nlohmann::json coverage = {{"L_phi", effective.synthesis.L_phi},
+                             {"formulation", config.synthesis.formulation ==
+                                                     synthesis::Formulation::Paper
+                                                 ? "paper"
+                                                 : "bounded-real"},
+                             {"payload_certificate", nullptr}};
+  if (payload_certificate) {
+    const PayloadCertificate& c = *payload_certificate;
+    coverage["payload_certificate"] = {{"payload_range", {c.payload_lo, c.payload_hi}},
+                                       {"wanted_L_phi", c.wanted_L_phi},
+                                       {"feasible", c.feasible},
+                                       {"certified_payload", {c.payload_lo, c.certified_hi}},
+                                       {"certified_L_phi", c.certified_L_phi},
+                                       {"note", c.formulation_note}};
+  }
+  design.push_back({{"coverage", coverage}});
   // Calibration (tuned noise, calibrated H∞) per case, on trials disjoint from the campaign's;
   // its records follow the designs in the stored design list.
-  Calibrator calibrator(config);
+  Calibrator calibrator(effective);
   nlohmann::json calibrations = nlohmann::json::array();
   for (PlantKind plant : campaign.plants)
-    for (const Scenario& scenario : scenarios) {
-      const auto found = designs.find(scenario.phi_gain);
-      setups.push_back(make_trial_setup(config, scenario, plant,
-                                        found == designs.end() ? no_gains : found->second));
-      cases.push_back({to_string(plant), scenario.name});
-      if (!Calibrator::needed(config)) continue;
-      CalibrationOutcome calibrated = calibrator.calibrate(setups.back(), scenario.phi_gain);
-      if (calibrated.hinf_design) {
-        nlohmann::json entry = synthesis::to_json(calibrated.hinf_design->result);
-        entry["phi_gain"] = scenario.phi_gain;
-        entry["current_form_bound"] = finite_or_null(calibrated.hinf_design->current_form_bound);
-        entry["current_form_norm"] = calibrated.hinf_design->current_form_norm;
-        entry["plant"] = to_string(plant);
-        entry["scenario"] = scenario.name;
-        entry["tuning"] = calibrated.record["hinf"]["chosen"];
-        design.push_back(entry);
+    for (const Scenario& scenario : scenarios)
+      for (Measurement measurement : measurements) {
+        const auto found = designs.find(std::make_pair(scenario.phi_gain, measurement));
+        setups.push_back(make_trial_setup(effective, scenario, plant,
+                                          found == designs.end() ? no_gains : found->second,
+                                          measurement));
+        cases.push_back({to_string(plant), scenario.name, to_string(measurement)});
+        if (!Calibrator::needed(config)) continue;
+        CalibrationOutcome calibrated = calibrator.calibrate(setups.back(), scenario.phi_gain);
+        if (calibrated.hinf_design) {
+          nlohmann::json entry = synthesis::to_json(calibrated.hinf_design->result);
+          entry["phi_gain"] = scenario.phi_gain;
+          entry["measurement"] = to_string(measurement);
+          entry["current_form_bound"] =
+              finite_or_null(calibrated.hinf_design->current_form_bound);
+          entry["current_form_norm"] = calibrated.hinf_design->current_form_norm;
+          entry["plant"] = to_string(plant);
+          entry["scenario"] = scenario.name;
+          entry["tuning"] = calibrated.record["hinf"]["chosen"];
+          design.push_back(entry);
+        }
+        calibrations.push_back({{"calibration", calibrated.record}});
       }
-      calibrations.push_back({{"calibration", calibrated.record}});
-    }
   for (const nlohmann::json& calibration : calibrations) design.push_back(calibration);
 
   if (root && !store) store = create_campaign_store(options.out_dir, record);

@@ -1,5 +1,8 @@
 #include "study/campaign_summary.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "statistics/statistics.hpp"
@@ -26,25 +29,34 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   info.config = vocabulary::OrderedJson::parse(c.config_json);
   info.estimators = results.estimators();
 
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   if (!c.design_json.empty())
     for (const auto& d : vocabulary::OrderedJson::parse(c.design_json))
-      if (!d.contains("calibration"))
-        summary.design.push_back({d.value("phi_gain", 0.0), d.value("formulation", ""),
-                                  d.contains("gamma") && d["gamma"].is_number()
-                                      ? d["gamma"].get<double>()
-                                      : std::numeric_limits<double>::quiet_NaN(),
-                                  d.value("certified", false), d.value("plant", ""),
-                                  d.value("scenario", "")});
+      if (!d.contains("calibration") && !d.contains("coverage"))
+        summary.design.push_back(
+            {d.value("phi_gain", 0.0), d.value("formulation", ""),
+             d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
+             d.value("certified", false), d.value("plant", ""), d.value("scenario", ""),
+             d.value("measurement", "full"),
+             d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan});
 
   const auto comparisons = vocabulary::comparisons_of(info.estimators);
   const std::vector<vocabulary::Case> cases = results.cases();
   for (const vocabulary::Case& where : cases) {
     for (vocabulary::EstimatorId estimator : info.estimators)
       for (int state = 1; state <= sim::kStates; ++state)
-        for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)
+        for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+          // A convergence time "never" (+∞) is counted beside the statistics of the others.
+          std::vector<double> values = results.metric_values(where, estimator, state, m.id);
+          const auto finite_end = std::stable_partition(
+              values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+          const auto infinite = static_cast<std::int64_t>(values.end() - finite_end);
+          values.erase(finite_end, values.end());
           summary.groups.push_back(
-              {where, estimator, state, m.id,
-               statistics::summarize(results.metric_values(where, estimator, state, m.id))});
+              {where, estimator, state, m.id, statistics::summarize(values), infinite});
+        }
+    // Holm's family: every comparison × state of this case on the headline metric.
+    const std::size_t family_start = summary.paired.size();
     for (const auto& [estimator, reference] : comparisons)
       for (int state = 1; state <= sim::kStates; ++state)
         for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
@@ -52,10 +64,25 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
           summary.paired.push_back({where, estimator, reference, state, m.id,
                                     statistics::compare_paired(a, b, m.better)});
         }
+    std::vector<std::size_t> family;
+    std::vector<double> p_values;
+    for (std::size_t i = family_start; i < summary.paired.size(); ++i)
+      if (summary.paired[i].metric == vocabulary::kHeadlineMetric) {
+        family.push_back(i);
+        p_values.push_back(summary.paired[i].comparison.wilcoxon_p);
+      }
+    const std::vector<double> adjusted = statistics::holm_adjust(p_values);
+    for (std::size_t k = 0; k < family.size(); ++k) summary.paired[family[k]].holm_p = adjusted[k];
   }
   summary.failed_trials = results.failed_trials();
   summary.failure_reasons = results.failure_reasons();
   summary.diverged = results.divergence_counts(cases, info.estimators);
+  summary.coverage = results.coverage(cases);
+  double covered_L_phi = nan;
+  if (!c.design_json.empty())
+    for (const auto& d : vocabulary::OrderedJson::parse(c.design_json))
+      if (d.contains("coverage")) covered_L_phi = d["coverage"].value("L_phi", nan);
+  for (vocabulary::CoverageCount& count : summary.coverage) count.L_phi = covered_L_phi;
   return summary;
 }
 

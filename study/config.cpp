@@ -120,7 +120,13 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
   } else if (reader.has("L_f")) {
     s.L_f = reader.number("L_f");
   }
-  s.L_phi = reader.number("L_phi", s.L_phi);
+  if (reader.is_string("L_phi")) {
+    if (reader.string("L_phi", "") != "payload")
+      reader.fail("L_phi", "expected a bound >= 0 or 'payload'");
+    s.L_phi_from_payload = true;
+  } else {
+    s.L_phi = reader.number("L_phi", s.L_phi);
+  }
   s.P_at_least_identity = reader.boolean("P_at_least_identity", s.P_at_least_identity);
   if (reader.has("kappa")) {
     s.kappa = reader.number("kappa");
@@ -292,6 +298,12 @@ void read_campaign(TomlReader& reader, CampaignSettings& c) {
   c.plants.clear();
   for (const std::string& name : plant_names) c.plants.push_back(*kPlantNames.find(name));
   c.scenarios = read_names(reader, "scenarios", c.scenarios, {}, "scenario names");
+  if (reader.has("measurements")) {
+    c.measurements.clear();
+    for (const std::string& name : read_names(reader, "measurements", {}, kMeasurementNames.names(),
+                                              kMeasurementNames.choices().c_str()))
+      c.measurements.push_back(*kMeasurementNames.find(name));
+  }
   std::vector<std::string> chosen = vocabulary::names_of(c.estimators);
   chosen =
       read_names(reader, "estimators", chosen, vocabulary::names_of(vocabulary::all_estimators()),
@@ -307,7 +319,7 @@ void read_metrics(TomlReader& reader, MetricSettings& m) {
   if (reader.has("burn_in"))
     reader.fail("burn_in", "renamed: the steady-state window starts at steady_from (s); the "
                            "full-horizon RMSE is always kept beside it");
-  m.steady_from = reader.number("steady_from", m.steady_from);
+  if (reader.has("steady_from")) m.steady_from = reader.number("steady_from");
   m.convergence_band = reader.number("convergence_band", m.convergence_band);
   m.convergence_floor = reader.number("convergence_floor", m.convergence_floor);
   reader.reject_unknown_keys();
@@ -398,8 +410,8 @@ void Config::validate() const {
       throw InvalidSetting("campaign.scenarios", scenario,
                            e.expected + " (a [scenario.NAME] table)");
     }
-    if (metrics.steady_from >= found.duration)
-      throw InvalidSetting("metrics.steady_from", setting_text(metrics.steady_from),
+    if (metrics.steady_from && *metrics.steady_from >= found.duration)
+      throw InvalidSetting("metrics.steady_from", setting_text(*metrics.steady_from),
                            "less than scenario " + scenario + "'s duration");
   }
 }
@@ -582,9 +594,17 @@ nlohmann::json to_json(const Config& config) {
                    {"trials", c.trials},
                    {"plants", plants},
                    {"scenarios", c.scenarios},
+                   {"measurements", [&] {
+                      std::vector<std::string> names;
+                      for (Measurement m : config.campaign_measurements())
+                        names.push_back(to_string(m));
+                      return names;
+                    }()},
                    {"estimators", vocabulary::names_of(c.estimators)},
                    {"block_size", c.block_size}};
-  j["metrics"] = {{"steady_from", config.metrics.steady_from},
+  j["metrics"] = {{"steady_from", config.metrics.steady_from
+                                      ? nlohmann::json(*config.metrics.steady_from)
+                                      : nlohmann::json("default: 1 s, or T/2 below 2 s")},
                   {"convergence_band", config.metrics.convergence_band},
                   {"convergence_floor", config.metrics.convergence_floor}};
   const SynthesisSettings& s = config.synthesis;
@@ -596,7 +616,7 @@ nlohmann::json to_json(const Config& config) {
       {"dt", s.dt},
       {"alpha", s.alpha},
       {"L_f", s.L_f ? nlohmann::json(*s.L_f) : nlohmann::json("estimate")},
-      {"L_phi", s.L_phi},
+      {"L_phi", s.L_phi_from_payload ? nlohmann::json("payload") : nlohmann::json(s.L_phi)},
       {"P_at_least_identity", s.P_at_least_identity},
       {"kappa", s.kappa ? nlohmann::json(*s.kappa) : nlohmann::json(nullptr)},
       {"noise_weight", s.noise_weight},

@@ -45,6 +45,9 @@ struct SynthesisSettings {
   double alpha = 0.0;         ///< guaranteed decay rate, 1/s
   std::optional<double> L_f;  ///< absent: estimated for Φ = a·sin(x) (exactly a)
   double L_phi = 0.09;  ///< ‖ΔA‖₂ bound (paper formulation; also the trials' ΔA bound)
+  /// L_phi = "payload": L_φ covers the campaign's payload range plus the ΔA bound (see
+  /// payload_L_phi() in study/design.hpp); L_phi above is then ignored.
+  bool L_phi_from_payload = false;
   bool P_at_least_identity = false;  ///< paper normalization P ⪰ I
   std::optional<double> kappa;       ///< paper gain bound ‖Yᵢ‖₂ ≤ κ
   double noise_weight = 1.0;         ///< bounded-real: weight w of the noise channel (wYᵢ column)
@@ -63,6 +66,9 @@ struct CampaignSettings {
   std::int64_t trials = 100;  ///< trial indices 0..trials−1; each runs every plant × scenario
   std::vector<PlantKind> plants = {PlantKind::Nlpv, PlantKind::Multibody};
   std::vector<std::string> scenarios = {"paper-1", "paper-2"};
+  /// The measurement configurations every scenario runs with (a campaign axis: each gets its
+  /// own certified design); empty: [synthesis] measure alone.
+  std::vector<Measurement> measurements;
   /// The estimators every trial runs, in this order (vocabulary/estimators.hpp); the first
   /// is compared with each of the others.
   std::vector<vocabulary::EstimatorId> estimators = vocabulary::all_estimators();
@@ -104,6 +110,11 @@ struct Config {
   /// vertices) and every campaign scenario stepping at the Δt the gains are certified for.
   /// InvalidSetting naming the field. Checked by run_campaign() before any design.
   void validate_for_trials() const;
+  /// campaign.measurements, or [synthesis] measure when it is empty.
+  std::vector<Measurement> campaign_measurements() const {
+    return campaign.measurements.empty() ? std::vector<Measurement>{synthesis.measurement}
+                                         : campaign.measurements;
+  }
 };
 
 /// Every effective setting as canonical JSON (sorted keys, full precision): stored with a

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "sim/arm.hpp"
+#include "sim/arm_closed_form.hpp"
 #include "study/errors.hpp"
 #include "synthesis/lipschitz.hpp"
 
@@ -278,15 +279,18 @@ bool runs_hinf(const Config& config) {
 }
 
 TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, PlantKind plant,
-                            const DesignedObserver& observer) {
+                            const DesignedObserver& observer,
+                            std::optional<Measurement> measurement) {
   if (config.operating_points.size() != 2)
     throw InputError(config.source +
                      ": [polytope] operating_points: trials schedule two "
                      "vertices with rho(t); expected exactly 2 points");
   TrialSetup setup;
   setup.scenario = scenario;
-  // One C per campaign: the gains are certified for [synthesis] measure.
-  setup.scenario.measurement = config.synthesis.measurement;
+  // The gains are certified for this C (one design per measurement configuration).
+  setup.scenario.measurement = measurement.value_or(config.synthesis.measurement);
+  setup.certified_L_phi =
+      observer.result.certified() ? observer.result.problem.L_phi : config.synthesis.L_phi;
   setup.plant = plant;
   setup.nominal_arm = config.arm;
   setup.operating_points = {config.operating_points[0], config.operating_points[1]};
@@ -333,6 +337,85 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
                      " differs from [synthesis] dt = " + std::to_string(config.synthesis.dt) +
                      "; the observer gains are certified for one step");
   return setup;
+}
+
+std::pair<double, double> payload_range(const UncertaintyModel& uncertainty) {
+  if (uncertainty.payload == UncertaintyModel::Payload::Fixed)
+    return {uncertainty.payload_mean, uncertainty.payload_mean};
+  return {uncertainty.payload_min, uncertainty.payload_max};
+}
+
+double payload_L_phi(const Config& config, double lo, double hi) {
+  double worst = 0;
+  if (config.user_vertices.empty()) {
+    const std::vector<sim::StateMatrix> nominal = nominal_vertices(config);
+    constexpr int kGrid = 65;
+    for (int g = 0; g < kGrid; ++g) {
+      sim::ArmParameters arm = config.arm;
+      arm.payload = lo + (hi - lo) * g / (kGrid - 1);
+      const sim::ClosedFormArm closed_form(arm);
+      for (std::size_t i = 0; i < nominal.size(); ++i) {
+        const sim::StateMatrix difference =
+            closed_form.linearize_at_rest(config.operating_points[i]).A - nominal[i];
+        worst = std::max(worst,
+                         Eigen::JacobiSVD<sim::StateMatrix>(difference).singularValues()[0]);
+      }
+    }
+  }
+  return worst + config.uncertainty.delta_a_bound;
+}
+
+DesignedObserver design_for_payload(const Config& config, Measurement measurement,
+                                    double phi_gain, PayloadCertificate& certificate) {
+  const auto [lo, hi] = payload_range(config.uncertainty);
+  certificate.payload_lo = lo;
+  certificate.payload_hi = hi;
+  certificate.wanted_L_phi = payload_L_phi(config, lo, hi);
+  certificate.formulation_note =
+      config.synthesis.formulation == synthesis::Formulation::Paper
+          ? "L_phi enters LMI (21) through the L_phi^2 R term"
+          : "the bounded-real LMI takes dA x as a disturbance: its gamma holds for any dA, and "
+            "L_phi only declares the set the coverage is judged against";
+  auto attempt = [&](double L_phi) {
+    Config at = config;
+    at.synthesis.L_phi = L_phi;
+    at.synthesis.L_phi_from_payload = false;
+    return design_observer(at, measurement, phi_gain);
+  };
+  try {
+    DesignedObserver designed = attempt(certificate.wanted_L_phi);
+    certificate.feasible = true;
+    certificate.certified_hi = hi;
+    certificate.certified_L_phi = certificate.wanted_L_phi;
+    return designed;
+  } catch (const SynthesisFailure&) {
+    certificate.feasible = false;
+  }
+  // Bisection on the interval's upper end: feasible at `good`, infeasible at `bad`.
+  std::optional<DesignedObserver> best;
+  double good = lo, bad = hi;
+  try {
+    best = attempt(payload_L_phi(config, lo, lo));
+  } catch (const SynthesisFailure& failure) {
+    throw SynthesisFailure(std::string("L_phi = \"payload\": not even the lightest payload (") +
+                           setting_text(lo) + " kg, L_phi = " +
+                           setting_text(payload_L_phi(config, lo, lo)) +
+                           ") can be certified: " + failure.what());
+  }
+  certificate.certified_L_phi = payload_L_phi(config, lo, lo);
+  while (bad - good > 0.01 * (hi - lo)) {
+    const double middle = 0.5 * (good + bad);
+    const double L_phi = payload_L_phi(config, lo, middle);
+    try {
+      best = attempt(L_phi);
+      good = middle;
+      certificate.certified_L_phi = L_phi;
+    } catch (const SynthesisFailure&) {
+      bad = middle;
+    }
+  }
+  certificate.certified_hi = good;
+  return *best;
 }
 
 }  // namespace hinfmc::study

@@ -6,6 +6,8 @@
 //
 // Thread safety: design_observer() may be called from any thread (Ipopt is serialized
 // inside the synthesis layer); it builds its own Arm.
+#include <optional>
+#include <utility>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -75,8 +77,35 @@ DesignedObserver vertices_only(const Config& config);
 /// Whether `config`'s campaign runs the H∞ observer (and so needs certified gains).
 bool runs_hinf(const Config& config);
 
-/// Everything a trial of `scenario` on `plant` needs from the configuration and the design.
+/// Everything a trial of `scenario` on `plant` needs from the configuration and the design,
+/// measured by `measurement` (default: [synthesis] measure). The trial's coverage is judged
+/// against the design's L_φ (config.synthesis.L_phi for a campaign without the H∞ observer).
 TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, PlantKind plant,
-                            const DesignedObserver& observer);
+                            const DesignedObserver& observer,
+                            std::optional<Measurement> measurement = std::nullopt);
+
+/// The payload interval a campaign samples: [payload_min, payload_max] (uniform, truncated
+/// normal) or the fixed payload_mean.
+std::pair<double, double> payload_range(const UncertaintyModel& uncertainty);
+
+/// The largest model error a payload in [lo, hi] causes at the vertices,
+/// max_p max_i ‖A_i(p) − A_i(nominal)‖₂ (a grid of 65 payloads with both ends; A_i(p) the
+/// closed-form linearization the nlpv trials use), plus [uncertainty] delta_a_bound: the L_φ
+/// that `L_phi = "payload"` certifies. 0 payload error for user-given vertices.
+double payload_L_phi(const Config& config, double lo, double hi);
+
+/// `L_phi = "payload"` resolved: the design at L_φ = payload_L_phi(range); when that design
+/// is infeasible, the largest payload interval [lo, p*] whose L_φ is certifiable (bisection
+/// to 1 % of the range) and its design. Throws SynthesisFailure when not even [lo, lo] is.
+struct PayloadCertificate {
+  double payload_lo = 0, payload_hi = 0;  ///< the campaign's payload range
+  double wanted_L_phi = 0;                ///< L_φ covering the whole range
+  bool feasible = true;                   ///< the whole range was certified
+  double certified_hi = 0;                ///< p*: [lo, p*] is certified
+  double certified_L_phi = 0;             ///< the L_φ of the design used
+  std::string formulation_note;           ///< how L_φ enters the formulation
+};
+DesignedObserver design_for_payload(const Config& config, Measurement measurement,
+                                    double phi_gain, PayloadCertificate& certificate);
 
 }  // namespace hinfmc::study

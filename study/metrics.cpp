@@ -7,8 +7,8 @@
 namespace hinfmc::study {
 
 void MetricSettings::validate() const {
-  if (!(steady_from >= 0 && std::isfinite(steady_from)))
-    throw InvalidSetting("steady_from", setting_text(steady_from), "a time >= 0 s");
+  if (steady_from && !(*steady_from >= 0 && std::isfinite(*steady_from)))
+    throw InvalidSetting("steady_from", setting_text(*steady_from), "a time >= 0 s");
   if (!(convergence_band >= 1 && std::isfinite(convergence_band)))
     throw InvalidSetting("convergence_band", setting_text(convergence_band),
                          "a multiple >= 1 of the steady RMSE");
@@ -17,8 +17,8 @@ void MetricSettings::validate() const {
                          "a finite error >= 0");
 }
 
-MetricsAccumulator::MetricsAccumulator(MetricSettings settings, double dt)
-    : settings_(settings), dt_(dt), steady_from_(settings.steady_from - 1e-3 * dt) {}
+MetricsAccumulator::MetricsAccumulator(MetricSettings settings, double dt, double duration)
+    : settings_(settings), dt_(dt), steady_from_(settings.steady_from_for(duration) - 1e-3 * dt) {}
 
 void MetricsAccumulator::add(double t, const sim::State& x, const sim::State& x_hat) {
   ++n_;

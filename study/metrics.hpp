@@ -19,7 +19,9 @@
 // sample above any band is among them. Sums of squares about the mean use Welford's update.
 #include <array>
 #include <cstdint>
+#include <algorithm>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "sim/nlpv_model.hpp"
@@ -29,9 +31,15 @@ namespace hinfmc::study {
 
 /// [metrics]: the steady-state window and the convergence band (README "Metrics").
 struct MetricSettings {
-  double steady_from = 1.0;        ///< T_s, s: the steady-state window is [T_s, T]
+  /// T_s, s: the steady-state window is [T_s, T]. Absent: 1 s, or T/2 for a scenario shorter
+  /// than 2 s (so that short test scenarios keep a window).
+  std::optional<double> steady_from;
   double convergence_band = 5.0;   ///< the band in multiples of the steady RMSE
   double convergence_floor = 1e-3; ///< the band's absolute lower bound (state units)
+  /// T_s for a scenario of duration T.
+  double steady_from_for(double duration) const {
+    return steady_from.value_or(std::min(1.0, 0.5 * duration));
+  }
   /// InvalidSetting naming the field when a value is impossible.
   void validate() const;
 };
@@ -52,8 +60,9 @@ struct StateMetrics {
 
 class MetricsAccumulator {
  public:
-  /// `dt` is the sample interval (the convergence time is the sample after the last excursion).
-  MetricsAccumulator(MetricSettings settings, double dt);
+  /// `dt` is the sample interval (the convergence time is the sample after the last
+  /// excursion), `duration` the horizon T (for the default T_s).
+  MetricsAccumulator(MetricSettings settings, double dt, double duration);
   /// Sample k at time t (samples must come in order, k = 0..N).
   void add(double t, const sim::State& x, const sim::State& x_hat);
   StateMetrics result() const;

@@ -59,12 +59,14 @@ class Statement {
   ~Statement() { sqlite3_finalize(stmt_); }
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
+  /// NaN (undefined) is stored as NULL; ±∞ (a convergence time "never") as the IEEE value.
   void bind(int i, double v) {
-    if (std::isfinite(v))
-      sqlite3_bind_double(stmt_, i, v);
-    else
+    if (std::isnan(v))
       sqlite3_bind_null(stmt_, i);
+    else
+      sqlite3_bind_double(stmt_, i, v);
   }
+  void bind_null(int i) { sqlite3_bind_null(stmt_, i); }
   void bind(int i, std::int64_t v) { sqlite3_bind_int64(stmt_, i, v); }
   void bind(int i, const std::string& v) {
     sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);

@@ -71,9 +71,11 @@ std::vector<EstimatorId> ResultReader::estimators() const {
 }
 
 std::vector<vocabulary::Case> ResultReader::cases() const {
-  Statement s(*db_, "SELECT DISTINCT plant, scenario FROM trials ORDER BY plant, scenario");
+  Statement s(*db_,
+              "SELECT DISTINCT plant, scenario, measurement FROM trials ORDER BY plant, scenario, "
+              "measurement");
   std::vector<vocabulary::Case> list;
-  while (s.step()) list.push_back({s.text(0), s.text(1)});
+  while (s.step()) list.push_back({s.text(0), s.text(1), s.text(2)});
   return list;
 }
 
@@ -96,17 +98,20 @@ std::int64_t ResultReader::failed_trials() const {
 
 std::vector<vocabulary::FailureReason> ResultReader::failure_reasons() const {
   Statement s(*db_,
-              "SELECT plant, scenario, reason, COUNT(*), MIN(trial) FROM trials WHERE status = "
-              "'failed' GROUP BY plant, scenario, reason ORDER BY plant, scenario, reason");
+              "SELECT plant, scenario, measurement, reason, COUNT(*), MIN(trial) FROM trials WHERE "
+              "status = 'failed' GROUP BY plant, scenario, measurement, reason ORDER BY plant, "
+              "scenario, measurement, reason");
   std::vector<vocabulary::FailureReason> list;
-  while (s.step()) list.push_back({{s.text(0), s.text(1)}, s.text(2), s.integer(3), s.integer(4)});
+  while (s.step())
+    list.push_back(
+        {{s.text(0), s.text(1), s.text(2)}, s.text(3), s.integer(4), s.integer(5)});
   return list;
 }
 
 std::vector<vocabulary::DivergenceCount> ResultReader::divergence_counts(
     const std::vector<vocabulary::Case>& cases, const std::vector<EstimatorId>& estimators) const {
   Statement s(*db_, (std::string("SELECT COUNT(DISTINCT trial) FROM metrics WHERE plant = ? AND "
-                                 "scenario = ? AND estimator = ? AND ") +
+                                 "scenario = ? AND measurement = ? AND estimator = ? AND ") +
                      vocabulary::kDivergedColumn + " = 1")
                         .c_str());
   std::vector<vocabulary::DivergenceCount> list;
@@ -114,10 +119,33 @@ std::vector<vocabulary::DivergenceCount> ResultReader::divergence_counts(
     for (EstimatorId e : estimators) {
       s.bind(1, c.plant);
       s.bind(2, c.scenario);
-      s.bind(3, std::string(vocabulary::info(e).name));
+      s.bind(3, c.measurement);
+      s.bind(4, std::string(vocabulary::info(e).name));
       list.push_back({c, e, s.step() ? s.integer(0) : 0});
       s.reset();
     }
+  return list;
+}
+
+std::vector<vocabulary::CoverageCount> ResultReader::coverage(
+    const std::vector<vocabulary::Case>& cases) const {
+  Statement s(*db_,
+              "SELECT COUNT(*), COALESCE(SUM(covered), 0), MAX(uncertainty_norm) FROM trials WHERE "
+              "plant = ? AND scenario = ? AND measurement = ? AND status = 'ok'");
+  std::vector<vocabulary::CoverageCount> list;
+  for (const vocabulary::Case& c : cases) {
+    s.bind(1, c.plant);
+    s.bind(2, c.scenario);
+    s.bind(3, c.measurement);
+    vocabulary::CoverageCount count{c};
+    if (s.step()) {
+      count.trials = s.integer(0);
+      count.covered = s.integer(1);
+      count.max_uncertainty = s.real(2);
+    }
+    list.push_back(count);
+    s.reset();
+  }
   return list;
 }
 
@@ -126,14 +154,15 @@ std::vector<double> ResultReader::metric_values(const vocabulary::Case& where,
                                                 MetricId metric) const {
   const std::string column = vocabulary::info(metric).name;
   Statement s(*db_, ("SELECT " + column +
-                     " FROM metrics WHERE plant = ? AND scenario = ? AND estimator = ? AND "
-                     "state = ? AND " +
+                     " FROM metrics WHERE plant = ? AND scenario = ? AND measurement = ? AND "
+                     "estimator = ? AND state = ? AND " +
                      column + " IS NOT NULL ORDER BY trial")
                         .c_str());
   s.bind(1, where.plant);
   s.bind(2, where.scenario);
-  s.bind(3, std::string(vocabulary::info(estimator).name));
-  s.bind(4, static_cast<std::int64_t>(state));
+  s.bind(3, where.measurement);
+  s.bind(4, std::string(vocabulary::info(estimator).name));
+  s.bind(5, static_cast<std::int64_t>(state));
   std::vector<double> values;
   while (s.step()) values.push_back(s.real(0));
   return values;
@@ -144,15 +173,16 @@ std::pair<std::vector<double>, std::vector<double>> ResultReader::paired_values(
   const std::string column = vocabulary::info(metric).name;
   Statement s(*db_, ("SELECT a." + column + ", b." + column +
                      " FROM metrics a JOIN metrics b ON a.trial = b.trial AND a.plant = b.plant "
-                     "AND a.scenario = b.scenario AND a.state = b.state WHERE a.estimator = ? "
-                     "AND b.estimator = ? AND a.plant = ? AND a.scenario = ? AND a.state = ? "
-                     "ORDER BY a.trial")
+                     "AND a.scenario = b.scenario AND a.measurement = b.measurement AND a.state = "
+                     "b.state WHERE a.estimator = ? AND b.estimator = ? AND a.plant = ? AND "
+                     "a.scenario = ? AND a.measurement = ? AND a.state = ? ORDER BY a.trial")
                         .c_str());
   s.bind(1, std::string(vocabulary::info(a).name));
   s.bind(2, std::string(vocabulary::info(b).name));
   s.bind(3, where.plant);
   s.bind(4, where.scenario);
-  s.bind(5, static_cast<std::int64_t>(state));
+  s.bind(5, where.measurement);
+  s.bind(6, static_cast<std::int64_t>(state));
   std::pair<std::vector<double>, std::vector<double>> result;
   while (s.step()) {
     result.first.push_back(s.real(0));
@@ -164,13 +194,15 @@ std::pair<std::vector<double>, std::vector<double>> ResultReader::paired_values(
 std::vector<vocabulary::TrialRow> ResultReader::rows(const std::string& where, bool with_failed,
                                                      std::int64_t bound) const {
   Statement s(*db_,
-              ("SELECT t.trial, t.plant, t.scenario, t.status, t.payload, t.delta_a_norm, "
-               "t.l2_gain, COALESCE(m.estimator, ''), COALESCE(m.state, 0), " +
+              ("SELECT t.trial, t.plant, t.scenario, t.measurement, t.status, t.payload, "
+               "t.delta_a_norm, t.uncertainty_norm, COALESCE(t.covered, 0), t.l2_gain, "
+               "COALESCE(m.estimator, ''), COALESCE(m.state, 0), " +
                metric_columns("m") + ", COALESCE(m." + vocabulary::kDivergedColumn + ", 0), m." +
                vocabulary::kDivergedAtColumn + " FROM trials t " + (with_failed ? "LEFT " : "") +
                "JOIN metrics m ON m.trial = t.trial AND m.plant = t.plant AND m.scenario = "
-               "t.scenario " +
-               where + " ORDER BY t.trial, t.plant, t.scenario, m.estimator, m.state")
+               "t.scenario AND m.measurement = t.measurement " +
+               where +
+               " ORDER BY t.trial, t.plant, t.scenario, t.measurement, m.estimator, m.state")
                   .c_str());
   if (!where.empty()) s.bind(1, bound);
   std::vector<vocabulary::TrialRow> list;
@@ -180,9 +212,12 @@ std::vector<vocabulary::TrialRow> ResultReader::rows(const std::string& where, b
     r.trial = s.integer(column++);
     r.plant = s.text(column++);
     r.scenario = s.text(column++);
+    r.measurement = s.text(column++);
     r.status = s.text(column++);
     r.payload = s.real(column++);
     r.delta_a_norm = s.real(column++);
+    r.uncertainty_norm = s.real(column++);
+    r.covered = s.integer(column++);
     r.l2_gain = s.real(column++);
     const std::string estimator = s.text(column++);
     if (!estimator.empty()) r.estimator = estimator_named(estimator, db_->path());
@@ -211,15 +246,17 @@ std::vector<vocabulary::RepresentativeTrial> ResultReader::representative_series
   std::string columns;
   for (const std::string& column : vocabulary::series_columns()) columns += ", " + column;
   Statement s(
-      *db_, ("SELECT plant, scenario, trial" + columns + " FROM series ORDER BY plant, scenario, k")
+      *db_, ("SELECT plant, scenario, measurement, trial" + columns +
+             " FROM series ORDER BY plant, scenario, measurement, k")
                 .c_str());
   std::vector<vocabulary::RepresentativeTrial> list;
   while (s.step()) {
-    if (list.empty() || list.back().plant != s.text(0) || list.back().scenario != s.text(1))
-      list.push_back({s.text(0), s.text(1), s.integer(2), {}});
+    if (list.empty() || list.back().plant != s.text(0) || list.back().scenario != s.text(1) ||
+        list.back().measurement != s.text(2))
+      list.push_back({s.text(0), s.text(1), s.text(2), s.integer(3), {}});
     vocabulary::SeriesRow row{};
     for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
-      row[c] = s.real(static_cast<int>(3 + c));
+      row[c] = s.real(static_cast<int>(4 + c));
     list.back().rows.push_back(row);
   }
   return list;

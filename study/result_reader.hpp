@@ -35,6 +35,9 @@ class ResultReader {
   std::int64_t failed_trials() const;
   std::vector<vocabulary::FailureReason> failure_reasons() const;
   /// Per case and estimator (in the order given), the trials in which it diverged.
+  /// Per case: the trials that ran, how many lie inside the certified set, the largest
+  /// uncertainty norm (L_φ is left 0: the design knows it).
+  std::vector<vocabulary::CoverageCount> coverage(const std::vector<vocabulary::Case>& cases) const;
   std::vector<vocabulary::DivergenceCount> divergence_counts(
       const std::vector<vocabulary::Case>& cases,
       const std::vector<vocabulary::EstimatorId>& estimators) const;

@@ -52,44 +52,53 @@ ResultStore ResultStore::open_existing(const std::string& path) {
 void ResultStore::write_block(const std::vector<TrialRecord>& records) {
   db_->exec("BEGIN IMMEDIATE");
   try {
-    Statement trial(*db_, insert_sql("trials", 9).c_str());
-    Statement metric(*db_, insert_sql("metrics", 7 + vocabulary::kMetricCount).c_str());
-    Statement series(*db_, insert_sql("series", 4 + vocabulary::kSeriesWidth).c_str());
+    Statement trial(*db_, insert_sql("trials", 12).c_str());
+    Statement metric(*db_, insert_sql("metrics", 8 + vocabulary::kMetricCount).c_str());
+    Statement series(*db_, insert_sql("series", 5 + vocabulary::kSeriesWidth).c_str());
     for (const TrialRecord& r : records) {
       for (std::size_t k = 0; k < r.series.size(); ++k) {
         series.bind(1, r.plant);
         series.bind(2, r.scenario);
-        series.bind(3, r.trial);
-        series.bind(4, static_cast<std::int64_t>(k));
+        series.bind(3, r.measurement);
+        series.bind(4, r.trial);
+        series.bind(5, static_cast<std::int64_t>(k));
         for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
-          series.bind(static_cast<int>(5 + c), r.series[k][c]);
+          series.bind(static_cast<int>(6 + c), r.series[k][c]);
         series.step();
         series.reset();
       }
-      trial.bind(1, r.trial);
-      trial.bind(2, r.plant);
-      trial.bind(3, r.scenario);
-      trial.bind(4, r.failed ? kNaN : r.result.payload);
-      trial.bind(5, r.failed ? kNaN : r.result.delta_a_norm);
-      trial.bind(6, std::string(r.failed ? "failed" : "ok"));
-      trial.bind(7, r.reason);
-      trial.bind(8, r.wall_seconds);
-      trial.bind(9, r.failed ? kNaN : r.result.l2_gain);
+      int column = 1;
+      trial.bind(column++, r.trial);
+      trial.bind(column++, r.plant);
+      trial.bind(column++, r.scenario);
+      trial.bind(column++, r.measurement);
+      trial.bind(column++, r.failed ? kNaN : r.result.payload);
+      trial.bind(column++, r.failed ? kNaN : r.result.delta_a_norm);
+      trial.bind(column++, r.failed ? kNaN : r.result.uncertainty_norm);
+      if (r.failed)
+        trial.bind_null(column++);
+      else
+        trial.bind(column++, static_cast<std::int64_t>(r.result.covered));
+      trial.bind(column++, std::string(r.failed ? "failed" : "ok"));
+      trial.bind(column++, r.reason);
+      trial.bind(column++, r.wall_seconds);
+      trial.bind(column++, r.failed ? kNaN : r.result.l2_gain);
       trial.step();
       trial.reset();
       if (r.failed) continue;
       for (const EstimatorOutcome& outcome : r.result.outcomes) {
         for (int state = 0; state < sim::kStates; ++state) {
-          int column = 1;
-          metric.bind(column++, r.trial);
-          metric.bind(column++, r.plant);
-          metric.bind(column++, r.scenario);
-          metric.bind(column++, std::string(vocabulary::info(outcome.estimator).name));
-          metric.bind(column++, static_cast<std::int64_t>(state + 1));
+          int at = 1;
+          metric.bind(at++, r.trial);
+          metric.bind(at++, r.plant);
+          metric.bind(at++, r.scenario);
+          metric.bind(at++, r.measurement);
+          metric.bind(at++, std::string(vocabulary::info(outcome.estimator).name));
+          metric.bind(at++, static_cast<std::int64_t>(state + 1));
           for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)
-            metric.bind(column++, outcome.metrics[m.id][static_cast<std::size_t>(state)]);
-          metric.bind(column++, static_cast<std::int64_t>(outcome.diverged));
-          metric.bind(column++, outcome.diverged ? outcome.diverged_at : kNaN);
+            metric.bind(at++, outcome.metrics[m.id][static_cast<std::size_t>(state)]);
+          metric.bind(at++, static_cast<std::int64_t>(outcome.diverged));
+          metric.bind(at++, outcome.diverged ? outcome.diverged_at : kNaN);
           metric.step();
           metric.reset();
         }

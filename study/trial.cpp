@@ -181,18 +181,27 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
                             : Eigen::JacobiSVD<sim::StateMatrix>(delta.delta_A).singularValues()[0];
 
   const sim::NlpvModel nominal = setup.nominal_model();
+  // The true vertices: the perturbed arm linearized at the operating points. The exact
+  // closed-form Jacobian (checked against Simbody's linearization in tests/sim) is used for
+  // speed; an unperturbed arm keeps the nominal (Simbody) vertices bit for bit. The nlpv
+  // plant runs on them; for both plants they measure the model error the certificate sees.
+  sim::NlpvModel truth = nominal;
+  if (setup.vertices_from_arm && !same_arm(true_arm, setup.nominal_arm)) {
+    const sim::ClosedFormArm closed_form(true_arm);
+    truth.A1 = closed_form.linearize_at_rest(setup.operating_points[0]).A;
+    truth.A2 = closed_form.linearize_at_rest(setup.operating_points[1]).A;
+  }
+  auto spectral_norm = [](const sim::StateMatrix& M) {
+    return M.isZero(0.0) ? 0.0 : Eigen::JacobiSVD<sim::StateMatrix>(M).singularValues()[0];
+  };
+  result.uncertainty_norm =
+      std::max(spectral_norm(truth.A1 - nominal.A1), spectral_norm(truth.A2 - nominal.A2)) +
+      result.delta_a_norm;
+  result.covered =
+      setup.plant == PlantKind::Nlpv && result.uncertainty_norm <= setup.certified_L_phi;
   std::unique_ptr<sim::Plant> plant;
   auto schedule = [&scenario](double t) { return scenario.rho(t); };
   if (setup.plant == PlantKind::Nlpv) {
-    // The true vertices: the perturbed arm linearized at the operating points. The exact
-    // closed-form Jacobian (checked against Simbody's linearization in tests/sim) is used
-    // for speed; an unperturbed arm keeps the nominal (Simbody) vertices bit for bit.
-    sim::NlpvModel truth = nominal;
-    if (setup.vertices_from_arm && !same_arm(true_arm, setup.nominal_arm)) {
-      const sim::ClosedFormArm closed_form(true_arm);
-      truth.A1 = closed_form.linearize_at_rest(setup.operating_points[0]).A;
-      truth.A2 = closed_form.linearize_at_rest(setup.operating_points[1]).A;
-    }
     plant = std::make_unique<sim::NlpvPlant>(truth, delta, schedule, scenario.dt,
                                              setup.nlpv_integrator);
   } else {
@@ -214,7 +223,7 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
   std::vector<Run> runs;
   for (std::size_t i = 0; i < estimators.size(); ++i) {
     runs.push_back(
-        Run{estimators[i].get(), MetricsAccumulator(setup.metrics, scenario.dt), sim::State::Zero()});
+        Run{estimators[i].get(), MetricsAccumulator(setup.metrics, scenario.dt, scenario.duration), sim::State::Zero()});
     EstimatorOutcome outcome;
     if (ids) outcome.estimator = (*ids)[i];
     result.outcomes.push_back(outcome);

@@ -91,6 +91,9 @@ struct TrialSetup {
   UncertaintyModel uncertainty;
   double divergence_threshold = 1e3;  ///< |x̂_j| beyond this is divergence
   MetricSettings metrics;             ///< the steady-state window and the convergence band
+  /// The ‖ΔA‖₂ bound of the design (its problem's L_φ): a trial is covered when its
+  /// uncertainty_norm is at most this (on the nlpv plant).
+  double certified_L_phi = 0.09;
 
   sim::NlpvModel nominal_model() const;
 };
@@ -107,6 +110,13 @@ struct TrialResult {
   std::uint64_t index = 0;
   double payload = 0;       ///< kg, sampled
   double delta_a_norm = 0;  ///< ‖ΔA₀‖₂, sampled
+  /// max_i ‖A_i(trial) − A_i(nominal)‖₂ + ‖ΔA₀‖₂: the model error the certificate's L_φ
+  /// must bound (A_i(trial): the trial's arm linearized at the operating points).
+  double uncertainty_norm = 0;
+  /// The trial lies inside the set the design certified: an nlpv plant (the model's
+  /// structure) with uncertainty_norm <= the design's L_φ. A multibody trial never is (no
+  /// Φ = a·sin x; nonlinear arm dynamics between and beyond the vertices).
+  bool covered = false;
   /// One outcome per estimator of the setup, in the setup's order.
   std::vector<EstimatorOutcome> outcomes;
   /// The outcome of `estimator`, or nullptr when the setup did not run it.

@@ -10,10 +10,11 @@
 
 namespace hinfmc::study {
 
-/// One row of `trials` with its metrics: a trial index on one plant and scenario.
+/// One row of `trials` with its metrics: a trial index on one plant, scenario and
+/// measurement configuration.
 struct TrialRecord {
   std::int64_t trial = 0;
-  std::string plant, scenario;
+  std::string plant, scenario, measurement;
   bool failed = false;
   std::string reason;  ///< why it failed (empty when it did not)
   double wall_seconds = 0;

@@ -5,16 +5,18 @@
 // JSON).
 //
 //   campaign   provenance: name, seed, trial counts, shard, version, times, configuration
-//   design[]   per Φ gain: formulation, γ, certified
-//   groups[]   per (plant, scenario, estimator, state, metric): descriptive statistics over
+//   design[]   per Φ gain and measurement: formulation, γ, certified, L_φ
+//   groups[]   per (plant, scenario, measurement, estimator, state, metric): descriptive statistics over
 //              the trials where the metric is defined (not diverged)
-//   paired[]   per (plant, scenario, estimator vs reference, state, metric): the paired
+//   paired[]   per (plant, scenario, measurement, estimator vs reference, state, metric): the paired
 //              comparison on the same trials; the campaign's first estimator is compared
 //              with each of the others
 //   failures   failed trials with reasons; diverged runs per estimator
+//   coverage[] per case: trials inside the certified uncertainty set
 //
 // Thread safety: plain values.
 #include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -27,12 +29,15 @@ namespace hinfmc::vocabulary {
 
 using OrderedJson = nlohmann::ordered_json;
 
-/// One plant × scenario of a campaign.
+/// One plant × scenario × measurement configuration of a campaign.
 struct Case {
   std::string plant, scenario;
+  std::string measurement = "full";  ///< "full" (C = I) or "angles" (C picks θ1, θ2)
   bool operator==(const Case& other) const {
-    return plant == other.plant && scenario == other.scenario;
+    return plant == other.plant && scenario == other.scenario && measurement == other.measurement;
   }
+  /// "nlpv/paper-1/angles": names the case in messages and file names.
+  std::string label() const { return plant + "/" + scenario + "/" + measurement; }
 };
 
 struct CampaignInfo {
@@ -56,6 +61,18 @@ struct DesignInfo {
   bool certified = false;
   /// The case a calibrated design belongs to; empty for a design shared by every case.
   std::string plant, scenario;
+  std::string measurement = "full";  ///< the C the gains are certified for
+  double L_phi = 0;                  ///< the ‖ΔA‖₂ bound the design certifies
+};
+
+/// Per case: how many trials lie inside the uncertainty set the design certified
+/// (‖A_i(trial) − A_i(nominal)‖₂ + ‖ΔA₀‖₂ <= L_φ on the nlpv plant; never on the multibody
+/// plant, whose structure differs from the model: no Φ = a·sin x, nonlinear arm dynamics).
+struct CoverageCount {
+  Case where;
+  std::int64_t trials = 0, covered = 0;
+  double L_phi = 0;
+  double max_uncertainty = 0;  ///< the largest ‖A_i(trial) − A_i(nominal)‖₂ + ‖ΔA₀‖₂ seen
 };
 
 struct GroupCell {
@@ -63,7 +80,9 @@ struct GroupCell {
   EstimatorId estimator;
   int state = 1;  ///< 1..4
   MetricId metric;
-  statistics::Summary stats;
+  statistics::Summary stats;  ///< over the finite values
+  /// Trials whose value is +∞ (convergence time "never"), not in `stats`.
+  std::int64_t infinite = 0;
 };
 
 struct PairedCell {
@@ -73,6 +92,10 @@ struct PairedCell {
   int state = 1;
   MetricId metric;
   statistics::PairedComparison comparison;
+  /// The Wilcoxon p-value after Holm's step-down adjustment over the family of the case's
+  /// headline comparisons (every estimator pair × state of one plant × scenario ×
+  /// measurement); NaN for the other metrics and where the test is undefined.
+  double holm_p = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct FailureReason {
@@ -96,6 +119,7 @@ struct CampaignSummary {
   std::int64_t failed_trials = 0;
   std::vector<FailureReason> failure_reasons;
   std::vector<DivergenceCount> diverged;
+  std::vector<CoverageCount> coverage;
 
   /// The plant × scenario cases in the order the groups list them.
   std::vector<Case> cases() const;

@@ -37,6 +37,7 @@ const std::vector<std::string>& series_columns();
 /// The stored series of one trial of one plant and scenario (the representative trial).
 struct RepresentativeTrial {
   std::string plant, scenario;
+  std::string measurement = "full";
   long long trial = 0;
   std::vector<SeriesRow> rows;
 };

@@ -16,8 +16,12 @@ namespace hinfmc::vocabulary {
 struct TrialRow {
   std::int64_t trial = 0;
   std::string plant, scenario;
+  std::string measurement = "full";
   std::string status;                    ///< "ok" or "failed"
   double payload = 0, delta_a_norm = 0;  ///< the trial's sampled uncertainty (kg, ‖ΔA₀‖₂)
+  /// max_i ‖A_i(trial) − A_i(nominal)‖₂ + ‖ΔA₀‖₂: what the certificate's L_φ must cover.
+  double uncertainty_norm = 0;
+  std::int64_t covered = 0;  ///< 1 when the trial lies inside the set the design certified
   double l2_gain = 0;  ///< empirical L2 gain of the H∞ observer, NaN unless it ran and x̂₀ = x₀
   std::optional<EstimatorId> estimator;  ///< absent for a failed trial
   std::int64_t state = 0;                ///< 1..4; 0 for a failed trial
@@ -26,12 +30,13 @@ struct TrialRow {
   double diverged_at = 0;  ///< s; NaN unless diverged
 
   double value(MetricId metric) const { return values[index_of(metric)]; }
-  /// "trial 3 nlpv/paper-1 hinf x2": names the row in messages.
+  /// "trial 3 nlpv/paper-1/full hinf x2": names the row in messages.
   std::string label() const;
 };
 
-/// The export's columns, in order: trial, plant, scenario, status, payload, delta_a_norm,
-/// l2_gain, estimator, state, then every metric, then diverged, diverged_at.
+/// The export's columns, in order: trial, plant, scenario, measurement, status, payload,
+/// delta_a_norm, uncertainty_norm, covered, l2_gain, estimator, state, then every metric,
+/// then diverged, diverged_at.
 std::string csv_header();
 /// One CSV line (no newline): numbers with 17 significant digits ("nan" when undefined).
 std::string csv_line(const TrialRow& row);

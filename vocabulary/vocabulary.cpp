@@ -73,21 +73,27 @@ nlohmann::ordered_json json_number(double value) {
 }
 
 std::string TrialRow::label() const {
-  std::string text = "trial " + std::to_string(trial) + " " + plant + "/" + scenario;
+  std::string text =
+      "trial " + std::to_string(trial) + " " + plant + "/" + scenario + "/" + measurement;
   if (estimator) text += " " + std::string(info(*estimator).name) + " x" + std::to_string(state);
   return text;
 }
 
 std::string csv_header() {
-  std::string header = "trial,plant,scenario,status,payload,delta_a_norm,l2_gain,estimator,state";
+  std::string header =
+      "trial,plant,scenario,measurement,status,payload,delta_a_norm,uncertainty_norm,covered,"
+      "l2_gain,estimator,state";
   for (const MetricInfo& m : kMetrics) header += "," + std::string(m.name);
   return header + "," + kDivergedColumn + "," + kDivergedAtColumn;
 }
 
 std::string csv_line(const TrialRow& r) {
   const bool has_metrics = r.estimator.has_value();
-  std::string line = std::to_string(r.trial) + ',' + r.plant + ',' + r.scenario + ',' + r.status +
-                     ',' + full_precision(r.payload) + ',' + full_precision(r.delta_a_norm) + ',' +
+  const bool ok = r.status == "ok";
+  std::string line = std::to_string(r.trial) + ',' + r.plant + ',' + r.scenario + ',' +
+                     r.measurement + ',' + r.status + ',' + full_precision(r.payload) + ',' +
+                     full_precision(r.delta_a_norm) + ',' + full_precision(r.uncertainty_norm) +
+                     ',' + (ok ? std::to_string(r.covered) : std::string()) + ',' +
                      full_precision(r.l2_gain) + ',' +
                      (has_metrics ? std::string(info(*r.estimator).name) : std::string()) + ',' +
                      (has_metrics ? std::to_string(r.state) : std::string()) + ',';
@@ -167,7 +173,9 @@ OrderedJson to_json(const CampaignSummary& s) {
     OrderedJson entry = {{"phi_gain", d.phi_gain},
                          {"formulation", d.formulation},
                          {"gamma", json_number(d.gamma)},
-                         {"certified", d.certified}};
+                         {"certified", d.certified},
+                         {"measurement", d.measurement},
+                         {"L_phi", json_number(d.L_phi)}};
     if (!d.scenario.empty()) {
       entry["plant"] = d.plant;
       entry["scenario"] = d.scenario;
@@ -180,10 +188,12 @@ OrderedJson to_json(const CampaignSummary& s) {
     const statistics::Summary& st = g.stats;
     groups.push_back({{"plant", g.where.plant},
                       {"scenario", g.where.scenario},
+                      {"measurement", g.where.measurement},
                       {"estimator", info(g.estimator).name},
                       {"state", g.state},
                       {"metric", info(g.metric).name},
                       {"n", st.n},
+                      {"infinite", g.infinite},
                       {"mean", json_number(st.mean)},
                       {"std", json_number(st.std)},
                       {"ci95", json_number(st.ci95)},
@@ -199,6 +209,7 @@ OrderedJson to_json(const CampaignSummary& s) {
     const statistics::PairedComparison& cmp = p.comparison;
     paired.push_back({{"plant", p.where.plant},
                       {"scenario", p.where.scenario},
+                      {"measurement", p.where.measurement},
                       {"estimator", info(p.estimator).name},
                       {"reference", info(p.reference).name},
                       {"state", p.state},
@@ -208,13 +219,15 @@ OrderedJson to_json(const CampaignSummary& s) {
                       {"ci95", json_number(cmp.ci95)},
                       {"win_rate", json_number(cmp.win_rate)},
                       {"wilcoxon_p", json_number(cmp.wilcoxon_p)},
-                      {"wilcoxon_exact", cmp.wilcoxon_exact}});
+                      {"wilcoxon_exact", cmp.wilcoxon_exact},
+                      {"holm_p", json_number(p.holm_p)}});
   }
   summary["paired"] = paired;
   OrderedJson reasons = OrderedJson::array();
   for (const FailureReason& r : s.failure_reasons)
     reasons.push_back({{"plant", r.where.plant},
                        {"scenario", r.where.scenario},
+                       {"measurement", r.where.measurement},
                        {"reason", r.reason},
                        {"count", r.count},
                        {"first_trial", r.first_trial}});
@@ -222,10 +235,21 @@ OrderedJson to_json(const CampaignSummary& s) {
   for (const DivergenceCount& d : s.diverged)
     diverged.push_back({{"plant", d.where.plant},
                         {"scenario", d.where.scenario},
+                        {"measurement", d.where.measurement},
                         {"estimator", info(d.estimator).name},
                         {"diverged_trials", d.trials}});
   summary["failures"] = {
       {"failed_trials", s.failed_trials}, {"reasons", reasons}, {"diverged", diverged}};
+  OrderedJson coverage = OrderedJson::array();
+  for (const CoverageCount& count : s.coverage)
+    coverage.push_back({{"plant", count.where.plant},
+                        {"scenario", count.where.scenario},
+                        {"measurement", count.where.measurement},
+                        {"trials", count.trials},
+                        {"covered", count.covered},
+                        {"L_phi", json_number(count.L_phi)},
+                        {"max_uncertainty", json_number(count.max_uncertainty)}});
+  summary["coverage"] = coverage;
   return summary;
 }
 

@@ -400,7 +400,7 @@ ReportInput make_input(const Expected& expected) {
   }
   input.representative.push_back(r);
   // A representative trial without samples must not produce a figure.
-  input.representative.push_back({"multibody", "paper-1", 4, {}});
+  input.representative.push_back({"multibody", "paper-1", "full", 4, {}});
   return input;
 }
 

@@ -379,3 +379,30 @@ TEST(StatisticsRunningMoments, MergeEqualsSequentialAccumulation) {
 
 }  // namespace
 }  // namespace hinfmc::statistics
+
+namespace hinfmc::statistics {
+namespace {
+
+// R 4.x: p.adjust(c(0.01, 0.02, 0.03, 0.04, 0.05), "holm") is 0.05 0.08 0.09 0.09 0.09, and
+// p.adjust(c(0.01, 0.04, 0.03, 0.005, NA, 0.5), "holm") is 0.040 0.090 0.090 0.025 NA 0.500
+// (NA dropped from m = 5; the running maximum carries 0.09 to the fourth-smallest value).
+TEST(Holm, MatchesRsPAdjust) {
+  const std::vector<double> a = holm_adjust({0.01, 0.02, 0.03, 0.04, 0.05});
+  const std::vector<double> expected_a{0.05, 0.08, 0.09, 0.09, 0.09};
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], expected_a[i], 1e-15) << i;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> b = holm_adjust({0.01, 0.04, 0.03, 0.005, nan, 0.5});
+  const std::vector<double> expected_b{0.04, 0.09, 0.09, 0.025, nan, 0.5};
+  for (std::size_t i = 0; i < b.size(); ++i)
+    if (std::isnan(expected_b[i]))
+      EXPECT_TRUE(std::isnan(b[i]));
+    else
+      EXPECT_NEAR(b[i], expected_b[i], 1e-15) << i;
+  // Capped at 1; a family of one is unadjusted; an empty family is empty.
+  EXPECT_EQ(holm_adjust({0.6, 0.7})[1], 1.0);
+  EXPECT_EQ(holm_adjust({0.3})[0], 0.3);
+  EXPECT_TRUE(holm_adjust({}).empty());
+}
+
+}  // namespace
+}  // namespace hinfmc::statistics

@@ -108,7 +108,7 @@ TEST_F(CampaignCli, OnlyTheConfiguredEstimatorsAreStoredExportedAndReported) {
                  " --out " + path("inf_ekf") + " --quiet")
           .exit_code,
       0);
-  const std::string series = slurp(path("hinf") + "/fig/series_nlpv_paper-1.csv");
+  const std::string series = slurp(path("hinf") + "/fig/series_nlpv_paper-1_full.csv");
   EXPECT_EQ(series.substr(0, series.find('\n')), "t,x1,x2,x3,x4,hinf_x1,hinf_x2,hinf_x3,hinf_x4");
 }
 
@@ -152,7 +152,7 @@ TEST_F(CampaignCli, HinfAndUkfAloneAreStoredAndReportedAsExactlyThoseTwo) {
   EXPECT_EQ(tables.find("ekf"), std::string::npos);
   EXPECT_EQ(tables.find("direct"), std::string::npos);
   EXPECT_NE(tables.find("ukf"), std::string::npos);
-  const std::string series = slurp(path("two") + "/fig/series_nlpv_paper-1.csv");
+  const std::string series = slurp(path("two") + "/fig/series_nlpv_paper-1_full.csv");
   EXPECT_EQ(series.substr(0, series.find('\n')),
             "t,x1,x2,x3,x4,hinf_x1,hinf_x2,hinf_x3,hinf_x4,ukf_x1,ukf_x2,ukf_x3,ukf_x4");
   // The four-estimator run says in words which estimators lose to the trivial baseline.
@@ -188,6 +188,7 @@ TEST_F(CampaignCli, CalibrationTunesEveryAskingEstimatorByOneRuleAndStoresTheEvi
   ASSERT_TRUE(design.is_array());
   std::size_t designs = 0, records = 0;
   for (const auto& entry : design) {
+    if (entry.contains("coverage")) continue;  // what coverage is judged against
     if (!entry.contains("calibration")) {
       ++designs;  // the chosen H∞ design of the case, certified
       EXPECT_EQ(entry["certified"], true);
@@ -311,8 +312,8 @@ TEST_F(CampaignCli, FailingAndDivergingTrialsAreRecordedAndTheCampaignCompletes)
   for (const auto& d : summary["failures"]["diverged"])
     if (d["scenario"] == "big") diverged_big += d["diverged_trials"].get<int>();
   EXPECT_GT(diverged_big, 0);
-  EXPECT_NE(csv.find(",wild,failed,"), std::string::npos);
-  EXPECT_NE(csv.find(",paper-1,ok,"), std::string::npos);
+  EXPECT_NE(csv.find(",wild,full,failed,"), std::string::npos);
+  EXPECT_NE(csv.find(",paper-1,full,ok,"), std::string::npos);
 }
 
 /// Splits a CSV line.
@@ -344,11 +345,11 @@ TEST_F(CampaignCli, SummaryStatisticsMatchAnIndependentComputationFromTheExport)
   std::getline(in, line);
   while (std::getline(in, line)) {
     const auto c = cells(line);
-    rmse[c[2] + "/" + c[7] + "/" + c[8]].push_back(std::stod(c[9]));
+    rmse[c[2] + "/" + c[10] + "/" + c[11]].push_back(std::stod(c[12]));
   }
   int checked = 0;
   for (const auto& g : summary["groups"]) {
-    if (g["metric"] != "rmse") continue;
+    if (g["metric"] != "steady_rmse") continue;
     const auto& v =
         rmse[g["scenario"].get<std::string>() + "/" + g["estimator"].get<std::string>() + "/" +
              std::to_string(g["state"].get<int>())];

@@ -72,7 +72,7 @@ TEST(Config, ExampleCampaignFileParsesWithEveryTable) {
   EXPECT_EQ(config.campaign.estimators.size(), 4u);
   ASSERT_EQ(config.scenarios.size(), 1u);
   EXPECT_EQ(config.scenarios[0].schedule, ScheduleKind::Measured);
-  EXPECT_EQ(config.metrics.steady_from, 0.5);
+  EXPECT_EQ(config.metrics.steady_from.value_or(-1), 0.5);
 }
 
 TEST(Config, EstimatorTablesParseValidateAndDefaultThePaperVariantToThePapersNoise) {

@@ -30,7 +30,7 @@ TEST(Metrics, MatchTwoPassFormulas) {
     x_hat.emplace_back(100 + std::sin(t) + 0.01 * std::cos(7 * t), std::cos(3 * t) + 0.05,
                        t * t * 1.01, -2 + 0.1 * t - 0.02 * std::sin(t));
   }
-  MetricsAccumulator accumulator(window(2.0), 0.01);
+  MetricsAccumulator accumulator(window(2.0), 0.01, 10.0);
   for (std::size_t k = 0; k < x.size(); ++k) accumulator.add(0.01 * k, x[k], x_hat[k]);
   const StateMetrics m = accumulator.result();
   const double n = static_cast<double>(x.size());
@@ -64,7 +64,7 @@ TEST(Metrics, SteadyRmsePeakAndConvergenceTimeOfAHandWorkedSeries) {
       {1.0, 0, 0, 0.2},    {0.5, 0, 0, 0.001},   {0.3, 0, 0, -0.001}, {-0.2, 0, 0, 0.002},
       {0.05, 0, 0, 0.0},   {0.02, 0, 0, 0.001},  {-0.03, 0, 0, 0.0},  {0.01, 0, 0, 0.001},
       {0.02, 0, 0, -0.001}, {-0.01, 0, 0, 0.002}, {0.0, 0.5, 0, 0.0}};
-  MetricsAccumulator accumulator(window(0.5, 2, 0.01), 0.1);
+  MetricsAccumulator accumulator(window(0.5, 2, 0.01), 0.1, 1.0);
   for (std::size_t k = 0; k < errors.size(); ++k) {
     const sim::State x(1, 2, 3, 4);
     const sim::State e(errors[k][0], errors[k][1], errors[k][2], errors[k][3]);
@@ -103,7 +103,7 @@ TEST(Metrics, ConvergenceTimeEqualsTheBruteForceLastExcursion) {
       e.push_back(ek);
     }
     const MetricSettings settings = window(1.0, 3, 2e-3);
-    MetricsAccumulator accumulator(settings, 0.01);
+    MetricsAccumulator accumulator(settings, 0.01, 4.0);
     for (std::size_t k = 0; k < e.size(); ++k)
       accumulator.add(0.01 * k, sim::State::Zero(), -e[k]);
     const StateMetrics m = accumulator.result();
@@ -127,7 +127,7 @@ TEST(Metrics, ConvergenceTimeEqualsTheBruteForceLastExcursion) {
 }
 
 TEST(Metrics, PerfectEstimateAndConstantState) {
-  MetricsAccumulator accumulator(window(0), 1.0);
+  MetricsAccumulator accumulator(window(0), 1.0, 9.0);
   for (int k = 0; k < 10; ++k)
     accumulator.add(k, sim::State(1, k, 2, k * k), sim::State(1, k, 2, k * k));
   const StateMetrics m = accumulator.result();
