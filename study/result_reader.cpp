@@ -73,7 +73,7 @@ std::vector<EstimatorId> ResultReader::estimators() const {
 std::vector<vocabulary::Case> ResultReader::cases() const {
   Statement s(*db_,
               "SELECT DISTINCT plant, scenario, measurement FROM trials ORDER BY plant, scenario, "
-              "measurement");
+              "measurement = 'angles', measurement");  // the paper's C = I first
   std::vector<vocabulary::Case> list;
   while (s.step()) list.push_back({s.text(0), s.text(1), s.text(2)});
   return list;

@@ -38,9 +38,10 @@ struct MetricRow {
 };
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const char* const kMetrics[3] = {"rmse", "nrmse", "r2"};
+const char* const kMetrics[6] = {"steady_rmse",      "rmse", "peak_error",
+                                 "convergence_time", "nrmse", "r2"};
 const char* const kEstimators[2] = {"hinf", "ekf"};
-const char* const kKinds[5] = {"box_rmse", "hist_diff_hinf-ekf", "robust_payload", "robust_delta_a",
+const char* const kKinds[5] = {"box_steady_rmse", "hist_diff_hinf-ekf", "robust_payload", "robust_delta_a",
                                "convergence"};
 const std::string kFailureReason = "Ipopt <restoration> & \"failed\"";
 
@@ -48,10 +49,10 @@ struct TestCase {
   std::string plant, scenario, key;
   int trials;
 };
-const std::vector<TestCase> kCases = {{"nlpv", "paper-1", "nlpv_paper-1", 12},
-                                      {"nlpv", "paper-2", "nlpv_paper-2", 12},
-                                      {"multibody", "paper-1", "multibody_paper-1", 12},
-                                      {"multibody", "paper-2", "multibody_paper-2", 1}};
+const std::vector<TestCase> kCases = {{"nlpv", "paper-1", "nlpv_paper-1_full", 12},
+                                      {"nlpv", "paper-2", "nlpv_paper-2_full", 12},
+                                      {"multibody", "paper-1", "multibody_paper-1_full", 12},
+                                      {"multibody", "paper-2", "multibody_paper-2_full", 1}};
 
 std::string read(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -137,8 +138,13 @@ std::vector<MetricRow> make_rows() {
   return rows;
 }
 
+/// The test's `rmse` is the headline (steady-state RMSE); the other metrics follow from it.
 double metric_of(const MetricRow& r, const std::string& metric) {
-  return metric == "rmse" ? r.rmse : metric == "nrmse" ? r.nrmse : r.r2;
+  if (metric == "steady_rmse") return r.rmse;
+  if (metric == "rmse") return 1.5 * r.rmse;
+  if (metric == "peak_error") return 3 * r.rmse;
+  if (metric == "convergence_time") return std::isnan(r.rmse) ? kNaN : 0.01 * (1 + r.trial % 5);
+  return metric == "nrmse" ? r.nrmse : r.r2;
 }
 
 std::vector<double> values(const std::vector<MetricRow>& rows, const TestCase& c,
@@ -295,7 +301,7 @@ std::vector<vocabulary::TrialRow> to_trial_rows(const std::vector<MetricRow>& ro
     t.state = r.state;
     t.payload = r.payload;
     t.delta_a_norm = r.delta_a_norm;
-    t.values = {r.rmse, r.nrmse, r.r2};
+    for (std::size_t m = 0; m < 6; ++m) t.values[m] = metric_of(r, kMetrics[m]);
     out.push_back(t);
   }
   return out;
@@ -513,10 +519,11 @@ TEST_F(CampaignReport, WritesEveryFileWithItsFormat) {
       expect_figure(stem);
       EXPECT_GT(fs::file_size(out() / "fig" / (stem + ".dat")), 0u) << stem;
     }
-  expect_figure("series_nlpv_paper-1");
-  EXPECT_TRUE(fs::exists(out() / "fig" / "series_nlpv_paper-1.csv"));
+  expect_figure("series_nlpv_paper-1_full");
+  EXPECT_TRUE(fs::exists(out() / "fig" / "series_nlpv_paper-1_full.csv"));
   for (const char* absent :
-       {"series_nlpv_paper-2.svg", "series_multibody_paper-1.svg", "series_multibody_paper-2.svg"})
+       {"series_nlpv_paper-2_full.svg", "series_multibody_paper-1_full.svg",
+        "series_multibody_paper-2_full.svg"})
     EXPECT_FALSE(fs::exists(out() / "fig" / absent)) << absent;
   for (const auto& entry : fs::directory_iterator(out()))
     EXPECT_NE(entry.path().filename().string().rfind(".report-staging", 0), 0u)
@@ -534,9 +541,10 @@ TEST_F(CampaignReport, HtmlIsWellFormedSelfContainedAndEveryReferenceExists) {
     ASSERT_TRUE(fs::exists(out() / ref)) << ref;
     EXPECT_GT(fs::file_size(out() / ref), 0u) << ref;
   }
-  // 5 figures for each of 4 cases and one representative trial, each an SVG linking a PNG.
-  EXPECT_EQ(svg_images, 21u);
-  EXPECT_EQ(references, 42u);
+  // The summary figure, 5 figures for each of 4 cases and one representative trial, each an
+  // SVG linking a PNG.
+  EXPECT_EQ(svg_images, 22u);
+  EXPECT_EQ(references, 44u);
   const std::string html = read(out() / "report.html");
   EXPECT_EQ(html.find("http://"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);
@@ -548,7 +556,7 @@ TEST_F(CampaignReport, HtmlIsWellFormedSelfContainedAndEveryReferenceExists) {
   for (auto it = std::sregex_iterator(md.begin(), md.end(), image); it != std::sregex_iterator();
        ++it, ++md_images)
     EXPECT_GT(fs::file_size(out() / (*it)[1].str()), 0u) << (*it)[1];
-  EXPECT_EQ(md_images, 21u);
+  EXPECT_EQ(md_images, 22u);
 }
 
 TEST_F(CampaignReport, CsvCellsEqualTheSummaryExactly) {
@@ -556,8 +564,8 @@ TEST_F(CampaignReport, CsvCellsEqualTheSummaryExactly) {
   std::string line;
   std::getline(csv, line);
   EXPECT_EQ(line,
-            "plant,scenario,estimator,state,metric,n,mean,ci95,std,min,p05,median,p95,max,"
-            "win_rate,wilcoxon_p,wilcoxon_exact");
+            "plant,scenario,measurement,estimator,state,metric,n,infinite,mean,ci95,std,min,p05,"
+            "median,p95,max,win_rate,wilcoxon_p,wilcoxon_exact,holm_p");
   const OrderedJson& summary = expected_->summary;
   std::size_t group_rows = 0, paired_rows = 0;
   while (std::getline(csv, line)) {
@@ -565,34 +573,35 @@ TEST_F(CampaignReport, CsvCellsEqualTheSummaryExactly) {
     std::stringstream fields(line);
     for (std::string field; std::getline(fields, field, ',');) f.push_back(field);
     if (line.back() == ',') f.push_back("");
-    ASSERT_EQ(f.size(), 17u) << line;
+    ASSERT_EQ(f.size(), 20u) << line;
     auto same = [](const std::string& field, const OrderedJson& value) {
       if (value.is_null()) return field.empty();
       return std::strtod(field.c_str(), nullptr) == value.get<double>();
     };
     const TestCase c{f[0], f[1], "", 0};
-    const int state = std::stoi(f[3]);
-    if (f[2] == "hinf-ekf") {
+    EXPECT_EQ(f[2], "full");
+    const int state = std::stoi(f[4]);
+    if (f[3] == "hinf-ekf") {
       ++paired_rows;
       const OrderedJson* p = nullptr;
       for (const auto& entry : summary["paired"])
         if (entry["plant"] == f[0] && entry["scenario"] == f[1] && entry["state"] == state &&
-            entry["metric"] == f[4])
+            entry["metric"] == f[5])
           p = &entry;
       ASSERT_NE(p, nullptr) << line;
-      EXPECT_EQ(std::stoll(f[5]), (*p)["n"].get<long long>()) << line;
-      EXPECT_TRUE(same(f[6], (*p)["mean_diff"])) << line;
-      EXPECT_TRUE(same(f[7], (*p)["ci95"])) << line;
-      EXPECT_TRUE(same(f[14], (*p)["win_rate"])) << line;
-      EXPECT_TRUE(same(f[15], (*p)["wilcoxon_p"])) << line;
-      EXPECT_EQ(f[16], (*p)["wilcoxon_exact"].get<bool>() ? "true" : "false") << line;
+      EXPECT_EQ(std::stoll(f[6]), (*p)["n"].get<long long>()) << line;
+      EXPECT_TRUE(same(f[8], (*p)["mean_diff"])) << line;
+      EXPECT_TRUE(same(f[9], (*p)["ci95"])) << line;
+      EXPECT_TRUE(same(f[16], (*p)["win_rate"])) << line;
+      EXPECT_TRUE(same(f[17], (*p)["wilcoxon_p"])) << line;
+      EXPECT_EQ(f[18], (*p)["wilcoxon_exact"].get<bool>() ? "true" : "false") << line;
     } else {
       ++group_rows;
-      const OrderedJson& g = group(summary, c, f[2], state, f[4]);
-      EXPECT_EQ(std::stoll(f[5]), g["n"].get<long long>()) << line;
+      const OrderedJson& g = group(summary, c, f[3], state, f[5]);
+      EXPECT_EQ(std::stoll(f[6]), g["n"].get<long long>()) << line;
       const char* keys[] = {"mean", "ci95", "std", "min", "p05", "median", "p95", "max"};
       for (int k = 0; k < 8; ++k)
-        EXPECT_TRUE(same(f[6 + k], g[keys[k]])) << keys[k] << ": " << line;
+        EXPECT_TRUE(same(f[8 + k], g[keys[k]])) << keys[k] << ": " << line;
     }
   }
   EXPECT_EQ(group_rows, summary["groups"].size());
@@ -604,11 +613,12 @@ TEST_F(CampaignReport, MarkdownNumbersEqualTheSummary) {
   const OrderedJson& summary = expected_->summary;
   for (const TestCase& c : kCases)
     for (int state = 1; state <= 4; ++state) {
-      const auto row = markdown_row(md, "Errors: " + c.plant + " plant, scenario " + c.scenario,
-                                    "| x" + std::to_string(state) + " | RMSE |");
+      const auto row = markdown_row(
+          md, "Errors: " + c.plant + " plant, scenario " + c.scenario + ", full measurement",
+          "| x" + std::to_string(state) + " | steady RMSE |");
       ASSERT_EQ(row.size(), 8u) << c.key << " x" << state;
       for (int e = 0; e < 2; ++e) {
-        const OrderedJson& g = group(summary, c, kEstimators[e], state, "rmse");
+        const OrderedJson& g = group(summary, c, kEstimators[e], state, "steady_rmse");
         EXPECT_EQ(row[2 + 3 * e], g["n"].dump());
         if (g["mean"].is_null()) {
           EXPECT_EQ(row[3 + 3 * e], "n/a");
@@ -630,12 +640,14 @@ TEST_F(CampaignReport, MarkdownNumbersEqualTheSummary) {
         EXPECT_NEAR(median, g["median"].get<double>(), 5e-4 * g["median"].get<double>());
       }
       const auto paired =
-          markdown_row(md, "Paired H∞ vs EKF: " + c.plant + " plant, scenario " + c.scenario,
-                       "| x" + std::to_string(state) + " | RMSE |");
-      ASSERT_EQ(paired.size(), 7u);
+          markdown_row(md,
+                       "Paired H∞ vs EKF: " + c.plant + " plant, scenario " + c.scenario +
+                           ", full measurement",
+                       "| x" + std::to_string(state) + " | steady RMSE |");
+      ASSERT_EQ(paired.size(), 8u);
       for (const auto& p : summary["paired"])
         if (p["plant"] == c.plant && p["scenario"] == c.scenario && p["state"] == state &&
-            p["metric"] == "rmse") {
+            p["metric"] == "steady_rmse") {
           EXPECT_EQ(paired[2], p["n"].dump());
           char text[32];
           std::snprintf(text, sizeof text, "%.2g", p["wilcoxon_p"].get<double>());
@@ -688,7 +700,7 @@ TEST_F(CampaignReport, LatexTablesUseBooktabsAndBalancedBraces) {
   for (std::string line; std::getline(lines, line);)
     EXPECT_EQ(std::count(line.begin(), line.end(), '$') % 2, 0) << line;
   // The x1 row of the first case in the paper's layout: RMSE H∞ first.
-  const OrderedJson& g = group(expected_->summary, kCases[0], "hinf", 1, "rmse");
+  const OrderedJson& g = group(expected_->summary, kCases[0], "hinf", 1, "steady_rmse");
   char cell[96];
   std::snprintf(cell, sizeof cell, "$x_1$ & $%#.4g \\pm %#.4g$", g["mean"].get<double>(),
                 g["ci95"].get<double>());
@@ -712,7 +724,7 @@ TEST_F(CampaignReport, ConvergenceEndsAtTheSummaryMeanAndCi) {
     const auto blocks = read_blocks(out() / "fig" / ("convergence_" + c.key + ".dat"));
     for (const char* estimator : kEstimators)
       for (int state = 1; state <= 4; ++state) {
-        const OrderedJson& g = group(expected_->summary, c, estimator, state, "rmse");
+        const OrderedJson& g = group(expected_->summary, c, estimator, state, "steady_rmse");
         const std::string name = std::string(estimator) + " x" + std::to_string(state);
         const auto means = blocks.find(name + " trials running_mean");
         if (g["n"] == 0) {

@@ -123,7 +123,8 @@ ReproducedSettings make_settings(const std::string& label, double gamma) {
         row.estimator = *hinfmc::vocabulary::find_estimator(kEstimators[e]);
         row.state = state;
         for (int m = 0; m < 3; ++m)
-          row.values[static_cast<std::size_t>(m)] = 0.001 * (100 * (e + 1) + 10 * m + state);
+          row.values[hinfmc::vocabulary::index_of(*hinfmc::vocabulary::find_metric(kMetrics[m]))] =
+              0.001 * (100 * (e + 1) + 10 * m + state);
         s.seeded_run.push_back(row);
       }
   // ‖L₁‖_F = √30 ≈ 5.477 is the larger gain.

@@ -1,0 +1,268 @@
+// What makes the study mean something (issue: steady-state metrics, the torque input, the
+// measurement axis, certificate coverage, findings first), each against an independent
+// computation: finite differences of the plant, the Simbody linearization, the export.
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
+
+#include "cli_runner.hpp"
+#include "sim/arm.hpp"
+#include "sim/plants.hpp"
+#include "study/config.hpp"
+#include "study/design.hpp"
+#include "study/trial.hpp"
+
+namespace hinfmc::study {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_hinfmc;
+using testing::slurp;
+
+/// max_k |(x₁(k+1) − x₁(k−1)) / 2Δt − x₂(k)| over a trajectory of the nlpv plant, relative to
+/// max |x₂|, for the input model `input` (ω and ΔA included).
+double kinematic_mismatch(sim::InputModel input) {
+  const Config config = default_config();
+  const std::vector<sim::StateMatrix> vertices = nominal_vertices(config);
+  sim::NlpvModel model;
+  model.A1 = vertices[0];
+  model.A2 = vertices[1];
+  model.B = sim::driven_input_rows(input, sim::InputMatrix::Identity(4, 4));
+  model.input = input;
+  sim::ModelUncertainty delta;
+  delta.delta_A = 0.05 * sim::StateMatrix::Ones();
+  const double dt = 1e-4;
+  sim::NlpvPlant plant(model, delta, [](double t) { return 0.5 + 0.5 * std::sin(t); }, dt);
+  plant.reset(sim::State(0.1, 0.2, -0.1, 0.3), 0);
+  std::vector<sim::State> x{plant.state()};
+  for (int k = 0; k < 20000; ++k) {
+    const double t = k * dt;
+    const sim::Input u = sim::Input::Constant(4, std::sin(2 * t));
+    const sim::State omega(5e-3 * std::sin(7 * t), 5e-3 * std::cos(3 * t), -5e-3, 5e-3);
+    x.push_back(plant.step(u, omega));
+  }
+  double worst = 0, scale = 0;
+  for (std::size_t k = 1; k + 1 < x.size(); ++k) {
+    for (int j : {0, 2}) {
+      const double rate = (x[k + 1][j] - x[k - 1][j]) / (2 * dt);
+      worst = std::max(worst, std::abs(rate - x[k][j + 1]));
+      scale = std::max(scale, std::abs(x[k][j + 1]));
+    }
+  }
+  return worst / scale;
+}
+
+TEST(InputModel, TorqueInputKeepsTheRatesTheAnglesDerivatives) {
+  // Central differences are second order: at Δt = 10⁻⁴ s the torque input agrees to ~10⁻⁷;
+  // the paper's input (Bu, Φ, ω and ΔA·x on the kinematic rows too) misses by O(|u|).
+  EXPECT_LT(kinematic_mismatch(sim::InputModel::Torque), 1e-6);
+  EXPECT_GT(kinematic_mismatch(sim::InputModel::Paper), 1e-2);
+}
+
+TEST(Coverage, ATrialInsideTheCertifiedSetIsCoveredAndOneOutsideIsNot) {
+  Config config = default_config();
+  config.campaign.estimators = {vocabulary::EstimatorId::Direct};
+  config.uncertainty.payload = UncertaintyModel::Payload::Fixed;
+  config.uncertainty.payload_mean = config.arm.payload;  // the nominal arm
+  config.uncertainty.delta_a_bound = 0.05;               // below L_φ = 0.09
+  TrialWorkspace workspace{sim::Arm(config.arm)};
+  const TrialSetup inside =
+      make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices_only(config));
+  EXPECT_EQ(inside.certified_L_phi, 0.09);
+  for (std::uint64_t index = 0; index < 5; ++index) {
+    const TrialResult r = run_trial(inside, 1, index, workspace);
+    EXPECT_TRUE(r.covered) << index;
+    EXPECT_EQ(r.uncertainty_norm, r.delta_a_norm);  // the nominal payload moves no vertex
+    EXPECT_LE(r.uncertainty_norm, 0.05);
+  }
+  // The same trials on the multibody arm: never covered (the structure differs).
+  const TrialSetup multibody =
+      make_trial_setup(config, paper_scenario(1), PlantKind::Multibody, vertices_only(config));
+  EXPECT_FALSE(run_trial(multibody, 1, 0, workspace).covered);
+  // A heavy payload moves the vertices far beyond L_φ.
+  config.uncertainty.payload_mean = 1.5;
+  const TrialSetup outside =
+      make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices_only(config));
+  const TrialResult r = run_trial(outside, 1, 0, workspace);
+  EXPECT_FALSE(r.covered);
+  EXPECT_GT(r.uncertainty_norm, 1.0);
+}
+
+TEST(Coverage, PayloadLphiCoversTheRangeAndBoundedRealCertifiesIt) {
+  Config config = default_config();
+  const double wanted = payload_L_phi(config, 0.0, 1.0);
+  // The independent value: Simbody's linearization at the range's ends (the norm grows with
+  // the distance from the nominal 0.5 kg, so an end is the maximum).
+  const std::vector<sim::StateMatrix> nominal = nominal_vertices(config);
+  double expected = 0;
+  for (double payload : {0.0, 1.0}) {
+    sim::ArmParameters arm = config.arm;
+    arm.payload = payload;
+    sim::Arm simbody(arm);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const sim::StateMatrix A = simbody.linearize(config.operating_points[i]).A;
+      expected = std::max(expected,
+                          Eigen::JacobiSVD<sim::StateMatrix>(A - nominal[i]).singularValues()[0]);
+    }
+  }
+  EXPECT_NEAR(wanted, expected + config.uncertainty.delta_a_bound, 1e-5 * wanted);
+  PayloadCertificate certificate;
+  const DesignedObserver design = design_for_payload(config, Measurement::Full, 0.5, certificate);
+  EXPECT_TRUE(certificate.feasible);
+  EXPECT_EQ(certificate.certified_hi, 1.0);
+  EXPECT_EQ(design.result.problem.L_phi, wanted);
+}
+
+class StudyCli : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::scratch_directory("study"); }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name)) << text;
+    return path(name);
+  }
+  fs::path dir_;
+};
+
+std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream s(line);
+  for (std::string cell; std::getline(s, cell, ',');) out.push_back(cell);
+  return out;
+}
+
+// The covered fraction printed by `run` and stored in summary.json equals the share of trials
+// whose stored payload and ‖ΔA‖ lie inside the set, recomputed here with Simbody's own
+// linearization (the trials use the closed-form one).
+TEST_F(StudyCli, CoveredFractionEqualsTheShareRecomputedFromTheStoredUncertainty) {
+  const std::string config =
+      "[campaign]\nseed = 4\ntrials = 24\nplants = [\"nlpv\"]\nscenarios = [\"paper-1\"]\n"
+      "estimators = [\"direct\"]\n[uncertainty]\npayload_min = 0.497\npayload_max = 0.503\n"
+      "delta_a_bound = 0.06\n";
+  const testing::CliRun run =
+      run_hinfmc("run " + write("c.toml", config) + " --out " + path("c") + " --threads 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  ASSERT_EQ(run_hinfmc("export " + path("c") + " --csv " + path("c.csv")).exit_code, 0);
+  const Config defaults = default_config();
+  const std::vector<sim::StateMatrix> nominal = nominal_vertices(defaults);
+  std::istringstream csv(slurp(path("c.csv")));
+  std::string line;
+  std::getline(csv, line);
+  ASSERT_EQ(line.rfind("trial,plant,scenario,measurement,status,payload,delta_a_norm,"
+                       "uncertainty_norm,covered,",
+                       0),
+            0u);
+  std::map<long, bool> covered;
+  while (std::getline(csv, line)) {
+    const auto c = cells(line);
+    if (c[11] != "1") continue;  // one row per trial
+    sim::ArmParameters arm = defaults.arm;
+    arm.payload = std::stod(c[5]);
+    sim::Arm simbody(arm);
+    double norm = 0;
+    for (std::size_t i = 0; i < 2; ++i)
+      norm = std::max(norm, Eigen::JacobiSVD<sim::StateMatrix>(
+                                simbody.linearize(defaults.operating_points[i]).A -
+                                nominal[i])
+                                .singularValues()[0]);
+    covered[std::stol(c[0])] = norm + std::stod(c[6]) <= 0.09;
+    EXPECT_EQ(c[8], covered[std::stol(c[0])] ? "1" : "0") << line;
+  }
+  ASSERT_EQ(covered.size(), 24u);
+  long count = 0;
+  for (const auto& [trial, inside] : covered) count += inside;
+  ASSERT_GT(count, 0);   // the set-up makes a mix
+  ASSERT_LT(count, 24);
+  const auto summary = nlohmann::json::parse(slurp(path("c/summary.json")));
+  EXPECT_EQ(summary["coverage"][0]["covered"], count);
+  EXPECT_EQ(summary["coverage"][0]["trials"], 24);
+  EXPECT_NE(run.out.find("coverage: " + std::to_string(count) + " of 24 trials"),
+            std::string::npos)
+      << run.out;
+}
+
+// With C = I the measurement itself is the estimate to beat; the findings must say so where
+// it is true. Independent of the summary: from the export, the states on which direct has the
+// lower steady RMSE in every one of the 20 trials (exact Wilcoxon p = 2⁻¹⁹, far below 0.05
+// after Holm's factor) must be named; states where H∞ wins at least half must not.
+TEST_F(StudyCli, WithFullMeasurementTheFindingsSayWhenTheMeasurementBeatsTheEstimators) {
+  const std::string config =
+      "[campaign]\nseed = 2\ntrials = 20\nplants = [\"nlpv\"]\nscenarios = [\"paper-1\"]\n"
+      "estimators = [\"hinf\", \"direct\"]\n";
+  const testing::CliRun run =
+      run_hinfmc("run " + write("f.toml", config) + " --out " + path("f") + " --threads 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  ASSERT_EQ(run.out.rfind("Findings", 0), 0u) << run.out.substr(0, 200);
+  ASSERT_EQ(run_hinfmc("export " + path("f") + " --csv " + path("f.csv")).exit_code, 0);
+  std::map<std::pair<long, int>, std::map<std::string, double>> steady;
+  std::istringstream csv(slurp(path("f.csv")));
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) {
+    const auto c = cells(line);
+    steady[{std::stol(c[0]), std::stoi(c[11])}][c[10]] = std::stod(c[12]);
+  }
+  std::vector<int> direct_always, hinf_often;
+  for (int state = 1; state <= 4; ++state) {
+    int direct_wins = 0;
+    for (long trial = 0; trial < 20; ++trial) {
+      auto& v = steady[{trial, state}];
+      direct_wins += v["direct"] < v["hinf"];
+    }
+    if (direct_wins == 20) direct_always.push_back(state);
+    if (direct_wins <= 10) hinf_often.push_back(state);
+  }
+  ASSERT_FALSE(direct_always.empty()) << "the seeded campaign no longer shows the effect";
+  std::string expected = "H∞ (";
+  for (std::size_t i = 0; i < direct_always.size(); ++i)
+    expected += (i ? ", x" : "x") + std::to_string(direct_always[i]);
+  const auto baseline = run.out.find("baseline: ");
+  ASSERT_NE(baseline, std::string::npos);
+  const std::string sentence = run.out.substr(baseline, run.out.find('\n', baseline) - baseline);
+  if (hinf_often.empty()) {
+    EXPECT_NE(sentence.find(expected + ") loses to direct"), std::string::npos) << sentence;
+  }
+  EXPECT_NE(sentence.find(expected), std::string::npos) << sentence;
+  for (int state : hinf_often)
+    EXPECT_EQ(sentence.find("x" + std::to_string(state)), std::string::npos) << sentence;
+  // The same verdict opens the report.
+  const std::string md = slurp(path("f/report.md"));
+  EXPECT_LT(md.find("## Findings"), md.find("## The baseline check in detail"));
+  EXPECT_NE(md.find(sentence.substr(10)), std::string::npos) << sentence;
+}
+
+// Two measurement configurations in one campaign: one certified design each, every case
+// stored under its own measurement, and the angles-only design is the one for C = angles.
+TEST_F(StudyCli, EachMeasurementConfigurationGetsItsOwnCertifiedDesign) {
+  const std::string config =
+      "[campaign]\nseed = 1\ntrials = 3\nplants = [\"nlpv\"]\nscenarios = [\"paper-1\"]\n"
+      "measurements = [\"full\", \"angles\"]\nestimators = [\"hinf\", \"ekf\", \"direct\"]\n";
+  const testing::CliRun run =
+      run_hinfmc("run " + write("m.toml", config) + " --out " + path("m") + " --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto summary = nlohmann::json::parse(slurp(path("m/summary.json")));
+  std::map<std::string, double> gamma;
+  for (const auto& d : summary["design"]) gamma[d["measurement"]] = d["gamma"];
+  ASSERT_EQ(gamma.size(), 2u);
+  EXPECT_NEAR(gamma["angles"], 17.6, 0.1);  // DESIGN.md: feasible at L_f = 0.5, γ ≈ 17.6
+  EXPECT_LT(gamma["full"], 2.0);
+  std::map<std::string, int> cases;
+  for (const auto& g : summary["groups"]) ++cases[g["measurement"]];
+  EXPECT_EQ(cases["full"], cases["angles"]);
+  EXPECT_GT(cases["angles"], 0);
+  // The paper's L_f = 1.289 with angles only is infeasible: said, with exit 3.
+  const testing::CliRun infeasible = run_hinfmc(
+      "run " + write("i.toml", config + "[synthesis]\nL_f = 1.289\n") + " --out " + path("i"));
+  EXPECT_EQ(infeasible.exit_code, 3) << infeasible.err;
+}
+
+}  // namespace
+}  // namespace hinfmc::study
