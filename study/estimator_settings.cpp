@@ -66,30 +66,40 @@ void CalibrationSettings::validate() const {
     throw InvalidSetting("q_points", std::to_string(q_points), "1 <= q_points <= 200");
 }
 
+namespace {
+
+/// Q_d / q_d for noise entering as `entry` says: I, or per joint (θ, θ̇) the covariance of
+/// Δθ = Δt²ω/2, Δθ̇ = Δt ω in units of the rate's (Δt ω)².
+sim::StateMatrix noise_shape(ProcessNoiseEntry entry, double dt) {
+  sim::StateMatrix shape = sim::StateMatrix::Identity();
+  if (entry == ProcessNoiseEntry::Accelerations) {
+    shape.setZero();
+    for (int angle : {0, 2}) {
+      shape(angle, angle) = dt * dt / 4;
+      shape(angle, angle + 1) = shape(angle + 1, angle) = dt / 2;
+      shape(angle + 1, angle + 1) = 1;
+    }
+  }
+  return shape;
+}
+
+}  // namespace
+
 sim::KalmanNoise resolve_noise(const FilterSettings& settings, const Scenario& scenario,
                                ProcessNoiseEntry entry, double tuned_q_d) {
   const double matched_r = scenario.measurement_noise * scenario.measurement_noise;
-  const sim::StateMatrix I = sim::StateMatrix::Identity();
   switch (settings.noise) {
     case NoiseModel::Matched: {
       const double step = scenario.dt * scenario.process_noise;
-      sim::StateMatrix shape = I;
-      if (entry == ProcessNoiseEntry::Accelerations) {
-        // Per joint (θ, θ̇): Δθ = Δt²ω/2, Δθ̇ = Δt ω, in units of (Δt σ_ω)².
-        const double dt = scenario.dt;
-        shape.setZero();
-        for (int angle : {0, 2}) {
-          shape(angle, angle) = dt * dt / 4;
-          shape(angle, angle + 1) = shape(angle + 1, angle) = dt / 2;
-          shape(angle + 1, angle + 1) = 1;
-        }
-      }
-      return {step * step, shape, matched_r};
+      return {step * step, noise_shape(entry, scenario.dt), matched_r};
     }
     case NoiseModel::Paper:
-      return {scenario.dt * settings.q, I, settings.r};
+      return {scenario.dt * settings.q, sim::StateMatrix::Identity(), settings.r};
     case NoiseModel::Tuned:
-      return {tuned_q_d, I, matched_r};
+      // The tuned scale on the structure of how the plant takes disturbances: where they
+      // enter as accelerations (multibody, torque input) so does the model error the tuned
+      // Q must absorb (a payload changes the acceleration rows of A only).
+      return {tuned_q_d, noise_shape(entry, scenario.dt), matched_r};
   }
   return {};
 }
