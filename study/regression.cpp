@@ -17,16 +17,18 @@ namespace {
 
 using OrderedJson = vocabulary::OrderedJson;
 
-/// A baseline row: trial, plant, scenario, status, estimator, state, payload, delta_a_norm,
-/// every metric of the vocabulary, diverged (row_columns() names them).
-constexpr std::size_t kFirstValue = 6;  ///< payload; the values run to the last metric
-constexpr std::size_t kValues = 2 + vocabulary::kMetricCount;
+/// A baseline row: trial, plant, scenario, measurement, status, estimator, state, payload,
+/// delta_a_norm, uncertainty_norm, every metric of the vocabulary, diverged (row_columns()
+/// names them).
+constexpr std::size_t kStatus = 4, kEstimator = 5, kState = 6;
+constexpr std::size_t kFirstValue = 7;  ///< payload; the values run to the last metric
+constexpr std::size_t kValues = 3 + vocabulary::kMetricCount;
 constexpr std::size_t kDiverged = kFirstValue + kValues;
 constexpr std::size_t kRowWidth = kDiverged + 1;  ///< row_columns().size()
 
 OrderedJson row_columns() {
-  OrderedJson columns = {"trial",     "plant", "scenario", "status",
-                         "estimator", "state", "payload",  "delta_a_norm"};
+  OrderedJson columns = {"trial", "plant",   "scenario",     "measurement",     "status",
+                         "estimator", "state", "payload", "delta_a_norm", "uncertainty_norm"};
   for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) columns.push_back(m.name);
   columns.push_back(vocabulary::kDivergedColumn);
   return columns;
@@ -36,11 +38,13 @@ OrderedJson row_json(const vocabulary::TrialRow& r) {
   OrderedJson row = {r.trial,
                      r.plant,
                      r.scenario,
+                     r.measurement,
                      r.status,
                      r.estimator ? vocabulary::info(*r.estimator).name : "",
                      r.state,
                      json_number(r.payload),
-                     json_number(r.delta_a_norm)};
+                     json_number(r.delta_a_norm),
+                     json_number(r.uncertainty_norm)};
   for (double v : r.values) row.push_back(json_number(v));
   row.push_back(r.diverged);
   return row;
@@ -105,10 +109,10 @@ std::string row_key(const OrderedJson& row) {
     throw std::out_of_range("a row of " + std::to_string(kRowWidth) + " values was expected, got " +
                             row.dump().substr(0, 80));
   return "trial " + row.at(0).dump() + " " + row.at(1).get<std::string>() + "/" +
-         row.at(2).get<std::string>() +
-         (row.at(4).get<std::string>().empty()
+         row.at(2).get<std::string>() + "/" + row.at(3).get<std::string>() +
+         (row.at(kEstimator).get<std::string>().empty()
               ? ""
-              : " " + row.at(4).get<std::string>() + " x" + row.at(5).dump());
+              : " " + row.at(kEstimator).get<std::string>() + " x" + row.at(kState).dump());
 }
 
 /// A cell's field, null when absent (a baseline may lack a field this version writes).
@@ -119,7 +123,8 @@ OrderedJson field_of(const OrderedJson& cell, const char* field) {
 /// Names a summary cell. Baselines written before comparisons named their estimators hold
 /// only the comparison of the first two estimators, hinf against ekf.
 std::string group_key(const OrderedJson& g, bool paired) {
-  std::string key = g.at("plant").get<std::string>() + "/" + g.at("scenario").get<std::string>();
+  std::string key = g.at("plant").get<std::string>() + "/" + g.at("scenario").get<std::string>() +
+                    "/" + g.value("measurement", std::string("full"));
   if (paired)
     key += " " +
            g.value("estimator", std::string(vocabulary::info(vocabulary::EstimatorId::Hinf).name)) +
@@ -167,7 +172,7 @@ std::vector<std::string> compare_checked(const OrderedJson& now, const OrderedJs
       continue;
     }
     const OrderedJson& old = *found->second;
-    report.compare(key + " status", row.at(3), old.at(3));
+    report.compare(key + " status", row.at(kStatus), old.at(kStatus));
     for (std::size_t i = kFirstValue; i < kFirstValue + kValues; ++i)
       report.compare(key + " " + columns[i].get<std::string>(), row.at(i), old.at(i));
     report.compare(key + " " + columns[kDiverged].get<std::string>(), row.at(kDiverged),

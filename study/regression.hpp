@@ -3,9 +3,10 @@
 // summary groups and paired comparisons and its configuration, recorded once and compared
 // on every later run.
 //
-// Baseline file (JSON, "format": "hinfmc-baseline-1"): the campaign's name, seed, trial
-// count and configuration, every export row (trial, plant, scenario, status, estimator,
-// state, payload, delta_a_norm, every metric of the vocabulary, diverged) and the summary's
+// Baseline file (JSON, "format": "hinfmc-baseline-2"): the campaign's name, seed, trial
+// count and configuration, every export row (trial, plant, scenario, measurement, status,
+// estimator, state, payload, delta_a_norm, uncertainty_norm, every metric of the
+// vocabulary, diverged) and the summary's
 // groups[] and paired[]. A value drifts when |now − baseline| > atol + rtol·|baseline|;
 // undefined values (NaN / null) must stay undefined. Missing or extra rows are drift too.
 #include <string>
@@ -15,7 +16,7 @@
 
 namespace hinfmc::study {
 
-inline constexpr const char* kBaselineFormat = "hinfmc-baseline-1";
+inline constexpr const char* kBaselineFormat = "hinfmc-baseline-2";  // 2: measurement axis
 
 /// The baseline of the campaign in DIR (InputError for a missing or foreign database).
 vocabulary::OrderedJson build_baseline(const std::string& dir);

@@ -116,8 +116,12 @@ TEST_F(CampaignCli, HinfAndUkfAloneAreStoredAndReportedAsExactlyThoseTwo) {
   const std::string base =
       "[campaign]\nname = \"two\"\nseed = 5\ntrials = 6\nplants = [\"nlpv\"]\n"
       "scenarios = [\"paper-1\"]\n";
+  // The four-estimator run has 12 trials: with 6, no exact Wilcoxon p (>= 2/2^6) survives
+  // Holm's factor 20 (5 pairs x 4 states), so nothing could be called significant.
+  std::string all_config = base;
+  all_config.replace(all_config.find("trials = 6"), 10, "trials = 12");
   const std::string all = run_and_export(
-      "run " + write("all.toml", base) + " --out " + path("all") + " --quiet", path("all"));
+      "run " + write("all.toml", all_config) + " --out " + path("all") + " --quiet", path("all"));
   const std::string two =
       run_and_export("run " + write("two.toml", base + "estimators = [\"hinf\", \"ukf\"]\n") +
                          " --out " + path("two") + " --quiet",
@@ -159,6 +163,9 @@ TEST_F(CampaignCli, HinfAndUkfAloneAreStoredAndReportedAsExactlyThoseTwo) {
   const std::string all_md = slurp(path("all") + "/report.md");
   EXPECT_NE(all_md.find("Against the trivial baseline"), std::string::npos);
   EXPECT_NE(all_md.find("LOSES to the baseline"), std::string::npos);
+  // The findings' sentence ("H∞ (x1, x3) loses to direct", or "… lose to direct").
+  EXPECT_TRUE(all_md.find(") loses to direct") != std::string::npos ||
+              all_md.find(") lose to direct") != std::string::npos);
 }
 
 /// The campaign's stored design list (design_json), read with SQLite directly.
@@ -373,7 +380,7 @@ TEST_F(CampaignCli, SummaryStatisticsMatchAnIndependentComputationFromTheExport)
   EXPECT_EQ(checked, 2 * 4 * 4);  // scenarios × the four default estimators × states
   int pairs = 0;
   for (const auto& p : summary["paired"]) {
-    if (p["metric"] != "rmse") continue;
+    if (p["metric"] != "steady_rmse") continue;
     ++pairs;
     const std::string key = p["scenario"].get<std::string>() + "/";
     const std::string state = "/" + std::to_string(p["state"].get<int>());

@@ -36,14 +36,15 @@ TEST_P(RegressCli, UnchangedTreeMatchesTheStoredBaseline) {
   // Perturb one stored per-trial value by 1e-6 relative (> rtol 1e-9): exit 1, naming it.
   auto perturbed = nlohmann::ordered_json::parse(slurp(baseline()));
   auto& row = perturbed["rows"][3];
-  row[8] = row[8].get<double>() * (1 + 1e-6);
+  row[10] = row[10].get<double>() * (1 + 1e-6);  // steady_rmse (row_columns)
   const std::string changed = (dir_ / "perturbed.json").string();
   std::ofstream(changed) << perturbed.dump();
   const CliRun drift = run_hinfmc("regress " + out + " --baseline " + changed);
   EXPECT_EQ(drift.exit_code, 1) << drift.out << drift.err;
+  ASSERT_EQ(perturbed["row_columns"][10], "steady_rmse");
   const std::string named = "trial " + row[0].dump() + " " + row[1].get<std::string>() + "/" +
-                            row[2].get<std::string>() + " " + row[4].get<std::string>() + " x" +
-                            row[5].dump() + " rmse";
+                            row[2].get<std::string>() + "/" + row[3].get<std::string>() + " " +
+                            row[5].get<std::string>() + " x" + row[6].dump() + " steady_rmse";
   EXPECT_NE(drift.out.find(named), std::string::npos) << drift.out;
   EXPECT_EQ(count_lines(drift.err), 1);
   // Within a looser tolerance the same perturbation passes.
