@@ -39,8 +39,7 @@ std::string format_tables(const vocabulary::CampaignSummary& summary) {
         estimators.empty() ? nullptr : summary.group(c, estimators[0], 1, headline.id);
     out << "\n"
         << c.scenario << " on the " << c.plant << " plant, " << c.measurement
-        << " measurement (mean ± 95 % CI over "
-        << (first ? first->stats.n : 0) << " trials";
+        << " measurement (mean ± 95 % CI over " << (first ? first->stats.n : 0) << " trials";
     if (!comparisons.empty())
       out << "; win = share of trials where the first estimator beats the other on "
           << headline.label << "; p = Wilcoxon";
@@ -78,8 +77,7 @@ std::string format_tables(const vocabulary::CampaignSummary& summary) {
   }
   out << "\nfailed trials: " << summary.failed_trials << "; diverged:";
   for (const vocabulary::DivergenceCount& d : summary.diverged)
-    out << " " << d.where.label() << "/" << info(d.estimator).name << " "
-        << d.trials;
+    out << " " << d.where.label() << "/" << info(d.estimator).name << " " << d.trials;
   out << "\n";
   return out.str();
 }

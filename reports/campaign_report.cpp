@@ -288,8 +288,8 @@ void findings_section(Document& doc, const ReportInput& input,
   const OrderedJson& metrics = member(summary.campaign.config, "metrics");
   doc.heading(2, "Findings", "findings");
   doc.paragraph(
-      std::string("Every verdict is on the ") + metric.label + " (the error over [T_s, T], T_s = " +
-      text_or(member(metrics, "steady_from"), "1 s") +
+      std::string("Every verdict is on the ") + metric.label +
+      " (the error over [T_s, T], T_s = " + text_or(member(metrics, "steady_from"), "1 s") +
       " s: the initial error x̂₀ − x₀ is left out; the full-horizon RMSE, peak error and "
       "convergence time are in the error tables). An estimator is better than another on a "
       "state when the mean paired difference favours it and the Wilcoxon signed-rank p-value, "
@@ -330,8 +330,8 @@ void findings_section(Document& doc, const ReportInput& input,
         if (payload.is_object())
           note += std::string(" L_phi = \"payload\": the payload range [") +
                   design_number(member(payload, "payload_range")[0]) + ", " +
-                  design_number(member(payload, "payload_range")[1]) + "] kg needs L_φ = " +
-                  design_number(member(payload, "wanted_L_phi")) + "; " +
+                  design_number(member(payload, "payload_range")[1]) +
+                  "] kg needs L_φ = " + design_number(member(payload, "wanted_L_phi")) + "; " +
                   (member(payload, "feasible") == true
                        ? "certified."
                        : "NOT certifiable: the largest certifiable interval is [" +
@@ -349,9 +349,8 @@ void findings_section(Document& doc, const ReportInput& input,
     std::string text = c.best + ".";
     for (const PairVerdict& v : c.verdicts) text += " " + v.sentence;
     doc.paragraph(text);
-    Table ranking{std::string(metric.label) + " per state, best first (mean ± 95 % CI)",
-                  {"State"},
-                  {}};
+    Table ranking{
+        std::string(metric.label) + " per state, best first (mean ± 95 % CI)", {"State"}, {}};
     for (std::size_t r = 0; r < summary.campaign.estimators.size(); ++r)
       ranking.header.push_back("rank " + std::to_string(r + 1));
     for (const StateRanking& r : c.ranking) {
@@ -365,16 +364,17 @@ void findings_section(Document& doc, const ReportInput& input,
                 {"Pair", "x1", "x2", "x3", "x4"},
                 {}};
     for (const PairVerdict& v : c.verdicts) {
-      std::vector<std::string> row{std::string(info(v.first).label) + " vs " + info(v.second).label};
+      std::vector<std::string> row{std::string(info(v.first).label) + " vs " +
+                                   info(v.second).label};
       for (std::size_t s = 0; s < v.states.size(); ++s) {
         const char* word = v.states[s] == Verdict::FirstBetter    ? info(v.first).label
                            : v.states[s] == Verdict::SecondBetter ? info(v.second).label
                            : v.states[s] == Verdict::NoDifference ? "no difference"
                                                                   : "undefined";
-        row.push_back(std::string(word) + (v.states[s] == Verdict::FirstBetter ||
-                                                   v.states[s] == Verdict::SecondBetter
-                                               ? " better"
-                                               : "") +
+        row.push_back(std::string(word) +
+                      (v.states[s] == Verdict::FirstBetter || v.states[s] == Verdict::SecondBetter
+                           ? " better"
+                           : "") +
                       " (p_Holm " + detail::p_value_text(v.holm_p[s]) + ", win " +
                       significant(v.win_rate[s], 2) + ")");
       }
@@ -499,11 +499,10 @@ void error_section(Document& doc, const vocabulary::CampaignSummary& summary,
             std::string(m.label) + (m.scale_dependent ? " (scale-dependent)" : "")};
         for (vocabulary::EstimatorId e : summary.campaign.estimators) {
           const vocabulary::GroupCell* g = summary.group(c.id(), e, state, m.id);
-          row.push_back(!g ? "n/a"
-                        : g->infinite > 0
-                            ? std::to_string(g->stats.n) + " (+" + std::to_string(g->infinite) +
-                                  " never)"
-                            : std::to_string(g->stats.n));
+          row.push_back(!g                ? "n/a"
+                        : g->infinite > 0 ? std::to_string(g->stats.n) + " (+" +
+                                                std::to_string(g->infinite) + " never)"
+                                          : std::to_string(g->stats.n));
           row.push_back(g ? mean_ci(g->stats.mean, g->stats.ci95) : "n/a");
           row.push_back(median_range(g));
         }
@@ -542,12 +541,12 @@ void paired_section(Document& doc, const vocabulary::CampaignSummary& summary,
             continue;
           }
           const statistics::PairedComparison& cmp = p->comparison;
-          t.rows.push_back({"x" + std::to_string(state), m.label, std::to_string(cmp.n),
-                            mean_ci(cmp.mean_diff, cmp.ci95), significant(cmp.win_rate),
-                            detail::p_value_text(cmp.wilcoxon_p),
-                            cmp.wilcoxon_exact ? "exact" : "normal approx.",
-                            m.id == vocabulary::kHeadlineMetric ? detail::p_value_text(p->holm_p)
-                                                                : "—"});
+          t.rows.push_back(
+              {"x" + std::to_string(state), m.label, std::to_string(cmp.n),
+               mean_ci(cmp.mean_diff, cmp.ci95), significant(cmp.win_rate),
+               detail::p_value_text(cmp.wilcoxon_p),
+               cmp.wilcoxon_exact ? "exact" : "normal approx.",
+               m.id == vocabulary::kHeadlineMetric ? detail::p_value_text(p->holm_p) : "—"});
         }
       doc.table(std::move(t));
     }

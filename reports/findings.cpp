@@ -22,7 +22,9 @@ std::string short_number(double value) {
 std::string names(const std::vector<EstimatorId>& estimators) {
   std::string text;
   for (std::size_t i = 0; i < estimators.size(); ++i)
-    text += std::string(i == 0 ? "" : i + 1 == estimators.size() ? " and " : ", ") +
+    text += std::string(i == 0                       ? ""
+                        : i + 1 == estimators.size() ? " and "
+                                                     : ", ") +
             info(estimators[i]).label;
   return text;
 }
@@ -95,14 +97,15 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
                                   g ? g->stats.ci95 : std::nan(""), g ? g->stats.n : 0});
       }
       const bool lower_better = metric.better == statistics::Better::Lower;
-      std::stable_sort(ranking.ranked.begin(), ranking.ranked.end(),
-                       [&](const RankedEstimator& a, const RankedEstimator& b) {
-                         const bool a_out = std::isnan(a.mean) || diverged_in(summary, c, a.estimator);
-                         const bool b_out = std::isnan(b.mean) || diverged_in(summary, c, b.estimator);
-                         if (a_out != b_out) return b_out;
-                         if (a_out) return false;
-                         return lower_better ? a.mean < b.mean : a.mean > b.mean;
-                       });
+      std::stable_sort(
+          ranking.ranked.begin(), ranking.ranked.end(),
+          [&](const RankedEstimator& a, const RankedEstimator& b) {
+            const bool a_out = std::isnan(a.mean) || diverged_in(summary, c, a.estimator);
+            const bool b_out = std::isnan(b.mean) || diverged_in(summary, c, b.estimator);
+            if (a_out != b_out) return b_out;
+            if (a_out) return false;
+            return lower_better ? a.mean < b.mean : a.mean > b.mean;
+          });
       if (!ranking.ranked.empty() && !std::isnan(ranking.ranked.front().mean))
         best += std::string(best.empty() ? "" : ", ") + "x" + std::to_string(state) + " " +
                 info(ranking.ranked.front().estimator).label;
@@ -179,7 +182,8 @@ std::string coverage_sentence(const CaseFindings& c, double L_phi) {
   if (c.trials == 0) return "no trial ran.";
   const double share = 100.0 * static_cast<double>(c.covered) / static_cast<double>(c.trials);
   return std::to_string(c.covered) + " of " + std::to_string(c.trials) + " trials (" +
-         short_number(share) + " %) inside the certified set (max_i ‖A_i(trial) − A_i‖₂ + ‖ΔA‖₂ ≤ L_φ = " +
+         short_number(share) +
+         " %) inside the certified set (max_i ‖A_i(trial) − A_i‖₂ + ‖ΔA‖₂ ≤ L_φ = " +
          short_number(L_phi) + ").";
 }
 

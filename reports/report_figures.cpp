@@ -133,8 +133,7 @@ CaseData case_data(const std::vector<vocabulary::TrialRow>& rows, const Case& c,
   CaseData data{estimators, {}};
   std::map<long long, TrialValues> by_trial;  // ordered: the convergence figure needs trial order
   for (const vocabulary::TrialRow& row : rows) {
-    if (!c.holds(row) || row.state < 1 || row.state > 4 || !row.estimator)
-      continue;
+    if (!c.holds(row) || row.state < 1 || row.state > 4 || !row.estimator) continue;
     const auto at = std::find(estimators.begin(), estimators.end(), *row.estimator);
     if (at == estimators.end()) continue;
     auto [it, inserted] = by_trial.try_emplace(row.trial);
@@ -205,8 +204,9 @@ std::string colour_legend(const std::vector<EstimatorId>& estimators) {
 /// The findings' figure of one measurement configuration: the headline metric's mean ± 95 %
 /// CI from the summary, per state (x axis) and estimator (offset markers), one panel per
 /// plant × scenario case, on a log axis when the values span more than kLogSpan.
-FigureFile summary_figure(const vocabulary::CampaignSummary& summary, const std::string& measurement,
-                          const std::vector<Case>& cases, const std::string& fig_dir) {
+FigureFile summary_figure(const vocabulary::CampaignSummary& summary,
+                          const std::string& measurement, const std::vector<Case>& cases,
+                          const std::string& fig_dir) {
   const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
   const std::string metric = headline().label;
   const std::string stem = "summary_" + measurement;
@@ -230,7 +230,8 @@ FigureFile summary_figure(const vocabulary::CampaignSummary& summary, const std:
     std::vector<std::array<double, 4>> means(estimators.size()), cis(estimators.size());
     for (std::size_t e = 0; e < estimators.size(); ++e)
       for (int j = 0; j < 4; ++j) {
-        const vocabulary::GroupCell* g = summary.group(c->id(), estimators[e], j + 1, headline().id);
+        const vocabulary::GroupCell* g =
+            summary.group(c->id(), estimators[e], j + 1, headline().id);
         means[e][j] = g ? g->stats.mean : kNaN;
         cis[e][j] = g && std::isfinite(g->stats.ci95) ? g->stats.ci95 : 0.0;
         y.add(means[e][j]);
@@ -247,9 +248,8 @@ FigureFile summary_figure(const vocabulary::CampaignSummary& summary, const std:
         if (std::isfinite(means[e][j]))
           points.push_back({j + 1 + offset, means[e][j], std::max(means[e][j] - cis[e][j], floor),
                             means[e][j] + cis[e][j]});
-      const int index = data.add(std::string(estimator.name) + " " + c->key +
-                                     " x_position mean ci_low ci_high",
-                                 points);
+      const int index = data.add(
+          std::string(estimator.name) + " " + c->key + " x_position mean ci_low ci_high", points);
       if (index >= 0)
         clauses.push_back(data.source(index) + " using 1:2:3:4 with yerrorbars pt 7 lw 2 lc rgb '" +
                           estimator.colour + "' title '" + estimator.label + "'");
@@ -270,7 +270,8 @@ FigureFile summary_figure(const vocabulary::CampaignSummary& summary, const std:
   return {stem, metric + " per state and estimator, " + measurement + " measurement",
           metric + " of every estimator (" + colour_legend(estimators) +
               ") per state, mean over the trials with its 95 % confidence interval, one panel "
-              "per plant and scenario measured by the " + measurement +
+              "per plant and scenario measured by the " +
+              measurement +
               " configuration (log axis where a panel's values span more than a factor " +
               significant(Range::kLogSpan, 2) +
               "; on it a CI reaching zero is drawn to the panel's floor). Diverged runs are "

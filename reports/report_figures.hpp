@@ -32,9 +32,9 @@
 namespace hinfmc::reports::detail {
 
 struct FigureFile {
-  std::string stem;     ///< file name without extension, inside fig/
-  std::string alt;      ///< short description for alt text
-  std::string caption;  ///< what the figure shows, with the counts it was drawn from
+  std::string stem;            ///< file name without extension, inside fig/
+  std::string alt;             ///< short description for alt text
+  std::string caption;         ///< what the figure shows, with the counts it was drawn from
   std::size_t case_index = 0;  ///< kSummaryFigure for a findings figure (every case)
   /// Size in pixels, read back from the SVG's viewBox (0 when absent), so a page can
   /// reserve the figure's aspect ratio before it loads.
@@ -44,7 +44,8 @@ struct FigureFile {
 inline constexpr std::size_t kSummaryFigure = static_cast<std::size_t>(-1);
 
 /// Draws every figure of the cases into `fig_dir` (which must exist) and returns them in
-/// report order: the summary figures (one per measurement configuration) first. Throws std::runtime_error when a file cannot be written or gnuplot fails.
+/// report order: the summary figures (one per measurement configuration) first. Throws
+/// std::runtime_error when a file cannot be written or gnuplot fails.
 std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector<Case>& cases,
                                      const std::string& fig_dir);
 

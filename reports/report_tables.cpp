@@ -174,8 +174,8 @@ std::string latex_tables(const vocabulary::CampaignSummary& summary,
         n_min == n_max ? std::to_string(n_max) + " trials"
                        : std::to_string(n_min) + " to " + std::to_string(n_max) + " trials";
     const std::string where = "the \\texttt{" + latex_escape(c.plant) +
-                              "} plant, scenario \\texttt{" + latex_escape(c.scenario) +
-                              "}, " + latex_escape(c.measurement) + " measurement";
+                              "} plant, scenario \\texttt{" + latex_escape(c.scenario) + "}, " +
+                              latex_escape(c.measurement) + " measurement";
     const std::size_t width = estimators.size();
 
     tex << "\n\\begin{table}[htbp]\n  \\centering\n"

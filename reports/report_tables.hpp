@@ -24,8 +24,8 @@ struct Case {
   }
 };
 
-/// The plant × scenario × measurement cases in the order the summary's groups list them, then any that
-/// only the metric rows or representative trials name.
+/// The plant × scenario × measurement cases in the order the summary's groups list them, then any
+/// that only the metric rows or representative trials name.
 std::vector<Case> report_cases(const ReportInput& input);
 
 /// A cell's statistic, NaN when the cell is absent.

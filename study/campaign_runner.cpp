@@ -166,7 +166,8 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
                           design_for_payload(config, measurement, scenario.phi_gain, certificate));
           // The campaign runs with what was certified (the smallest certified L_φ over the
           // designs, so that coverage never claims more than every design holds).
-          if (!payload_certificate || certificate.certified_L_phi < payload_certificate->certified_L_phi)
+          if (!payload_certificate ||
+              certificate.certified_L_phi < payload_certificate->certified_L_phi)
             payload_certificate = certificate;
           effective.synthesis.L_phi = payload_certificate->certified_L_phi;
         } else {
@@ -185,12 +186,11 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     design.push_back(entry);
   }
   // What a trial's coverage is judged against (study/trial.hpp: TrialResult::covered).
-  nlohmann::json coverage = {{"L_phi", effective.synthesis.L_phi},
-                             {"formulation", config.synthesis.formulation ==
-                                                     synthesis::Formulation::Paper
-                                                 ? "paper"
-                                                 : "bounded-real"},
-                             {"payload_certificate", nullptr}};
+  nlohmann::json coverage = {
+      {"L_phi", effective.synthesis.L_phi},
+      {"formulation",
+       config.synthesis.formulation == synthesis::Formulation::Paper ? "paper" : "bounded-real"},
+      {"payload_certificate", nullptr}};
   if (payload_certificate) {
     const PayloadCertificate& c = *payload_certificate;
     coverage["payload_certificate"] = {{"payload_range", {c.payload_lo, c.payload_hi}},
@@ -219,8 +219,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
           nlohmann::json entry = synthesis::to_json(calibrated.hinf_design->result);
           entry["phi_gain"] = scenario.phi_gain;
           entry["measurement"] = to_string(measurement);
-          entry["current_form_bound"] =
-              finite_or_null(calibrated.hinf_design->current_form_bound);
+          entry["current_form_bound"] = finite_or_null(calibrated.hinf_design->current_form_bound);
           entry["current_form_norm"] = calibrated.hinf_design->current_form_norm;
           entry["plant"] = to_string(plant);
           entry["scenario"] = scenario.name;

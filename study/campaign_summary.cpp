@@ -48,8 +48,8 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
         for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
           // A convergence time "never" (+∞) is counted beside the statistics of the others.
           std::vector<double> values = results.metric_values(where, estimator, state, m.id);
-          const auto finite_end = std::stable_partition(
-              values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+          const auto finite_end = std::stable_partition(values.begin(), values.end(),
+                                                        [](double v) { return std::isfinite(v); });
           const auto infinite = static_cast<std::int64_t>(values.end() - finite_end);
           values.erase(finite_end, values.end());
           summary.groups.push_back(

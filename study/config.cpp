@@ -317,8 +317,9 @@ void read_campaign(TomlReader& reader, CampaignSettings& c) {
 
 void read_metrics(TomlReader& reader, MetricSettings& m) {
   if (reader.has("burn_in"))
-    reader.fail("burn_in", "renamed: the steady-state window starts at steady_from (s); the "
-                           "full-horizon RMSE is always kept beside it");
+    reader.fail("burn_in",
+                "renamed: the steady-state window starts at steady_from (s); the "
+                "full-horizon RMSE is always kept beside it");
   if (reader.has("steady_from")) m.steady_from = reader.number("steady_from");
   m.convergence_band = reader.number("convergence_band", m.convergence_band);
   m.convergence_floor = reader.number("convergence_floor", m.convergence_floor);
@@ -594,7 +595,8 @@ nlohmann::json to_json(const Config& config) {
                    {"trials", c.trials},
                    {"plants", plants},
                    {"scenarios", c.scenarios},
-                   {"measurements", [&] {
+                   {"measurements",
+                    [&] {
                       std::vector<std::string> names;
                       for (Measurement m : config.campaign_measurements())
                         names.push_back(to_string(m));

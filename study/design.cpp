@@ -357,16 +357,15 @@ double payload_L_phi(const Config& config, double lo, double hi) {
       for (std::size_t i = 0; i < nominal.size(); ++i) {
         const sim::StateMatrix difference =
             closed_form.linearize_at_rest(config.operating_points[i]).A - nominal[i];
-        worst = std::max(worst,
-                         Eigen::JacobiSVD<sim::StateMatrix>(difference).singularValues()[0]);
+        worst = std::max(worst, Eigen::JacobiSVD<sim::StateMatrix>(difference).singularValues()[0]);
       }
     }
   }
   return worst + config.uncertainty.delta_a_bound;
 }
 
-DesignedObserver design_for_payload(const Config& config, Measurement measurement,
-                                    double phi_gain, PayloadCertificate& certificate) {
+DesignedObserver design_for_payload(const Config& config, Measurement measurement, double phi_gain,
+                                    PayloadCertificate& certificate) {
   const auto [lo, hi] = payload_range(config.uncertainty);
   certificate.payload_lo = lo;
   certificate.payload_hi = hi;
@@ -398,8 +397,8 @@ DesignedObserver design_for_payload(const Config& config, Measurement measuremen
     best = attempt(payload_L_phi(config, lo, lo));
   } catch (const SynthesisFailure& failure) {
     throw SynthesisFailure(std::string("L_phi = \"payload\": not even the lightest payload (") +
-                           setting_text(lo) + " kg, L_phi = " +
-                           setting_text(payload_L_phi(config, lo, lo)) +
+                           setting_text(lo) +
+                           " kg, L_phi = " + setting_text(payload_L_phi(config, lo, lo)) +
                            ") can be certified: " + failure.what());
   }
   certificate.certified_L_phi = payload_L_phi(config, lo, lo);

@@ -6,10 +6,10 @@
 //
 // Thread safety: design_observer() may be called from any thread (Ipopt is serialized
 // inside the synthesis layer); it builds its own Arm.
-#include <optional>
-#include <utility>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/nlpv_model.hpp"
@@ -105,7 +105,7 @@ struct PayloadCertificate {
   double certified_L_phi = 0;             ///< the L_φ of the design used
   std::string formulation_note;           ///< how L_φ enters the formulation
 };
-DesignedObserver design_for_payload(const Config& config, Measurement measurement,
-                                    double phi_gain, PayloadCertificate& certificate);
+DesignedObserver design_for_payload(const Config& config, Measurement measurement, double phi_gain,
+                                    PayloadCertificate& certificate);
 
 }  // namespace hinfmc::study

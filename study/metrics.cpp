@@ -67,16 +67,16 @@ StateMetrics MetricsAccumulator::result() const {
 
     // The last excursion above the band is the latest suffix maximum above it (magnitudes
     // decrease along the stack, so it is the last entry still above the band).
-    const double band = std::max(settings_.convergence_band * steady_rmse,
-                                 settings_.convergence_floor);
+    const double band =
+        std::max(settings_.convergence_band * steady_rmse, settings_.convergence_floor);
     const std::vector<Excursion>& stack = suffix_maxima_[static_cast<std::size_t>(j)];
     const Excursion* last_out = nullptr;
     for (const Excursion& e : stack)
       if (e.magnitude > band) last_out = &e;
     double convergence = 0.0;
     if (last_out)
-      convergence = last_out->t >= last_t_ ? std::numeric_limits<double>::infinity()
-                                           : last_out->t + dt_;
+      convergence =
+          last_out->t >= last_t_ ? std::numeric_limits<double>::infinity() : last_out->t + dt_;
     metrics[MetricId::ConvergenceTime][j] = convergence;
   }
   return metrics;

@@ -17,9 +17,9 @@
 // The band is known only at the end, so the accumulator keeps, per state, the samples whose
 // |e| exceeds every later |e| (a monotone stack, usually a handful of entries): the last
 // sample above any band is among them. Sums of squares about the mean use Welford's update.
+#include <algorithm>
 #include <array>
 #include <cstdint>
-#include <algorithm>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -34,8 +34,8 @@ struct MetricSettings {
   /// T_s, s: the steady-state window is [T_s, T]. Absent: 1 s, or T/2 for a scenario shorter
   /// than 2 s (so that short test scenarios keep a window).
   std::optional<double> steady_from;
-  double convergence_band = 5.0;   ///< the band in multiples of the steady RMSE
-  double convergence_floor = 1e-3; ///< the band's absolute lower bound (state units)
+  double convergence_band = 5.0;    ///< the band in multiples of the steady RMSE
+  double convergence_floor = 1e-3;  ///< the band's absolute lower bound (state units)
   /// T_s for a scenario of duration T.
   double steady_from_for(double duration) const {
     return steady_from.value_or(std::min(1.0, 0.5 * duration));

@@ -27,8 +27,8 @@ constexpr std::size_t kDiverged = kFirstValue + kValues;
 constexpr std::size_t kRowWidth = kDiverged + 1;  ///< row_columns().size()
 
 OrderedJson row_columns() {
-  OrderedJson columns = {"trial", "plant",   "scenario",     "measurement",     "status",
-                         "estimator", "state", "payload", "delta_a_norm", "uncertainty_norm"};
+  OrderedJson columns = {"trial",     "plant", "scenario", "measurement",  "status",
+                         "estimator", "state", "payload",  "delta_a_norm", "uncertainty_norm"};
   for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) columns.push_back(m.name);
   columns.push_back(vocabulary::kDivergedColumn);
   return columns;

@@ -20,8 +20,8 @@ constexpr int kSchemaVersion = 2;
 /// The result columns this build's vocabulary gives the metrics and series tables.
 std::vector<std::string> expected_columns(const std::string& table) {
   if (table == "metrics") {
-    std::vector<std::string> columns{"trial", "plant", "scenario", "measurement", "estimator",
-                                     "state"};
+    std::vector<std::string> columns{"trial",       "plant",     "scenario",
+                                     "measurement", "estimator", "state"};
     for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) columns.push_back(m.name);
     columns.push_back(vocabulary::kDivergedColumn);
     columns.push_back(vocabulary::kDivergedAtColumn);

@@ -103,8 +103,7 @@ std::vector<vocabulary::FailureReason> ResultReader::failure_reasons() const {
               "scenario, measurement, reason");
   std::vector<vocabulary::FailureReason> list;
   while (s.step())
-    list.push_back(
-        {{s.text(0), s.text(1), s.text(2)}, s.text(3), s.integer(4), s.integer(5)});
+    list.push_back({{s.text(0), s.text(1), s.text(2)}, s.text(3), s.integer(4), s.integer(5)});
   return list;
 }
 
@@ -193,17 +192,16 @@ std::pair<std::vector<double>, std::vector<double>> ResultReader::paired_values(
 
 std::vector<vocabulary::TrialRow> ResultReader::rows(const std::string& where, bool with_failed,
                                                      std::int64_t bound) const {
-  Statement s(*db_,
-              ("SELECT t.trial, t.plant, t.scenario, t.measurement, t.status, t.payload, "
-               "t.delta_a_norm, t.uncertainty_norm, COALESCE(t.covered, 0), t.l2_gain, "
-               "COALESCE(m.estimator, ''), COALESCE(m.state, 0), " +
-               metric_columns("m") + ", COALESCE(m." + vocabulary::kDivergedColumn + ", 0), m." +
-               vocabulary::kDivergedAtColumn + " FROM trials t " + (with_failed ? "LEFT " : "") +
-               "JOIN metrics m ON m.trial = t.trial AND m.plant = t.plant AND m.scenario = "
-               "t.scenario AND m.measurement = t.measurement " +
-               where +
-               " ORDER BY t.trial, t.plant, t.scenario, t.measurement, m.estimator, m.state")
-                  .c_str());
+  Statement s(
+      *db_, ("SELECT t.trial, t.plant, t.scenario, t.measurement, t.status, t.payload, "
+             "t.delta_a_norm, t.uncertainty_norm, COALESCE(t.covered, 0), t.l2_gain, "
+             "COALESCE(m.estimator, ''), COALESCE(m.state, 0), " +
+             metric_columns("m") + ", COALESCE(m." + vocabulary::kDivergedColumn + ", 0), m." +
+             vocabulary::kDivergedAtColumn + " FROM trials t " + (with_failed ? "LEFT " : "") +
+             "JOIN metrics m ON m.trial = t.trial AND m.plant = t.plant AND m.scenario = "
+             "t.scenario AND m.measurement = t.measurement " +
+             where + " ORDER BY t.trial, t.plant, t.scenario, t.measurement, m.estimator, m.state")
+                .c_str());
   if (!where.empty()) s.bind(1, bound);
   std::vector<vocabulary::TrialRow> list;
   while (s.step()) {
@@ -245,10 +243,9 @@ std::vector<vocabulary::TrialRow> ResultReader::trial_metric_rows(std::int64_t t
 std::vector<vocabulary::RepresentativeTrial> ResultReader::representative_series() const {
   std::string columns;
   for (const std::string& column : vocabulary::series_columns()) columns += ", " + column;
-  Statement s(
-      *db_, ("SELECT plant, scenario, measurement, trial" + columns +
-             " FROM series ORDER BY plant, scenario, measurement, k")
-                .c_str());
+  Statement s(*db_, ("SELECT plant, scenario, measurement, trial" + columns +
+                     " FROM series ORDER BY plant, scenario, measurement, k")
+                        .c_str());
   std::vector<vocabulary::RepresentativeTrial> list;
   while (s.step()) {
     if (list.empty() || list.back().plant != s.text(0) || list.back().scenario != s.text(1) ||

@@ -222,8 +222,9 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
   };
   std::vector<Run> runs;
   for (std::size_t i = 0; i < estimators.size(); ++i) {
-    runs.push_back(
-        Run{estimators[i].get(), MetricsAccumulator(setup.metrics, scenario.dt, scenario.duration), sim::State::Zero()});
+    runs.push_back(Run{estimators[i].get(),
+                       MetricsAccumulator(setup.metrics, scenario.dt, scenario.duration),
+                       sim::State::Zero()});
     EstimatorOutcome outcome;
     if (ids) outcome.estimator = (*ids)[i];
     result.outcomes.push_back(outcome);

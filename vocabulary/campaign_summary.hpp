@@ -6,9 +6,11 @@
 //
 //   campaign   provenance: name, seed, trial counts, shard, version, times, configuration
 //   design[]   per Φ gain and measurement: formulation, γ, certified, L_φ
-//   groups[]   per (plant, scenario, measurement, estimator, state, metric): descriptive statistics over
+//   groups[]   per (plant, scenario, measurement, estimator, state, metric): descriptive statistics
+//   over
 //              the trials where the metric is defined (not diverged)
-//   paired[]   per (plant, scenario, measurement, estimator vs reference, state, metric): the paired
+//   paired[]   per (plant, scenario, measurement, estimator vs reference, state, metric): the
+//   paired
 //              comparison on the same trials; the campaign's first estimator is compared
 //              with each of the others
 //   failures   failed trials with reasons; diverged runs per estimator

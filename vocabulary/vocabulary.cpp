@@ -170,12 +170,9 @@ OrderedJson to_json(const CampaignSummary& s) {
       {"config", c.config}};
   OrderedJson design = OrderedJson::array();
   for (const DesignInfo& d : s.design) {
-    OrderedJson entry = {{"phi_gain", d.phi_gain},
-                         {"formulation", d.formulation},
-                         {"gamma", json_number(d.gamma)},
-                         {"certified", d.certified},
-                         {"measurement", d.measurement},
-                         {"L_phi", json_number(d.L_phi)}};
+    OrderedJson entry = {{"phi_gain", d.phi_gain},        {"formulation", d.formulation},
+                         {"gamma", json_number(d.gamma)}, {"certified", d.certified},
+                         {"measurement", d.measurement},  {"L_phi", json_number(d.L_phi)}};
     if (!d.scenario.empty()) {
       entry["plant"] = d.plant;
       entry["scenario"] = d.scenario;

@@ -38,11 +38,11 @@ struct MetricRow {
 };
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const char* const kMetrics[6] = {"steady_rmse",      "rmse", "peak_error",
+const char* const kMetrics[6] = {"steady_rmse",      "rmse",  "peak_error",
                                  "convergence_time", "nrmse", "r2"};
 const char* const kEstimators[2] = {"hinf", "ekf"};
-const char* const kKinds[5] = {"box_steady_rmse", "hist_diff_hinf-ekf", "robust_payload", "robust_delta_a",
-                               "convergence"};
+const char* const kKinds[5] = {"box_steady_rmse", "hist_diff_hinf-ekf", "robust_payload",
+                               "robust_delta_a", "convergence"};
 const std::string kFailureReason = "Ipopt <restoration> & \"failed\"";
 
 struct TestCase {
@@ -521,9 +521,8 @@ TEST_F(CampaignReport, WritesEveryFileWithItsFormat) {
     }
   expect_figure("series_nlpv_paper-1_full");
   EXPECT_TRUE(fs::exists(out() / "fig" / "series_nlpv_paper-1_full.csv"));
-  for (const char* absent :
-       {"series_nlpv_paper-2_full.svg", "series_multibody_paper-1_full.svg",
-        "series_multibody_paper-2_full.svg"})
+  for (const char* absent : {"series_nlpv_paper-2_full.svg", "series_multibody_paper-1_full.svg",
+                             "series_multibody_paper-2_full.svg"})
     EXPECT_FALSE(fs::exists(out() / "fig" / absent)) << absent;
   for (const auto& entry : fs::directory_iterator(out()))
     EXPECT_NE(entry.path().filename().string().rfind(".report-staging", 0), 0u)
@@ -639,11 +638,10 @@ TEST_F(CampaignReport, MarkdownNumbersEqualTheSummary) {
         const double median = std::strtod(row[4 + 3 * e].c_str(), nullptr);
         EXPECT_NEAR(median, g["median"].get<double>(), 5e-4 * g["median"].get<double>());
       }
-      const auto paired =
-          markdown_row(md,
-                       "Paired H∞ vs EKF: " + c.plant + " plant, scenario " + c.scenario +
-                           ", full measurement",
-                       "| x" + std::to_string(state) + " | steady RMSE |");
+      const auto paired = markdown_row(
+          md,
+          "Paired H∞ vs EKF: " + c.plant + " plant, scenario " + c.scenario + ", full measurement",
+          "| x" + std::to_string(state) + " | steady RMSE |");
       ASSERT_EQ(paired.size(), 8u);
       for (const auto& p : summary["paired"])
         if (p["plant"] == c.plant && p["scenario"] == c.scenario && p["state"] == state &&

@@ -21,7 +21,8 @@
 namespace hinfmc::study {
 namespace {
 
-const std::vector<CaseLabel> kCases = {{"nlpv", "paper-1", "full"}, {"multibody", "paper-2", "angles"}};
+const std::vector<CaseLabel> kCases = {{"nlpv", "paper-1", "full"},
+                                       {"multibody", "paper-2", "angles"}};
 
 /// A pure function of the item, slow enough on some items for threads to finish out of order.
 void fake_trial(const TrialItem& item, int, TrialRecord& record) {

@@ -39,7 +39,8 @@ double kinematic_mismatch(sim::InputModel input) {
   sim::ModelUncertainty delta;
   delta.delta_A = 0.05 * sim::StateMatrix::Ones();
   const double dt = 1e-4;
-  sim::NlpvPlant plant(model, delta, [](double t) { return 0.5 + 0.5 * std::sin(t); }, dt);
+  sim::NlpvPlant plant(
+      model, delta, [](double t) { return 0.5 + 0.5 * std::sin(t); }, dt);
   plant.reset(sim::State(0.1, 0.2, -0.1, 0.3), 0);
   std::vector<sim::State> x{plant.state()};
   for (int k = 0; k < 20000; ++k) {
@@ -170,8 +171,7 @@ TEST_F(StudyCli, CoveredFractionEqualsTheShareRecomputedFromTheStoredUncertainty
     double norm = 0;
     for (std::size_t i = 0; i < 2; ++i)
       norm = std::max(norm, Eigen::JacobiSVD<sim::StateMatrix>(
-                                simbody.linearize(defaults.operating_points[i]).A -
-                                nominal[i])
+                                simbody.linearize(defaults.operating_points[i]).A - nominal[i])
                                 .singularValues()[0]);
     covered[std::stol(c[0])] = norm + std::stod(c[6]) <= 0.09;
     EXPECT_EQ(c[8], covered[std::stol(c[0])] ? "1" : "0") << line;
@@ -179,13 +179,12 @@ TEST_F(StudyCli, CoveredFractionEqualsTheShareRecomputedFromTheStoredUncertainty
   ASSERT_EQ(covered.size(), 24u);
   long count = 0;
   for (const auto& [trial, inside] : covered) count += inside;
-  ASSERT_GT(count, 0);   // the set-up makes a mix
+  ASSERT_GT(count, 0);  // the set-up makes a mix
   ASSERT_LT(count, 24);
   const auto summary = nlohmann::json::parse(slurp(path("c/summary.json")));
   EXPECT_EQ(summary["coverage"][0]["covered"], count);
   EXPECT_EQ(summary["coverage"][0]["trials"], 24);
-  EXPECT_NE(run.out.find("coverage: " + std::to_string(count) + " of 24 trials"),
-            std::string::npos)
+  EXPECT_NE(run.out.find("coverage: " + std::to_string(count) + " of 24 trials"), std::string::npos)
       << run.out;
 }
 

@@ -61,8 +61,8 @@ TEST(Metrics, MatchTwoPassFormulas) {
 // Δt = 0.1 s, samples t = 0 .. 1 s, T_s = 0.5 s, band = max(2 × steady RMSE, 0.01).
 TEST(Metrics, SteadyRmsePeakAndConvergenceTimeOfAHandWorkedSeries) {
   const std::vector<std::array<double, 4>> errors = {
-      {1.0, 0, 0, 0.2},    {0.5, 0, 0, 0.001},   {0.3, 0, 0, -0.001}, {-0.2, 0, 0, 0.002},
-      {0.05, 0, 0, 0.0},   {0.02, 0, 0, 0.001},  {-0.03, 0, 0, 0.0},  {0.01, 0, 0, 0.001},
+      {1.0, 0, 0, 0.2},     {0.5, 0, 0, 0.001},   {0.3, 0, 0, -0.001}, {-0.2, 0, 0, 0.002},
+      {0.05, 0, 0, 0.0},    {0.02, 0, 0, 0.001},  {-0.03, 0, 0, 0.0},  {0.01, 0, 0, 0.001},
       {0.02, 0, 0, -0.001}, {-0.01, 0, 0, 0.002}, {0.0, 0.5, 0, 0.0}};
   MetricsAccumulator accumulator(window(0.5, 2, 0.01), 0.1, 1.0);
   for (std::size_t k = 0; k < errors.size(); ++k) {
@@ -104,8 +104,7 @@ TEST(Metrics, ConvergenceTimeEqualsTheBruteForceLastExcursion) {
     }
     const MetricSettings settings = window(1.0, 3, 2e-3);
     MetricsAccumulator accumulator(settings, 0.01, 4.0);
-    for (std::size_t k = 0; k < e.size(); ++k)
-      accumulator.add(0.01 * k, sim::State::Zero(), -e[k]);
+    for (std::size_t k = 0; k < e.size(); ++k) accumulator.add(0.01 * k, sim::State::Zero(), -e[k]);
     const StateMetrics m = accumulator.result();
     for (int j = 0; j < 4; ++j) {
       double sse = 0;
@@ -114,9 +113,9 @@ TEST(Metrics, ConvergenceTimeEqualsTheBruteForceLastExcursion) {
       int last = -1;
       for (std::size_t k = 0; k < e.size(); ++k)
         if (std::abs(e[k][j]) > band) last = static_cast<int>(k);
-      const double expected = last < 0                 ? 0.0
-                              : last == 400            ? std::numeric_limits<double>::infinity()
-                                                       : 0.01 * last + 0.01;
+      const double expected = last < 0      ? 0.0
+                              : last == 400 ? std::numeric_limits<double>::infinity()
+                                            : 0.01 * last + 0.01;
       if (std::isinf(expected))
         EXPECT_EQ(m[MetricId::ConvergenceTime][j], expected) << "series " << series << " x" << j;
       else
