@@ -21,13 +21,16 @@ bool runs(const Config& config, EstimatorId id) {
   return std::find(e.begin(), e.end(), id) != e.end();
 }
 
-/// The filter's q_d in `setup` (both EKF variants read it: the paper's as q = q_d/Δt).
-void set_q_d(TrialSetup& setup, EstimatorId filter, double q_d) {
+/// The filter's Q_d = q_d·shape in `setup` (both EKF variants read q_d: the paper's as the
+/// scalar q = q_d/Δt, without a shape).
+void set_q_d(TrialSetup& setup, EstimatorId filter, double q_d, const sim::StateMatrix& shape) {
   if (filter == EstimatorId::Ukf) {
     setup.ukf.filter.noise.q_d = q_d;
+    setup.ukf.filter.noise.shape = shape;
     return;
   }
   setup.ekf.noise.q_d = q_d;
+  setup.ekf.noise.shape = shape;
   setup.paper_ekf.q = q_d / setup.scenario.dt;
 }
 
@@ -35,7 +38,8 @@ void set_q_d(TrialSetup& setup, EstimatorId filter, double q_d) {
 struct Candidate {
   EstimatorId estimator;
   nlohmann::json settings;
-  double q_d = 0;                            ///< tuned filters
+  double q_d = 0;  ///< tuned filters
+  sim::StateMatrix shape = sim::StateMatrix::Identity();
   const DesignedObserver* design = nullptr;  ///< calibrated observer
   std::unique_ptr<sim::Estimator> instance;
   double criterion_sum = 0;
@@ -84,12 +88,25 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   for (EstimatorId filter : {EstimatorId::Ekf, EstimatorId::Ukf}) {
     const FilterSettings& f = filter == EstimatorId::Ekf ? config_.ekf.filter : config_.ukf.filter;
     if (!runs(config_, filter) || f.noise != NoiseModel::Tuned) continue;
-    for (double q_d : settings.q_grid()) {
-      TrialSetup tried = setup;
-      set_q_d(tried, filter, q_d);
-      Candidate c{filter, {{"q_d", q_d}}, q_d, nullptr, make_estimator(tried, filter)};
-      candidates.push_back(std::move(c));
-    }
+    // The structure of Q_d is a candidate too: the matched one (where disturbances enter as
+    // accelerations, the per-joint shape) and the identity, which also absorbs the Euler
+    // model's discretization error in the angles. One rule picks among both.
+    const sim::StateMatrix matched_shape =
+        filter == EstimatorId::Ukf ? setup.ukf.filter.noise.shape : setup.ekf.noise.shape;
+    std::vector<std::pair<std::string, sim::StateMatrix>> shapes{
+        {"identity", sim::StateMatrix::Identity()}};
+    if (!matched_shape.isIdentity(0.0) &&
+        !(filter == EstimatorId::Ekf && setup.ekf_variant == EkfVariant::Paper))
+      shapes.insert(shapes.begin(), {"accelerations", matched_shape});
+    for (const auto& [shape_name, shape] : shapes)
+      for (double q_d : settings.q_grid()) {
+        TrialSetup tried = setup;
+        set_q_d(tried, filter, q_d, shape);
+        nlohmann::json described = {{"q_d", q_d}};
+        if (shapes.size() > 1) described["shape"] = shape_name;
+        Candidate c{filter, described, q_d, shape, nullptr, make_estimator(tried, filter)};
+        candidates.push_back(std::move(c));
+      }
   }
   std::vector<nlohmann::json> infeasible;
   bool current_form_fallback = false;
@@ -134,7 +151,11 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
       TrialSetup with_gains = setup;
       with_gains.L1 = d.L1;
       with_gains.L2 = d.L2;
-      Candidate candidate{EstimatorId::Hinf, c.settings, 0, &d,
+      Candidate candidate{EstimatorId::Hinf,
+                          c.settings,
+                          0,
+                          sim::StateMatrix::Identity(),
+                          &d,
                           make_estimator(with_gains, EstimatorId::Hinf)};
       candidate.settings["gamma"] = d.gamma;
       if (current_form_fallback) candidate.settings["current_form_bound"] = d.current_form_bound;
@@ -207,7 +228,7 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
       setup.noise_weight = best->design->result.problem.noise_weight;
       outcome.hinf_design = *best->design;
     } else {
-      set_q_d(setup, estimator, best->q_d);
+      set_q_d(setup, estimator, best->q_d, best->shape);
     }
   }
   outcome.record = std::move(record);

@@ -15,6 +15,7 @@
 #include "cli_runner.hpp"
 #include "sim/arm.hpp"
 #include "sim/plants.hpp"
+#include "study/calibration.hpp"
 #include "study/config.hpp"
 #include "study/design.hpp"
 #include "study/trial.hpp"
@@ -261,6 +262,50 @@ TEST_F(StudyCli, EachMeasurementConfigurationGetsItsOwnCertifiedDesign) {
   const testing::CliRun infeasible = run_hinfmc(
       "run " + write("i.toml", config + "[synthesis]\nL_f = 1.289\n") + " --out " + path("i"));
   EXPECT_EQ(infeasible.exit_code, 3) << infeasible.err;
+}
+
+}  // namespace
+}  // namespace hinfmc::study
+
+namespace hinfmc::study {
+namespace {
+
+// Where disturbances enter as accelerations, the tuned Q_d's structure is a candidate of the
+// same rule as its scale: both shapes over the whole q grid, every one scored.
+TEST(Calibration, TheTunedQShapeIsChosenByTheSameRuleAsItsScale) {
+  Config config = default_config();
+  config.campaign.estimators = {vocabulary::EstimatorId::Ekf};
+  config.ekf.filter.noise = NoiseModel::Tuned;
+  config.calibration.trials = 2;
+  config.calibration.q_points = 3;
+  Scenario torque = paper_scenario(1);
+  torque.name = "torque-1";
+  torque.input_model = sim::InputModel::Torque;
+  TrialSetup setup =
+      make_trial_setup(config, torque, PlantKind::Nlpv, vertices_only(config), Measurement::Angles);
+  Calibrator calibrator(config);
+  const CalibrationOutcome outcome = calibrator.calibrate(setup, torque.phi_gain);
+  const nlohmann::json& ekf = outcome.record["ekf"];
+  ASSERT_EQ(ekf["candidates"].size(), 6u);
+  int identity = 0, accelerations = 0;
+  double best = 1e300;
+  for (const auto& c : ekf["candidates"]) {
+    identity += c["shape"] == "identity";
+    accelerations += c["shape"] == "accelerations";
+    best = std::min(best, c["criterion"].get<double>());
+  }
+  EXPECT_EQ(identity, 3);
+  EXPECT_EQ(accelerations, 3);
+  EXPECT_EQ(ekf["chosen"]["criterion"].get<double>(), best);
+  // The setup now runs the chosen shape.
+  const bool chose_identity = ekf["chosen"]["shape"] == "identity";
+  EXPECT_EQ(setup.ekf.noise.shape.isIdentity(0.0), chose_identity);
+  // On the paper's input (every row driven) the only shape is the identity: no "shape" key.
+  TrialSetup paper =
+      make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices_only(config));
+  const CalibrationOutcome plain = calibrator.calibrate(paper, 0.5);
+  EXPECT_EQ(plain.record["ekf"]["candidates"].size(), 3u);
+  EXPECT_FALSE(plain.record["ekf"]["chosen"].contains("shape"));
 }
 
 }  // namespace
