@@ -196,7 +196,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     coverage["payload_certificate"] = {{"payload_range", {c.payload_lo, c.payload_hi}},
                                        {"wanted_L_phi", c.wanted_L_phi},
                                        {"feasible", c.feasible},
-                                       {"certified_payload", {c.payload_lo, c.certified_hi}},
+                                       {"certified_payload", {c.certified_lo, c.certified_hi}},
                                        {"certified_L_phi", c.certified_L_phi},
                                        {"note", c.formulation_note}};
   }

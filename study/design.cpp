@@ -4,6 +4,8 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <functional>
+#include <tuple>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -364,8 +366,18 @@ double payload_L_phi(const Config& config, double lo, double hi) {
   return worst + config.uncertainty.delta_a_bound;
 }
 
-DesignedObserver design_for_payload(const Config& config, Measurement measurement, double phi_gain,
-                                    PayloadCertificate& certificate) {
+double bisect_largest(const std::function<bool(double)>& feasible, double tolerance) {
+  if (feasible(1.0)) return 1.0;
+  double good = 0, bad = 1;  // feasible(good) is the caller's premise
+  while (bad - good > tolerance) {
+    const double middle = 0.5 * (good + bad);
+    (feasible(middle) ? good : bad) = middle;
+  }
+  return good;
+}
+
+DesignedObserver design_for_payload(const Config& config, Measurement measurement,
+                                    double phi_gain, PayloadCertificate& certificate) {
   const auto [lo, hi] = payload_range(config.uncertainty);
   certificate.payload_lo = lo;
   certificate.payload_hi = hi;
@@ -375,45 +387,36 @@ DesignedObserver design_for_payload(const Config& config, Measurement measuremen
           ? "L_phi enters LMI (21) through the L_phi^2 R term"
           : "the bounded-real LMI takes dA x as a disturbance: its gamma holds for any dA, and "
             "L_phi only declares the set the coverage is judged against";
-  auto attempt = [&](double L_phi) {
-    Config at = config;
-    at.synthesis.L_phi = L_phi;
-    at.synthesis.L_phi_from_payload = false;
-    return design_observer(at, measurement, phi_gain);
+  // The intervals shrink toward the nominal payload (where the payload moves no vertex):
+  // s = 1 is the campaign's range, s = 0 the nominal payload alone (L_φ = the ΔA bound).
+  const double centre = std::clamp(config.arm.payload, lo, hi);
+  auto interval = [&](double s) {
+    return std::make_pair(centre - s * (centre - lo), centre + s * (hi - centre));
   };
-  try {
-    DesignedObserver designed = attempt(certificate.wanted_L_phi);
-    certificate.feasible = true;
-    certificate.certified_hi = hi;
-    certificate.certified_L_phi = certificate.wanted_L_phi;
-    return designed;
-  } catch (const SynthesisFailure&) {
-    certificate.feasible = false;
-  }
-  // Bisection on the interval's upper end: feasible at `good`, infeasible at `bad`.
   std::optional<DesignedObserver> best;
-  double good = lo, bad = hi;
-  try {
-    best = attempt(payload_L_phi(config, lo, lo));
-  } catch (const SynthesisFailure& failure) {
-    throw SynthesisFailure(std::string("L_phi = \"payload\": not even the lightest payload (") +
-                           setting_text(lo) +
-                           " kg, L_phi = " + setting_text(payload_L_phi(config, lo, lo)) +
-                           ") can be certified: " + failure.what());
-  }
-  certificate.certified_L_phi = payload_L_phi(config, lo, lo);
-  while (bad - good > 0.01 * (hi - lo)) {
-    const double middle = 0.5 * (good + bad);
-    const double L_phi = payload_L_phi(config, lo, middle);
+  auto feasible = [&](double s) {
+    const auto [a, b] = interval(s);
+    Config at = config;
+    at.synthesis.L_phi = payload_L_phi(config, a, b);
+    at.synthesis.L_phi_from_payload = false;
     try {
-      best = attempt(L_phi);
-      good = middle;
-      certificate.certified_L_phi = L_phi;
+      best = design_observer(at, measurement, phi_gain);
+      certificate.certified_L_phi = at.synthesis.L_phi;
+      return true;
     } catch (const SynthesisFailure&) {
-      bad = middle;
+      return false;
     }
-  }
-  certificate.certified_hi = good;
+  };
+  if (!feasible(0.0))
+    throw SynthesisFailure("L_phi = \"payload\": not even the nominal payload (" +
+                           setting_text(centre) + " kg, L_phi = " +
+                           setting_text(payload_L_phi(config, centre, centre)) +
+                           ") can be certified");
+  // The last call that succeeded was at the returned s (bisection moves its lower end only
+  // on success), so `best` and certified_L_phi belong to it.
+  const double s = bisect_largest(feasible, 0.01);
+  certificate.feasible = s == 1.0;
+  std::tie(certificate.certified_lo, certificate.certified_hi) = interval(s);
   return *best;
 }
 

@@ -7,6 +7,7 @@
 // Thread safety: design_observer() may be called from any thread (Ipopt is serialized
 // inside the synthesis layer); it builds its own Arm.
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -94,16 +95,23 @@ std::pair<double, double> payload_range(const UncertaintyModel& uncertainty);
 /// that `L_phi = "payload"` certifies. 0 payload error for user-given vertices.
 double payload_L_phi(const Config& config, double lo, double hi);
 
+/// The largest s in [0, 1] with feasible(s), to within `tolerance`, for a predicate that is
+/// true at 0 and monotone (true up to some s*, false beyond): 1 when feasible(1), else
+/// bisection.
+double bisect_largest(const std::function<bool(double)>& feasible, double tolerance);
+
 /// `L_phi = "payload"` resolved: the design at L_φ = payload_L_phi(range); when that design
-/// is infeasible, the largest payload interval [lo, p*] whose L_φ is certifiable (bisection
-/// to 1 % of the range) and its design. Throws SynthesisFailure when not even [lo, lo] is.
+/// is infeasible, the largest certifiable interval among those shrunk toward the nominal
+/// payload, [c − s(c − lo), c + s(hi − c)] with c the nominal payload clamped to the range
+/// (bisection on s to 1 %), and its design. Throws SynthesisFailure when not even the
+/// nominal payload (s = 0, L_φ = the ΔA bound) can be certified.
 struct PayloadCertificate {
-  double payload_lo = 0, payload_hi = 0;  ///< the campaign's payload range
-  double wanted_L_phi = 0;                ///< L_φ covering the whole range
-  bool feasible = true;                   ///< the whole range was certified
-  double certified_hi = 0;                ///< p*: [lo, p*] is certified
-  double certified_L_phi = 0;             ///< the L_φ of the design used
-  std::string formulation_note;           ///< how L_φ enters the formulation
+  double payload_lo = 0, payload_hi = 0;      ///< the campaign's payload range
+  double wanted_L_phi = 0;                    ///< L_φ covering the whole range
+  bool feasible = true;                       ///< the whole range was certified
+  double certified_lo = 0, certified_hi = 0;  ///< the interval certified
+  double certified_L_phi = 0;                 ///< the L_φ of the design used
+  std::string formulation_note;               ///< how L_φ enters the formulation
 };
 DesignedObserver design_for_payload(const Config& config, Measurement measurement, double phi_gain,
                                     PayloadCertificate& certificate);

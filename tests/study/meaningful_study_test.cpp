@@ -118,8 +118,27 @@ TEST(Coverage, PayloadLphiCoversTheRangeAndBoundedRealCertifiesIt) {
   PayloadCertificate certificate;
   const DesignedObserver design = design_for_payload(config, Measurement::Full, 0.5, certificate);
   EXPECT_TRUE(certificate.feasible);
+  EXPECT_EQ(certificate.certified_lo, 0.0);
   EXPECT_EQ(certificate.certified_hi, 1.0);
   EXPECT_EQ(design.result.problem.L_phi, wanted);
+}
+
+// The bisection of L_phi = "payload" on a predicate with a known boundary: it returns the
+// boundary to within the tolerance from below (never an infeasible s), 1 when all is feasible.
+TEST(Coverage, BisectionFindsTheLargestFeasibleIntervalFromBelow) {
+  for (double boundary : {0.0, 0.013, 0.37, 0.5, 0.999}) {
+    int calls = 0;
+    const double s = bisect_largest(
+        [&](double x) {
+          ++calls;
+          return x <= boundary;
+        },
+        0.01);
+    EXPECT_LE(s, boundary) << boundary;
+    EXPECT_GT(s, boundary - 0.01) << boundary;
+    EXPECT_LE(calls, 9);
+  }
+  EXPECT_EQ(bisect_largest([](double) { return true; }, 0.01), 1.0);
 }
 
 class StudyCli : public ::testing::Test {
