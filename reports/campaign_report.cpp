@@ -342,6 +342,31 @@ void findings_section(Document& doc, const ReportInput& input,
       }
   if (!note.empty()) doc.paragraph(note);
   doc.bullets(coverage_lines);
+  // The headline statistics split by coverage, where a case has trials on both sides.
+  std::vector<vocabulary::Case> split_cases;
+  for (const vocabulary::CoverageSplit& cell : summary.coverage_split)
+    if (std::find(split_cases.begin(), split_cases.end(), cell.where) == split_cases.end())
+      split_cases.push_back(cell.where);
+  if (split_cases.empty())
+    doc.paragraph(
+        "No case has trials on both sides of the certificate, so there is no split of the "
+        "statistics into covered and not covered trials: in each case every trial lies on "
+        "the same side.");
+  for (const vocabulary::Case& where : split_cases) {
+    Table t{std::string(metric.label) + " inside and outside the certified set, " + where.label() +
+                " (mean ± 95 % CI, n)",
+            {"Estimator", "State", "covered", "not covered"},
+            {}};
+    for (const vocabulary::CoverageSplit& cell : summary.coverage_split) {
+      if (!(cell.where == where)) continue;
+      auto side = [](const statistics::Summary& st) {
+        return mean_ci(st.mean, st.ci95) + " (" + std::to_string(st.n) + ")";
+      };
+      t.rows.push_back({info(cell.estimator).label, "x" + std::to_string(cell.state),
+                        side(cell.covered), side(cell.not_covered)});
+    }
+    doc.table(std::move(t));
+  }
 
   for (const CaseFindings& c : findings.cases) {
     doc.heading(3, "Findings: " + c.where.plant + " plant, scenario " + c.where.scenario + ", " +
@@ -360,9 +385,11 @@ void findings_section(Document& doc, const ReportInput& input,
       ranking.rows.push_back(std::move(row));
     }
     doc.table(std::move(ranking));
-    Table pairs{"Paired verdicts: Holm-adjusted Wilcoxon p and the first estimator's win rate",
-                {"Pair", "x1", "x2", "x3", "x4"},
-                {}};
+    Table pairs{
+        "Paired verdicts: mean difference Δ = first − second, Holm-adjusted Wilcoxon p and "
+        "the first estimator's win rate",
+        {"Pair", "x1", "x2", "x3", "x4"},
+        {}};
     for (const PairVerdict& v : c.verdicts) {
       std::vector<std::string> row{std::string(info(v.first).label) + " vs " +
                                    info(v.second).label};
@@ -371,12 +398,12 @@ void findings_section(Document& doc, const ReportInput& input,
                            : v.states[s] == Verdict::SecondBetter ? info(v.second).label
                            : v.states[s] == Verdict::NoDifference ? "no difference"
                                                                   : "undefined";
-        row.push_back(std::string(word) +
-                      (v.states[s] == Verdict::FirstBetter || v.states[s] == Verdict::SecondBetter
-                           ? " better"
-                           : "") +
-                      " (p_Holm " + detail::p_value_text(v.holm_p[s]) + ", win " +
-                      significant(v.win_rate[s], 2) + ")");
+        row.push_back(
+            std::string(word) +
+            (v.states[s] == Verdict::FirstBetter || v.states[s] == Verdict::SecondBetter ? " better"
+                                                                                         : "") +
+            " (Δ " + significant(v.mean_diff[s], 2) + ", p_Holm " +
+            detail::p_value_text(v.holm_p[s]) + ", win " + significant(v.win_rate[s], 2) + ")");
       }
       pairs.rows.push_back(std::move(row));
     }

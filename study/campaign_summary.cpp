@@ -82,7 +82,19 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   if (!c.design_json.empty())
     for (const auto& d : vocabulary::OrderedJson::parse(c.design_json))
       if (d.contains("coverage")) covered_L_phi = d["coverage"].value("L_phi", nan);
-  for (vocabulary::CoverageCount& count : summary.coverage) count.L_phi = covered_L_phi;
+  for (vocabulary::CoverageCount& count : summary.coverage) {
+    count.L_phi = covered_L_phi;
+    if (count.covered == 0 || count.covered == count.trials) continue;  // nothing to split
+    for (vocabulary::EstimatorId estimator : info.estimators)
+      for (int state = 1; state <= sim::kStates; ++state) {
+        auto side = [&](bool covered) {
+          std::vector<double> v = results.metric_values_by_coverage(
+              count.where, estimator, state, vocabulary::kHeadlineMetric, covered);
+          return statistics::summarize(std::move(v));
+        };
+        summary.coverage_split.push_back({count.where, estimator, state, side(true), side(false)});
+      }
+  }
   return summary;
 }
 

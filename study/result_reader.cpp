@@ -167,6 +167,28 @@ std::vector<double> ResultReader::metric_values(const vocabulary::Case& where,
   return values;
 }
 
+std::vector<double> ResultReader::metric_values_by_coverage(const vocabulary::Case& where,
+                                                            EstimatorId estimator, int state,
+                                                            MetricId metric, bool covered) const {
+  const std::string column = "m." + std::string(vocabulary::info(metric).name);
+  Statement s(*db_, ("SELECT " + column +
+                     " FROM metrics m JOIN trials t ON t.trial = m.trial AND t.plant = m.plant AND "
+                     "t.scenario = m.scenario AND t.measurement = m.measurement WHERE m.plant = ? "
+                     "AND m.scenario = ? AND m.measurement = ? AND m.estimator = ? AND m.state = ? "
+                     "AND t.covered = ? AND " +
+                     column + " IS NOT NULL ORDER BY m.trial")
+                        .c_str());
+  s.bind(1, where.plant);
+  s.bind(2, where.scenario);
+  s.bind(3, where.measurement);
+  s.bind(4, std::string(vocabulary::info(estimator).name));
+  s.bind(5, static_cast<std::int64_t>(state));
+  s.bind(6, static_cast<std::int64_t>(covered));
+  std::vector<double> values;
+  while (s.step()) values.push_back(s.real(0));
+  return values;
+}
+
 std::pair<std::vector<double>, std::vector<double>> ResultReader::paired_values(
     const vocabulary::Case& where, EstimatorId a, EstimatorId b, int state, MetricId metric) const {
   const std::string column = vocabulary::info(metric).name;

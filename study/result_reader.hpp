@@ -38,6 +38,10 @@ class ResultReader {
   /// Per case: the trials that ran, how many lie inside the certified set, the largest
   /// uncertainty norm (L_φ is left 0: the design knows it).
   std::vector<vocabulary::CoverageCount> coverage(const std::vector<vocabulary::Case>& cases) const;
+  /// metric_values() over the trials that are (or are not) inside the certified set.
+  std::vector<double> metric_values_by_coverage(const vocabulary::Case& where,
+                                                vocabulary::EstimatorId estimator, int state,
+                                                vocabulary::MetricId metric, bool covered) const;
   std::vector<vocabulary::DivergenceCount> divergence_counts(
       const std::vector<vocabulary::Case>& cases,
       const std::vector<vocabulary::EstimatorId>& estimators) const;

@@ -15,6 +15,7 @@
 //              with each of the others
 //   failures   failed trials with reasons; diverged runs per estimator
 //   coverage[] per case: trials inside the certified uncertainty set
+//   coverage_split[] the headline metric over covered and over uncovered trials
 //
 // Thread safety: plain values.
 #include <cstdint>
@@ -113,6 +114,15 @@ struct DivergenceCount {
   std::int64_t trials = 0;
 };
 
+/// The headline metric of one estimator and state split by the trials' coverage (only for
+/// a case with trials on both sides of the certificate).
+struct CoverageSplit {
+  Case where;
+  EstimatorId estimator;
+  int state = 1;
+  statistics::Summary covered, not_covered;
+};
+
 struct CampaignSummary {
   CampaignInfo campaign;
   std::vector<DesignInfo> design;
@@ -122,6 +132,7 @@ struct CampaignSummary {
   std::vector<FailureReason> failure_reasons;
   std::vector<DivergenceCount> diverged;
   std::vector<CoverageCount> coverage;
+  std::vector<CoverageSplit> coverage_split;
 
   /// The plant × scenario cases in the order the groups list them.
   std::vector<Case> cases() const;

@@ -247,6 +247,23 @@ OrderedJson to_json(const CampaignSummary& s) {
                         {"L_phi", json_number(count.L_phi)},
                         {"max_uncertainty", json_number(count.max_uncertainty)}});
   summary["coverage"] = coverage;
+  auto stats = [](const statistics::Summary& st) {
+    return OrderedJson{{"n", st.n},
+                       {"mean", json_number(st.mean)},
+                       {"ci95", json_number(st.ci95)},
+                       {"median", json_number(st.median)}};
+  };
+  OrderedJson split = OrderedJson::array();
+  for (const CoverageSplit& cell : s.coverage_split)
+    split.push_back({{"plant", cell.where.plant},
+                     {"scenario", cell.where.scenario},
+                     {"measurement", cell.where.measurement},
+                     {"estimator", info(cell.estimator).name},
+                     {"state", cell.state},
+                     {"metric", info(kHeadlineMetric).name},
+                     {"covered", stats(cell.covered)},
+                     {"not_covered", stats(cell.not_covered)}});
+  summary["coverage_split"] = split;
   return summary;
 }
 

@@ -206,6 +206,28 @@ TEST_F(StudyCli, CoveredFractionEqualsTheShareRecomputedFromTheStoredUncertainty
   EXPECT_EQ(summary["coverage"][0]["trials"], 24);
   EXPECT_NE(run.out.find("coverage: " + std::to_string(count) + " of 24 trials"), std::string::npos)
       << run.out;
+  // The headline statistics split by coverage: each side's mean is the mean of the stored
+  // steady RMSE over exactly the trials recomputed as covered (or not).
+  std::istringstream rows(slurp(path("c.csv")));
+  std::getline(rows, line);
+  std::map<int, std::vector<double>> inside, outside;
+  while (std::getline(rows, line)) {
+    const auto c = cells(line);
+    (covered[std::stol(c[0])] ? inside : outside)[std::stoi(c[11])].push_back(std::stod(c[12]));
+  }
+  ASSERT_EQ(summary["coverage_split"].size(), 4u);  // direct × 4 states
+  for (const auto& cell : summary["coverage_split"]) {
+    const int state = cell["state"];
+    double mean_in = 0, mean_out = 0;
+    for (double v : inside[state]) mean_in += v / inside[state].size();
+    for (double v : outside[state]) mean_out += v / outside[state].size();
+    EXPECT_EQ(cell["covered"]["n"], inside[state].size());
+    EXPECT_NEAR(cell["covered"]["mean"].get<double>(), mean_in, 1e-12 * mean_in);
+    EXPECT_EQ(cell["not_covered"]["n"], outside[state].size());
+    EXPECT_NEAR(cell["not_covered"]["mean"].get<double>(), mean_out, 1e-12 * mean_out);
+  }
+  EXPECT_NE(slurp(path("c/report.md")).find("inside and outside the certified set"),
+            std::string::npos);
 }
 
 // With C = I the measurement itself is the estimate to beat; the findings must say so where
