@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -372,6 +373,7 @@ void findings_section(Document& doc, const ReportInput& input,
     doc.heading(3, "Findings: " + c.where.plant + " plant, scenario " + c.where.scenario + ", " +
                        c.where.measurement + " measurement");
     std::string text = c.best + ".";
+    text[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(text[0])));
     for (const PairVerdict& v : c.verdicts) text += " " + v.sentence;
     doc.paragraph(text);
     Table ranking{
