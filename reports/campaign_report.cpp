@@ -264,8 +264,15 @@ void calibration_section(Document& doc, const ReportInput& input) {
     for (const vocabulary::EstimatorInfo& e : vocabulary::kEstimators) {
       const OrderedJson& choice = member(record, e.name);
       if (!choice.is_object()) continue;
+      const std::string caveat =
+          member(choice, "at_grid_edge") == true
+              ? " — at the end of the q grid: widen [calibration] q_min/q_max"
+          : member(choice, "current_form_fallback") == true
+              ? " — no candidate has a current-form bound < 1; chosen among the LMI-certified"
+              : "";
       Table t{text_or(member(record, "plant"), "") + " " + text_or(member(record, "scenario"), "") +
-                  ", " + e.label + ": chosen " + candidate_settings(member(choice, "chosen")),
+                  " " + text_or(member(record, "measurement"), "") + ", " + e.label + ": chosen " +
+                  candidate_settings(member(choice, "chosen")) + caveat,
               {"Candidate", "Criterion", "Outcome"},
               {}};
       for (const auto& c : member(choice, "candidates"))

@@ -220,6 +220,9 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
     record[name] = {{"candidates", tried}, {"chosen", best->settings}};
     if (estimator == EstimatorId::Hinf)
       record[name]["current_form_fallback"] = current_form_fallback;
+    else  // a q_d at the grid's end may be a grid too narrow, not an optimum
+      record[name]["at_grid_edge"] =
+          best->q_d == settings.q_grid().front() || best->q_d == settings.q_grid().back();
     record[name]["chosen"]["criterion"] = best_criterion;
     if (estimator == EstimatorId::Hinf) {
       setup.L1 = best->design->L1;
