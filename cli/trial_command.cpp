@@ -1,4 +1,5 @@
 // hinfmc trial: one seeded trial of a scenario on a plant, with its series, figure and table.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -49,18 +50,30 @@ Json metrics_json(const EstimatorOutcome& outcome) {
 /// The paper's table layout: per state, every metric of every estimator the trial ran.
 std::string paper_table(const TrialResult& r) {
   std::ostringstream out;
-  out << std::fixed << "State |";
+  // Each metric's columns are as wide as its longest title, and always separated by a space.
+  std::vector<int> width;
   for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+    std::size_t widest = 15;
     for (const EstimatorOutcome& o : r.outcomes)
-      out << std::setw(16) << (std::string(m.label) + " " + vocabulary::info(o.estimator).label);
+      widest = std::max(widest, std::string(m.label).size() + 1 +
+                                    std::string(vocabulary::info(o.estimator).label).size());
+    width.push_back(static_cast<int>(widest));
+  }
+  out << std::fixed << "State |";
+  for (std::size_t k = 0; k < vocabulary::kMetricCount; ++k) {
+    const vocabulary::MetricInfo& m = vocabulary::kMetrics[k];
+    for (const EstimatorOutcome& o : r.outcomes)
+      out << ' ' << std::setw(width[k])
+          << (std::string(m.label) + " " + vocabulary::info(o.estimator).label);
     out << " |";
   }
   out << "\n";
   for (std::size_t j = 0; j < 4; ++j) {
     out << "x" << j + 1 << "    |";
-    for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+    for (std::size_t k = 0; k < vocabulary::kMetricCount; ++k) {
+      const vocabulary::MetricInfo& m = vocabulary::kMetrics[k];
       for (const EstimatorOutcome& o : r.outcomes)
-        out << std::setprecision(m.digits) << std::setw(16) << o.metrics[m.id][j];
+        out << ' ' << std::setprecision(m.digits) << std::setw(width[k]) << o.metrics[m.id][j];
       out << " |";
     }
     out << "\n";
