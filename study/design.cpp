@@ -378,7 +378,9 @@ double bisect_largest(const std::function<bool(double)>& feasible, double tolera
 
 DesignedObserver design_for_payload(const Config& config, Measurement measurement,
                                     double phi_gain, PayloadCertificate& certificate) {
-  const auto [lo, hi] = payload_range(config.uncertainty);
+  // Plain names, not a structured binding: the lambdas below capture them (C++17).
+  const std::pair<double, double> range = payload_range(config.uncertainty);
+  const double lo = range.first, hi = range.second;
   certificate.payload_lo = lo;
   certificate.payload_hi = hi;
   certificate.wanted_L_phi = payload_L_phi(config, lo, hi);
