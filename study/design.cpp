@@ -4,11 +4,11 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
-#include <functional>
-#include <tuple>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <optional>
+#include <tuple>
 
 #include "sim/arm.hpp"
 #include "sim/arm_closed_form.hpp"
@@ -376,8 +376,8 @@ double bisect_largest(const std::function<bool(double)>& feasible, double tolera
   return good;
 }
 
-DesignedObserver design_for_payload(const Config& config, Measurement measurement,
-                                    double phi_gain, PayloadCertificate& certificate) {
+DesignedObserver design_for_payload(const Config& config, Measurement measurement, double phi_gain,
+                                    PayloadCertificate& certificate) {
   // Plain names, not a structured binding: the lambdas below capture them (C++17).
   const std::pair<double, double> range = payload_range(config.uncertainty);
   const double lo = range.first, hi = range.second;
@@ -411,8 +411,8 @@ DesignedObserver design_for_payload(const Config& config, Measurement measuremen
   };
   if (!feasible(0.0))
     throw SynthesisFailure("L_phi = \"payload\": not even the nominal payload (" +
-                           setting_text(centre) + " kg, L_phi = " +
-                           setting_text(payload_L_phi(config, centre, centre)) +
+                           setting_text(centre) +
+                           " kg, L_phi = " + setting_text(payload_L_phi(config, centre, centre)) +
                            ") can be certified");
   // The last call that succeeded was at the returned s (bisection moves its lower end only
   // on success), so `best` and certified_L_phi belong to it.

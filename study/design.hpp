@@ -6,8 +6,8 @@
 //
 // Thread safety: design_observer() may be called from any thread (Ipopt is serialized
 // inside the synthesis layer); it builds its own Arm.
-#include <nlohmann/json.hpp>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
