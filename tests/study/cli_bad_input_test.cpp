@@ -132,6 +132,14 @@ TEST_F(BadInputSuite, BadArgumentsAndPaths) {
       {"merge --out " + path("m") + " " + path("nothing"), "results.sqlite"},
       {"reproduce --out " + path("r") + " --trials 1", "--trials"},
       {"reproduce --out " + path("r") + " --seed x", "--seed"},
+      // Numbers are digits: no blank, no '+', no wrap of a negative seed to 2^64 − 5.
+      {"reproduce --out " + path("r") + " --seed ' -5'", "--seed"},
+      {"trial --scenario paper-1 --plant nlpv --seed ' 5' --out " + path("t"), "--seed"},
+      {"run " + good + " --out " + path("x") + " --trials ' 5'", "--trials"},
+      {"run " + good + " --out " + path("x") + " --trials +5", "--trials"},
+      {"run " + good + " --out " + path("x") + " --threads ' 2'", "--threads"},
+      {"synth --lf ' 0.5' --json " + path("out.json"), "--lf"},
+      {"synth --lf +0.5 --json " + path("out.json"), "--lf"},
   };
   for (const auto& [arguments, named] : cases) expect_refused(arguments, named);
 }
