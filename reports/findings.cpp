@@ -60,7 +60,12 @@ Verdict judge(const vocabulary::CampaignSummary& summary, const vocabulary::Case
   if (holm_p >= kAlpha || mean_diff == 0) return Verdict::NoDifference;
   const bool first_lower = mean_diff < 0;
   const bool lower_better = metric.better == statistics::Better::Lower;
-  return first_lower == lower_better ? Verdict::FirstBetter : Verdict::SecondBetter;
+  // The signed-rank test is about the differences' centre, not their mean: with skewed
+  // differences (narrow losses, a few large wins) the mean and most trials can disagree.
+  // A direction is stated only when the mean and the win rate agree on it.
+  const bool first_by_mean = first_lower == lower_better;
+  if (first_by_mean != (win_rate > 0.5)) return Verdict::NoDifference;
+  return first_by_mean ? Verdict::FirstBetter : Verdict::SecondBetter;
 }
 
 }  // namespace
@@ -84,7 +89,8 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
     CaseFindings f;
     f.where = c;
     for (const vocabulary::CoverageCount& count : summary.coverage)
-      if (count.where == c) f.trials = count.trials, f.covered = count.covered;
+      if (count.where == c)
+        f.trials = count.trials, f.covered = count.covered, f.L_phi = count.L_phi;
 
     // Ranking per state by the mean; a diverged estimator ranks last (its mean leaves out the
     // trials it diverged in, so it cannot be compared on equal terms).
@@ -202,7 +208,7 @@ std::string findings_text(const Findings& findings) {
     }
     for (const PairVerdict& v : c.verdicts) out += "  " + v.sentence + "\n";
     if (findings.baseline_runs) out += "  baseline: " + c.baseline + ".\n";
-    out += "  coverage: " + coverage_sentence(c, findings.L_phi) + "\n";
+    out += "  coverage: " + coverage_sentence(c, c.L_phi) + "\n";
   }
   return out;
 }

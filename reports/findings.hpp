@@ -6,7 +6,8 @@
 //   ranking   per state, the estimators by mean (with the 95 % CI), best first;
 //   verdicts  per compared pair and state: "a better", "b better" or "no significant
 //             difference", by the sign of the mean paired difference when the Holm-adjusted
-//             Wilcoxon p is below kAlpha (the family: every pair × state of the case); an
+//             Wilcoxon p is below kAlpha (the family: every pair × state of the case) and the
+//             win rate agrees with that sign (else no direction is stated); an
 //             estimator that diverged in any trial of the case loses on every state;
 //   baseline  which estimators lose to `direct` (x̂ = y, finite-difference rates) by the
 //             same rule, and on which states;
@@ -52,6 +53,7 @@ struct CaseFindings {
   /// Per estimator other than the baseline: the states on which it loses to it (1-based).
   std::vector<std::pair<vocabulary::EstimatorId, std::vector<int>>> loses_to_baseline;
   std::int64_t trials = 0, covered = 0;
+  double L_phi = 0;      ///< what this case's trials were judged against
   std::string best;      ///< "best by steady RMSE: x1 EKF, x2 UKF, x3 EKF, x4 UKF"
   std::string baseline;  ///< "H∞ loses to direct on x1, x3; EKF and UKF do not"
 };

@@ -164,8 +164,8 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
           PayloadCertificate certificate;
           designs.emplace(key,
                           design_for_payload(config, measurement, scenario.phi_gain, certificate));
-          // The campaign runs with what was certified (the smallest certified L_φ over the
-          // designs, so that coverage never claims more than every design holds).
+          // Each case's trials are judged against its own design's L_φ; the record keeps
+          // the smallest certified one (what every design holds).
           if (!payload_certificate ||
               certificate.certified_L_phi < payload_certificate->certified_L_phi)
             payload_certificate = certificate;

@@ -83,7 +83,15 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
     for (const auto& d : vocabulary::OrderedJson::parse(c.design_json))
       if (d.contains("coverage")) covered_L_phi = d["coverage"].value("L_phi", nan);
   for (vocabulary::CoverageCount& count : summary.coverage) {
+    // Each trial is judged against its own design's L_φ (TrialSetup::certified_L_phi): the
+    // design of the case's measurement (of the case itself when calibrated); without an H∞
+    // design, the campaign's declared L_φ.
     count.L_phi = covered_L_phi;
+    for (const vocabulary::DesignInfo& d : summary.design)
+      if (d.measurement == count.where.measurement &&
+          (d.scenario.empty() ||
+           (d.plant == count.where.plant && d.scenario == count.where.scenario)))
+        count.L_phi = d.L_phi;
     if (count.covered == 0 || count.covered == count.trials) continue;  // nothing to split
     for (vocabulary::EstimatorId estimator : info.estimators)
       for (int state = 1; state <= sim::kStates; ++state) {

@@ -335,8 +335,8 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.divergence_threshold = config.divergence_threshold;
   setup.metrics = config.metrics;
   if (std::abs(config.synthesis.dt - scenario.dt) > 1e-12)
-    throw InputError("scenario " + scenario.name + ": dt = " + std::to_string(scenario.dt) +
-                     " differs from [synthesis] dt = " + std::to_string(config.synthesis.dt) +
+    throw InputError("scenario " + scenario.name + ": dt = " + setting_text(scenario.dt) +
+                     " differs from [synthesis] dt = " + setting_text(config.synthesis.dt) +
                      "; the observer gains are certified for one step");
   return setup;
 }

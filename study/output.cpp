@@ -68,6 +68,9 @@ void write_file_atomically(const std::string& path, const std::string& content,
 }
 
 std::string read_text_file(const std::string& path, const std::string& what) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error))
+    throw InputError(path + ": is a directory, expected the " + what);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the " + what);
   std::ostringstream content;

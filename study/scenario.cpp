@@ -44,6 +44,9 @@ void Scenario::validate() const {
   };
   if (!(dt > 0 && dt <= 1)) fail("dt", dt, "0 < dt <= 1 s");
   if (!(duration >= dt && duration <= 1e5)) fail("duration", duration, "dt <= T <= 1e5 s");
+  // N = round(T/Δt) is an int and every sample is simulated: bound it before it wraps.
+  if (!(duration / dt <= kMaxSteps))
+    fail("dt", dt, "a step giving at most 1e8 samples over T = " + setting_text(duration) + " s");
   if (!(process_noise >= 0 && std::isfinite(process_noise)))
     fail("process_noise", process_noise, "a finite std >= 0");
   if (!(measurement_noise >= 0 && std::isfinite(measurement_noise)))

@@ -29,6 +29,10 @@ enum class ScheduleKind {
              ///< polytope operating points, clamped to [0, 1] (state scheduling)
 };
 
+/// The largest sample count N = T/Δt a scenario may have (a wrap and typo guard: 10⁸ samples
+/// of one trial is ~1 h of computing).
+constexpr double kMaxSteps = 1e8;
+
 struct Scenario {
   std::string name = "paper-1";
   double duration = 10.0;  ///< T, s

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -20,8 +21,12 @@ std::string describe(const toml::node& node) {
     return out.str();
   }
   if (const auto* f = node.as_floating_point()) {
-    out << f->get();
-    return out.str();
+    // As written in TOML: a float keeps its point (3.0, not 3) and its digits (1e-300).
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%.15g", f->get());
+    std::string text = buffer;
+    if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
+    return text;
   }
   if (const auto* i = node.as_integer()) return std::to_string(i->get());
   if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";

@@ -70,6 +70,15 @@ TEST_F(BadInputSuite, HostileConfigurationFiles) {
       {deep, "deep.toml"},
       {deep_tables, "deep.toml"},
       {"[campaign]\nseed = 1\nfoo = 2\n", "foo: unknown key"},
+      // The value as written: a float keeps its point and digits.
+      {"[campaign]\nseed = 3.0\n", "seed = 3.0: expected an integer"},
+      // Sample counts that would wrap or vanish (N = T/dt beyond 1e8).
+      {"[scenario.x]\ndt = 1e-300\n", "dt = 1e-300: expected a step giving at most 1e8"},
+      {"[scenario.x]\nduration = 4295\ndt = 1e-6\n", "dt = 1e-06: expected a step giving"},
+      {"[metrics]\nburn_in = 1\n", "renamed: the steady-state window starts at steady_from"},
+      {"[campaign]\nmeasurements = [\"full\", \"rates\"]\n", "measurements"},
+      {"[scenario.x]\ninput = \"force\"\n", "input"},
+      {"[synthesis]\nL_phi = \"range\"\n", "L_phi"},
       {"[campaign]\nname = \"\xff\xfe\xfd\"\n", "deep.toml"},
       {"\xef\xbb\xbf[campaign]\ntrials = \x80\n", "deep.toml"},
       {"", "empty"},
@@ -132,6 +141,8 @@ TEST_F(BadInputSuite, BadArgumentsAndPaths) {
       {"merge --out " + path("m") + " " + path("nothing"), "results.sqlite"},
       {"reproduce --out " + path("r") + " --trials 1", "--trials"},
       {"reproduce --out " + path("r") + " --seed x", "--seed"},
+      {"run " + path("") + " --out " + path("x"),
+       "is a directory, expected the configuration file"},
       // Numbers are digits: no blank, no '+', no wrap of a negative seed to 2^64 − 5.
       {"reproduce --out " + path("r") + " --seed ' -5'", "--seed"},
       {"trial --scenario paper-1 --plant nlpv --seed ' 5' --out " + path("t"), "--seed"},
