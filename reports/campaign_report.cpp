@@ -311,7 +311,7 @@ void findings_section(Document& doc, const ReportInput& input,
   std::vector<std::string> baseline_lines, coverage_lines;
   for (const CaseFindings& c : findings.cases) {
     if (findings.baseline_runs) baseline_lines.push_back(c.where.label() + ": " + c.baseline + ".");
-    coverage_lines.push_back(c.where.label() + ": " + coverage_sentence(c, c.L_phi));
+    coverage_lines.push_back(c.where.label() + ": " + coverage_sentence(c));
   }
   if (findings.baseline_runs) {
     doc.heading(3, "Against the trivial baseline");

@@ -83,8 +83,6 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
   Findings findings;
   findings.baseline_runs =
       std::find(estimators.begin(), estimators.end(), baseline) != estimators.end();
-  findings.L_phi = summary.coverage.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                            : summary.coverage.front().L_phi;
   for (const vocabulary::Case& c : summary.cases()) {
     CaseFindings f;
     f.where = c;
@@ -180,7 +178,7 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
   return findings;
 }
 
-std::string coverage_sentence(const CaseFindings& c, double L_phi) {
+std::string coverage_sentence(const CaseFindings& c) {
   if (c.where.plant == "multibody")
     return "0 of " + std::to_string(c.trials) +
            " trials inside the certified set: the multibody arm is not the model the LMI "
@@ -190,7 +188,7 @@ std::string coverage_sentence(const CaseFindings& c, double L_phi) {
   return std::to_string(c.covered) + " of " + std::to_string(c.trials) + " trials (" +
          short_number(share) +
          " %) inside the certified set (max_i ‖A_i(trial) − A_i‖₂ + ‖ΔA‖₂ ≤ L_φ = " +
-         short_number(L_phi) + ").";
+         short_number(c.L_phi) + ").";
 }
 
 std::string findings_text(const Findings& findings) {
@@ -208,7 +206,7 @@ std::string findings_text(const Findings& findings) {
     }
     for (const PairVerdict& v : c.verdicts) out += "  " + v.sentence + "\n";
     if (findings.baseline_runs) out += "  baseline: " + c.baseline + ".\n";
-    out += "  coverage: " + coverage_sentence(c, c.L_phi) + "\n";
+    out += "  coverage: " + coverage_sentence(c) + "\n";
   }
   return out;
 }

@@ -61,7 +61,6 @@ struct CaseFindings {
 struct Findings {
   std::vector<CaseFindings> cases;
   bool baseline_runs = false;
-  double L_phi = 0;  ///< what coverage was judged against (NaN when unknown)
 };
 
 Findings find_findings(const vocabulary::CampaignSummary& summary);
@@ -73,6 +72,6 @@ std::string state_list(const std::vector<int>& states);
 std::string findings_text(const Findings& findings);
 
 /// The coverage of one case in words ("37 of 100 trials (37 %) inside …", or why none is).
-std::string coverage_sentence(const CaseFindings& c, double L_phi);
+std::string coverage_sentence(const CaseFindings& c);
 
 }  // namespace hinfmc::reports

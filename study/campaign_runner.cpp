@@ -151,8 +151,17 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     effective.synthesis.L_phi = payload_L_phi(config, lo, hi);
   }
   std::map<std::pair<double, Measurement>, DesignedObserver> designs;
-  auto finite_or_null = [](double value) {
-    return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+  // A stored design: the synthesis result with its Φ gain, C and current-form bound.
+  auto design_entry = [](const DesignedObserver& observer, double phi_gain,
+                         Measurement measurement) {
+    nlohmann::json entry = synthesis::to_json(observer.result);
+    entry["phi_gain"] = phi_gain;
+    entry["measurement"] = to_string(measurement);
+    entry["current_form_bound"] = std::isfinite(observer.current_form_bound)
+                                      ? nlohmann::json(observer.current_form_bound)
+                                      : nlohmann::json(nullptr);
+    entry["current_form_norm"] = observer.current_form_norm;
+    return entry;
   };
   const DesignedObserver no_gains = vertices_only(config);
   if (runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed)
@@ -178,12 +187,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   std::vector<CaseLabel> cases;
   nlohmann::json design = nlohmann::json::array();
   for (const auto& [key, observer] : designs) {
-    nlohmann::json entry = synthesis::to_json(observer.result);
-    entry["phi_gain"] = key.first;
-    entry["measurement"] = to_string(key.second);
-    entry["current_form_bound"] = finite_or_null(observer.current_form_bound);
-    entry["current_form_norm"] = observer.current_form_norm;
-    design.push_back(entry);
+    design.push_back(design_entry(observer, key.first, key.second));
   }
   // What a trial's coverage is judged against (study/trial.hpp: TrialResult::covered).
   nlohmann::json coverage = {
@@ -216,11 +220,8 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
         if (!Calibrator::needed(config)) continue;
         CalibrationOutcome calibrated = calibrator.calibrate(setups.back(), scenario.phi_gain);
         if (calibrated.hinf_design) {
-          nlohmann::json entry = synthesis::to_json(calibrated.hinf_design->result);
-          entry["phi_gain"] = scenario.phi_gain;
-          entry["measurement"] = to_string(measurement);
-          entry["current_form_bound"] = finite_or_null(calibrated.hinf_design->current_form_bound);
-          entry["current_form_norm"] = calibrated.hinf_design->current_form_norm;
+          nlohmann::json entry =
+              design_entry(*calibrated.hinf_design, scenario.phi_gain, measurement);
           entry["plant"] = to_string(plant);
           entry["scenario"] = scenario.name;
           entry["tuning"] = calibrated.record["hinf"]["chosen"];

@@ -29,16 +29,23 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   info.config = vocabulary::OrderedJson::parse(c.config_json);
   info.estimators = results.estimators();
 
+  // One pass over the stored design list: the designs, and what coverage is judged against.
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (!c.design_json.empty())
-    for (const auto& d : vocabulary::OrderedJson::parse(c.design_json))
-      if (!d.contains("calibration") && !d.contains("coverage"))
+  double covered_L_phi = nan;
+  if (!c.design_json.empty()) {
+    for (const auto& d : vocabulary::OrderedJson::parse(c.design_json)) {
+      if (d.contains("coverage")) {
+        covered_L_phi = d["coverage"].value("L_phi", nan);
+      } else if (!d.contains("calibration")) {
         summary.design.push_back(
             {d.value("phi_gain", 0.0), d.value("formulation", ""),
              d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
              d.value("certified", false), d.value("plant", ""), d.value("scenario", ""),
              d.value("measurement", "full"),
              d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan});
+      }
+    }
+  }
 
   const auto comparisons = vocabulary::comparisons_of(info.estimators);
   const std::vector<vocabulary::Case> cases = results.cases();
@@ -78,10 +85,6 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   summary.failure_reasons = results.failure_reasons();
   summary.diverged = results.divergence_counts(cases, info.estimators);
   summary.coverage = results.coverage(cases);
-  double covered_L_phi = nan;
-  if (!c.design_json.empty())
-    for (const auto& d : vocabulary::OrderedJson::parse(c.design_json))
-      if (d.contains("coverage")) covered_L_phi = d["coverage"].value("L_phi", nan);
   for (vocabulary::CoverageCount& count : summary.coverage) {
     // Each trial is judged against its own design's L_φ (TrialSetup::certified_L_phi): the
     // design of the case's measurement (of the case itself when calibrated); without an H∞
