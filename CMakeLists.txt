@@ -43,6 +43,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+# The worst-case search (study/worst_case.hpp): Debian libnlopt-cxx-dev.
+find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx
+             NO_DEFAULT_PATH)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 find_program(GNUPLOT_EXECUTABLE gnuplot REQUIRED)
 if(HINFMC_WITH_MPI)

@@ -13,6 +13,7 @@ add_library(hinfmc_cli STATIC
   summary_tables.cpp
   synth_command.cpp
   trial_command.cpp
+  worst_case_command.cpp
 )
 target_include_directories(hinfmc_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hinfmc_cli PUBLIC hinfmc_study hinfmc_reports CLI11::CLI11)

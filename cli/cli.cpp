@@ -55,6 +55,7 @@ int run_cli(int argc, char** argv) {
   add_report(app);
   add_reproduce(app);
   add_regress(app);
+  add_worst_case(app);
 
   // CLI11 would report a mistyped subcommand as "a subcommand is required"; name it.
   if (argc > 1 && argv[1][0] != '-' && !is_subcommand(app, argv[1])) {

@@ -16,6 +16,7 @@ void add_merge(CLI::App& app);
 void add_regress(CLI::App& app);
 void add_report(CLI::App& app);
 void add_reproduce(CLI::App& app);
+void add_worst_case(CLI::App& app);
 
 /// Writes DIR/report.md, report.html, tables.tex, tables.csv and fig/ from
 /// DIR/results.sqlite (study/ reads it, reports/ writes it up). InputError for a missing or

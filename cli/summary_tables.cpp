@@ -1,5 +1,6 @@
 #include "cli/summary_tables.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -24,9 +25,65 @@ std::string cell(const vocabulary::GroupCell* g, int precision, std::size_t widt
   return std::string(text.size() < width ? width - text.size() : 0, ' ') + text;
 }
 
+/// A sweep campaign's terminal summary: per case, the estimator with the lowest mean headline
+/// metric at each point and state (with its mean), then the crossovers.
+std::string format_sweep_tables(const vocabulary::CampaignSummary& summary) {
+  const vocabulary::SweepInfo& sweep = summary.sweep;
+  const vocabulary::MetricInfo& headline = info(vocabulary::kHeadlineMetric);
+  std::ostringstream out;
+  std::string axes;
+  for (const vocabulary::SweepAxis& axis : sweep.axes)
+    axes += (axes.empty() ? "" : " × ") + axis.key;
+  out << "sweep over " << axes << ": " << sweep.points.size() << " points, lowest mean "
+      << headline.label << " per point and state\n";
+  std::vector<vocabulary::Case> curves;
+  for (const vocabulary::Case& c : summary.cases())
+    if (std::find(curves.begin(), curves.end(), c.at_point(vocabulary::Case::kNoSweep)) ==
+        curves.end())
+      curves.push_back(c.at_point(vocabulary::Case::kNoSweep));
+  for (const vocabulary::Case& curve : curves) {
+    out << "\n" << curve.label() << "\n";
+    for (const vocabulary::SweepPoint& p : sweep.points) {
+      std::ostringstream values;
+      for (double v : p.values)
+        values << (values.tellp() > 0 ? ", " : "") << std::setprecision(4) << v;
+      out << "  " << std::setw(16) << std::left << values.str() << std::right;
+      for (int state = 1; state <= 4; ++state) {
+        const vocabulary::GroupCell* best = nullptr;
+        for (vocabulary::EstimatorId e : summary.campaign.estimators) {
+          const vocabulary::GroupCell* g =
+              summary.group(curve.at_point(p.index), e, state, headline.id);
+          if (g && std::isfinite(g->stats.mean) && (!best || g->stats.mean < best->stats.mean))
+            best = g;
+        }
+        std::ostringstream text;
+        if (best)
+          text << info(best->estimator).name << ' ' << std::scientific << std::setprecision(2)
+               << best->stats.mean;
+        else
+          text << (p.infeasible.empty() ? "n/a" : "infeasible");
+        out << "  x" << state << " " << std::setw(16) << std::left << text.str() << std::right;
+      }
+      out << "\n";
+    }
+  }
+  if (sweep.axes.size() == 1) {
+    out << "\ncrossovers (" << sweep.crossovers.size() << "):\n";
+    for (const vocabulary::Crossover& c : sweep.crossovers)
+      out << "  " << c.where.label() << " x" << c.state << " " << info(c.estimator).name << " vs "
+          << info(c.reference).name << ": at " << std::setprecision(4) << c.at << " (interval "
+          << (c.lo_open ? "<= " : "") << c.lo << " .. " << (c.hi_open ? ">= " : "") << c.hi
+          << "); better below " << info(c.better_below).name << ", above "
+          << info(c.better_above).name << "\n";
+  }
+  out << "\nfailed trials: " << summary.failed_trials << "\n";
+  return out.str();
+}
+
 }  // namespace
 
 std::string format_tables(const vocabulary::CampaignSummary& summary) {
+  if (summary.sweep.active()) return format_sweep_tables(summary);
   constexpr std::size_t kWidth = 17;
   const auto& estimators = summary.campaign.estimators;
   const auto comparisons = summary.comparisons();

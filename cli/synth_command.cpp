@@ -1,5 +1,6 @@
 // hinfmc synth: certified H∞ observer gains for the configured arm polytope.
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -32,7 +33,59 @@ struct SynthOptions {
   std::string kappa;
   std::string alpha;
   bool normalize = false;
+  bool max_lphi = false;
 };
+
+/// synth --max-lphi: the certified region, as JSON and a table.
+void run_certified_region(const Config& config, const SynthOptions& options) {
+  const SynthesisSettings& s = config.synthesis;
+  const double phi_gain = Scenario{}.phi_gain;
+  const CertifiedRegion region = certified_region(config, s.measurement, phi_gain);
+  Json steps = Json::array();
+  for (const CertifiedRegionStep& step : region.steps)
+    steps.push_back({{"L_phi", step.L_phi},
+                     {"certified", step.certified},
+                     {"gamma", json_number(step.gamma)},
+                     {"status", step.status}});
+  Json out;
+  out["config"] = config.source;
+  out["formulation"] = kFormulationNames.name(s.formulation);
+  out["measure"] = to_string(s.measurement);
+  out["depends_on_L_phi"] = region.depends_on_L_phi;
+  out["max_L_phi"] = region.found ? Json(region.max_L_phi) : Json(nullptr);
+  out["gamma_at_max"] = region.found ? Json(region.gamma) : Json(nullptr);
+  out["at_search_limit"] = region.at_search_limit;
+  out["steps"] = steps;
+  out["payload_range"] = {region.payload_lo, region.payload_hi};
+  out["covered_payload"] =
+      region.found ? Json({json_number(region.covered_lo), json_number(region.covered_hi)})
+                   : Json(nullptr);
+  out["covers_payload_range"] = region.covers_range;
+  out["note"] = region.note;
+  write_file_atomically(options.json_path, out.dump(2) + "\n", "--json");
+  std::cout << "certified region, " << kFormulationNames.name(s.formulation)
+            << " formulation, C = " << to_string(s.measurement) << ": " << region.note << "\n";
+  if (!region.depends_on_L_phi) {
+    std::cout << "wrote " << options.json_path << "\n";
+    return;
+  }
+  std::cout << "      L_phi  certified        gamma  status\n";
+  for (const CertifiedRegionStep& step : region.steps) {
+    char line[160];
+    std::snprintf(line, sizeof line, "%11.5g  %9s  %11.5g  %s\n", step.L_phi,
+                  step.certified ? "yes" : "no", step.gamma, step.status.c_str());
+    std::cout << line;
+  }
+  if (!region.found)
+    throw SynthesisFailure("no certified design for any L_phi >= 1e-6; details in " +
+                           options.json_path);
+  std::cout << "largest certified L_phi = " << region.max_L_phi
+            << (region.at_search_limit ? " (the search's limit)" : "")
+            << ", gamma = " << region.gamma << "; payload interval covered [" << region.covered_lo
+            << ", " << region.covered_hi << "] kg of [" << region.payload_lo << ", "
+            << region.payload_hi << "]" << (region.covers_range ? " (the whole range)" : "")
+            << "; wrote " << options.json_path << "\n";
+}
 
 void run_synth(const SynthOptions& options) {
   Config config = options.config_path.empty() ? default_config() : load_config(options.config_path);
@@ -71,6 +124,12 @@ void run_synth(const SynthOptions& options) {
   if (options.normalize) s.P_at_least_identity = true;
   require_writable_file(options.json_path, "--json");
   if (!options.sdpa_path.empty()) require_writable_file(options.sdpa_path, "--export-sdpa");
+  if (options.max_lphi) {
+    if (!options.sdpa_path.empty())
+      throw InputError("--export-sdpa: not with --max-lphi (many problems are solved)");
+    run_certified_region(config, options);
+    return;
+  }
 
   const double phi_gain = Scenario{}.phi_gain;
   const synthesis::SynthesisProblem problem = make_problem(config, s.measurement, phi_gain);
@@ -117,6 +176,9 @@ void add_synth(CLI::App& app) {
   sub->add_flag("--normalize", options->normalize, "Normalization P >= I (paper formulation)");
   sub->add_option("--alpha", options->alpha, "Guaranteed decay rate alpha >= 0 (1/s)");
   sub->add_option("--json", options->json_path, "Output JSON file")->required();
+  sub->add_flag("--max-lphi", options->max_lphi,
+                "Find the largest L_phi with a certified design (bisection, gamma along the way) "
+                "and the payload interval it covers");
   sub->add_option("--export-sdpa", options->sdpa_path, "Also write the LMI problem as SDPA .dat-s");
   sub->callback([options] { run_synth(*options); });
 }

@@ -7,6 +7,7 @@ add_library(hinfmc_reports STATIC
   gnuplot.cpp
   report_figures.cpp
   report_tables.cpp
+  sweep_figures.cpp
   trial_figure.cpp
 )
 hinfmc_library(hinfmc_reports reports)

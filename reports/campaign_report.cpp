@@ -141,7 +141,8 @@ void design_section(Document& doc, const ReportInput& input) {
                                                         : OrderedJson::array();
   OrderedJson designs = OrderedJson::array();
   for (const auto& d : stored)
-    if (!d.contains("calibration") && !d.contains("coverage")) designs.push_back(d);
+    if (!d.contains("calibration") && !d.contains("coverage") && !d.contains("infeasible"))
+      designs.push_back(d);
   if (designs.empty()) {
     doc.paragraph(
         "No synthesis result is stored with this campaign; the summary lists the designs "
@@ -167,9 +168,12 @@ void design_section(Document& doc, const ReportInput& input) {
     const OrderedJson& certificate = member(d, "certificate");
     const OrderedJson& solver = member(d, "solver");
     const bool calibrated = d.contains("scenario");
+    const std::string point =
+        d.contains("sweep_point") ? "point " + text_or(member(d, "sweep_point"), "") + ": " : "";
     overview.rows.push_back(
-        {calibrated ? text_or(member(d, "plant"), "") + " " + text_or(member(d, "scenario"), "")
-                    : "every case",
+        {point + (calibrated
+                      ? text_or(member(d, "plant"), "") + " " + text_or(member(d, "scenario"), "")
+                      : "every case"),
          calibrated ? "calibrated: " + candidate_settings(member(d, "tuning")) : "fixed",
          design_number(member(d, "phi_gain")), text_or(member(d, "formulation"), "n/a"),
          design_number(member(d, "gamma"), 6), text_or(member(d, "certified"), "n/a"),
@@ -179,6 +183,12 @@ void design_section(Document& doc, const ReportInput& input) {
          text_or(member(solver, "iterations"), "n/a"), design_number(member(solver, "seconds"))});
   }
   doc.table(std::move(overview));
+  if (input.summary.sweep.active()) {
+    doc.paragraph(
+        "The gains and certificates of every point are stored with the campaign (results.sqlite, "
+        "campaign.design_json).");
+    return;
+  }
 
   for (const auto& d : designs) {
     const OrderedJson& certificate = member(d, "certificate");
@@ -589,6 +599,110 @@ void paired_section(Document& doc, const vocabulary::CampaignSummary& summary,
   }
 }
 
+/// A sweep campaign's first section: what was swept, the robustness curves (or maps), the
+/// crossovers and, per case, the winner at each point.
+void sweep_section(Document& doc, const ReportInput& input,
+                   const std::vector<FigureFile>& figures) {
+  const vocabulary::CampaignSummary& summary = input.summary;
+  const vocabulary::SweepInfo& sweep = summary.sweep;
+  const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
+  doc.heading(2, "Robustness curves", "sweep");
+  std::string axes;
+  for (std::size_t a = 0; a < sweep.axes.size(); ++a) {
+    std::string values;
+    std::vector<double> seen;
+    for (const vocabulary::SweepPoint& p : sweep.points)
+      if (std::find(seen.begin(), seen.end(), p.values[a]) == seen.end()) {
+        seen.push_back(p.values[a]);
+        values += (values.empty() ? "" : ", ") + detail::compact(p.values[a]);
+      }
+    axes += std::string(a ? " and " : "") + sweep.axes[a].key + " over " +
+            std::to_string(seen.size()) + " values (" + values +
+            (sweep.axes[a].scale == "log" ? "; log scale" : "") + ")";
+  }
+  const vocabulary::CampaignInfo& campaign = summary.campaign;
+  doc.paragraph("This campaign sweeps " + axes + ": " + std::to_string(sweep.points.size()) +
+                " points, each running trial indices " + std::to_string(campaign.first_trial) +
+                " to " + std::to_string(campaign.end_trial - 1) +
+                " with the same random streams (common random numbers: the payload, ΔA and noise "
+                "of a trial index are the same at every point, so differences between points "
+                "and between estimators are paired). Every curve is the " +
+                metric.label + " (mean ± 95 % CI over the point's trials).");
+  Table infeasible{"Sweep points without a certified H∞ design (their trials are stored as failed)",
+                   {"Point", "Values", "Reason"},
+                   {}};
+  for (const vocabulary::SweepPoint& p : sweep.points) {
+    if (p.infeasible.empty()) continue;
+    std::string values;
+    for (double v : p.values) values += (values.empty() ? "" : ", ") + detail::compact(v);
+    infeasible.rows.push_back({std::to_string(p.index), values, p.infeasible});
+  }
+  if (!infeasible.rows.empty()) doc.table(std::move(infeasible));
+  for (const FigureFile& f : figures)
+    if (f.case_index == detail::kSummaryFigure)
+      doc.figure({f.stem, f.alt, f.caption, f.width, f.height});
+  if (sweep.axes.size() == 1) {
+    doc.heading(3, "Crossovers");
+    Table table{
+        "Where the ranking of a compared pair flips along " + sweep.axes[0].key +
+            " (zero of the interpolated mean paired difference; the interval is where "
+            "its interpolated 95 % CI holds zero, '≤'/'≥' where it reaches the sweep's "
+            "end)",
+        {"Case", "State", "Pair", "Crossover at", "Interval", "Better below", "Better above"},
+        {}};
+    for (const vocabulary::Crossover& c : sweep.crossovers)
+      table.rows.push_back({c.where.label(), "x" + std::to_string(c.state),
+                            detail::comparison_label(c.estimator, c.reference),
+                            significant(c.at, 4),
+                            std::string(c.lo_open ? "≤ " : "") + significant(c.lo, 4) + " … " +
+                                (c.hi_open ? "≥ " : "") + significant(c.hi, 4),
+                            info(c.better_below).label, info(c.better_above).label});
+    if (table.rows.empty())
+      doc.paragraph(
+          "No crossover: along the sweep, the mean paired difference of every compared "
+          "pair keeps its sign on every state (the ranking of each pair never flips).");
+    else
+      doc.table(std::move(table));
+  }
+  doc.heading(3, "Winner per point");
+  for (const vocabulary::Case& curve : detail::sweep_curves(summary)) {
+    Table table{std::string("Lowest mean ") + metric.label + " per point and state, " +
+                    curve.label() + " (the runner-up's mean beside it)",
+                {"Point", "Values", "x1", "x2", "x3", "x4"},
+                {}};
+    for (const vocabulary::SweepPoint& p : sweep.points) {
+      std::string values;
+      for (double v : p.values) values += (values.empty() ? "" : ", ") + detail::compact(v);
+      std::vector<std::string> row{std::to_string(p.index), values};
+      for (int state = 1; state <= 4; ++state) {
+        std::vector<std::pair<double, vocabulary::EstimatorId>> ranked;
+        for (vocabulary::EstimatorId e : campaign.estimators) {
+          const double m =
+              detail::mean_of(summary.group(curve.at_point(p.index), e, state, metric.id));
+          if (std::isfinite(m)) ranked.push_back({m, e});
+        }
+        std::sort(ranked.begin(), ranked.end());
+        if (ranked.empty()) {
+          row.push_back(p.infeasible.empty() ? "n/a" : "infeasible");
+          continue;
+        }
+        std::string cell =
+            std::string(info(ranked[0].second).label) + " " + significant(ranked[0].first, 3);
+        if (ranked.size() > 1)
+          cell += " (" + std::string(info(ranked[1].second).label) + " " +
+                  significant(ranked[1].first, 3) + ")";
+        row.push_back(cell);
+      }
+      table.rows.push_back(std::move(row));
+    }
+    doc.table(std::move(table));
+  }
+  doc.paragraph(
+      "Every statistic of every point (all metrics, the paired tests with Holm-adjusted "
+      "p-values) is in summary.json and tables.csv; `hinfmc export` prints every trial row "
+      "with its sweep_point.");
+}
+
 void failure_section(Document& doc, const ReportInput& input) {
   const vocabulary::CampaignSummary& summary = input.summary;
   doc.heading(2, "Failures and divergence", "failures");
@@ -597,16 +711,25 @@ void failure_section(Document& doc, const ReportInput& input) {
                 {"Plant", "Scenario", "Measurement", "Reason", "Trials", "First trial"},
                 {}};
   for (const vocabulary::FailureReason& r : summary.failure_reasons)
-    reasons.rows.push_back({r.where.plant, r.where.scenario, r.where.measurement, r.reason,
-                            std::to_string(r.count), std::to_string(r.first_trial)});
+    reasons.rows.push_back(
+        {r.where.plant, r.where.scenario,
+         r.where.at_point(vocabulary::Case::kNoSweep) == r.where
+             ? r.where.measurement
+             : r.where.measurement + " (point " + std::to_string(r.where.sweep_point) + ")",
+         r.reason, std::to_string(r.count), std::to_string(r.first_trial)});
   if (!reasons.rows.empty()) doc.table(std::move(reasons));
 
   Table diverged{"Trials in which an estimator diverged",
                  {"Plant", "Scenario", "Measurement", "Estimator", "Diverged trials"},
                  {}};
-  for (const vocabulary::DivergenceCount& d : summary.diverged)
-    diverged.rows.push_back({d.where.plant, d.where.scenario, d.where.measurement,
+  for (const vocabulary::DivergenceCount& d : summary.diverged) {
+    if (d.trials == 0 && summary.sweep.active()) continue;  // a sweep lists those that did
+    diverged.rows.push_back({d.where.plant, d.where.scenario,
+                             summary.sweep.active() ? d.where.measurement + " (point " +
+                                                          std::to_string(d.where.sweep_point) + ")"
+                                                    : d.where.measurement,
                              info(d.estimator).label, std::to_string(d.trials)});
+  }
   if (!diverged.rows.empty()) doc.table(std::move(diverged));
 
   const vocabulary::MetricInfo& headline = info(vocabulary::kHeadlineMetric);
@@ -668,19 +791,32 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
     Document doc;
     const vocabulary::CampaignInfo& campaign = input.summary.campaign;
     doc.heading(1, input.title);
-    doc.paragraph("Campaign " + (campaign.name.empty() ? std::string("(unnamed)") : campaign.name) +
-                  ": " + std::to_string(campaign.trials_stored) + " trials stored on " +
-                  std::to_string(cases.size()) +
-                  " plant × scenario × measurement cases. Every number below is read from the "
-                  "campaign's stored results; the settings are in the appendix.");
-    findings_section(doc, input, figures);
-    baseline_section(doc, input.summary, cases);
-    design_section(doc, input);
-    calibration_section(doc, input);
-    error_section(doc, input.summary, cases);
-    paired_section(doc, input.summary, cases);
-    failure_section(doc, input);
-    figure_section(doc, input, cases, figures);
+    const std::string name = campaign.name.empty() ? std::string("(unnamed)") : campaign.name;
+    if (input.summary.sweep.active()) {
+      doc.paragraph("Sweep campaign " + name + ": " + std::to_string(campaign.trials_stored) +
+                    " trial indices stored, each run at " +
+                    std::to_string(input.summary.sweep.points.size()) + " sweep points on " +
+                    std::to_string(detail::sweep_curves(input.summary).size()) +
+                    " plant × scenario × measurement cases. Every number below is read from the "
+                    "campaign's stored results; the settings are in the appendix.");
+      sweep_section(doc, input, figures);
+      design_section(doc, input);
+      calibration_section(doc, input);
+      failure_section(doc, input);
+    } else {
+      doc.paragraph("Campaign " + name + ": " + std::to_string(campaign.trials_stored) +
+                    " trials stored on " + std::to_string(cases.size()) +
+                    " plant × scenario × measurement cases. Every number below is read from the "
+                    "campaign's stored results; the settings are in the appendix.");
+      findings_section(doc, input, figures);
+      baseline_section(doc, input.summary, cases);
+      design_section(doc, input);
+      calibration_section(doc, input);
+      error_section(doc, input.summary, cases);
+      paired_section(doc, input.summary, cases);
+      failure_section(doc, input);
+      figure_section(doc, input, cases, figures);
+    }
     settings_section(doc, input.summary);
     detail::write_text(staging + "/report.md", doc.markdown());
     detail::write_text(staging + "/report.html", doc.html(input.title));

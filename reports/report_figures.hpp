@@ -20,10 +20,18 @@
 //
 // <key> is Case::key. Metric values that are NaN (diverged) are skipped everywhere.
 //
+// A sweep campaign draws instead, per plant × scenario × measurement (<curve> joins them):
+//   fig/sweep_<curve>.{dat,svg,png}   1-D sweep: M mean ± 95 % CI against the swept value,
+//                                     one curve per estimator, a panel per state, crossovers
+//   fig/winner_<curve>, fig/ratio_<curve>  2-D sweep: per state, the grid coloured by the
+//                                     estimator with the lowest mean M, and by the ratio of
+//                                     the first estimator's mean M to the best other's
+//
 // Thread safety: draw_figures() writes only under `fig_dir` and runs its gnuplot processes
 // from a few worker threads of its own, joined before it returns; concurrent calls need
 // distinct directories.
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -48,6 +56,13 @@ inline constexpr std::size_t kSummaryFigure = static_cast<std::size_t>(-1);
 /// std::runtime_error when a file cannot be written or gnuplot fails.
 std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector<Case>& cases,
                                      const std::string& fig_dir);
+
+/// The curves of a sweep: its cases without their point, in the summary's order.
+std::vector<vocabulary::Case> sweep_curves(const vocabulary::CampaignSummary& summary);
+
+/// The figure jobs of a sweep campaign (drawn by draw_figures in place of the per-case ones).
+std::vector<std::function<FigureFile()>> sweep_figure_jobs(
+    const vocabulary::CampaignSummary& summary, const std::string& fig_dir);
 
 /// Writes `text` to `path` (truncating). Throws std::runtime_error naming the path.
 void write_text(const std::string& path, const std::string& text);

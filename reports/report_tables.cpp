@@ -137,6 +137,13 @@ std::string significant(double value, int digits) {
   return text;
 }
 
+std::string compact(double value) {
+  if (std::isnan(value)) return "n/a";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+
 std::string p_value_text(double p) {
   if (std::isnan(p)) return "n/a";
   char buffer[32];

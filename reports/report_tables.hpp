@@ -34,6 +34,8 @@ double mean_of(const vocabulary::GroupCell* cell);
 /// `value` with `digits` significant digits, trailing zeros kept ("%#.4g"), so a column
 /// reads with one precision; "n/a" for NaN.
 std::string significant(double value, int digits = 4);
+/// A swept value as written: "%.6g" (0.0001, 1e-05, 2.5); "n/a" for NaN.
+std::string compact(double value);
 /// A p-value as "%.2g"; "n/a" for NaN.
 std::string p_value_text(double p);
 /// A JSON value as text: strings without quotes, null as "null", the rest compact JSON.

@@ -156,4 +156,22 @@ class RunningMoments {
 /// compare_paired() and the report's running Monte Carlo band.
 double ci95_half_width(const RunningMoments& moments);
 
+/// Where a curve of differences d(x) (one estimator's metric minus another's, per sweep
+/// point) crosses zero, i.e. where the ranking of the two flips.
+struct Crossing {
+  double at = 0;  ///< the zero of the linearly interpolated d (interpolated in log x on a log axis)
+  /// The stretch around `at` where the interpolated band d ± half_width holds zero: the
+  /// crossing lies somewhere in it at 95 % (pointwise). An end at the curve's edge is open.
+  double lo = 0, hi = 0;
+  bool lo_open = false, hi_open = false;
+  bool negative_below =
+      false;  ///< d < 0 below the crossing (a better there, for "lower is better")
+};
+
+/// The sign changes of d over x (strictly increasing). Points whose d or half-width is not
+/// finite are skipped. A d that is exactly 0 at a point between opposite signs puts the
+/// crossing at that point. `log_x` interpolates in log x (x > 0).
+std::vector<Crossing> find_crossings(const std::vector<double>& x, const std::vector<double>& d,
+                                     const std::vector<double>& half_width, bool log_x);
+
 }  // namespace hinfmc::statistics

@@ -27,6 +27,7 @@ add_library(hinfmc_study STATIC
   shard_merge.cpp
   trial.cpp
   toml_reader.cpp
+  worst_case.cpp
 )
 # toml_reader.hpp includes toml++, a PRIVATE dependency: it stays out of the installed headers.
 hinfmc_library(hinfmc_study study PRIVATE_HEADERS toml_reader.hpp)
@@ -36,7 +37,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/study/version.hpp DESTINATIO
 target_link_libraries(hinfmc_study
   PUBLIC hinfmc_sim hinfmc_synthesis hinfmc_vocabulary hinfmc_statistics SQLite::SQLite3
          nlohmann_json::nlohmann_json
-  PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
+  PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus NLopt::nlopt_cxx)
 
 message(STATUS "hinfmc: MPI support ${MPI_CXX_FOUND}")
 if(MPI_CXX_FOUND)

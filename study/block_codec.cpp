@@ -22,6 +22,7 @@ std::vector<std::uint8_t> encode_block(const std::vector<TrialRecord>& records) 
                  {"plant", r.plant},
                  {"scenario", r.scenario},
                  {"measurement", r.measurement},
+                 {"sweep_point", r.sweep_point},
                  {"failed", r.failed},
                  {"reason", r.reason},
                  {"wall_seconds", r.wall_seconds},
@@ -46,6 +47,7 @@ std::vector<TrialRecord> decode_block(const std::vector<std::uint8_t>& bytes) {
     r.plant = e["plant"];
     r.scenario = e["scenario"];
     r.measurement = e["measurement"];
+    r.sweep_point = e["sweep_point"];
     r.failed = e["failed"];
     r.reason = e["reason"];
     r.wall_seconds = e["wall_seconds"];

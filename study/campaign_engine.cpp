@@ -41,6 +41,7 @@ std::vector<TrialRecord> compute_block(const std::vector<std::int64_t>& indices,
     r.plant = cases[items[k].case_index].plant;
     r.scenario = cases[items[k].case_index].scenario;
     r.measurement = cases[items[k].case_index].measurement;
+    r.sweep_point = cases[items[k].case_index].sweep_point;
     const auto start = std::chrono::steady_clock::now();
     try {
       trial(items[k], thread, r);

@@ -43,6 +43,7 @@ struct TrialItem {
 /// The names a case's records carry (the engine does not interpret them).
 struct CaseLabel {
   std::string plant, scenario, measurement;
+  std::int64_t sweep_point = -1;  ///< -1 in a plain campaign
 };
 
 /// Fills record.result (and record.series) for the item; record.trial, plant and scenario

@@ -80,6 +80,136 @@ class StoreSink final : public ResultSink {
 
 }  // namespace
 
+namespace {
+
+/// A stored design: the synthesis result with its Φ gain, C and current-form bound.
+nlohmann::json design_entry(const DesignedObserver& observer, double phi_gain,
+                            Measurement measurement) {
+  nlohmann::json entry = synthesis::to_json(observer.result);
+  entry["phi_gain"] = phi_gain;
+  entry["measurement"] = to_string(measurement);
+  entry["current_form_bound"] = std::isfinite(observer.current_form_bound)
+                                    ? nlohmann::json(observer.current_form_bound)
+                                    : nlohmann::json(nullptr);
+  entry["current_form_norm"] = observer.current_form_norm;
+  return entry;
+}
+
+/// The certified designs of one configuration and its trial setups; throws SynthesisFailure
+/// when a design has no certified solution.
+void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases& prepared) {
+  const CampaignSettings& campaign = config.campaign;
+  std::vector<Scenario> scenarios;
+  for (const std::string& name : campaign.scenarios)
+    scenarios.push_back(find_scenario(name, config.scenarios));
+  // Design once per distinct Φ gain and measurement (Ipopt runs serialized inside). A
+  // campaign without the H∞ observer solves no LMI (its trials need only the vertices); a
+  // calibrated observer is designed per case by the calibration instead. L_phi = "payload"
+  // is resolved first: the L_φ covering the payload range, or the largest certifiable part.
+  const std::vector<Measurement> measurements = config.campaign_measurements();
+  Config effective = config;
+  std::optional<PayloadCertificate> payload_certificate;
+  if (config.synthesis.L_phi_from_payload) {
+    const auto [lo, hi] = payload_range(config.uncertainty);
+    effective.synthesis.L_phi_from_payload = false;
+    effective.synthesis.L_phi = payload_L_phi(config, lo, hi);
+  }
+  std::map<std::pair<double, Measurement>, DesignedObserver> designs;
+  const DesignedObserver no_gains = vertices_only(config);
+  if (runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed)
+    for (Measurement measurement : measurements)
+      for (const Scenario& scenario : scenarios) {
+        const auto key = std::make_pair(scenario.phi_gain, measurement);
+        if (designs.count(key)) continue;
+        if (config.synthesis.L_phi_from_payload) {
+          PayloadCertificate certificate;
+          designs.emplace(key,
+                          design_for_payload(config, measurement, scenario.phi_gain, certificate));
+          // Each case's trials are judged against its own design's L_φ; the record keeps
+          // the smallest certified one (what every design holds).
+          if (!payload_certificate ||
+              certificate.certified_L_phi < payload_certificate->certified_L_phi)
+            payload_certificate = certificate;
+          effective.synthesis.L_phi = payload_certificate->certified_L_phi;
+        } else {
+          designs.emplace(key, design_observer(config, measurement, scenario.phi_gain));
+        }
+      }
+  for (const auto& [key, observer] : designs)
+    prepared.design.push_back(design_entry(observer, key.first, key.second));
+  // What a trial's coverage is judged against (study/trial.hpp: TrialResult::covered).
+  nlohmann::json coverage = {
+      {"L_phi", effective.synthesis.L_phi},
+      {"formulation",
+       config.synthesis.formulation == synthesis::Formulation::Paper ? "paper" : "bounded-real"},
+      {"payload_certificate", nullptr}};
+  if (payload_certificate) {
+    const PayloadCertificate& c = *payload_certificate;
+    coverage["payload_certificate"] = {{"payload_range", {c.payload_lo, c.payload_hi}},
+                                       {"wanted_L_phi", c.wanted_L_phi},
+                                       {"feasible", c.feasible},
+                                       {"certified_payload", {c.certified_lo, c.certified_hi}},
+                                       {"certified_L_phi", c.certified_L_phi},
+                                       {"note", c.formulation_note}};
+  }
+  prepared.design.push_back({{"coverage", coverage}});
+  // Calibration (tuned noise, calibrated H∞) per case, on trials disjoint from the campaign's;
+  // its records follow the designs in the stored design list.
+  Calibrator calibrator(effective);
+  nlohmann::json calibrations = nlohmann::json::array();
+  for (PlantKind plant : campaign.plants)
+    for (const Scenario& scenario : scenarios)
+      for (Measurement measurement : measurements) {
+        const auto found = designs.find(std::make_pair(scenario.phi_gain, measurement));
+        prepared.setups.push_back(
+            make_trial_setup(effective, scenario, plant,
+                             found == designs.end() ? no_gains : found->second, measurement));
+        prepared.labels.push_back(
+            {to_string(plant), scenario.name, to_string(measurement), sweep_point});
+        if (!Calibrator::needed(config)) continue;
+        CalibrationOutcome calibrated =
+            calibrator.calibrate(prepared.setups.back(), scenario.phi_gain);
+        if (calibrated.hinf_design) {
+          nlohmann::json entry =
+              design_entry(*calibrated.hinf_design, scenario.phi_gain, measurement);
+          entry["plant"] = to_string(plant);
+          entry["scenario"] = scenario.name;
+          entry["tuning"] = calibrated.record["hinf"]["chosen"];
+          prepared.design.push_back(entry);
+        }
+        calibrations.push_back({{"calibration", calibrated.record}});
+      }
+  for (nlohmann::json& calibration : calibrations) prepared.design.push_back(calibration);
+}
+
+}  // namespace
+
+PreparedCases prepare_cases(const Config& config, std::int64_t sweep_point) {
+  PreparedCases prepared;
+  try {
+    design_cases(config, sweep_point, prepared);
+  } catch (const SynthesisFailure& failure) {
+    // A plain campaign without certified gains does not run (exit 3). A sweep point without
+    // them is kept: its cases are stored as failed trials with the reason, so the curves show
+    // where the certificate ends instead of silently losing the point.
+    if (sweep_point == CaseLabel{}.sweep_point) throw;
+    prepared = PreparedCases{};
+    prepared.infeasible = failure.what();
+    const DesignedObserver no_gains = vertices_only(config);
+    for (PlantKind plant : config.campaign.plants)
+      for (const std::string& name : config.campaign.scenarios)
+        for (Measurement measurement : config.campaign_measurements()) {
+          prepared.setups.push_back(make_trial_setup(config, find_scenario(name, config.scenarios),
+                                                     plant, no_gains, measurement));
+          prepared.labels.push_back({to_string(plant), name, to_string(measurement), sweep_point});
+        }
+    prepared.design.push_back({{"infeasible", prepared.infeasible}});
+  }
+  if (sweep_point != CaseLabel{}.sweep_point)
+    for (nlohmann::json& entry : prepared.design) entry["sweep_point"] = sweep_point;
+  return prepared;
+}
+
 void RunOptions::validate() const {
   if (out_dir.empty()) throw InvalidSetting("out", "", "a directory path");
   if (threads < 0 || threads > 1024)
@@ -99,9 +229,16 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   options.validate();
   config.validate();
   config.validate_for_trials();
-  std::vector<Scenario> scenarios;
-  for (const std::string& name : campaign.scenarios) {
-    scenarios.push_back(find_scenario(name, config.scenarios));
+  // A sweep point may move what trials need (a scenario's dt, the operating points).
+  std::vector<Config> point_configs;
+  for (std::int64_t point = 0; point < config.sweep.points(); ++point) {
+    point_configs.push_back(sweep_point_config(config, point));
+    try {
+      point_configs.back().validate_for_trials();
+    } catch (const InvalidSetting& e) {
+      throw InvalidSetting(e.field + " at sweep point " + std::to_string(point), e.value,
+                           e.expected);
+    }
   }
   CampaignRecord record;
   record.name = campaign.name;
@@ -138,98 +275,24 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     throw InputError("rank " + std::to_string(mpi.rank()) + ": rank 0 rejected the input");
   }
 
-  // --- Design once per distinct Φ gain and measurement (Ipopt runs serialized inside) ------
-  // A campaign without the H∞ observer solves no LMI (its trials need only the vertices);
-  // a calibrated observer is designed per case by the calibration instead. L_phi = "payload"
-  // is resolved first: the L_φ covering the payload range, or the largest certifiable part.
-  const std::vector<Measurement> measurements = config.campaign_measurements();
-  Config effective = config;
-  std::optional<PayloadCertificate> payload_certificate;
-  if (config.synthesis.L_phi_from_payload) {
-    const auto [lo, hi] = payload_range(config.uncertainty);
-    effective.synthesis.L_phi_from_payload = false;
-    effective.synthesis.L_phi = payload_L_phi(config, lo, hi);
-  }
-  std::map<std::pair<double, Measurement>, DesignedObserver> designs;
-  // A stored design: the synthesis result with its Φ gain, C and current-form bound.
-  auto design_entry = [](const DesignedObserver& observer, double phi_gain,
-                         Measurement measurement) {
-    nlohmann::json entry = synthesis::to_json(observer.result);
-    entry["phi_gain"] = phi_gain;
-    entry["measurement"] = to_string(measurement);
-    entry["current_form_bound"] = std::isfinite(observer.current_form_bound)
-                                      ? nlohmann::json(observer.current_form_bound)
-                                      : nlohmann::json(nullptr);
-    entry["current_form_norm"] = observer.current_form_norm;
-    return entry;
-  };
-  const DesignedObserver no_gains = vertices_only(config);
-  if (runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed)
-    for (Measurement measurement : measurements)
-      for (const Scenario& scenario : scenarios) {
-        const auto key = std::make_pair(scenario.phi_gain, measurement);
-        if (designs.count(key)) continue;
-        if (config.synthesis.L_phi_from_payload) {
-          PayloadCertificate certificate;
-          designs.emplace(key,
-                          design_for_payload(config, measurement, scenario.phi_gain, certificate));
-          // Each case's trials are judged against its own design's L_φ; the record keeps
-          // the smallest certified one (what every design holds).
-          if (!payload_certificate ||
-              certificate.certified_L_phi < payload_certificate->certified_L_phi)
-            payload_certificate = certificate;
-          effective.synthesis.L_phi = payload_certificate->certified_L_phi;
-        } else {
-          designs.emplace(key, design_observer(config, measurement, scenario.phi_gain));
-        }
-      }
+  // --- The cases: one configuration, or every sweep point's --------------------------
   std::vector<TrialSetup> setups;
   std::vector<CaseLabel> cases;
+  std::vector<std::string> case_infeasible;  // per case: why its sweep point has no design
   nlohmann::json design = nlohmann::json::array();
-  for (const auto& [key, observer] : designs) {
-    design.push_back(design_entry(observer, key.first, key.second));
-  }
-  // What a trial's coverage is judged against (study/trial.hpp: TrialResult::covered).
-  nlohmann::json coverage = {
-      {"L_phi", effective.synthesis.L_phi},
-      {"formulation",
-       config.synthesis.formulation == synthesis::Formulation::Paper ? "paper" : "bounded-real"},
-      {"payload_certificate", nullptr}};
-  if (payload_certificate) {
-    const PayloadCertificate& c = *payload_certificate;
-    coverage["payload_certificate"] = {{"payload_range", {c.payload_lo, c.payload_hi}},
-                                       {"wanted_L_phi", c.wanted_L_phi},
-                                       {"feasible", c.feasible},
-                                       {"certified_payload", {c.certified_lo, c.certified_hi}},
-                                       {"certified_L_phi", c.certified_L_phi},
-                                       {"note", c.formulation_note}};
-  }
-  design.push_back({{"coverage", coverage}});
-  // Calibration (tuned noise, calibrated H∞) per case, on trials disjoint from the campaign's;
-  // its records follow the designs in the stored design list.
-  Calibrator calibrator(effective);
-  nlohmann::json calibrations = nlohmann::json::array();
-  for (PlantKind plant : campaign.plants)
-    for (const Scenario& scenario : scenarios)
-      for (Measurement measurement : measurements) {
-        const auto found = designs.find(std::make_pair(scenario.phi_gain, measurement));
-        setups.push_back(make_trial_setup(effective, scenario, plant,
-                                          found == designs.end() ? no_gains : found->second,
-                                          measurement));
-        cases.push_back({to_string(plant), scenario.name, to_string(measurement)});
-        if (!Calibrator::needed(config)) continue;
-        CalibrationOutcome calibrated = calibrator.calibrate(setups.back(), scenario.phi_gain);
-        if (calibrated.hinf_design) {
-          nlohmann::json entry =
-              design_entry(*calibrated.hinf_design, scenario.phi_gain, measurement);
-          entry["plant"] = to_string(plant);
-          entry["scenario"] = scenario.name;
-          entry["tuning"] = calibrated.record["hinf"]["chosen"];
-          design.push_back(entry);
-        }
-        calibrations.push_back({{"calibration", calibrated.record}});
-      }
-  for (const nlohmann::json& calibration : calibrations) design.push_back(calibration);
+  auto add = [&](PreparedCases prepared) {
+    for (std::size_t i = 0; i < prepared.setups.size(); ++i) {
+      setups.push_back(std::move(prepared.setups[i]));
+      cases.push_back(prepared.labels[i]);
+      case_infeasible.push_back(prepared.infeasible);
+    }
+    for (nlohmann::json& entry : prepared.design) design.push_back(std::move(entry));
+  };
+  if (config.sweep.active())
+    for (std::int64_t point = 0; point < config.sweep.points(); ++point)
+      add(prepare_cases(point_configs[static_cast<std::size_t>(point)], point));
+  else
+    add(prepare_cases(config, CaseLabel{}.sweep_point));
 
   if (root && !store) store = create_campaign_store(options.out_dir, record);
   if (root) store->set_design(design.dump());
@@ -251,6 +314,11 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
   std::vector<std::unique_ptr<TrialWorkspace>> workspaces(static_cast<std::size_t>(threads));
   const TrialFunction trial = [&](const TrialItem& item, int thread, TrialRecord& r) {
+    if (!case_infeasible[item.case_index].empty()) {
+      r.failed = true;
+      r.reason = "no certified design at this sweep point: " + case_infeasible[item.case_index];
+      return;
+    }
     auto& workspace = workspaces[static_cast<std::size_t>(thread)];
     if (!workspace)
       workspace = std::make_unique<TrialWorkspace>(TrialWorkspace{sim::Arm(config.arm)});

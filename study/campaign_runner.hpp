@@ -21,6 +21,7 @@
 // on_progress is called from the engine's writer thread.
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "study/block_plan.hpp"
@@ -55,6 +56,22 @@ struct CampaignRunSummary {
   std::int64_t trials_committed = 0;  ///< in the store, this run's and earlier ones
   std::string BriefReport() const { return engine.BriefReport(); }
 };
+
+/// The cases of one configuration (a plain campaign, or one point of a sweep): its certified
+/// designs, calibrations and one TrialSetup per plant × scenario × measurement.
+struct PreparedCases {
+  std::vector<TrialSetup> setups;
+  std::vector<CaseLabel> labels;  ///< labels[i] names setups[i]
+  /// The stored design entries (CampaignRecord::design_json), tagged with the sweep point.
+  nlohmann::json design = nlohmann::json::array();
+  /// A sweep point whose synthesis has no certified solution: the reason (its setups carry
+  /// no gains and its trials are stored as failed). Empty otherwise.
+  std::string infeasible;
+};
+
+/// Designs, calibrates and sets up the cases of `config` (validated for trials). For a plain
+/// campaign (sweep_point = -1) a SynthesisFailure propagates; a sweep point records it.
+PreparedCases prepare_cases(const Config& config, std::int64_t sweep_point);
 
 /// Runs (or resumes) the campaign into options.out_dir/results.sqlite. InputError for bad
 /// input (nothing written); SynthesisFailure when no certified gains exist; StorageFailure

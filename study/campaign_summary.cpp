@@ -3,12 +3,74 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "statistics/statistics.hpp"
 #include "study/output.hpp"
 
 namespace hinfmc::study {
+
+namespace {
+
+/// The sweep's axes and points from the stored configuration, and the crossovers of every
+/// compared pair along a 1-D sweep (on the headline metric's paired differences).
+void summarize_sweep(const vocabulary::OrderedJson& config,
+                     const std::map<std::int64_t, std::string>& infeasible,
+                     vocabulary::CampaignSummary& summary) {
+  if (!config.contains("sweep")) return;
+  vocabulary::SweepInfo& sweep = summary.sweep;
+  std::vector<std::vector<double>> axis_values;
+  for (const auto& axis : config["sweep"]) {
+    sweep.axes.push_back({axis.value("key", ""), axis.value("scale", "linear")});
+    axis_values.push_back(axis.at("values").get<std::vector<double>>());
+  }
+  std::int64_t points = 1;
+  for (const auto& values : axis_values) points *= static_cast<std::int64_t>(values.size());
+  for (std::int64_t point = 0; point < points; ++point) {
+    vocabulary::SweepPoint p;
+    p.index = point;
+    p.values.resize(axis_values.size());
+    std::int64_t rest = point;
+    for (std::size_t a = axis_values.size(); a-- > 0;) {
+      const auto n = static_cast<std::int64_t>(axis_values[a].size());
+      p.values[a] = axis_values[a][static_cast<std::size_t>(rest % n)];
+      rest /= n;
+    }
+    const auto reason = infeasible.find(point);
+    if (reason != infeasible.end()) p.infeasible = reason->second;
+    sweep.points.push_back(p);
+  }
+  if (axis_values.size() != 1) return;   // a 2-D sweep is read from its maps
+  std::vector<vocabulary::Case> curves;  // the cases without their point
+  for (const vocabulary::Case& where : summary.cases())
+    if (std::find(curves.begin(), curves.end(), where.at_point(vocabulary::Case::kNoSweep)) ==
+        curves.end())
+      curves.push_back(where.at_point(vocabulary::Case::kNoSweep));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const vocabulary::Case& curve : curves)
+    for (const auto& [a, b] : vocabulary::comparisons_of(summary.campaign.estimators))
+      for (int state = 1; state <= sim::kStates; ++state) {
+        std::vector<double> d, h;
+        for (const vocabulary::SweepPoint& p : sweep.points) {
+          const vocabulary::PairedCell* cell =
+              summary.pair(curve.at_point(p.index), a, b, state, vocabulary::kHeadlineMetric);
+          d.push_back(cell ? cell->comparison.mean_diff : nan);
+          h.push_back(cell ? cell->comparison.ci95 : nan);
+        }
+        const bool lower_better =
+            vocabulary::info(vocabulary::kHeadlineMetric).better == statistics::Better::Lower;
+        for (const statistics::Crossing& crossing :
+             statistics::find_crossings(axis_values[0], d, h, sweep.axes[0].scale == "log")) {
+          const bool a_below = crossing.negative_below == lower_better;
+          sweep.crossovers.push_back({curve, a, b, state, crossing.at, crossing.lo, crossing.hi,
+                                      crossing.lo_open, crossing.hi_open, a_below ? a : b,
+                                      a_below ? b : a});
+        }
+      }
+}
+
+}  // namespace
 
 vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   const CampaignRecord c = results.campaign();
@@ -31,18 +93,24 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
 
   // One pass over the stored design list: the designs, and what coverage is judged against.
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  double covered_L_phi = nan;
+  constexpr std::int64_t kNoSweep = vocabulary::Case::kNoSweep;
+  std::map<std::int64_t, double> covered_L_phi;  // per sweep point
+  std::map<std::int64_t, std::string> infeasible;
   if (!c.design_json.empty()) {
     for (const auto& d : vocabulary::OrderedJson::parse(c.design_json)) {
+      const std::int64_t point = d.value("sweep_point", kNoSweep);
       if (d.contains("coverage")) {
-        covered_L_phi = d["coverage"].value("L_phi", nan);
+        covered_L_phi[point] = d["coverage"].value("L_phi", nan);
+      } else if (d.contains("infeasible")) {
+        infeasible[point] = d.value("infeasible", "");
       } else if (!d.contains("calibration")) {
         summary.design.push_back(
             {d.value("phi_gain", 0.0), d.value("formulation", ""),
              d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
              d.value("certified", false), d.value("plant", ""), d.value("scenario", ""),
              d.value("measurement", "full"),
-             d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan});
+             d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan,
+             point});
       }
     }
   }
@@ -89,9 +157,10 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
     // Each trial is judged against its own design's L_φ (TrialSetup::certified_L_phi): the
     // design of the case's measurement (of the case itself when calibrated); without an H∞
     // design, the campaign's declared L_φ.
-    count.L_phi = covered_L_phi;
+    const auto declared = covered_L_phi.find(count.where.sweep_point);
+    count.L_phi = declared == covered_L_phi.end() ? nan : declared->second;
     for (const vocabulary::DesignInfo& d : summary.design)
-      if (d.measurement == count.where.measurement &&
+      if (d.measurement == count.where.measurement && d.sweep_point == count.where.sweep_point &&
           (d.scenario.empty() ||
            (d.plant == count.where.plant && d.scenario == count.where.scenario)))
         count.L_phi = d.L_phi;
@@ -106,6 +175,7 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
         summary.coverage_split.push_back({count.where, estimator, state, side(true), side(false)});
       }
   }
+  summarize_sweep(info.config, infeasible, summary);
   return summary;
 }
 

@@ -315,6 +315,123 @@ void read_campaign(TomlReader& reader, CampaignSettings& c) {
   reader.validated([&] { c.validate(); });
 }
 
+/// One axis of [sweep]: {key, values} or {key, from, to, points, scale}.
+SweepAxisSettings read_sweep_axis(TomlReader& reader) {
+  SweepAxisSettings axis;
+  axis.key = reader.string("key", "");
+  if (axis.key.empty())
+    reader.fail("key", "expected the swept configuration key, e.g. \"uncertainty.payload_max\"");
+  const std::string head = axis.key.substr(0, axis.key.find('.'));
+  if (head == "campaign" || head == "sweep")
+    reader.fail("key",
+                "expected a key outside [campaign] and [sweep] (every point runs the campaign's "
+                "trials, cases and seed)");
+  const std::string scale = reader.string("scale", "linear");
+  if (scale != "linear" && scale != "log") reader.fail("scale", "expected \"linear\" or \"log\"");
+  axis.log_scale = scale == "log";
+  if (reader.has("values")) {
+    if (reader.has("from") || reader.has("to") || reader.has("points"))
+      reader.fail("values", "expected either values or from/to/points, not both");
+    const toml::array* array = reader.array("values");
+    if (!array || array->empty()) reader.fail("values", "expected a non-empty array of numbers");
+    axis.integers = std::all_of(array->begin(), array->end(),
+                                [](const toml::node& n) { return n.is_integer(); });
+    axis.values = reader.numbers("values");
+  } else {
+    const double from = reader.number("from"), to = reader.number("to");
+    const long long points = reader.integer("points", 0);
+    if (points < 2 || points > kMaxSweepPoints)
+      reader.fail("points", "expected an integer from 2 to " + std::to_string(kMaxSweepPoints));
+    if (!(from < to)) reader.fail("to", "expected a value above from");
+    if (axis.log_scale && from <= 0) reader.fail("from", "expected a value > 0 on a log scale");
+    for (long long i = 0; i < points; ++i) {
+      const double f = static_cast<double>(i) / static_cast<double>(points - 1);
+      axis.values.push_back(axis.log_scale
+                                ? std::exp(std::log(from) + f * (std::log(to) - std::log(from)))
+                                : from + f * (to - from));
+    }
+    // The ends exactly as written.
+    axis.values.front() = from;
+    axis.values.back() = to;
+  }
+  for (std::size_t i = 1; i < axis.values.size(); ++i)
+    if (!(axis.values[i] > axis.values[i - 1]))
+      reader.fail("values", "expected strictly increasing values");
+  if (axis.log_scale && axis.values.front() <= 0)
+    reader.fail("values", "expected values > 0 on a log scale");
+  reader.reject_unknown_keys();
+  return axis;
+}
+
+void read_sweep(TomlReader& reader, const std::string& name, SweepSettings& sweep) {
+  for (const char* axis_name : {"x", "y"}) {
+    const toml::table* table = reader.table(axis_name);
+    if (!table) {
+      if (reader.has(axis_name)) reader.fail(axis_name, "expected a table {key = ..., ...}");
+      if (std::string(axis_name) == "x") reader.fail("x", "missing: expected the first axis");
+      continue;
+    }
+    TomlReader axis_reader(*table, name + ": [sweep." + axis_name + "]");
+    sweep.axes.push_back(read_sweep_axis(axis_reader));
+  }
+  reader.reject_unknown_keys();
+  if (sweep.axes.size() == 2 && sweep.axes[0].key == sweep.axes[1].key)
+    reader.fail("y", "expected a key other than x's");
+  if (sweep.points() > kMaxSweepPoints)
+    reader.fail("y", "expected at most " + std::to_string(kMaxSweepPoints) + " points in all");
+}
+
+/// The file's table with every axis key of `sweep` set to the point's value.
+toml::table with_sweep_point(toml::table root, const SweepSettings& sweep, std::int64_t point,
+                             const std::string& name) {
+  root.erase("sweep");
+  const std::vector<double> values = sweep.point_values(point);
+  for (std::size_t a = 0; a < sweep.axes.size(); ++a) {
+    const SweepAxisSettings& axis = sweep.axes[a];
+    auto fail = [&](const std::string& why) {
+      throw InputError(name + ": [sweep." + (a == 0 ? "x" : "y") + "] key = '" + axis.key +
+                       "': " + why);
+    };
+    std::vector<std::string> parts;
+    for (std::size_t start = 0;;) {
+      const std::size_t dot = axis.key.find('.', start);
+      parts.push_back(axis.key.substr(start, dot - start));
+      if (dot == std::string::npos) break;
+      start = dot + 1;
+    }
+    auto set = [&](toml::table& table, const std::string& key) {
+      if (axis.integers)
+        table.insert_or_assign(key, static_cast<std::int64_t>(values[a]));
+      else
+        table.insert_or_assign(key, values[a]);
+    };
+    if (parts[0] == "scenario") {
+      if (parts.size() != 3) fail("expected scenario.NAME.key");
+      toml::table* scenarios = root["scenario"].as_table();
+      if (!scenarios) fail("the file has no [scenario.NAME] table to sweep");
+      bool any = false;
+      for (auto& [scenario_name, body] : *scenarios)
+        if (parts[1] == "*" || parts[1] == scenario_name.str())
+          if (toml::table* t = body.as_table()) {
+            set(*t, parts[2]);
+            any = true;
+          }
+      if (!any)
+        fail("expected a [scenario." + parts[1] +
+             "] table in the file (the paper's built-in scenarios are swept through a scenario "
+             "with base = \"paper-1\" or \"paper-2\")");
+    } else {
+      if (parts.size() != 2 || parts[0].empty() || parts[1].empty())
+        fail("expected table.key or scenario.NAME.key");
+      if (!root.contains(parts[0])) root.insert(parts[0], toml::table{});
+      toml::table* table = root[parts[0]].as_table();
+      if (!table) fail("'" + parts[0] + "' is not a table of the file");
+      set(*table, parts[1]);
+    }
+  }
+  return root;
+}
+
 void read_metrics(TomlReader& reader, MetricSettings& m) {
   if (reader.has("burn_in"))
     reader.fail("burn_in",
@@ -443,8 +560,59 @@ Config default_config() {
   return config;
 }
 
+std::int64_t SweepSettings::points() const {
+  std::int64_t n = axes.empty() ? 0 : 1;
+  for (const SweepAxisSettings& axis : axes) n *= static_cast<std::int64_t>(axis.values.size());
+  return n;
+}
+
+std::vector<double> SweepSettings::point_values(std::int64_t point) const {
+  std::vector<double> values(axes.size());
+  for (std::size_t a = axes.size(); a-- > 0;) {
+    const auto n = static_cast<std::int64_t>(axes[a].values.size());
+    values[a] = axes[a].values[static_cast<std::size_t>(point % n)];
+    point /= n;
+  }
+  return values;
+}
+
+namespace {
+
+Config parse_config_table(const toml::table& root, const std::string& text,
+                          const std::string& name);
+
+}  // namespace
+
+Config sweep_point_config(const Config& config, std::int64_t point) {
+  const toml::table root =
+      with_sweep_point(parse_toml(config.text, config.source), config.sweep, point, config.source);
+  const std::vector<double> values = config.sweep.point_values(point);
+  std::string at;
+  for (std::size_t a = 0; a < values.size(); ++a)
+    at += (a ? ", " : "") + config.sweep.axes[a].key + " = " + setting_text(values[a]);
+  Config point_config;
+  try {
+    point_config = parse_config_table(root, config.text, config.source);
+  } catch (const InputError& e) {
+    throw InputError("sweep point " + std::to_string(point) + " (" + at + "): " + e.what());
+  }
+  point_config.source =
+      config.source + " at sweep point " + std::to_string(point) + " (" + at + ")";
+  return point_config;
+}
+
 Config parse_config(const std::string& text, const std::string& name) {
-  const toml::table root = parse_toml(text, name);
+  Config config = parse_config_table(parse_toml(text, name), text, name);
+  // Every point is read now, so a value no point accepts is refused before any work.
+  for (std::int64_t point = 0; point < config.sweep.points(); ++point)
+    sweep_point_config(config, point);
+  return config;
+}
+
+namespace {
+
+Config parse_config_table(const toml::table& root, const std::string& text,
+                          const std::string& name) {
   if (root.empty())
     throw InputError(name +
                      ": the configuration file is empty; expected at least one table "
@@ -508,6 +676,10 @@ Config parse_config(const std::string& text, const std::string& name) {
       config.scenarios.push_back(read_scenario(reader, scenario_name));
     }
   }
+  if (const toml::table* table = top.table("sweep")) {
+    TomlReader reader(*table, name + ": [sweep]");
+    read_sweep(reader, name, config.sweep);
+  }
   top.reject_unknown_keys();
   // What no single table can check (references between tables), and a last check of all.
   try {
@@ -524,6 +696,8 @@ Config parse_config(const std::string& text, const std::string& name) {
   }
   return config;
 }
+
+}  // namespace
 
 Config load_config(const std::string& path) {
   return parse_config(read_text_file(path, "configuration file"), path);
@@ -669,6 +843,14 @@ nlohmann::json to_json(const Config& config) {
   for (const Scenario& scenario : config.scenarios)
     scenarios[scenario.name] = scenario_json(scenario);
   j["scenario"] = scenarios;
+  if (config.sweep.active()) {
+    nlohmann::json axes = nlohmann::json::array();
+    for (const SweepAxisSettings& axis : config.sweep.axes)
+      axes.push_back({{"key", axis.key},
+                      {"values", axis.values},
+                      {"scale", axis.log_scale ? "log" : "linear"}});
+    j["sweep"] = axes;
+  }
   return j;
 }
 

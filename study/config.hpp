@@ -14,6 +14,7 @@
 //   [uncertainty]  per-trial payload, ΔA and link perturbations (UncertaintyModel)
 //   [simulation]   plant integrators and divergence threshold
 //   [scenario.NAME] user scenarios; each starts from `base` (paper-1 or paper-2)
+//   [sweep]        x (and y): a configuration key run over a list of values (SweepSettings)
 //
 // Every value is validated; a message names the file, table and key, and what was
 // expected. Unknown tables and keys are errors.
@@ -77,6 +78,29 @@ struct CampaignSettings {
   void validate() const;
 };
 
+/// One swept configuration key ([sweep] x or y).
+struct SweepAxisSettings {
+  /// "table.key" or "scenario.NAME.key" ("scenario.*.key": every scenario of the file).
+  std::string key;
+  std::vector<double> values;  ///< strictly increasing
+  bool log_scale = false;      ///< scale = "log": curves use a log axis (values > 0)
+  bool integers = false;       ///< the values were TOML integers and are set as such
+};
+
+/// [sweep]: every point runs the campaign's trial indices with the same random streams
+/// (common random numbers), the configuration at the point being the file with each axis
+/// key set to the point's value. Points are numbered x-major: point = i_x · n_y + i_y.
+struct SweepSettings {
+  std::vector<SweepAxisSettings> axes;  ///< empty: no sweep; else x, then y
+  bool active() const { return !axes.empty(); }
+  std::int64_t points() const;
+  /// The point's value on each axis.
+  std::vector<double> point_values(std::int64_t point) const;
+};
+
+/// Upper bound on the points of a sweep (every point runs every trial index).
+constexpr std::int64_t kMaxSweepPoints = 10000;
+
 /// Upper bound on trials per campaign (a typo guard; 10⁸ nlpv trials is ~1 day on 2 cores).
 constexpr std::int64_t kMaxTrials = 100000000;
 
@@ -99,6 +123,7 @@ struct Config {
   sim::SimulationOptions multibody;
   double divergence_threshold = 1e3;
   std::vector<Scenario> scenarios;  ///< user scenarios ([scenario.NAME])
+  SweepSettings sweep;              ///< [sweep] (inactive for a plain campaign)
   /// Where the configuration came from ("built-in default" or the file path).
   std::string source;
   /// The file's text as read (empty for the built-in default), for provenance.
@@ -123,6 +148,11 @@ nlohmann::json to_json(const Config& config);
 
 /// The built-in default: the nominal arm of sim::ArmParameters and its two vertex points.
 Config default_config();
+
+/// The configuration at one point of config.sweep: the file's text read again with every axis
+/// key set to the point's value and without [sweep], validated like the file itself
+/// (InputError naming the point when a value is refused). `source` names the point.
+Config sweep_point_config(const Config& config, std::int64_t point);
 
 /// Reads and validates a configuration file. Throws InputError.
 Config load_config(const std::string& path);

@@ -376,6 +376,81 @@ double bisect_largest(const std::function<bool(double)>& feasible, double tolera
   return good;
 }
 
+CertifiedRegion certified_region(const Config& config, Measurement measurement, double phi_gain,
+                                 double relative_tolerance) {
+  CertifiedRegion region;
+  const std::pair<double, double> range = payload_range(config.uncertainty);
+  region.payload_lo = range.first;
+  region.payload_hi = range.second;
+  if (config.synthesis.formulation != synthesis::Formulation::Paper) {
+    region.depends_on_L_phi = false;
+    region.note =
+        "the bounded-real LMI takes dA x as a disturbance: its gamma holds for any dA, so no L_phi "
+        "bounds the certificate (L_phi only declares the set coverage is judged against); use "
+        "--formulation paper for the L_phi^2 R term of LMI (21)";
+    return region;
+  }
+  auto certified = [&](double L_phi) {
+    Config at = config;
+    at.synthesis.L_phi = L_phi;
+    at.synthesis.L_phi_from_payload = false;
+    const synthesis::SynthesisResult result =
+        synthesis::synthesize(make_problem(at, measurement, phi_gain));
+    const bool ok = result.certified();
+    region.steps.push_back(
+        {L_phi, ok, ok ? result.gamma : std::nan(""), synthesis::to_string(result.solver.status)});
+    if (ok && L_phi >= region.max_L_phi) {
+      region.max_L_phi = L_phi;
+      region.gamma = result.gamma;
+      region.found = true;
+    }
+    return ok;
+  };
+  constexpr double kLowest = 1e-6, kHighest = 1e4;
+  double good = 0, bad = 0;
+  double L = std::max(config.synthesis.L_phi, 1e-3);
+  if (certified(L)) {
+    good = L;
+    while (good < kHighest && certified(std::min(2 * good, kHighest)))
+      good = std::min(2 * good, kHighest);
+    bad = good < kHighest ? std::min(2 * good, kHighest) : 0;
+    region.at_search_limit = good >= kHighest;
+  } else {
+    bad = L;
+    while (bad / 2 >= kLowest && !certified(bad / 2)) bad /= 2;
+    if (bad / 2 >= kLowest) good = bad / 2;
+  }
+  if (good > 0 && bad > good)
+    while ((bad - good) > relative_tolerance * good) {
+      const double middle = 0.5 * (good + bad);
+      (certified(middle) ? good : bad) = middle;
+    }
+  if (!region.found) {
+    region.note = "no L_phi >= 1e-6 is certified";
+    return region;
+  }
+  const double lo = region.payload_lo, hi = region.payload_hi;
+  const double centre = std::clamp(config.arm.payload, lo, hi);
+  auto interval = [&](double s) {
+    return std::make_pair(centre - s * (centre - lo), centre + s * (hi - centre));
+  };
+  if (payload_L_phi(config, centre, centre) > region.max_L_phi) {
+    region.note = "the ΔA bound alone exceeds the largest certified L_phi: no payload interval";
+    region.covered_lo = region.covered_hi = std::nan("");
+    return region;
+  }
+  const double s = bisect_largest(
+      [&](double t) {
+        const auto [a, b] = interval(t);
+        return payload_L_phi(config, a, b) <= region.max_L_phi;
+      },
+      1e-3);
+  std::tie(region.covered_lo, region.covered_hi) = interval(s);
+  region.covers_range = s == 1.0;
+  region.note = "L_phi enters LMI (21) through the L_phi^2 R term";
+  return region;
+}
+
 DesignedObserver design_for_payload(const Config& config, Measurement measurement, double phi_gain,
                                     PayloadCertificate& certificate) {
   // Plain names, not a structured binding: the lambdas below capture them (C++17).

@@ -116,4 +116,34 @@ struct PayloadCertificate {
 DesignedObserver design_for_payload(const Config& config, Measurement measurement, double phi_gain,
                                     PayloadCertificate& certificate);
 
+/// The certified region (`hinfmc synth --max-lphi`): the largest L_φ with a certified design
+/// and the largest payload interval that L_φ covers.
+///
+/// Algorithm: only the paper formulation's LMI depends on L_φ (its L_φ²R term; the
+/// bounded-real LMI takes ΔA·x as a disturbance, so every L_φ is "certified" and the search
+/// says so instead). From the configured L_φ (at least 10⁻³), double while certified (up to
+/// 10⁴) or halve until certified (down to 10⁻⁶); then bisect between the last certified and
+/// the first refused value to `relative_tolerance`. The payload interval: the largest s in
+/// [0, 1] with payload_L_phi([c − s(c − lo), c + s(hi − c)]) <= the largest L_φ (c the nominal
+/// payload in the campaign's range), to 10⁻³.
+struct CertifiedRegionStep {
+  double L_phi = 0;
+  bool certified = false;
+  double gamma = 0;    ///< NaN when not certified
+  std::string status;  ///< the solver's status
+};
+struct CertifiedRegion {
+  bool depends_on_L_phi = true;  ///< false for the bounded-real formulation
+  bool found = false;            ///< some L_φ >= 10⁻⁶ is certified
+  bool at_search_limit = false;  ///< still certified at 10⁴
+  double max_L_phi = 0, gamma = 0;
+  std::vector<CertifiedRegionStep> steps;  ///< every L_φ tried, in order
+  double payload_lo = 0, payload_hi = 0;   ///< the campaign's payload range
+  double covered_lo = 0, covered_hi = 0;   ///< the payload interval max_L_phi covers
+  bool covers_range = false;
+  std::string note;
+};
+CertifiedRegion certified_region(const Config& config, Measurement measurement, double phi_gain,
+                                 double relative_tolerance = 1e-3);
+
 }  // namespace hinfmc::study

@@ -26,11 +26,12 @@ constexpr std::size_t kValues = 3 + vocabulary::kMetricCount;
 constexpr std::size_t kDiverged = kFirstValue + kValues;
 constexpr std::size_t kRowWidth = kDiverged + 1;  ///< row_columns().size()
 
-OrderedJson row_columns() {
+OrderedJson row_columns(bool swept) {
   OrderedJson columns = {"trial",     "plant", "scenario", "measurement",  "status",
                          "estimator", "state", "payload",  "delta_a_norm", "uncertainty_norm"};
   for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) columns.push_back(m.name);
   columns.push_back(vocabulary::kDivergedColumn);
+  if (swept) columns.push_back("sweep_point");  // a sweep campaign's rows end with their point
   return columns;
 }
 
@@ -47,6 +48,7 @@ OrderedJson row_json(const vocabulary::TrialRow& r) {
                      json_number(r.uncertainty_norm)};
   for (double v : r.values) row.push_back(json_number(v));
   row.push_back(r.diverged);
+  if (r.sweep_point >= 0) row.push_back(r.sweep_point);
   return row;
 }
 
@@ -56,12 +58,16 @@ OrderedJson build_baseline(const std::string& dir) {
   const ResultReader results = ResultReader::open_directory(dir);
   const CampaignRecord c = results.campaign();
   OrderedJson rows = OrderedJson::array();
-  for (const vocabulary::TrialRow& r : results.export_rows()) rows.push_back(row_json(r));
+  bool swept = false;
+  for (const vocabulary::TrialRow& r : results.export_rows()) {
+    rows.push_back(row_json(r));
+    swept = swept || r.sweep_point >= 0;
+  }
   const OrderedJson summary = vocabulary::to_json(summarize_campaign(results));
   return {{"format", kBaselineFormat},
           {"campaign", {{"name", c.name}, {"seed", c.seed}, {"trials", c.trials}}},
           {"config", OrderedJson::parse(c.config_json)},
-          {"row_columns", row_columns()},
+          {"row_columns", row_columns(swept)},
           {"rows", rows},
           {"summary", {{"groups", summary["groups"]}, {"paired", summary["paired"]}}}};
 }
@@ -105,11 +111,13 @@ class DriftReport {
 
 /// Names a row; nlohmann::json::exception when it is not a row of row_columns().
 std::string row_key(const OrderedJson& row) {
-  if (!row.is_array() || row.size() != kRowWidth)
-    throw std::out_of_range("a row of " + std::to_string(kRowWidth) + " values was expected, got " +
+  if (!row.is_array() || (row.size() != kRowWidth && row.size() != kRowWidth + 1))
+    throw std::out_of_range("a row of " + std::to_string(kRowWidth) + " values (" +
+                            std::to_string(kRowWidth + 1) + " in a sweep) was expected, got " +
                             row.dump().substr(0, 80));
   return "trial " + row.at(0).dump() + " " + row.at(1).get<std::string>() + "/" +
          row.at(2).get<std::string>() + "/" + row.at(3).get<std::string>() +
+         (row.size() > kRowWidth ? "/point-" + row.at(kRowWidth).dump() : "") +
          (row.at(kEstimator).get<std::string>().empty()
               ? ""
               : " " + row.at(kEstimator).get<std::string>() + " x" + row.at(kState).dump());
@@ -125,6 +133,7 @@ OrderedJson field_of(const OrderedJson& cell, const char* field) {
 std::string group_key(const OrderedJson& g, bool paired) {
   std::string key = g.at("plant").get<std::string>() + "/" + g.at("scenario").get<std::string>() +
                     "/" + g.value("measurement", std::string("full"));
+  if (g.contains("sweep_point")) key += "/point-" + g.at("sweep_point").dump();
   if (paired)
     key += " " +
            g.value("estimator", std::string(vocabulary::info(vocabulary::EstimatorId::Hinf).name)) +
@@ -163,7 +172,7 @@ std::vector<std::string> compare_checked(const OrderedJson& now, const OrderedJs
     report.add("configuration: differs from the baseline's (the campaign is not the same)");
   std::map<std::string, const OrderedJson*> rows;
   for (const auto& row : then.at("rows")) rows[row_key(row)] = &row;
-  const OrderedJson columns = row_columns();
+  const OrderedJson columns = row_columns(false);  // the named columns (a point comes last)
   for (const auto& row : now["rows"]) {
     const std::string key = row_key(row);
     const auto found = rows.find(key);

@@ -15,19 +15,19 @@ namespace hinfmc::study {
 namespace {
 
 constexpr int kApplicationId = 0x48494e46;  // "HINF"
-constexpr int kSchemaVersion = 2;
+constexpr int kSchemaVersion = 3;           // 3: sweep_point
 
 /// The result columns this build's vocabulary gives the metrics and series tables.
 std::vector<std::string> expected_columns(const std::string& table) {
   if (table == "metrics") {
-    std::vector<std::string> columns{"trial",       "plant",     "scenario",
-                                     "measurement", "estimator", "state"};
+    std::vector<std::string> columns{"trial",       "plant",     "scenario", "measurement",
+                                     "sweep_point", "estimator", "state"};
     for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) columns.push_back(m.name);
     columns.push_back(vocabulary::kDivergedColumn);
     columns.push_back(vocabulary::kDivergedAtColumn);
     return columns;
   }
-  std::vector<std::string> columns{"plant", "scenario", "measurement", "trial", "k"};
+  std::vector<std::string> columns{"plant", "scenario", "measurement", "sweep_point", "trial", "k"};
   for (const std::string& c : vocabulary::series_columns()) columns.push_back(c);
   return columns;
 }
@@ -146,23 +146,26 @@ std::string results_schema_sql() {
          "  version TEXT NOT NULL, started_at TEXT NOT NULL, finished_at TEXT, design_json TEXT);\n"
          "CREATE TABLE trials (\n"
          "  trial INTEGER NOT NULL, plant TEXT NOT NULL, scenario TEXT NOT NULL,\n"
-         "  measurement TEXT NOT NULL, payload REAL, delta_a_norm REAL, uncertainty_norm REAL,\n"
+         "  measurement TEXT NOT NULL, sweep_point INTEGER NOT NULL,\n"
+         "  payload REAL, delta_a_norm REAL, uncertainty_norm REAL,\n"
          "  covered INTEGER, status TEXT NOT NULL, reason TEXT NOT NULL,\n"
          "  wall_seconds REAL NOT NULL, l2_gain REAL,\n"
-         "  PRIMARY KEY (trial, plant, scenario, measurement)) WITHOUT ROWID;\n"
+         "  PRIMARY KEY (trial, plant, scenario, measurement, sweep_point)) WITHOUT ROWID;\n"
          "CREATE TABLE metrics (\n"
          "  trial INTEGER NOT NULL, plant TEXT NOT NULL, scenario TEXT NOT NULL,\n"
-         "  measurement TEXT NOT NULL, estimator TEXT NOT NULL, state INTEGER NOT NULL,\n  " +
+         "  measurement TEXT NOT NULL, sweep_point INTEGER NOT NULL, estimator TEXT NOT NULL,\n"
+         "  state INTEGER NOT NULL,\n  " +
          metrics + vocabulary::kDivergedColumn + " INTEGER NOT NULL, " +
          vocabulary::kDivergedAtColumn +
          " REAL,\n"
-         "  PRIMARY KEY (trial, plant, scenario, measurement, estimator, state)) WITHOUT ROWID;\n"
+         "  PRIMARY KEY (trial, plant, scenario, measurement, sweep_point, estimator, state))\n"
+         "  WITHOUT ROWID;\n"
          "CREATE TABLE series (\n"
          "  plant TEXT NOT NULL, scenario TEXT NOT NULL, measurement TEXT NOT NULL,\n"
-         "  trial INTEGER NOT NULL, k INTEGER NOT NULL" +
+         "  sweep_point INTEGER NOT NULL, trial INTEGER NOT NULL, k INTEGER NOT NULL" +
          series +
          ",\n"
-         "  PRIMARY KEY (plant, scenario, measurement, k)) WITHOUT ROWID;\n";
+         "  PRIMARY KEY (plant, scenario, measurement, sweep_point, k)) WITHOUT ROWID;\n";
 }
 
 std::unique_ptr<Database> create_results_database(const std::string& path) {

@@ -72,10 +72,10 @@ std::vector<EstimatorId> ResultReader::estimators() const {
 
 std::vector<vocabulary::Case> ResultReader::cases() const {
   Statement s(*db_,
-              "SELECT DISTINCT plant, scenario, measurement FROM trials ORDER BY plant, scenario, "
-              "measurement = 'angles', measurement");  // the paper's C = I first
+              "SELECT DISTINCT plant, scenario, measurement, sweep_point FROM trials ORDER BY "
+              "plant, scenario, measurement = 'angles', measurement, sweep_point");  // C = I first
   std::vector<vocabulary::Case> list;
-  while (s.step()) list.push_back({s.text(0), s.text(1), s.text(2)});
+  while (s.step()) list.push_back({s.text(0), s.text(1), s.text(2), s.integer(3)});
   return list;
 }
 
@@ -98,28 +98,32 @@ std::int64_t ResultReader::failed_trials() const {
 
 std::vector<vocabulary::FailureReason> ResultReader::failure_reasons() const {
   Statement s(*db_,
-              "SELECT plant, scenario, measurement, reason, COUNT(*), MIN(trial) FROM trials WHERE "
-              "status = 'failed' GROUP BY plant, scenario, measurement, reason ORDER BY plant, "
-              "scenario, measurement, reason");
+              "SELECT plant, scenario, measurement, sweep_point, reason, COUNT(*), MIN(trial) FROM "
+              "trials WHERE status = 'failed' GROUP BY plant, scenario, measurement, sweep_point, "
+              "reason ORDER BY plant, scenario, measurement, sweep_point, reason");
   std::vector<vocabulary::FailureReason> list;
   while (s.step())
-    list.push_back({{s.text(0), s.text(1), s.text(2)}, s.text(3), s.integer(4), s.integer(5)});
+    list.push_back(
+        {{s.text(0), s.text(1), s.text(2), s.integer(3)}, s.text(4), s.integer(5), s.integer(6)});
   return list;
 }
 
 std::vector<vocabulary::DivergenceCount> ResultReader::divergence_counts(
     const std::vector<vocabulary::Case>& cases, const std::vector<EstimatorId>& estimators) const {
-  Statement s(*db_, (std::string("SELECT COUNT(DISTINCT trial) FROM metrics WHERE plant = ? AND "
-                                 "scenario = ? AND measurement = ? AND estimator = ? AND ") +
-                     vocabulary::kDivergedColumn + " = 1")
-                        .c_str());
+  Statement s(
+      *db_,
+      (std::string("SELECT COUNT(DISTINCT trial) FROM metrics WHERE plant = ? AND "
+                   "scenario = ? AND measurement = ? AND sweep_point = ? AND estimator = ? AND ") +
+       vocabulary::kDivergedColumn + " = 1")
+          .c_str());
   std::vector<vocabulary::DivergenceCount> list;
   for (const vocabulary::Case& c : cases)
     for (EstimatorId e : estimators) {
       s.bind(1, c.plant);
       s.bind(2, c.scenario);
       s.bind(3, c.measurement);
-      s.bind(4, std::string(vocabulary::info(e).name));
+      s.bind(4, c.sweep_point);
+      s.bind(5, std::string(vocabulary::info(e).name));
       list.push_back({c, e, s.step() ? s.integer(0) : 0});
       s.reset();
     }
@@ -130,12 +134,14 @@ std::vector<vocabulary::CoverageCount> ResultReader::coverage(
     const std::vector<vocabulary::Case>& cases) const {
   Statement s(*db_,
               "SELECT COUNT(*), COALESCE(SUM(covered), 0), MAX(uncertainty_norm) FROM trials WHERE "
-              "plant = ? AND scenario = ? AND measurement = ? AND status = 'ok'");
+              "plant = ? AND scenario = ? AND measurement = ? AND sweep_point = ? AND status = "
+              "'ok'");
   std::vector<vocabulary::CoverageCount> list;
   for (const vocabulary::Case& c : cases) {
     s.bind(1, c.plant);
     s.bind(2, c.scenario);
     s.bind(3, c.measurement);
+    s.bind(4, c.sweep_point);
     vocabulary::CoverageCount count{c};
     if (s.step()) {
       count.trials = s.integer(0);
@@ -154,14 +160,15 @@ std::vector<double> ResultReader::metric_values(const vocabulary::Case& where,
   const std::string column = vocabulary::info(metric).name;
   Statement s(*db_, ("SELECT " + column +
                      " FROM metrics WHERE plant = ? AND scenario = ? AND measurement = ? AND "
-                     "estimator = ? AND state = ? AND " +
+                     "sweep_point = ? AND estimator = ? AND state = ? AND " +
                      column + " IS NOT NULL ORDER BY trial")
                         .c_str());
   s.bind(1, where.plant);
   s.bind(2, where.scenario);
   s.bind(3, where.measurement);
-  s.bind(4, std::string(vocabulary::info(estimator).name));
-  s.bind(5, static_cast<std::int64_t>(state));
+  s.bind(4, where.sweep_point);
+  s.bind(5, std::string(vocabulary::info(estimator).name));
+  s.bind(6, static_cast<std::int64_t>(state));
   std::vector<double> values;
   while (s.step()) values.push_back(s.real(0));
   return values;
@@ -171,19 +178,21 @@ std::vector<double> ResultReader::metric_values_by_coverage(const vocabulary::Ca
                                                             EstimatorId estimator, int state,
                                                             MetricId metric, bool covered) const {
   const std::string column = "m." + std::string(vocabulary::info(metric).name);
-  Statement s(*db_, ("SELECT " + column +
-                     " FROM metrics m JOIN trials t ON t.trial = m.trial AND t.plant = m.plant AND "
-                     "t.scenario = m.scenario AND t.measurement = m.measurement WHERE m.plant = ? "
-                     "AND m.scenario = ? AND m.measurement = ? AND m.estimator = ? AND m.state = ? "
-                     "AND t.covered = ? AND " +
-                     column + " IS NOT NULL ORDER BY m.trial")
-                        .c_str());
+  Statement s(*db_,
+              ("SELECT " + column +
+               " FROM metrics m JOIN trials t ON t.trial = m.trial AND t.plant = m.plant AND "
+               "t.scenario = m.scenario AND t.measurement = m.measurement AND t.sweep_point = "
+               "m.sweep_point WHERE m.plant = ? AND m.scenario = ? AND m.measurement = ? AND "
+               "m.sweep_point = ? AND m.estimator = ? AND m.state = ? AND t.covered = ? AND " +
+               column + " IS NOT NULL ORDER BY m.trial")
+                  .c_str());
   s.bind(1, where.plant);
   s.bind(2, where.scenario);
   s.bind(3, where.measurement);
-  s.bind(4, std::string(vocabulary::info(estimator).name));
-  s.bind(5, static_cast<std::int64_t>(state));
-  s.bind(6, static_cast<std::int64_t>(covered));
+  s.bind(4, where.sweep_point);
+  s.bind(5, std::string(vocabulary::info(estimator).name));
+  s.bind(6, static_cast<std::int64_t>(state));
+  s.bind(7, static_cast<std::int64_t>(covered));
   std::vector<double> values;
   while (s.step()) values.push_back(s.real(0));
   return values;
@@ -192,18 +201,21 @@ std::vector<double> ResultReader::metric_values_by_coverage(const vocabulary::Ca
 std::pair<std::vector<double>, std::vector<double>> ResultReader::paired_values(
     const vocabulary::Case& where, EstimatorId a, EstimatorId b, int state, MetricId metric) const {
   const std::string column = vocabulary::info(metric).name;
-  Statement s(*db_, ("SELECT a." + column + ", b." + column +
-                     " FROM metrics a JOIN metrics b ON a.trial = b.trial AND a.plant = b.plant "
-                     "AND a.scenario = b.scenario AND a.measurement = b.measurement AND a.state = "
-                     "b.state WHERE a.estimator = ? AND b.estimator = ? AND a.plant = ? AND "
-                     "a.scenario = ? AND a.measurement = ? AND a.state = ? ORDER BY a.trial")
-                        .c_str());
+  Statement s(*db_,
+              ("SELECT a." + column + ", b." + column +
+               " FROM metrics a JOIN metrics b ON a.trial = b.trial AND a.plant = b.plant "
+               "AND a.scenario = b.scenario AND a.measurement = b.measurement AND "
+               "a.sweep_point = b.sweep_point AND a.state = b.state WHERE a.estimator = ? AND "
+               "b.estimator = ? AND a.plant = ? AND a.scenario = ? AND a.measurement = ? AND "
+               "a.sweep_point = ? AND a.state = ? ORDER BY a.trial")
+                  .c_str());
   s.bind(1, std::string(vocabulary::info(a).name));
   s.bind(2, std::string(vocabulary::info(b).name));
   s.bind(3, where.plant);
   s.bind(4, where.scenario);
   s.bind(5, where.measurement);
-  s.bind(6, static_cast<std::int64_t>(state));
+  s.bind(6, where.sweep_point);
+  s.bind(7, static_cast<std::int64_t>(state));
   std::pair<std::vector<double>, std::vector<double>> result;
   while (s.step()) {
     result.first.push_back(s.real(0));
@@ -214,16 +226,19 @@ std::pair<std::vector<double>, std::vector<double>> ResultReader::paired_values(
 
 std::vector<vocabulary::TrialRow> ResultReader::rows(const std::string& where, bool with_failed,
                                                      std::int64_t bound) const {
-  Statement s(
-      *db_, ("SELECT t.trial, t.plant, t.scenario, t.measurement, t.status, t.payload, "
-             "t.delta_a_norm, t.uncertainty_norm, COALESCE(t.covered, 0), t.l2_gain, "
-             "COALESCE(m.estimator, ''), COALESCE(m.state, 0), " +
-             metric_columns("m") + ", COALESCE(m." + vocabulary::kDivergedColumn + ", 0), m." +
-             vocabulary::kDivergedAtColumn + " FROM trials t " + (with_failed ? "LEFT " : "") +
-             "JOIN metrics m ON m.trial = t.trial AND m.plant = t.plant AND m.scenario = "
-             "t.scenario AND m.measurement = t.measurement " +
-             where + " ORDER BY t.trial, t.plant, t.scenario, t.measurement, m.estimator, m.state")
-                .c_str());
+  Statement s(*db_,
+              ("SELECT t.trial, t.plant, t.scenario, t.measurement, t.sweep_point, t.status, "
+               "t.payload, "
+               "t.delta_a_norm, t.uncertainty_norm, COALESCE(t.covered, 0), t.l2_gain, "
+               "COALESCE(m.estimator, ''), COALESCE(m.state, 0), " +
+               metric_columns("m") + ", COALESCE(m." + vocabulary::kDivergedColumn + ", 0), m." +
+               vocabulary::kDivergedAtColumn + " FROM trials t " + (with_failed ? "LEFT " : "") +
+               "JOIN metrics m ON m.trial = t.trial AND m.plant = t.plant AND m.scenario = "
+               "t.scenario AND m.measurement = t.measurement AND m.sweep_point = t.sweep_point " +
+               where +
+               " ORDER BY t.sweep_point, t.trial, t.plant, t.scenario, t.measurement, m.estimator, "
+               "m.state")
+                  .c_str());
   if (!where.empty()) s.bind(1, bound);
   std::vector<vocabulary::TrialRow> list;
   while (s.step()) {
@@ -233,6 +248,7 @@ std::vector<vocabulary::TrialRow> ResultReader::rows(const std::string& where, b
     r.plant = s.text(column++);
     r.scenario = s.text(column++);
     r.measurement = s.text(column++);
+    r.sweep_point = s.integer(column++);
     r.status = s.text(column++);
     r.payload = s.real(column++);
     r.delta_a_norm = s.real(column++);
@@ -265,17 +281,17 @@ std::vector<vocabulary::TrialRow> ResultReader::trial_metric_rows(std::int64_t t
 std::vector<vocabulary::RepresentativeTrial> ResultReader::representative_series() const {
   std::string columns;
   for (const std::string& column : vocabulary::series_columns()) columns += ", " + column;
-  Statement s(*db_, ("SELECT plant, scenario, measurement, trial" + columns +
-                     " FROM series ORDER BY plant, scenario, measurement, k")
+  Statement s(*db_, ("SELECT plant, scenario, measurement, sweep_point, trial" + columns +
+                     " FROM series ORDER BY plant, scenario, measurement, sweep_point, k")
                         .c_str());
   std::vector<vocabulary::RepresentativeTrial> list;
   while (s.step()) {
     if (list.empty() || list.back().plant != s.text(0) || list.back().scenario != s.text(1) ||
-        list.back().measurement != s.text(2))
-      list.push_back({s.text(0), s.text(1), s.text(2), s.integer(3), {}});
+        list.back().measurement != s.text(2) || list.back().sweep_point != s.integer(3))
+      list.push_back({s.text(0), s.text(1), s.text(2), s.integer(3), s.integer(4), {}});
     vocabulary::SeriesRow row{};
     for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
-      row[c] = s.real(static_cast<int>(4 + c));
+      row[c] = s.real(static_cast<int>(5 + c));
     list.back().rows.push_back(row);
   }
   return list;

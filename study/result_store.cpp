@@ -52,18 +52,19 @@ ResultStore ResultStore::open_existing(const std::string& path) {
 void ResultStore::write_block(const std::vector<TrialRecord>& records) {
   db_->exec("BEGIN IMMEDIATE");
   try {
-    Statement trial(*db_, insert_sql("trials", 12).c_str());
-    Statement metric(*db_, insert_sql("metrics", 8 + vocabulary::kMetricCount).c_str());
-    Statement series(*db_, insert_sql("series", 5 + vocabulary::kSeriesWidth).c_str());
+    Statement trial(*db_, insert_sql("trials", 13).c_str());
+    Statement metric(*db_, insert_sql("metrics", 9 + vocabulary::kMetricCount).c_str());
+    Statement series(*db_, insert_sql("series", 6 + vocabulary::kSeriesWidth).c_str());
     for (const TrialRecord& r : records) {
       for (std::size_t k = 0; k < r.series.size(); ++k) {
         series.bind(1, r.plant);
         series.bind(2, r.scenario);
         series.bind(3, r.measurement);
-        series.bind(4, r.trial);
-        series.bind(5, static_cast<std::int64_t>(k));
+        series.bind(4, r.sweep_point);
+        series.bind(5, r.trial);
+        series.bind(6, static_cast<std::int64_t>(k));
         for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
-          series.bind(static_cast<int>(6 + c), r.series[k][c]);
+          series.bind(static_cast<int>(7 + c), r.series[k][c]);
         series.step();
         series.reset();
       }
@@ -72,6 +73,7 @@ void ResultStore::write_block(const std::vector<TrialRecord>& records) {
       trial.bind(column++, r.plant);
       trial.bind(column++, r.scenario);
       trial.bind(column++, r.measurement);
+      trial.bind(column++, r.sweep_point);
       trial.bind(column++, r.failed ? kNaN : r.result.payload);
       trial.bind(column++, r.failed ? kNaN : r.result.delta_a_norm);
       trial.bind(column++, r.failed ? kNaN : r.result.uncertainty_norm);
@@ -93,6 +95,7 @@ void ResultStore::write_block(const std::vector<TrialRecord>& records) {
           metric.bind(at++, r.plant);
           metric.bind(at++, r.scenario);
           metric.bind(at++, r.measurement);
+          metric.bind(at++, r.sweep_point);
           metric.bind(at++, std::string(vocabulary::info(outcome.estimator).name));
           metric.bind(at++, static_cast<std::int64_t>(state + 1));
           for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)

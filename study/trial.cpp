@@ -160,8 +160,9 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
                      TrialWorkspace& workspace,
                      const std::vector<std::unique_ptr<sim::Estimator>>& estimators,
                      const std::vector<vocabulary::EstimatorId>* ids, const sim::Estimator* hinf,
-                     const SampleSink& sink) {
+                     const SampleSink& sink, const TrialOverride* override) {
   const Scenario& scenario = setup.scenario;
+  const sim::State x_hat0 = override && override->x_hat0 ? *override->x_hat0 : scenario.x_hat0;
   TrialResult result;
   result.seed = seed;
   result.index = index;
@@ -174,8 +175,19 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
 
   sim::ArmParameters true_arm = perturb_links(setup.nominal_arm, setup.uncertainty, link_stream);
   true_arm.payload = sample_payload(setup.uncertainty, payload_stream);
+  sim::ModelUncertainty delta = sample_delta_a(setup.uncertainty, delta_stream);
+  if (override) {
+    if (override->payload) true_arm.payload = *override->payload;
+    if (override->delta_a) {
+      // A ΔA chosen where none is sampled (bound 0) keeps the configured time variation.
+      if (setup.uncertainty.delta_a_bound <= 0) {
+        delta.time_varying = setup.uncertainty.delta_a_time_varying;
+        delta.frequency = setup.uncertainty.delta_a_frequency;
+      }
+      delta.delta_A = *override->delta_a;
+    }
+  }
   result.payload = true_arm.payload;
-  const sim::ModelUncertainty delta = sample_delta_a(setup.uncertainty, delta_stream);
   result.delta_a_norm = delta.delta_A.isZero(0.0)
                             ? 0.0
                             : Eigen::JacobiSVD<sim::StateMatrix>(delta.delta_A).singularValues()[0];
@@ -238,12 +250,12 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
     return std::make_pair(sim::Output(C * x + v), v);
   };
 
-  const bool track_l2 = hinf && scenario.x_hat0 == scenario.x0;
+  const bool track_l2 = hinf && x_hat0 == scenario.x0;
   double error_energy = 0, disturbance_energy = 0;
   sim::State x = scenario.x0;
   auto [y, v] = measure(x);
   for (Run& run : runs) {
-    run.estimator->reset(scenario.x_hat0, y);
+    run.estimator->reset(x_hat0, y);
     run.shown = run.estimator->estimate();
   }
   const int steps = scenario.steps();
@@ -309,21 +321,32 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
 
 }  // namespace
 
+TrialOverride sampled_override(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index) {
+  RandomStream payload_stream(seed, index, Stream::Payload);
+  RandomStream delta_stream(seed, index, Stream::DeltaA);
+  TrialOverride values;
+  values.payload = sample_payload(setup.uncertainty, payload_stream);
+  values.delta_a = sample_delta_a(setup.uncertainty, delta_stream).delta_A;
+  return values;
+}
+
 TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
-                      TrialWorkspace& workspace, const SampleSink& sink) {
+                      TrialWorkspace& workspace, const SampleSink& sink,
+                      const TrialOverride* override) {
   std::vector<std::unique_ptr<sim::Estimator>> estimators;
   const sim::Estimator* hinf = nullptr;
   for (vocabulary::EstimatorId id : setup.estimators) {
     estimators.push_back(make_estimator(setup, id));
     if (id == vocabulary::EstimatorId::Hinf) hinf = estimators.back().get();
   }
-  return simulate(setup, seed, index, workspace, estimators, &setup.estimators, hinf, sink);
+  return simulate(setup, seed, index, workspace, estimators, &setup.estimators, hinf, sink,
+                  override);
 }
 
 TrialResult run_trial_with(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
                            TrialWorkspace& workspace,
                            const std::vector<std::unique_ptr<sim::Estimator>>& estimators) {
-  return simulate(setup, seed, index, workspace, estimators, nullptr, nullptr, nullptr);
+  return simulate(setup, seed, index, workspace, estimators, nullptr, nullptr, nullptr, nullptr);
 }
 
 }  // namespace hinfmc::study

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -144,9 +145,24 @@ struct TrialWorkspace {
   sim::Arm arm;
 };
 
-/// Runs one trial. `sink`, when given, receives every sample k = 0..N in order.
+/// Chosen values in place of a trial's sampled ones (the worst-case search): every other draw
+/// — link perturbations, the ΔA phase, the noise — still comes from the trial's streams,
+/// which are consumed exactly as without the override.
+struct TrialOverride {
+  std::optional<double> payload;            ///< kg
+  std::optional<sim::StateMatrix> delta_a;  ///< ΔA₀ (its time variation as configured)
+  std::optional<sim::State> x_hat0;         ///< the estimators' initial estimate
+};
+
+/// The payload and ΔA₀ that trial (seed, index) of `setup` samples, as an override that
+/// replays them bit for bit (x̂₀ left to the scenario).
+TrialOverride sampled_override(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index);
+
+/// Runs one trial. `sink`, when given, receives every sample k = 0..N in order; `override`,
+/// when given, replaces the sampled values it holds.
 TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
-                      TrialWorkspace& workspace, const SampleSink& sink = nullptr);
+                      TrialWorkspace& workspace, const SampleSink& sink = nullptr,
+                      const TrialOverride* override = nullptr);
 
 /// The estimator `id` of `setup`, for its scenario's C and Δt.
 std::unique_ptr<sim::Estimator> make_estimator(const TrialSetup& setup, vocabulary::EstimatorId id);

@@ -15,6 +15,7 @@ namespace hinfmc::study {
 struct TrialRecord {
   std::int64_t trial = 0;
   std::string plant, scenario, measurement;
+  std::int64_t sweep_point = -1;  ///< the sweep point, -1 in a plain campaign
   bool failed = false;
   std::string reason;  ///< why it failed (empty when it did not)
   double wall_seconds = 0;

@@ -36,11 +36,25 @@ using OrderedJson = nlohmann::ordered_json;
 struct Case {
   std::string plant, scenario;
   std::string measurement = "full";  ///< "full" (C = I) or "angles" (C picks θ1, θ2)
+  /// The sweep point (0..N−1) of a sweep campaign; kNoSweep in a plain campaign.
+  std::int64_t sweep_point = kNoSweep;
+  static constexpr std::int64_t kNoSweep = -1;
   bool operator==(const Case& other) const {
-    return plant == other.plant && scenario == other.scenario && measurement == other.measurement;
+    return plant == other.plant && scenario == other.scenario && measurement == other.measurement &&
+           sweep_point == other.sweep_point;
   }
-  /// "nlpv/paper-1/angles": names the case in messages and file names.
-  std::string label() const { return plant + "/" + scenario + "/" + measurement; }
+  /// "nlpv/paper-1/angles" (with "/point-3" in a sweep): names the case in messages and
+  /// file names.
+  std::string label() const {
+    return plant + "/" + scenario + "/" + measurement +
+           (sweep_point == kNoSweep ? "" : "/point-" + std::to_string(sweep_point));
+  }
+  /// The same case at another sweep point (kNoSweep: the point-free part of the case).
+  Case at_point(std::int64_t point) const {
+    Case c = *this;
+    c.sweep_point = point;
+    return c;
+  }
 };
 
 struct CampaignInfo {
@@ -64,8 +78,45 @@ struct DesignInfo {
   bool certified = false;
   /// The case a calibrated design belongs to; empty for a design shared by every case.
   std::string plant, scenario;
-  std::string measurement = "full";  ///< the C the gains are certified for
-  double L_phi = 0;                  ///< the ‖ΔA‖₂ bound the design certifies
+  std::string measurement = "full";           ///< the C the gains are certified for
+  double L_phi = 0;                           ///< the ‖ΔA‖₂ bound the design certifies
+  std::int64_t sweep_point = Case::kNoSweep;  ///< the sweep point the design belongs to
+};
+
+/// A swept configuration key: its values are the points' coordinates on this axis.
+struct SweepAxis {
+  std::string key;               ///< "uncertainty.payload_max", "scenario.torque-1.dt", ...
+  std::string scale = "linear";  ///< "linear" or "log": how curves place the values
+};
+
+struct SweepPoint {
+  std::int64_t index = 0;
+  std::vector<double> values;  ///< one per axis
+  /// Why the point has no certified H∞ design (its trials are stored as failed); empty
+  /// when it has one or needs none.
+  std::string infeasible;
+};
+
+/// Where the ranking of two estimators flips along a 1-D sweep (the paired mean difference
+/// of the headline metric changes sign between two adjacent points).
+struct Crossover {
+  Case where;                        ///< sweep_point is kNoSweep: the curve spans the points
+  EstimatorId estimator, reference;  ///< the pair's a − b
+  int state = 1;
+  double at = 0;  ///< the swept value where the interpolated difference is zero
+  /// The stretch around `at` where the interpolated 95 % CI of the difference holds zero:
+  /// the crossover is somewhere in it. An end at the sweep's edge is marked open.
+  double lo = 0, hi = 0;
+  bool lo_open = false, hi_open = false;
+  /// Which estimator is better (lower) below and above the crossover.
+  EstimatorId better_below, better_above;
+};
+
+struct SweepInfo {
+  std::vector<SweepAxis> axes;  ///< one or two; empty for a plain campaign
+  std::vector<SweepPoint> points;
+  std::vector<Crossover> crossovers;
+  bool active() const { return !axes.empty(); }
 };
 
 /// Per case: how many trials lie inside the uncertainty set the design certified
@@ -133,6 +184,7 @@ struct CampaignSummary {
   std::vector<DivergenceCount> diverged;
   std::vector<CoverageCount> coverage;
   std::vector<CoverageSplit> coverage_split;
+  SweepInfo sweep;  ///< the sweep's axes, points and crossovers (a sweep campaign only)
 
   /// The plant × scenario cases in the order the groups list them.
   std::vector<Case> cases() const;

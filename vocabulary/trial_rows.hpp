@@ -17,6 +17,7 @@ struct TrialRow {
   std::int64_t trial = 0;
   std::string plant, scenario;
   std::string measurement = "full";
+  std::int64_t sweep_point = -1;         ///< the sweep point, -1 in a plain campaign
   std::string status;                    ///< "ok" or "failed"
   double payload = 0, delta_a_norm = 0;  ///< the trial's sampled uncertainty (kg, ‖ΔA₀‖₂)
   /// max_i ‖A_i(trial) − A_i(nominal)‖₂ + ‖ΔA₀‖₂: what the certificate's L_φ must cover.
@@ -36,11 +37,13 @@ struct TrialRow {
 
 /// The export's columns, in order: trial, plant, scenario, measurement, status, payload,
 /// delta_a_norm, uncertainty_norm, covered, l2_gain, estimator, state, then every metric,
-/// then diverged, diverged_at.
-std::string csv_header();
+/// then diverged, diverged_at. A sweep campaign's export starts with a sweep_point column;
+/// without it, each point's lines are those of the plain campaign at that point.
+std::string csv_header(bool swept = false);
 /// One CSV line (no newline): numbers with 17 significant digits ("nan" when undefined).
-std::string csv_line(const TrialRow& row);
-/// The whole export: the header, then one line per row, each ending in a newline.
+std::string csv_line(const TrialRow& row, bool swept = false);
+/// The whole export: the header, then one line per row, each ending in a newline; swept when
+/// the rows carry sweep points.
 std::string to_csv(const std::vector<TrialRow>& rows);
 
 }  // namespace hinfmc::vocabulary

@@ -72,25 +72,39 @@ nlohmann::ordered_json json_number(double value) {
   return std::isfinite(value) ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
 }
 
+namespace {
+
+/// A summary entry of a case, with its sweep point in a sweep campaign (a plain campaign's
+/// summary.json has no sweep_point keys).
+nlohmann::ordered_json with_point(nlohmann::ordered_json entry, const Case& where) {
+  if (where.sweep_point != Case::kNoSweep) entry["sweep_point"] = where.sweep_point;
+  return entry;
+}
+
+}  // namespace
+
 std::string TrialRow::label() const {
   std::string text =
       "trial " + std::to_string(trial) + " " + plant + "/" + scenario + "/" + measurement;
+  if (sweep_point >= 0) text += "/point-" + std::to_string(sweep_point);
   if (estimator) text += " " + std::string(info(*estimator).name) + " x" + std::to_string(state);
   return text;
 }
 
-std::string csv_header() {
+std::string csv_header(bool swept) {
   std::string header =
+      std::string(swept ? "sweep_point," : "") +
       "trial,plant,scenario,measurement,status,payload,delta_a_norm,uncertainty_norm,covered,"
       "l2_gain,estimator,state";
   for (const MetricInfo& m : kMetrics) header += "," + std::string(m.name);
   return header + "," + kDivergedColumn + "," + kDivergedAtColumn;
 }
 
-std::string csv_line(const TrialRow& r) {
+std::string csv_line(const TrialRow& r, bool swept) {
   const bool has_metrics = r.estimator.has_value();
   const bool ok = r.status == "ok";
-  std::string line = std::to_string(r.trial) + ',' + r.plant + ',' + r.scenario + ',' +
+  std::string line = (swept ? std::to_string(r.sweep_point) + ',' : std::string()) +
+                     std::to_string(r.trial) + ',' + r.plant + ',' + r.scenario + ',' +
                      r.measurement + ',' + r.status + ',' + full_precision(r.payload) + ',' +
                      full_precision(r.delta_a_norm) + ',' + full_precision(r.uncertainty_norm) +
                      ',' + (ok ? std::to_string(r.covered) : std::string()) + ',' +
@@ -103,8 +117,9 @@ std::string csv_line(const TrialRow& r) {
 }
 
 std::string to_csv(const std::vector<TrialRow>& rows) {
-  std::string csv = csv_header() + "\n";
-  for (const TrialRow& row : rows) csv += csv_line(row) + "\n";
+  const bool swept = !rows.empty() && rows.front().sweep_point >= 0;
+  std::string csv = csv_header(swept) + "\n";
+  for (const TrialRow& row : rows) csv += csv_line(row, swept) + "\n";
   return csv;
 }
 
@@ -177,75 +192,81 @@ OrderedJson to_json(const CampaignSummary& s) {
       entry["plant"] = d.plant;
       entry["scenario"] = d.scenario;
     }
+    if (d.sweep_point != Case::kNoSweep) entry["sweep_point"] = d.sweep_point;
     design.push_back(entry);
   }
   summary["design"] = design;
   OrderedJson groups = OrderedJson::array();
   for (const GroupCell& g : s.groups) {
     const statistics::Summary& st = g.stats;
-    groups.push_back({{"plant", g.where.plant},
-                      {"scenario", g.where.scenario},
-                      {"measurement", g.where.measurement},
-                      {"estimator", info(g.estimator).name},
-                      {"state", g.state},
-                      {"metric", info(g.metric).name},
-                      {"n", st.n},
-                      {"infinite", g.infinite},
-                      {"mean", json_number(st.mean)},
-                      {"std", json_number(st.std)},
-                      {"ci95", json_number(st.ci95)},
-                      {"min", json_number(st.min)},
-                      {"p05", json_number(st.p05)},
-                      {"median", json_number(st.median)},
-                      {"p95", json_number(st.p95)},
-                      {"max", json_number(st.max)}});
+    groups.push_back(with_point({{"plant", g.where.plant},
+                                 {"scenario", g.where.scenario},
+                                 {"measurement", g.where.measurement},
+                                 {"estimator", info(g.estimator).name},
+                                 {"state", g.state},
+                                 {"metric", info(g.metric).name},
+                                 {"n", st.n},
+                                 {"infinite", g.infinite},
+                                 {"mean", json_number(st.mean)},
+                                 {"std", json_number(st.std)},
+                                 {"ci95", json_number(st.ci95)},
+                                 {"min", json_number(st.min)},
+                                 {"p05", json_number(st.p05)},
+                                 {"median", json_number(st.median)},
+                                 {"p95", json_number(st.p95)},
+                                 {"max", json_number(st.max)}},
+                                g.where));
   }
   summary["groups"] = groups;
   OrderedJson paired = OrderedJson::array();
   for (const PairedCell& p : s.paired) {
     const statistics::PairedComparison& cmp = p.comparison;
-    paired.push_back({{"plant", p.where.plant},
-                      {"scenario", p.where.scenario},
-                      {"measurement", p.where.measurement},
-                      {"estimator", info(p.estimator).name},
-                      {"reference", info(p.reference).name},
-                      {"state", p.state},
-                      {"metric", info(p.metric).name},
-                      {"n", cmp.n},
-                      {"mean_diff", json_number(cmp.mean_diff)},
-                      {"ci95", json_number(cmp.ci95)},
-                      {"win_rate", json_number(cmp.win_rate)},
-                      {"wilcoxon_p", json_number(cmp.wilcoxon_p)},
-                      {"wilcoxon_exact", cmp.wilcoxon_exact},
-                      {"holm_p", json_number(p.holm_p)}});
+    paired.push_back(with_point({{"plant", p.where.plant},
+                                 {"scenario", p.where.scenario},
+                                 {"measurement", p.where.measurement},
+                                 {"estimator", info(p.estimator).name},
+                                 {"reference", info(p.reference).name},
+                                 {"state", p.state},
+                                 {"metric", info(p.metric).name},
+                                 {"n", cmp.n},
+                                 {"mean_diff", json_number(cmp.mean_diff)},
+                                 {"ci95", json_number(cmp.ci95)},
+                                 {"win_rate", json_number(cmp.win_rate)},
+                                 {"wilcoxon_p", json_number(cmp.wilcoxon_p)},
+                                 {"wilcoxon_exact", cmp.wilcoxon_exact},
+                                 {"holm_p", json_number(p.holm_p)}},
+                                p.where));
   }
   summary["paired"] = paired;
   OrderedJson reasons = OrderedJson::array();
   for (const FailureReason& r : s.failure_reasons)
-    reasons.push_back({{"plant", r.where.plant},
-                       {"scenario", r.where.scenario},
-                       {"measurement", r.where.measurement},
-                       {"reason", r.reason},
-                       {"count", r.count},
-                       {"first_trial", r.first_trial}});
+    reasons.push_back(with_point({{"plant", r.where.plant},
+                                  {"scenario", r.where.scenario},
+                                  {"measurement", r.where.measurement},
+                                  {"reason", r.reason},
+                                  {"count", r.count},
+                                  {"first_trial", r.first_trial}},
+                                 r.where));
   OrderedJson diverged = OrderedJson::array();
   for (const DivergenceCount& d : s.diverged)
-    diverged.push_back({{"plant", d.where.plant},
-                        {"scenario", d.where.scenario},
-                        {"measurement", d.where.measurement},
-                        {"estimator", info(d.estimator).name},
-                        {"diverged_trials", d.trials}});
+    diverged.push_back(with_point({{"plant", d.where.plant},
+                                   {"scenario", d.where.scenario},
+                                   {"measurement", d.where.measurement},
+                                   {"estimator", info(d.estimator).name},
+                                   {"diverged_trials", d.trials}},
+                                  d.where));
   summary["failures"] = {
       {"failed_trials", s.failed_trials}, {"reasons", reasons}, {"diverged", diverged}};
   OrderedJson coverage = OrderedJson::array();
   for (const CoverageCount& count : s.coverage)
-    coverage.push_back({{"plant", count.where.plant},
-                        {"scenario", count.where.scenario},
-                        {"measurement", count.where.measurement},
-                        {"trials", count.trials},
-                        {"covered", count.covered},
-                        {"L_phi", json_number(count.L_phi)},
-                        {"max_uncertainty", json_number(count.max_uncertainty)}});
+    coverage.push_back(with_point({{"plant", count.where.plant},
+                                   {"scenario", count.where.scenario},
+                                   {"measurement", count.where.measurement},
+                                   {"trials", count.trials},
+                                   {"covered", count.covered},
+                                   {"L_phi", json_number(count.L_phi)},
+                                   {"max_uncertainty", json_number(count.max_uncertainty)}},
+                                  count.where));
   summary["coverage"] = coverage;
   auto stats = [](const statistics::Summary& st) {
     return OrderedJson{{"n", st.n},
@@ -255,15 +276,42 @@ OrderedJson to_json(const CampaignSummary& s) {
   };
   OrderedJson split = OrderedJson::array();
   for (const CoverageSplit& cell : s.coverage_split)
-    split.push_back({{"plant", cell.where.plant},
-                     {"scenario", cell.where.scenario},
-                     {"measurement", cell.where.measurement},
-                     {"estimator", info(cell.estimator).name},
-                     {"state", cell.state},
-                     {"metric", info(kHeadlineMetric).name},
-                     {"covered", stats(cell.covered)},
-                     {"not_covered", stats(cell.not_covered)}});
+    split.push_back(with_point({{"plant", cell.where.plant},
+                                {"scenario", cell.where.scenario},
+                                {"measurement", cell.where.measurement},
+                                {"estimator", info(cell.estimator).name},
+                                {"state", cell.state},
+                                {"metric", info(kHeadlineMetric).name},
+                                {"covered", stats(cell.covered)},
+                                {"not_covered", stats(cell.not_covered)}},
+                               cell.where));
   summary["coverage_split"] = split;
+  if (s.sweep.active()) {
+    OrderedJson axes = OrderedJson::array();
+    for (const SweepAxis& axis : s.sweep.axes)
+      axes.push_back({{"key", axis.key}, {"scale", axis.scale}});
+    OrderedJson points = OrderedJson::array();
+    for (const SweepPoint& p : s.sweep.points)
+      points.push_back({{"sweep_point", p.index},
+                        {"values", p.values},
+                        {"infeasible",
+                         p.infeasible.empty() ? OrderedJson(nullptr) : OrderedJson(p.infeasible)}});
+    OrderedJson crossovers = OrderedJson::array();
+    for (const Crossover& c : s.sweep.crossovers)
+      crossovers.push_back({{"plant", c.where.plant},
+                            {"scenario", c.where.scenario},
+                            {"measurement", c.where.measurement},
+                            {"estimator", info(c.estimator).name},
+                            {"reference", info(c.reference).name},
+                            {"state", c.state},
+                            {"metric", info(kHeadlineMetric).name},
+                            {"at", c.at},
+                            {"interval", {c.lo, c.hi}},
+                            {"open", {c.lo_open, c.hi_open}},
+                            {"better_below", info(c.better_below).name},
+                            {"better_above", info(c.better_above).name}});
+    summary["sweep"] = {{"axes", axes}, {"points", points}, {"crossovers", crossovers}};
+  }
   return summary;
 }
 

@@ -1,0 +1,255 @@
+// Sweeps (issue: robustness curves): the [sweep] table, common random numbers checked against
+// separate campaigns run one by one, shards and threads, and a point without a certified
+// design kept as such.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_runner.hpp"
+#include "study/config.hpp"
+#include "study/errors.hpp"
+
+namespace hinfmc::study {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_hinfmc;
+using testing::slurp;
+
+/// A small nlpv campaign; {PAYLOAD} and {NOISE} are filled in by the tests.
+const char* const kTemplate =
+    "[campaign]\nseed = 3\ntrials = 6\nblock_size = 2\nplants = [\"nlpv\"]\n"
+    "scenarios = [\"short\"]\nestimators = [\"hinf\", \"ekf\", \"direct\"]\n"
+    "[scenario.short]\nbase = \"paper-1\"\nduration = 2.0\ninput = \"torque\"\n"
+    "measurement_noise = {NOISE}\n[uncertainty]\npayload_max = {PAYLOAD}\n";
+
+std::string filled(std::string text, const std::string& payload, const std::string& noise) {
+  text.replace(text.find("{NOISE}"), 7, noise);
+  text.replace(text.find("{PAYLOAD}"), 9, payload);
+  return text;
+}
+
+TEST(SweepConfig, RangesListsAndTheirPointsReadAsWritten) {
+  const Config config = parse_config(
+      filled(kTemplate, "1.0", "0.01") +
+          "[sweep]\nx = { key = \"uncertainty.payload_max\", from = 0.5, to = 3.0, points = 6 }\n"
+          "y = { key = \"scenario.short.measurement_noise\", from = 1e-4, to = 1e-1, points = 4, "
+          "scale = \"log\" }\n",
+      "s.toml");
+  ASSERT_EQ(config.sweep.axes.size(), 2u);
+  EXPECT_EQ(config.sweep.points(), 24);
+  const auto& x = config.sweep.axes[0].values;
+  ASSERT_EQ(x.size(), 6u);
+  EXPECT_EQ(x.front(), 0.5);
+  EXPECT_EQ(x.back(), 3.0);
+  EXPECT_NEAR(x[1], 1.0, 1e-15);
+  const auto& y = config.sweep.axes[1].values;
+  EXPECT_EQ(y.front(), 1e-4);
+  EXPECT_EQ(y.back(), 1e-1);
+  EXPECT_NEAR(y[1], 1e-3, 1e-18);
+  EXPECT_NEAR(y[2], 1e-2, 1e-17);
+  // Points are x-major; each point's configuration holds its values, nothing else moves.
+  EXPECT_EQ(config.sweep.point_values(7), (std::vector<double>{1.0, 1e-1}));
+  const Config point = sweep_point_config(config, 7);
+  EXPECT_EQ(point.uncertainty.payload_max, 1.0);
+  ASSERT_EQ(point.scenarios.size(), 1u);
+  EXPECT_EQ(point.scenarios[0].measurement_noise, 1e-1);
+  EXPECT_FALSE(point.sweep.active());
+  EXPECT_EQ(point.campaign.trials, config.campaign.trials);
+  EXPECT_EQ(point.campaign.seed, config.campaign.seed);
+  // Integer values stay integers (a key that wants one accepts them).
+  const Config listed =
+      parse_config(filled(kTemplate, "1.0", "0.01") +
+                       "[sweep]\nx = { key = \"calibration.q_points\", values = [3, 5] }\n",
+                   "l.toml");
+  EXPECT_TRUE(listed.sweep.axes[0].integers);
+  EXPECT_EQ(sweep_point_config(listed, 1).calibration.q_points, 5);
+}
+
+TEST(SweepConfig, BadSweepsAreRefusedNamingTheKey) {
+  const std::string base = filled(kTemplate, "1.0", "0.01");
+  auto message = [&](const std::string& sweep) {
+    try {
+      parse_config(base + "[sweep]\n" + sweep, "bad.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("x = { key = \"campaign.seed\", values = [1, 2] }").find("outside [campaign]"),
+            std::string::npos);
+  EXPECT_NE(message("x = { key = \"uncertainty.payload_max\", from = 2.0, to = 1.0, points = 3 }")
+                .find("above from"),
+            std::string::npos);
+  EXPECT_NE(message("x = { key = \"uncertainty.payload_max\", from = 0.0, to = 1.0, points = 3, "
+                    "scale = \"log\" }")
+                .find("> 0 on a log scale"),
+            std::string::npos);
+  EXPECT_NE(message("x = { key = \"uncertainty.payload_max\", values = [2.0, 1.0] }")
+                .find("strictly increasing"),
+            std::string::npos);
+  // A value no point accepts names the point, the key and the table's own message.
+  const std::string refused = message("x = { key = \"uncertainty.payload_max\", values = [-1.0] }");
+  EXPECT_NE(refused.find("sweep point 0 (uncertainty.payload_max = -1)"), std::string::npos)
+      << refused;
+  EXPECT_NE(refused.find("payload_max"), std::string::npos);
+  EXPECT_NE(
+      message("x = { key = \"uncertainty.payload_maxx\", values = [1.0] }").find("payload_maxx"),
+      std::string::npos);
+  EXPECT_NE(message("x = { key = \"scenario.paper-1.dt\", values = [0.01] }")
+                .find("[scenario.paper-1] table"),
+            std::string::npos);
+  EXPECT_NE(message("y = { key = \"uncertainty.payload_max\", values = [1.0] }").find("x"),
+            std::string::npos);
+  EXPECT_NE(
+      message("x = { key = \"uncertainty.payload_max\", values = [1.0], typo = 1 }").find("typo"),
+      std::string::npos);
+}
+
+class SweepCli : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::scratch_directory("sweep"); }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name)) << text;
+    return path(name);
+  }
+  /// Runs `arguments` (which write DIR), then exports DIR; returns the CSV.
+  std::string run_and_export(const std::string& arguments, const std::string& dir) const {
+    const testing::CliRun run = run_hinfmc(arguments);
+    EXPECT_EQ(run.exit_code, 0) << arguments << "\n" << run.err;
+    const testing::CliRun exported = run_hinfmc("export " + dir + " --csv " + dir + ".csv");
+    EXPECT_EQ(exported.exit_code, 0) << exported.err;
+    return slurp(dir + ".csv");
+  }
+  fs::path dir_;
+};
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// The must-hold property: a sweep of N points equals N separate campaigns with the same seed,
+// row for row, byte for byte apart from the sweep column — for a 2-D sweep over a table key
+// and a scenario key. Threads and shards change nothing.
+TEST_F(SweepCli, EachPointEqualsTheSeparateCampaignRowForRow) {
+  const std::vector<std::string> payloads{"0.5", "3.0"}, noises{"0.001", "0.05"};
+  const std::string sweep =
+      filled(kTemplate, "1.0", "0.01") +
+      "[sweep]\nx = { key = \"uncertainty.payload_max\", values = [0.5, 3.0] }\n"
+      "y = { key = \"scenario.short.measurement_noise\", values = [0.001, 0.05] }\n";
+  const std::string file = write("sweep.toml", sweep);
+  const std::vector<std::string> swept = lines_of(
+      run_and_export("run " + file + " --out " + path("s") + " --threads 2 --quiet", path("s")));
+  ASSERT_GT(swept.size(), 1u);
+  std::map<std::string, std::vector<std::string>> by_point;  // point → lines without it
+  for (std::size_t i = 1; i < swept.size(); ++i) {
+    const std::size_t comma = swept[i].find(',');
+    by_point[swept[i].substr(0, comma)].push_back(swept[i].substr(comma + 1));
+  }
+  ASSERT_EQ(by_point.size(), 4u);
+  int point = 0;
+  for (const std::string& payload : payloads)
+    for (const std::string& noise : noises) {
+      const std::string name = "p" + std::to_string(point);
+      const std::vector<std::string> plain = lines_of(
+          run_and_export("run " + write(name + ".toml", filled(kTemplate, payload, noise)) +
+                             " --out " + path(name) + " --quiet",
+                         path(name)));
+      ASSERT_EQ(swept[0], "sweep_point," + plain[0]);
+      const std::vector<std::string> rows(plain.begin() + 1, plain.end());
+      EXPECT_EQ(by_point[std::to_string(point)], rows) << "point " << point;
+      ++point;
+    }
+  // Common random numbers: the payload drawn for a trial index scales with payload_max alone.
+  // One thread, and two shards merged, give the same bytes.
+  EXPECT_EQ(
+      run_and_export("run " + file + " --out " + path("one") + " --threads 1 --quiet", path("one")),
+      slurp(path("s.csv")));
+  for (const char* shard : {"0/2", "1/2"})
+    ASSERT_EQ(run_hinfmc("run " + file + " --out " + path(std::string("shard") + shard[0]) +
+                         " --shard " + shard + " --quiet")
+                  .exit_code,
+              0);
+  EXPECT_EQ(
+      run_and_export("merge --out " + path("merged") + " " + path("shard0") + " " + path("shard1"),
+                     path("merged")),
+      slurp(path("s.csv")));
+  // The summary names the axes and the points; the report draws the 2-D maps.
+  const auto summary = nlohmann::json::parse(slurp(path("s/summary.json")));
+  ASSERT_EQ(summary["sweep"]["axes"].size(), 2u);
+  EXPECT_EQ(summary["sweep"]["points"][1]["values"], nlohmann::json::array({0.5, 0.05}));
+  EXPECT_TRUE(fs::exists(path("s/fig/winner_nlpv_short_full.svg")));
+  EXPECT_TRUE(fs::exists(path("s/fig/ratio_nlpv_short_full.svg")));
+  EXPECT_NE(slurp(path("s/report.md")).find("Robustness curves"), std::string::npos);
+}
+
+// A 1-D sweep: curves, crossovers recomputed from the summary's own paired cells, and a
+// resumed run that equals the uninterrupted one.
+TEST_F(SweepCli, CurvesAndCrossoversComeFromThePairedCellsOfEachPoint) {
+  const std::string file = write(
+      "noise.toml", filled(kTemplate, "1.0", "0.01") +
+                        "[sweep]\nx = { key = \"scenario.short.measurement_noise\", from = 1e-4, "
+                        "to = 1e-1, points = 4, scale = \"log\" }\n");
+  const testing::CliRun run = run_hinfmc("run " + file + " --out " + path("n") + " --threads 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("sweep over scenario.short.measurement_noise: 4 points"),
+            std::string::npos)
+      << run.out;
+  const auto summary = nlohmann::json::parse(slurp(path("n/summary.json")));
+  // Every crossover lies between two adjacent points whose paired mean differences have
+  // opposite signs (read back from summary.json's paired cells).
+  for (const auto& c : summary["sweep"]["crossovers"]) {
+    std::vector<double> d;
+    for (const auto& p : summary["paired"])
+      if (p["estimator"] == c["estimator"] && p["reference"] == c["reference"] &&
+          p["state"] == c["state"] && p["metric"] == "steady_rmse")
+        d.push_back(p["mean_diff"].get<double>());
+    ASSERT_EQ(d.size(), 4u);
+    const std::vector<double> x{1e-4, 1e-3, 1e-2, 1e-1};
+    bool bracketed = false;
+    for (std::size_t i = 0; i + 1 < d.size(); ++i)
+      bracketed = bracketed || (d[i] * d[i + 1] < 0 && c["at"].get<double>() > x[i] &&
+                                c["at"].get<double>() < x[i + 1]);
+    EXPECT_TRUE(bracketed) << c.dump();
+  }
+  EXPECT_TRUE(fs::exists(path("n/fig/sweep_nlpv_short_full.svg")));
+  const std::string report = slurp(path("n/report.md"));
+  EXPECT_NE(report.find("Crossovers"), std::string::npos);
+  EXPECT_NE(report.find("Winner per point"), std::string::npos);
+}
+
+// A point whose synthesis has no certified solution is recorded, not dropped: its trials are
+// failed with the reason, the summary marks it, the others run.
+TEST_F(SweepCli, AnInfeasiblePointIsRecordedAsSuch) {
+  const std::string file =
+      write("lphi.toml", filled(kTemplate, "1.0", "0.01") +
+                             "[synthesis]\nformulation = \"paper\"\n[sweep]\nx = { key = "
+                             "\"synthesis.L_phi\", values = [0.05, 1000.0] }\n");
+  const testing::CliRun run = run_hinfmc("run " + file + " --out " + path("l") + " --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto summary = nlohmann::json::parse(slurp(path("l/summary.json")));
+  EXPECT_TRUE(summary["sweep"]["points"][0]["infeasible"].is_null());
+  ASSERT_TRUE(summary["sweep"]["points"][1]["infeasible"].is_string());
+  EXPECT_EQ(summary["failures"]["failed_trials"], 6);
+  bool reason_named = false;
+  for (const auto& r : summary["failures"]["reasons"])
+    reason_named =
+        reason_named || (r["sweep_point"] == 1 && r["count"] == 6 &&
+                         r["reason"].get<std::string>().find("no certified design") == 0);
+  EXPECT_TRUE(reason_named) << summary["failures"].dump();
+  EXPECT_NE(slurp(path("l/report.md")).find("without a certified H∞ design"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hinfmc::study
