@@ -382,12 +382,12 @@ void run_worst_case(const WorstCaseOptions& o) {
               {"covered by the certificate", replay.covered ? "yes" : "no"},
               {"objective (replayed)", number(replayed)}}});
   doc.figure({"worst_trial", "The trial at the worst parameters",
-              "The true state and the estimates of the trial at the worst parameters found.", 0,
-              0});
+              "The true state and the estimates of the trial at the worst parameters found.", 900,
+              1100});
   doc.figure({"history", "Objective per evaluation",
               "Every objective evaluation in order (starts, global CRS2 stage, local BOBYQA "
               "polish) and the best so far.",
-              0, 0});
+              900, 500});
   write_file_atomically(dir + "/report.md", doc.markdown(), "--out");
   write_file_atomically(dir + "/report.html", doc.html(title), "--out");
 

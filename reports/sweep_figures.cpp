@@ -166,9 +166,9 @@ FigureFile map_figure(const CampaignSummary& summary, const vocabulary::Case& cu
   };
   std::ostringstream s;
   const std::string first = info(estimators.front()).label;
-  s << kScriptHead << "set multiplot layout 2,2 margins 0.09,0.9,0.1,0.9 spacing 0.1,0.14 title "
+  s << kScriptHead << "set multiplot layout 2,2 margins 0.09,0.93,0.1,0.9 spacing 0.16,0.14 title "
     << reports::quoted(literal(
-           std::string(winner ? "Lowest " : "log10 ratio of ") +
+           std::string(winner ? "Lowest " : "Ratio of ") +
            (winner ? metric_label() : first + " to the best other estimator, " + metric_label()) +
            ", " + curve_title(curve)))
     << "\nset xlabel " << reports::quoted(literal(sweep.axes[0].key)) << "\nset ylabel "
@@ -182,8 +182,9 @@ FigureFile map_figure(const CampaignSummary& summary, const vocabulary::Case& cu
       s << (e ? ", " : "") << e << " '" << info(estimators[e]).colour << "'";
     s << ")\nunset colorbox\n";
   } else {
+    // The colour is log10 of the ratio (blue: the first estimator better), its tics the ratio.
     s << "set palette defined (-1 '#2166ac', 0 '#f7f7f7', 1 '#b2182b')\nset cbrange [-1:1]\n"
-      << "set cblabel 'log10 ratio (>0: " << literal(first) << " worse)'\n";
+      << "set cbtics ('0.1' -1, '0.3' -0.5229, '1' 0, '3' 0.4771, '10' 1) font ',8'\n";
   }
   for (int state = 1; state <= 4; ++state) {
     std::vector<std::vector<double>> cells;

@@ -21,10 +21,12 @@ std::string trial_series_style(std::size_t position) {
 void plot_trial_series(const std::string& series_csv, const std::string& stem,
                        const std::string& title,
                        const std::vector<vocabulary::EstimatorId>& estimators) {
-  static const char* const kLabels[4] = {"{/Symbol q}_1 (rad)", "d{/Symbol q}_1/dt (rad/s)",
-                                         "{/Symbol q}_2 (rad)", "d{/Symbol q}_2/dt (rad/s)"};
+  // UTF-8 throughout: the Symbol font's bytes are not UTF-8, and an SVG holding them is not
+  // well-formed XML, so browsers show nothing.
+  static const char* const kLabels[4] = {"θ_1 (rad)", "dθ_1/dt (rad/s)", "θ_2 (rad)",
+                                         "dθ_2/dt (rad/s)"};
   std::ostringstream script;
-  script << "set datafile separator ','\n"
+  script << "set encoding utf8\nset datafile separator ','\n"
          << "set key autotitle columnhead\n"
          << "set multiplot layout 4,1 title " << quoted(title) << "\n"
          << "set grid\nset key top right horizontal\n";

@@ -18,17 +18,19 @@ enum class EstimatorId { Hinf, Ekf, Ukf, Direct };
 
 struct EstimatorInfo {
   EstimatorId id;
-  const char* name;         ///< stored, exported and configured spelling ("hinf")
-  const char* label;        ///< for readers of tables and figures ("H∞")
-  const char* latex;        ///< for tables.tex ("$H_\\infty$")
-  const char* gnuplot;      ///< for gnuplot's enhanced text ("H_{/Symbol \\245}")
+  const char* name;   ///< stored, exported and configured spelling ("hinf")
+  const char* label;  ///< for readers of tables and figures ("H∞")
+  const char* latex;  ///< for tables.tex ("$H_\\infty$")
+  /// For gnuplot's enhanced text in UTF-8 ("H_∞"; not the Symbol font's \245, whose byte is
+  /// not UTF-8 and makes an SVG unreadable to browsers).
+  const char* gnuplot;
   const char* colour;       ///< figure colour, "#rrggbb"
   const char* colour_name;  ///< the same colour in words, for captions ("red")
   const char* description;  ///< one line for help texts and reports
 };
 
 inline constexpr std::array<EstimatorInfo, 4> kEstimators{{
-    {EstimatorId::Hinf, "hinf", "H∞", "$H_\\infty$", "H_{/Symbol \\245}", "#c0392b", "red",
+    {EstimatorId::Hinf, "hinf", "H∞", "$H_\\infty$", "H_∞", "#c0392b", "red",
      "polytopic H∞ observer with certified LMI gains (paper eq. 4, 30; settings in [hinf])"},
     {EstimatorId::Ekf, "ekf", "EKF", "EKF", "EKF", "#27ae60", "green",
      "extended Kalman filter: discrete (default) or the paper's §3.5 as printed ([ekf])"},

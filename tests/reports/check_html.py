@@ -6,13 +6,16 @@ Usage: check_html.py FILE
 Checks: the <!DOCTYPE html> declaration, <html lang>, <meta charset="utf-8">, a non-empty
 <title>, every non-void element closed in order (no stray or self-closed ones), every table
 with <thead> and <tbody>, every <img> with src and alt, no <script>/<link>/<iframe>/<object>/
-<embed>, no absolute or remote reference, and no bare '&' (text must be escaped).
+<embed>, no absolute or remote reference, no bare '&' (text must be escaped), and every SVG it shows
+that exists is well-formed XML (browsers show nothing of one that is not).
 
 Prints each local file the page references (img src, a href) on its own line and exits 0;
 on a problem prints every problem to stderr and exits 1.
 """
+import os
 import re
 import sys
+from xml.etree import ElementTree
 from html.parser import HTMLParser
 
 VOID = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source",
@@ -126,6 +129,16 @@ def main():
     for table in checker.tables:
         if not (table["thead"] and table["tbody"]):
             errors.append(f"table at line {table['line']} lacks <thead> or <tbody>")
+    # Every SVG the page shows must be well-formed XML (in UTF-8): a browser shows nothing of
+    # one that is not.
+    base = os.path.dirname(os.path.abspath(sys.argv[1]))
+    for ref in checker.refs:
+        path = os.path.join(base, ref)
+        if ref.endswith(".svg") and os.path.exists(path):
+            try:
+                ElementTree.parse(path)
+            except ElementTree.ParseError as error:
+                errors.append(f"{ref}: not well-formed SVG ({error})")
     for number, line in enumerate(text.splitlines(), 1):
         if re.search(r"&(?!(?:[A-Za-z][A-Za-z0-9]*|#[0-9]+|#x[0-9A-Fa-f]+);)", line):
             errors.append(f"line {number}: bare '&' (unescaped text)")
