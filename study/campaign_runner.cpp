@@ -97,7 +97,8 @@ nlohmann::json design_entry(const DesignedObserver& observer, double phi_gain,
 
 /// The certified designs of one configuration and its trial setups; throws SynthesisFailure
 /// when a design has no certified solution.
-void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases& prepared) {
+void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases& prepared,
+                  DesignCache* cache) {
   const CampaignSettings& campaign = config.campaign;
   std::vector<Scenario> scenarios;
   for (const std::string& name : campaign.scenarios)
@@ -116,15 +117,31 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
   }
   std::map<std::pair<double, Measurement>, DesignedObserver> designs;
   const DesignedObserver no_gains = vertices_only(config);
+  // What a design depends on: the arm and its polytope, the synthesis settings, the Φ gain
+  // and C (and the payload range when L_φ covers it). Sweep points that share them share
+  // the design instead of solving the same LMI again.
+  const nlohmann::json settings = to_json(config);
+  auto cached = [&](double phi_gain, Measurement measurement, auto&& design) {
+    if (!cache) return design();
+    nlohmann::json key = {settings["arm"], settings["polytope"], settings["synthesis"], phi_gain,
+                          to_string(measurement)};
+    if (config.synthesis.L_phi_from_payload) key.push_back(settings["uncertainty"]);
+    const auto [entry, inserted] = cache->try_emplace(key.dump());
+    if (inserted) entry->second = design();
+    return entry->second;
+  };
   if (runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed)
     for (Measurement measurement : measurements)
       for (const Scenario& scenario : scenarios) {
         const auto key = std::make_pair(scenario.phi_gain, measurement);
         if (designs.count(key)) continue;
         if (config.synthesis.L_phi_from_payload) {
-          PayloadCertificate certificate;
-          designs.emplace(key,
-                          design_for_payload(config, measurement, scenario.phi_gain, certificate));
+          const auto [observer, certificate] = cached(scenario.phi_gain, measurement, [&] {
+            PayloadCertificate c;
+            DesignedObserver o = design_for_payload(config, measurement, scenario.phi_gain, c);
+            return CachedDesign{o, c};
+          });
+          designs.emplace(key, observer);
           // Each case's trials are judged against its own design's L_φ; the record keeps
           // the smallest certified one (what every design holds).
           if (!payload_certificate ||
@@ -132,7 +149,11 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
             payload_certificate = certificate;
           effective.synthesis.L_phi = payload_certificate->certified_L_phi;
         } else {
-          designs.emplace(key, design_observer(config, measurement, scenario.phi_gain));
+          designs.emplace(
+              key,
+              cached(scenario.phi_gain, measurement, [&] {
+                return CachedDesign{design_observer(config, measurement, scenario.phi_gain), {}};
+              }).observer);
         }
       }
   for (const auto& [key, observer] : designs)
@@ -184,10 +205,10 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
 
 }  // namespace
 
-PreparedCases prepare_cases(const Config& config, std::int64_t sweep_point) {
+PreparedCases prepare_cases(const Config& config, std::int64_t sweep_point, DesignCache* cache) {
   PreparedCases prepared;
   try {
-    design_cases(config, sweep_point, prepared);
+    design_cases(config, sweep_point, prepared, cache);
   } catch (const SynthesisFailure& failure) {
     // A plain campaign without certified gains does not run (exit 3). A sweep point without
     // them is kept: its cases are stored as failed trials with the reason, so the curves show
@@ -280,6 +301,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   std::vector<CaseLabel> cases;
   std::vector<std::string> case_infeasible;  // per case: why its sweep point has no design
   nlohmann::json design = nlohmann::json::array();
+  DesignCache design_cache;  // the sweep points' designs, by what they depend on
   auto add = [&](PreparedCases prepared) {
     for (std::size_t i = 0; i < prepared.setups.size(); ++i) {
       setups.push_back(std::move(prepared.setups[i]));
@@ -290,7 +312,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   };
   if (config.sweep.active())
     for (std::int64_t point = 0; point < config.sweep.points(); ++point)
-      add(prepare_cases(point_configs[static_cast<std::size_t>(point)], point));
+      add(prepare_cases(point_configs[static_cast<std::size_t>(point)], point, &design_cache));
   else
     add(prepare_cases(config, CaseLabel{}.sweep_point));
 

@@ -21,12 +21,14 @@
 // on_progress is called from the engine's writer thread.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "study/block_plan.hpp"
 #include "study/campaign_engine.hpp"
 #include "study/config.hpp"
+#include "study/design.hpp"
 
 namespace hinfmc::study {
 
@@ -69,9 +71,20 @@ struct PreparedCases {
   std::string infeasible;
 };
 
+/// A fixed-tuning design and, for L_phi = "payload", the interval it certifies.
+struct CachedDesign {
+  DesignedObserver observer;
+  PayloadCertificate certificate;
+};
+/// Designs by what they depend on (arm, polytope, synthesis settings, Φ gain, C): the sweep
+/// points that share them solve the LMI once.
+using DesignCache = std::map<std::string, CachedDesign>;
+
 /// Designs, calibrates and sets up the cases of `config` (validated for trials). For a plain
 /// campaign (sweep_point = -1) a SynthesisFailure propagates; a sweep point records it.
-PreparedCases prepare_cases(const Config& config, std::int64_t sweep_point);
+/// `cache`, when given, holds fixed-tuning designs across calls.
+PreparedCases prepare_cases(const Config& config, std::int64_t sweep_point,
+                            DesignCache* cache = nullptr);
 
 /// Runs (or resumes) the campaign into options.out_dir/results.sqlite. InputError for bad
 /// input (nothing written); SynthesisFailure when no certified gains exist; StorageFailure

@@ -194,6 +194,32 @@ TEST_F(SweepCli, EachPointEqualsTheSeparateCampaignRowForRow) {
   EXPECT_NE(slurp(path("s/report.md")).find("Robustness curves"), std::string::npos);
 }
 
+// A sweep killed mid-run and resumed, and a sweep run under MPI, give the uninterrupted run's
+// export byte for byte.
+TEST_F(SweepCli, KilledThenResumedOrUnderMpiEqualsTheUninterruptedRun) {
+  std::string text = filled(kTemplate, "1.0", "0.01") +
+                     "[sweep]\nx = { key = \"uncertainty.payload_max\", values = [0.5, 3.0] }\n";
+  text.replace(text.find("trials = 6"), 10, "trials = 600");
+  const std::string file = write("long.toml", text);
+  const std::string reference =
+      run_and_export("run " + file + " --out " + path("ref") + " --quiet", path("ref"));
+  const std::string script = "sh -c '" + std::string(HINFMC_EXECUTABLE) + " run " + file +
+                             " --out " + path("k") + " --quiet & pid=$!; while [ ! -s " +
+                             path("k/results.sqlite") + " ]; do sleep 0.01; done; sleep 0.2; " +
+                             "kill -KILL $pid; wait $pid; true'";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  EXPECT_EQ(run_and_export("run " + file + " --out " + path("k") + " --resume --quiet", path("k")),
+            reference);
+  if (std::system("command -v mpirun >/dev/null 2>&1") == 0) {
+    const std::string mpi = "mpirun --allow-run-as-root --oversubscribe -n 2 " +
+                            std::string(HINFMC_EXECUTABLE) + " run " + file + " --out " +
+                            path("mpi") + " --threads 1 --quiet > " + path("mpi.log") + " 2>&1";
+    ASSERT_EQ(std::system(mpi.c_str()), 0) << slurp(path("mpi.log"));
+    ASSERT_EQ(run_hinfmc("export " + path("mpi") + " --csv " + path("mpi.csv")).exit_code, 0);
+    EXPECT_EQ(slurp(path("mpi.csv")), reference);
+  }
+}
+
 // A 1-D sweep: curves, crossovers recomputed from the summary's own paired cells, and a
 // resumed run that equals the uninterrupted one.
 TEST_F(SweepCli, CurvesAndCrossoversComeFromThePairedCellsOfEachPoint) {
