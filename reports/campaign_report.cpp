@@ -645,9 +645,9 @@ void sweep_section(Document& doc, const ReportInput& input,
     doc.heading(3, "Crossovers");
     Table table{
         "Where the ranking of a compared pair flips along " + sweep.axes[0].key +
-            " (zero of the interpolated mean paired difference; the interval is where "
-            "its interpolated 95 % CI holds zero, '≤'/'≥' where it reaches the sweep's "
-            "end)",
+            " (the zero of the linearly interpolated mean paired difference; the interval "
+            "runs between the nearest points below and above where the difference's 95 % CI "
+            "excludes zero, '≤'/'≥' where no such point exists before the sweep's end)",
         {"Case", "State", "Pair", "Crossover at", "Interval", "Better below", "Better above"},
         {}};
     for (const vocabulary::Crossover& c : sweep.crossovers)

@@ -209,38 +209,18 @@ std::vector<double> holm_adjust(const std::vector<double>& p) {
   return adjusted;
 }
 
-namespace {
-
-/// The part of [u0, u1] where the linear function through (u0, f0), (u1, f1) is <= 0 (sign
-/// = +1) or >= 0 (sign = −1): an interval, or empty (first > second).
-std::pair<double, double> where_signed(double u0, double u1, double f0, double f1, double sign) {
-  f0 *= sign;
-  f1 *= sign;
-  if (f0 <= 0 && f1 <= 0) return {u0, u1};
-  if (f0 > 0 && f1 > 0) return {1, 0};
-  const double root = u0 + (u1 - u0) * f0 / (f0 - f1);
-  return f0 <= 0 ? std::make_pair(u0, root) : std::make_pair(root, u1);
-}
-
-}  // namespace
-
 std::vector<Crossing> find_crossings(const std::vector<double>& x, const std::vector<double>& d,
                                      const std::vector<double>& half_width, bool log_x) {
-  std::vector<double> u, dd, hh;  // the defined points, on the interpolation axis
+  std::vector<double> u, dd, hh, xx;  // the defined points; u on the interpolation axis
   for (std::size_t i = 0; i < x.size() && i < d.size() && i < half_width.size(); ++i)
     if (std::isfinite(d[i]) && std::isfinite(half_width[i]) && (!log_x || x[i] > 0)) {
       u.push_back(log_x ? std::log(x[i]) : x[i]);
+      xx.push_back(x[i]);
       dd.push_back(d[i]);
       hh.push_back(half_width[i]);
     }
   const std::size_t n = u.size();
-  // The band holds zero on segment k (between points k and k+1) where lo <= 0 <= hi.
-  auto holds_zero = [&](std::size_t k) {
-    const auto below = where_signed(u[k], u[k + 1], dd[k] - hh[k], dd[k + 1] - hh[k + 1], +1);
-    const auto above = where_signed(u[k], u[k + 1], dd[k] + hh[k], dd[k + 1] + hh[k + 1], -1);
-    return std::make_pair(std::max(below.first, above.first), std::min(below.second, above.second));
-  };
-  auto back = [log_x](double v) { return log_x ? std::exp(v) : v; };
+  auto significant = [&](std::size_t k) { return std::abs(dd[k]) > hh[k]; };
   std::vector<Crossing> crossings;
   std::size_t previous = n;  // the last point with d != 0
   for (std::size_t j = 0; j < n; ++j) {
@@ -248,46 +228,28 @@ std::vector<Crossing> find_crossings(const std::vector<double>& x, const std::ve
     if (previous < n && (dd[previous] < 0) != (dd[j] < 0)) {
       Crossing c;
       c.negative_below = dd[previous] < 0;
-      // The segment holding the zero: a point in between at exactly 0, or interpolated.
-      std::size_t segment = previous;
-      double at = u[previous] + (u[previous + 1] - u[previous]) * dd[previous] /
-                                    (dd[previous] - dd[previous + 1]);
-      if (j > previous + 1) {
-        segment = previous + 1;  // the first zero point; the band holds zero there
-        at = u[previous + 1];
-      }
-      // Walk left and right from `at` while the band keeps holding zero.
-      double lo = at;
+      // A point in between at exactly 0 is the crossing; else the interpolated zero.
+      const double at = j > previous + 1 ? u[previous + 1]
+                                         : u[previous] + (u[j] - u[previous]) * dd[previous] /
+                                                             (dd[previous] - dd[j]);
+      c.at = log_x ? std::exp(at) : at;
+      // The bracket: the nearest point below whose CI excludes zero, and the nearest above.
       c.lo_open = true;
-      for (std::size_t k = segment + 1; k-- > 0;) {
-        const auto [f_lo, f_hi] = holds_zero(k);
-        if (f_lo > f_hi || f_hi < std::min(lo, u[k + 1])) {
+      c.lo = xx.front();
+      for (std::size_t k = previous + 1; k-- > 0;)
+        if (significant(k)) {
+          c.lo = xx[k];
           c.lo_open = false;
           break;
         }
-        lo = std::min(lo, f_lo);
-        if (f_lo > u[k]) {
-          c.lo_open = false;
-          break;
-        }
-      }
-      double hi = at;
       c.hi_open = true;
-      for (std::size_t k = segment; k + 1 < n; ++k) {
-        const auto [f_lo, f_hi] = holds_zero(k);
-        if (f_lo > f_hi || f_lo > std::max(hi, u[k])) {
+      c.hi = xx.back();
+      for (std::size_t k = j; k < n; ++k)
+        if (significant(k)) {
+          c.hi = xx[k];
           c.hi_open = false;
           break;
         }
-        hi = std::max(hi, f_hi);
-        if (f_hi < u[k + 1]) {
-          c.hi_open = false;
-          break;
-        }
-      }
-      c.at = back(at);
-      c.lo = back(lo);
-      c.hi = back(hi);
       crossings.push_back(c);
     }
     previous = j;

@@ -159,13 +159,13 @@ double ci95_half_width(const RunningMoments& moments);
 /// Where a curve of differences d(x) (one estimator's metric minus another's, per sweep
 /// point) crosses zero, i.e. where the ranking of the two flips.
 struct Crossing {
-  double at = 0;  ///< the zero of the linearly interpolated d (interpolated in log x on a log axis)
-  /// The stretch around `at` where the interpolated band d ± half_width holds zero: the
-  /// crossing lies somewhere in it at 95 % (pointwise). An end at the curve's edge is open.
+  double at = 0;  ///< the zero of the linearly interpolated d (in log x on a log axis)
+  /// The bracket: the nearest points below and above the crossing at which the 95 % CI of
+  /// the difference (d ± half_width) excludes zero — the ranking is established there, so the
+  /// flip lies in between. An end without such a point is the curve's end, marked open.
   double lo = 0, hi = 0;
   bool lo_open = false, hi_open = false;
-  bool negative_below =
-      false;  ///< d < 0 below the crossing (a better there, for "lower is better")
+  bool negative_below = false;  ///< d < 0 below the crossing (a better there, for "lower is better")
 };
 
 /// The sign changes of d over x (strictly increasing). Points whose d or half-width is not

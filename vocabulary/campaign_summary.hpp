@@ -104,8 +104,9 @@ struct Crossover {
   EstimatorId estimator, reference;  ///< the pair's a − b
   int state = 1;
   double at = 0;  ///< the swept value where the interpolated difference is zero
-  /// The stretch around `at` where the interpolated 95 % CI of the difference holds zero:
-  /// the crossover is somewhere in it. An end at the sweep's edge is marked open.
+  /// The nearest swept values below and above `at` where the 95 % CI of the paired
+  /// difference excludes zero (the ranking is established there): the flip lies in between.
+  /// An end without one is the sweep's end, marked open.
   double lo = 0, hi = 0;
   bool lo_open = false, hi_open = false;
   /// Which estimator is better (lower) below and above the crossover.

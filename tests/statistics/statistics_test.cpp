@@ -408,9 +408,10 @@ TEST(Holm, MatchesRsPAdjust) {
 }  // namespace hinfmc::statistics
 
 // Crossovers on synthetic curves whose crossing is known in closed form.
-TEST(Crossings, LinearDifferenceCrossesWhereItsZeroIsWithTheBandsInterval) {
-  // d(x) = x − 2 on x = 0..4, half-width 0.5: zero at 2; the band x − 2 ± 0.5 holds zero on
-  // [1.5, 2.5]. Below 2 the difference is negative (a better for lower-is-better).
+TEST(Crossings, LinearDifferenceCrossesAtItsZeroBracketedBySignificantPoints) {
+  // d(x) = x − 2 at x = 0, 1, 2.5, 3, 4 with half-width 0.5: zero at 2. The nearest points
+  // whose CI excludes zero: below, x = 1 (|−1| > 0.5); above, not 2.5 (0.5 is not > 0.5) but 3.
+  // Below 2 the difference is negative (a better for lower-is-better).
   const std::vector<double> x{0, 1, 2.5, 3, 4};
   std::vector<double> d, h;
   for (double v : x) {
@@ -420,26 +421,25 @@ TEST(Crossings, LinearDifferenceCrossesWhereItsZeroIsWithTheBandsInterval) {
   const auto crossings = hinfmc::statistics::find_crossings(x, d, h, false);
   ASSERT_EQ(crossings.size(), 1u);
   EXPECT_NEAR(crossings[0].at, 2.0, 1e-12);
-  EXPECT_NEAR(crossings[0].lo, 1.5, 1e-12);
-  EXPECT_NEAR(crossings[0].hi, 2.5, 1e-12);
+  EXPECT_EQ(crossings[0].lo, 1.0);
+  EXPECT_EQ(crossings[0].hi, 3.0);
   EXPECT_FALSE(crossings[0].lo_open);
   EXPECT_FALSE(crossings[0].hi_open);
   EXPECT_TRUE(crossings[0].negative_below);
 }
 
 TEST(Crossings, LogAxisInterpolatesInLogX) {
-  // In u = log10 x the difference runs from −1 at u = 0 to 0.5 at u = 2: zero at u = 4/3; the
-  // band ± 0.25 holds zero for d in [−0.25, 0.25], u in [1, 5/3].
+  // In u = log10 x the difference runs from −1 at u = 0 to 0.5 at u = 2: zero at u = 4/3.
   const std::vector<double> x{0.1, 1, 100, 1000}, d{-2, -1, 0.5, 1}, h{0.25, 0.25, 0.25, 0.25};
   const auto crossings = hinfmc::statistics::find_crossings(x, d, h, true);
   ASSERT_EQ(crossings.size(), 1u);
   EXPECT_NEAR(std::log10(crossings[0].at), 4.0 / 3.0, 1e-12);
-  EXPECT_NEAR(std::log10(crossings[0].lo), 1.0, 1e-12);
-  EXPECT_NEAR(std::log10(crossings[0].hi), 5.0 / 3.0, 1e-12);
+  EXPECT_EQ(crossings[0].lo, 1.0);
+  EXPECT_EQ(crossings[0].hi, 100.0);
   EXPECT_TRUE(crossings[0].negative_below);
 }
 
-TEST(Crossings, WideBandsReachTheEndsAndAreMarkedOpen) {
+TEST(Crossings, WithoutASignificantPointTheBracketIsOpenToTheEnds) {
   const std::vector<double> x{0, 1, 2}, d{-0.1, 0.1, 0.3}, h{1, 1, 1};
   const auto crossings = hinfmc::statistics::find_crossings(x, d, h, false);
   ASSERT_EQ(crossings.size(), 1u);
@@ -451,15 +451,20 @@ TEST(Crossings, WideBandsReachTheEndsAndAreMarkedOpen) {
 }
 
 TEST(Crossings, ZeroAtAPointSkipsUndefinedAndCountsEveryFlip) {
-  // − 0 + : the crossing is at the zero point; NaN points are skipped; + − flips again.
+  // − 0 (NaN) + + −: the first crossing is at the zero point, the NaN point is skipped; the
+  // second flip is interpolated between 4 and 5.
   const double nan = std::nan("");
   const std::vector<double> x{0, 1, 2, 3, 4, 5}, d{-1, 0, nan, 1, 2, -2},
       h{0.1, 0.1, 0.1, 0.1, 0.1, 0.1};
   const auto crossings = hinfmc::statistics::find_crossings(x, d, h, false);
   ASSERT_EQ(crossings.size(), 2u);
   EXPECT_EQ(crossings[0].at, 1);
+  EXPECT_EQ(crossings[0].lo, 0);
+  EXPECT_EQ(crossings[0].hi, 3);
   EXPECT_TRUE(crossings[0].negative_below);
   EXPECT_NEAR(crossings[1].at, 4.5, 1e-12);
+  EXPECT_EQ(crossings[1].lo, 4);
+  EXPECT_EQ(crossings[1].hi, 5);
   EXPECT_FALSE(crossings[1].negative_below);
   // No sign change, no crossing.
   EXPECT_TRUE(hinfmc::statistics::find_crossings(x, {1, 2, 3, 4, 5, 6}, h, false).empty());
