@@ -41,6 +41,7 @@ std::string format_sweep_tables(const vocabulary::CampaignSummary& summary) {
     if (std::find(curves.begin(), curves.end(), c.at_point(vocabulary::Case::kNoSweep)) ==
         curves.end())
       curves.push_back(c.at_point(vocabulary::Case::kNoSweep));
+  const vocabulary::SummaryIndex index(summary);
   for (const vocabulary::Case& curve : curves) {
     out << "\n" << curve.label() << "\n";
     for (const vocabulary::SweepPoint& p : sweep.points) {
@@ -52,7 +53,7 @@ std::string format_sweep_tables(const vocabulary::CampaignSummary& summary) {
         const vocabulary::GroupCell* best = nullptr;
         for (vocabulary::EstimatorId e : summary.campaign.estimators) {
           const vocabulary::GroupCell* g =
-              summary.group(curve.at_point(p.index), e, state, headline.id);
+              index.group(curve.at_point(p.index), e, state, headline.id);
           if (g && std::isfinite(g->stats.mean) && (!best || g->stats.mean < best->stats.mean))
             best = g;
         }

@@ -68,7 +68,12 @@ MonteCarlo read_monte_carlo(const std::string& dir, const Config& config,
                             const vocabulary::Case& where, const WorstCaseSettings& settings) {
   const ResultReader results = ResultReader::open_directory(dir);
   const CampaignRecord record = results.campaign();
-  if (record.config_json != to_json(config).dump())
+  // The campaign must be of this configuration; its trial count may differ (`run --trials`).
+  auto without_trials = [](nlohmann::json j) {
+    j["campaign"].erase("trials");
+    return j;
+  };
+  if (without_trials(nlohmann::json::parse(record.config_json)) != without_trials(to_json(config)))
     throw InputError("--campaign " + dir +
                      ": the campaign was run with another configuration than " + config.source +
                      " (its trials would not replay); give the campaign's own file");
@@ -306,9 +311,15 @@ void run_worst_case(const WorstCaseOptions& o) {
                    {"local", "NLopt LN_BOBYQA: " + found.local_status},
                    {"starts", settings.starts.size()},
                    {"best_start", json_number(found.best_start)}};
+  // The campaign's worst trial is replayed bit for bit when the search runs on its noise.
+  const bool replayed_mc =
+      !mc.ranked.empty() && !found.history.empty() && found.history.front().stage == "start" &&
+      settings.noise_trial == static_cast<std::uint64_t>(mc.ranked.front().second) &&
+      found.history.front().value == mc.ranked.front().first;
   out["monte_carlo"] = nullptr;
   if (!o.campaign_dir.empty())
     out["monte_carlo"] = {
+        {"max_replayed_exactly", replayed_mc},
         {"campaign", o.campaign_dir},
         {"trials", mc.trials},
         {"max", mc.ranked.empty() ? Json(nullptr) : json_number(mc.ranked.front().first)},
@@ -316,8 +327,12 @@ void run_worst_case(const WorstCaseOptions& o) {
         {"search_over_max", mc.ranked.empty() || !(mc.ranked.front().first > 0)
                                 ? Json(nullptr)
                                 : json_number(found.value / mc.ranked.front().first)}};
-  out["certificate"] = {{"gamma", runs_hinf(config) ? json_number(setup.gamma) : Json(nullptr)},
-                        {"L_phi", setup.certified_L_phi},
+  // γ and L_φ of the H∞ design, when this search made one (it runs only the estimators the
+  // objective needs).
+  const bool has_design = std::find(setup.estimators.begin(), setup.estimators.end(),
+                                    vocabulary::EstimatorId::Hinf) != setup.estimators.end();
+  out["certificate"] = {{"gamma", has_design ? json_number(setup.gamma) : Json(nullptr)},
+                        {"L_phi", has_design ? Json(setup.certified_L_phi) : Json(nullptr)},
                         {"applies", hinf_gain && replay.covered},
                         {"violation", violation}};
   out["config"] = config.source;
@@ -353,7 +368,14 @@ void run_worst_case(const WorstCaseOptions& o) {
     verdict += " The Monte Carlo maximum of the same objective over " + std::to_string(mc.trials) +
                " trials of " + o.campaign_dir + " is " + number(mc.ranked.front().first) +
                " (trial " + std::to_string(mc.ranked.front().second) + "): the search found " +
-               number(found.value / mc.ranked.front().first) + " times it.";
+               number(found.value / mc.ranked.front().first) + " times it." +
+               (replayed_mc ? " The search ran on that trial's noise and its first start "
+                              "replays it bit for bit; the other starts are the next-worst "
+                              "trials' payload and ΔA₀ under the same noise."
+                            : " The search ran on the noise of trial " +
+                                  std::to_string(settings.noise_trial) +
+                                  ", so the Monte Carlo maximum is a comparison, not a start "
+                                  "it replays.");
   doc.paragraph(verdict);
   if (hinf_gain) {
     if (!replay.covered)

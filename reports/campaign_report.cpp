@@ -256,9 +256,15 @@ void design_section(Document& doc, const ReportInput& input) {
 
 void calibration_section(Document& doc, const ReportInput& input) {
   std::vector<OrderedJson> records;
+  std::vector<std::string> points;  // "point k: " in a sweep, else empty
   if (input.design.is_array())
     for (const auto& d : input.design)
-      if (d.contains("calibration")) records.push_back(d["calibration"]);
+      if (d.contains("calibration")) {
+        records.push_back(d["calibration"]);
+        points.push_back(d.contains("sweep_point")
+                             ? "point " + text_or(member(d, "sweep_point"), "") + ": "
+                             : "");
+      }
   if (records.empty()) return;
   doc.heading(2, "Calibration", "calibration");
   const OrderedJson& first = records.front();
@@ -270,8 +276,9 @@ void calibration_section(Document& doc, const ReportInput& input) {
                 "trials of Σ_j mean_{t ≥ " +
                 design_number(member(first, "from")) +
                 " s} (x_j − x̂_j)²; a candidate that diverged in any calibration trial was out.");
-  for (const auto& record : records)
+  for (std::size_t r = 0; r < records.size(); ++r)
     for (const vocabulary::EstimatorInfo& e : vocabulary::kEstimators) {
+      const OrderedJson& record = records[r];
       const OrderedJson& choice = member(record, e.name);
       if (!choice.is_object()) continue;
       const std::string caveat =
@@ -280,8 +287,9 @@ void calibration_section(Document& doc, const ReportInput& input) {
           : member(choice, "current_form_fallback") == true
               ? " — no candidate has a current-form bound < 1; chosen among the LMI-certified"
               : "";
-      Table t{text_or(member(record, "plant"), "") + " " + text_or(member(record, "scenario"), "") +
-                  " " + text_or(member(record, "measurement"), "") + ", " + e.label + ": chosen " +
+      Table t{points[r] + text_or(member(record, "plant"), "") + " " +
+                  text_or(member(record, "scenario"), "") + " " +
+                  text_or(member(record, "measurement"), "") + ", " + e.label + ": chosen " +
                   candidate_settings(member(choice, "chosen")) + caveat,
               {"Candidate", "Criterion", "Outcome"},
               {}};
@@ -624,9 +632,10 @@ void sweep_section(Document& doc, const ReportInput& input,
   doc.paragraph("This campaign sweeps " + axes + ": " + std::to_string(sweep.points.size()) +
                 " points, each running trial indices " + std::to_string(campaign.first_trial) +
                 " to " + std::to_string(campaign.end_trial - 1) +
-                " with the same random streams (common random numbers: the payload, ΔA and noise "
-                "of a trial index are the same at every point, so differences between points "
-                "and between estimators are paired). Every curve is the " +
+                " with the same random streams (common random numbers: a trial index draws the "
+                "same random numbers at every point — the same payload fraction, ΔA direction "
+                "and noise sequence, scaled by what the point sets — so differences between "
+                "points and between estimators are paired). Every curve is the " +
                 metric.label + " (mean ± 95 % CI over the point's trials).");
   Table infeasible{"Sweep points without a certified H∞ design (their trials are stored as failed)",
                    {"Point", "Values", "Reason"},
@@ -665,6 +674,7 @@ void sweep_section(Document& doc, const ReportInput& input,
       doc.table(std::move(table));
   }
   doc.heading(3, "Winner per point");
+  const vocabulary::SummaryIndex index(summary);
   for (const vocabulary::Case& curve : detail::sweep_curves(summary)) {
     Table table{std::string("Lowest mean ") + metric.label + " per point and state, " +
                     curve.label() + " (the runner-up's mean beside it)",
@@ -678,7 +688,7 @@ void sweep_section(Document& doc, const ReportInput& input,
         std::vector<std::pair<double, vocabulary::EstimatorId>> ranked;
         for (vocabulary::EstimatorId e : campaign.estimators) {
           const double m =
-              detail::mean_of(summary.group(curve.at_point(p.index), e, state, metric.id));
+              detail::mean_of(index.group(curve.at_point(p.index), e, state, metric.id));
           if (std::isfinite(m)) ranked.push_back({m, e});
         }
         std::sort(ranked.begin(), ranked.end());

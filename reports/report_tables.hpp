@@ -16,16 +16,19 @@ namespace hinfmc::reports::detail {
 /// so it can name figure files.
 struct Case {
   std::string plant, scenario, measurement, key;
-  vocabulary::Case id() const { return {plant, scenario, measurement}; }
+  std::int64_t sweep_point = vocabulary::Case::kNoSweep;  ///< a sweep's point, else kNoSweep
+  vocabulary::Case id() const { return {plant, scenario, measurement, sweep_point}; }
   /// Whether a stored row or series belongs to this case.
   template <typename Row>
   bool holds(const Row& row) const {
-    return row.plant == plant && row.scenario == scenario && row.measurement == measurement;
+    return row.plant == plant && row.scenario == scenario && row.measurement == measurement &&
+           row.sweep_point == sweep_point;
   }
 };
 
-/// The plant × scenario × measurement cases in the order the summary's groups list them, then any
-/// that only the metric rows or representative trials name.
+/// The plant × scenario × measurement cases (× sweep point in a sweep, the key then ending in
+/// "_point-k") in the order the summary's groups list them, then any that only the metric
+/// rows or representative trials name.
 std::vector<Case> report_cases(const ReportInput& input);
 
 /// A cell's statistic, NaN when the cell is absent.

@@ -3,6 +3,7 @@
 // at each point; nothing is recomputed here.
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "reports/figure_support.hpp"
@@ -38,10 +39,10 @@ std::string curve_title(const vocabulary::Case& curve) {
 }
 
 /// The headline cell of one estimator and state at a point, NaN fields when absent.
-statistics::Summary cell_at(const CampaignSummary& summary, const vocabulary::Case& curve,
+statistics::Summary cell_at(const vocabulary::SummaryIndex& index, const vocabulary::Case& curve,
                             std::int64_t point, EstimatorId estimator, int state) {
   const vocabulary::GroupCell* g =
-      summary.group(curve.at_point(point), estimator, state, vocabulary::kHeadlineMetric);
+      index.group(curve.at_point(point), estimator, state, vocabulary::kHeadlineMetric);
   statistics::Summary none;
   none.mean = none.ci95 = kNaN;
   return g ? g->stats : none;
@@ -59,8 +60,8 @@ std::string infeasible_note(const SweepInfo& sweep, std::size_t axis) {
 
 /// A 1-D sweep's robustness curves of one case: the headline metric's mean ± 95 % CI against
 /// the swept value, one curve per estimator, one panel per state; crossovers dashed.
-FigureFile curve_figure(const CampaignSummary& summary, const vocabulary::Case& curve,
-                        const std::string& fig_dir) {
+FigureFile curve_figure(const CampaignSummary& summary, const vocabulary::SummaryIndex& index,
+                        const vocabulary::Case& curve, const std::string& fig_dir) {
   const SweepInfo& sweep = summary.sweep;
   const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
   const vocabulary::SweepAxis& axis = sweep.axes.front();
@@ -85,7 +86,7 @@ FigureFile curve_figure(const CampaignSummary& summary, const vocabulary::Case& 
     std::vector<std::vector<statistics::Summary>> cells(estimators.size());
     for (std::size_t e = 0; e < estimators.size(); ++e)
       for (const vocabulary::SweepPoint& p : sweep.points) {
-        cells[e].push_back(cell_at(summary, curve, p.index, estimators[e], state));
+        cells[e].push_back(cell_at(index, curve, p.index, estimators[e], state));
         const statistics::Summary& st = cells[e].back();
         y.add(st.mean);
         if (std::isfinite(st.mean) && std::isfinite(st.ci95)) y.add(st.mean + st.ci95);
@@ -144,8 +145,8 @@ FigureFile curve_figure(const CampaignSummary& summary, const vocabulary::Case& 
 /// A 2-D sweep's map of one case: per state, the grid of points coloured by the estimator
 /// with the lowest mean (winner = true), or by log10 of the first estimator's mean over the
 /// best other estimator's mean (winner = false); every cell is labelled.
-FigureFile map_figure(const CampaignSummary& summary, const vocabulary::Case& curve,
-                      const std::string& fig_dir, bool winner) {
+FigureFile map_figure(const CampaignSummary& summary, const vocabulary::SummaryIndex& index,
+                      const vocabulary::Case& curve, const std::string& fig_dir, bool winner) {
   const SweepInfo& sweep = summary.sweep;
   const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
   const std::string stem = std::string(winner ? "winner_" : "ratio_") + curve_key(curve);
@@ -196,7 +197,7 @@ FigureFile map_figure(const CampaignSummary& summary, const vocabulary::Case& cu
       std::size_t best = estimators.size();
       double best_mean = kInf, best_other = kInf;
       for (std::size_t e = 0; e < estimators.size(); ++e) {
-        const double m = cell_at(summary, curve, p.index, estimators[e], state).mean;
+        const double m = cell_at(index, curve, p.index, estimators[e], state).mean;
         if (!std::isfinite(m)) continue;
         if (m < best_mean) {
           best_mean = m;
@@ -204,7 +205,7 @@ FigureFile map_figure(const CampaignSummary& summary, const vocabulary::Case& cu
         }
         if (e > 0) best_other = std::min(best_other, m);
       }
-      const double first_mean = cell_at(summary, curve, p.index, estimators.front(), state).mean;
+      const double first_mean = cell_at(index, curve, p.index, estimators.front(), state).mean;
       double value = kNaN;
       std::string label = p.infeasible.empty() ? "n/a" : "infeasible";
       if (winner && best < estimators.size()) {
@@ -261,14 +262,18 @@ std::vector<vocabulary::Case> sweep_curves(const CampaignSummary& summary) {
 std::vector<std::function<FigureFile()>> sweep_figure_jobs(const CampaignSummary& summary,
                                                            const std::string& fig_dir) {
   std::vector<std::function<FigureFile()>> jobs;
+  // One index for every job (built here, before the jobs' threads start; read-only after).
+  const auto index = std::make_shared<const vocabulary::SummaryIndex>(summary);
   for (const vocabulary::Case& curve : sweep_curves(summary)) {
     if (summary.sweep.axes.size() == 1) {
-      jobs.push_back([&summary, curve, &fig_dir] { return curve_figure(summary, curve, fig_dir); });
+      jobs.push_back([&summary, index, curve, &fig_dir] {
+        return curve_figure(summary, *index, curve, fig_dir);
+      });
     } else {
-      jobs.push_back(
-          [&summary, curve, &fig_dir] { return map_figure(summary, curve, fig_dir, true); });
-      jobs.push_back(
-          [&summary, curve, &fig_dir] { return map_figure(summary, curve, fig_dir, false); });
+      for (const bool winner : {true, false})
+        jobs.push_back([&summary, index, curve, &fig_dir, winner] {
+          return map_figure(summary, *index, curve, fig_dir, winner);
+        });
     }
   }
   return jobs;

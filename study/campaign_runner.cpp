@@ -126,9 +126,22 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
     nlohmann::json key = {settings["arm"], settings["polytope"], settings["synthesis"], phi_gain,
                           to_string(measurement)};
     if (config.synthesis.L_phi_from_payload) key.push_back(settings["uncertainty"]);
-    const auto [entry, inserted] = cache->try_emplace(key.dump());
-    if (inserted) entry->second = design();
-    return entry->second;
+    // A design that failed is cached as its failure: the points sharing it fail the same way
+    // (and an entry is only ever made from a finished design or a failure, never empty).
+    const std::string id = key.dump();
+    const auto found = cache->find(id);
+    if (found != cache->end()) {
+      if (!found->second.failure.empty()) throw SynthesisFailure(found->second.failure);
+      return found->second;
+    }
+    try {
+      return cache->emplace(id, design()).first->second;
+    } catch (const SynthesisFailure& failure) {
+      CachedDesign failed;
+      failed.failure = failure.what();
+      cache->emplace(id, failed);
+      throw;
+    }
   };
   if (runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed)
     for (Measurement measurement : measurements)
@@ -136,12 +149,13 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
         const auto key = std::make_pair(scenario.phi_gain, measurement);
         if (designs.count(key)) continue;
         if (config.synthesis.L_phi_from_payload) {
-          const auto [observer, certificate] = cached(scenario.phi_gain, measurement, [&] {
-            PayloadCertificate c;
-            DesignedObserver o = design_for_payload(config, measurement, scenario.phi_gain, c);
-            return CachedDesign{o, c};
+          const CachedDesign design = cached(scenario.phi_gain, measurement, [&] {
+            CachedDesign d;
+            d.observer = design_for_payload(config, measurement, scenario.phi_gain, d.certificate);
+            return d;
           });
-          designs.emplace(key, observer);
+          const PayloadCertificate& certificate = design.certificate;
+          designs.emplace(key, design.observer);
           // Each case's trials are judged against its own design's L_φ; the record keeps
           // the smallest certified one (what every design holds).
           if (!payload_certificate ||
@@ -149,11 +163,12 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
             payload_certificate = certificate;
           effective.synthesis.L_phi = payload_certificate->certified_L_phi;
         } else {
-          designs.emplace(
-              key,
-              cached(scenario.phi_gain, measurement, [&] {
-                return CachedDesign{design_observer(config, measurement, scenario.phi_gain), {}};
-              }).observer);
+          designs.emplace(key, cached(scenario.phi_gain, measurement, [&] {
+                                 CachedDesign d;
+                                 d.observer =
+                                     design_observer(config, measurement, scenario.phi_gain);
+                                 return d;
+                               }).observer);
         }
       }
   for (const auto& [key, observer] : designs)

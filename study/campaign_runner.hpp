@@ -75,6 +75,7 @@ struct PreparedCases {
 struct CachedDesign {
   DesignedObserver observer;
   PayloadCertificate certificate;
+  std::string failure;  ///< the SynthesisFailure's reason when the design has none
 };
 /// Designs by what they depend on (arm, polytope, synthesis settings, Φ gain, C): the sweep
 /// points that share them solve the LMI once.

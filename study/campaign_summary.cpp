@@ -48,13 +48,14 @@ void summarize_sweep(const vocabulary::OrderedJson& config,
         curves.end())
       curves.push_back(where.at_point(vocabulary::Case::kNoSweep));
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  const vocabulary::SummaryIndex index(summary);
   for (const vocabulary::Case& curve : curves)
     for (const auto& [a, b] : vocabulary::comparisons_of(summary.campaign.estimators))
       for (int state = 1; state <= sim::kStates; ++state) {
         std::vector<double> d, h;
         for (const vocabulary::SweepPoint& p : sweep.points) {
           const vocabulary::PairedCell* cell =
-              summary.pair(curve.at_point(p.index), a, b, state, vocabulary::kHeadlineMetric);
+              index.pair(curve.at_point(p.index), a, b, state, vocabulary::kHeadlineMetric);
           d.push_back(cell ? cell->comparison.mean_diff : nan);
           h.push_back(cell ? cell->comparison.ci95 : nan);
         }

@@ -378,7 +378,8 @@ void read_sweep(TomlReader& reader, const std::string& name, SweepSettings& swee
   if (sweep.axes.size() == 2 && sweep.axes[0].key == sweep.axes[1].key)
     reader.fail("y", "expected a key other than x's");
   if (sweep.points() > kMaxSweepPoints)
-    reader.fail("y", "expected at most " + std::to_string(kMaxSweepPoints) + " points in all");
+    reader.fail(sweep.axes.size() > 1 ? "y" : "x",
+                "expected at most " + std::to_string(kMaxSweepPoints) + " points in all");
 }
 
 /// The file's table with every axis key of `sweep` set to the point's value.

@@ -99,7 +99,7 @@ struct SweepSettings {
 };
 
 /// Upper bound on the points of a sweep (every point runs every trial index).
-constexpr std::int64_t kMaxSweepPoints = 10000;
+constexpr std::int64_t kMaxSweepPoints = 1000;
 
 /// Upper bound on trials per campaign (a typo guard; 10⁸ nlpv trials is ~1 day on 2 cores).
 constexpr std::int64_t kMaxTrials = 100000000;

@@ -288,7 +288,7 @@ std::vector<vocabulary::RepresentativeTrial> ResultReader::representative_series
   while (s.step()) {
     if (list.empty() || list.back().plant != s.text(0) || list.back().scenario != s.text(1) ||
         list.back().measurement != s.text(2) || list.back().sweep_point != s.integer(3))
-      list.push_back({s.text(0), s.text(1), s.text(2), s.integer(3), s.integer(4), {}});
+      list.push_back({s.text(0), s.text(1), s.text(2), s.integer(4), {}, s.integer(3)});
     vocabulary::SeriesRow row{};
     for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
       row[c] = s.real(static_cast<int>(5 + c));

@@ -126,6 +126,14 @@ void ResultStore::append_from(const std::string& path) {
 }
 
 void ResultStore::set_finished(const std::string& finished_at) {
+  // The summary and the report read per cell (plant, scenario, measurement, sweep point,
+  // estimator, state): without these indexes every such query scans the whole table, which
+  // is quadratic in the cases (a 900-point sweep's report took 108 s instead of 5 s). Built
+  // once at the end, so the inserts of the run do not maintain them.
+  db_->exec(
+      "CREATE INDEX IF NOT EXISTS metrics_by_cell ON metrics (plant, scenario, measurement, "
+      "sweep_point, estimator, state); CREATE INDEX IF NOT EXISTS trials_by_case ON trials "
+      "(plant, scenario, measurement, sweep_point);");
   Statement s(*db_, "UPDATE campaign SET finished_at = ? WHERE id = 1");
   s.bind(1, finished_at);
   s.step();

@@ -177,8 +177,14 @@ double stage_objective(const std::vector<double>& theta, std::vector<double>&, v
   auto* c = static_cast<StageContext*>(data);
   const double value = c->search->evaluate(c->box->to_override(theta), c->stage);
   if (value == kInf) c->opt->force_stop();  // divergence: nothing can be worse
-  // A failed plant or an undefined objective is no candidate: the optimizer is steered away.
-  return std::isnan(value) ? -std::numeric_limits<double>::max() : std::min(value, 1e300);
+  // A failed plant or an undefined objective is no candidate: the optimizer is steered away
+  // by a finite value below everything seen (BOBYQA fits a quadratic model to the values, and
+  // −DBL_MAX would overflow it).
+  if (std::isnan(value)) {
+    const double best = c->search->best_value();
+    return std::isfinite(best) ? best - 10 * (std::abs(best) + 1) : -1e6;
+  }
+  return std::min(value, 1e300);
 }
 
 /// Runs one NLopt stage from `theta` with `budget` evaluations; returns its status.
@@ -290,6 +296,7 @@ WorstCaseResult search_worst_case(const TrialSetup& setup, std::uint64_t seed,
     if (!std::isnan(value) && !(value <= result.best_start)) result.best_start = value;
     if (search.diverged()) break;
   }
+  if (box.size() == 0 && settings.starts.empty()) search.evaluate(box.to_override({}), "start");
   nlopt::srand(seed);
   const std::int64_t remaining = settings.evaluations - search.used();
   const auto global_budget =
@@ -321,6 +328,10 @@ WorstCaseResult search_worst_case(const TrialSetup& setup, std::uint64_t seed,
         run_stage(nlopt::LN_BOBYQA, "local", local_starts[i], budget, search, box);
     result.local_status += (result.local_status.empty() ? "" : "; ") + status;
   }
+  if (std::isnan(search.best_value()))
+    throw InputError("worst-case search: every one of the " + std::to_string(search.used()) +
+                     " objective evaluations failed (the plant left its envelope, or the objective "
+                     "is undefined there); nothing to report");
   result.value = search.best_value();
   result.worst = search.best();
   result.found_by = search.found_by();

@@ -11,14 +11,17 @@
 //   e ∈ [−r, r]^4 (r = initial_error > 0):  x̂₀ = x₀ + e   (else x̂₀ as the objective needs)
 //
 // Algorithm of search_worst_case(setup, seed, settings):
-//   evaluate each given start exactly (the Monte Carlo campaign's worst trials replayed with
-//   their sampled payload and ΔA₀, bit for bit), then
+//   evaluate each given start (e.g. the Monte Carlo campaign's worst trials: their sampled
+//   payload and ΔA₀) under the noise of `noise_trial` — a start whose own trial index is
+//   noise_trial replays that Monte Carlo trial bit for bit; the others are starting points
+//   only — then
 //   global stage: NLopt GN_CRS2_LM (controlled random search with local mutation, seeded by
 //   `seed`) over the box, on global_share of the evaluation budget;
 //   local stage: NLopt LN_BOBYQA from the best point so far and from each start's θ, sharing
 //   the rest of the budget;
 //   the worst case is the largest objective value of every evaluation; an estimator that
-//   diverges is the worst possible outcome and ends the search at once.
+//   diverges is the worst possible outcome and ends the search at once. An empty box (fixed
+//   payload, no ΔA, no initial error) without starts is evaluated once, at its one point.
 // Every step is deterministic, so the result is reproducible bit for bit from (setup, seed,
 // settings).
 //
@@ -84,6 +87,7 @@ struct WorstCaseResult {
 double worst_case_objective(const TrialResult& result, const WorstCaseSettings& settings);
 
 /// Searches the case `setup` (whose estimators must include the ones the objective needs).
+/// InputError when every evaluation failed (the plant itself left its envelope everywhere).
 WorstCaseResult search_worst_case(const TrialSetup& setup, std::uint64_t seed,
                                   const WorstCaseSettings& settings, TrialWorkspace& workspace);
 

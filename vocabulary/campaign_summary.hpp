@@ -20,8 +20,10 @@
 // Thread safety: plain values.
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "statistics/statistics.hpp"
@@ -196,6 +198,23 @@ struct CampaignSummary {
                          MetricId metric) const;
   /// The (estimator, reference) pairs compared, in the campaign's order.
   std::vector<std::pair<EstimatorId, EstimatorId>> comparisons() const;
+};
+
+/// Logarithmic look-ups of a summary's cells (CampaignSummary::group and pair scan the lists,
+/// which is quadratic over a sweep's many points). Built once; read from any thread. Holds
+/// pointers into `summary`, which must outlive it unchanged.
+class SummaryIndex {
+ public:
+  explicit SummaryIndex(const CampaignSummary& summary);
+  const GroupCell* group(const Case& where, EstimatorId estimator, int state,
+                         MetricId metric) const;
+  const PairedCell* pair(const Case& where, EstimatorId estimator, EstimatorId reference, int state,
+                         MetricId metric) const;
+
+ private:
+  using Key = std::tuple<std::string, std::string, std::string, std::int64_t, int, int, int, int>;
+  std::map<Key, const GroupCell*> groups_;
+  std::map<Key, const PairedCell*> pairs_;
 };
 
 /// The comparisons a campaign of these estimators makes: the first against each other one,

@@ -38,9 +38,9 @@ const std::vector<std::string>& series_columns();
 struct RepresentativeTrial {
   std::string plant, scenario;
   std::string measurement = "full";
-  long long sweep_point = -1;  ///< the sweep point, -1 in a plain campaign
   long long trial = 0;
   std::vector<SeriesRow> rows;
+  long long sweep_point = -1;  ///< the sweep point, -1 in a plain campaign
 };
 
 }  // namespace hinfmc::vocabulary

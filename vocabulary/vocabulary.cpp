@@ -123,10 +123,40 @@ std::string to_csv(const std::vector<TrialRow>& rows) {
   return csv;
 }
 
+SummaryIndex::SummaryIndex(const CampaignSummary& summary) {
+  for (const GroupCell& g : summary.groups)
+    groups_.emplace(Key{g.where.plant, g.where.scenario, g.where.measurement, g.where.sweep_point,
+                        static_cast<int>(g.estimator), -1, g.state, static_cast<int>(g.metric)},
+                    &g);
+  for (const PairedCell& p : summary.paired)
+    pairs_.emplace(Key{p.where.plant, p.where.scenario, p.where.measurement, p.where.sweep_point,
+                       static_cast<int>(p.estimator), static_cast<int>(p.reference), p.state,
+                       static_cast<int>(p.metric)},
+                   &p);
+}
+
+const GroupCell* SummaryIndex::group(const Case& where, EstimatorId estimator, int state,
+                                     MetricId metric) const {
+  const auto found =
+      groups_.find(Key{where.plant, where.scenario, where.measurement, where.sweep_point,
+                       static_cast<int>(estimator), -1, state, static_cast<int>(metric)});
+  return found == groups_.end() ? nullptr : found->second;
+}
+
+const PairedCell* SummaryIndex::pair(const Case& where, EstimatorId estimator,
+                                     EstimatorId reference, int state, MetricId metric) const {
+  const auto found = pairs_.find(Key{where.plant, where.scenario, where.measurement,
+                                     where.sweep_point, static_cast<int>(estimator),
+                                     static_cast<int>(reference), state, static_cast<int>(metric)});
+  return found == pairs_.end() ? nullptr : found->second;
+}
+
 std::vector<Case> CampaignSummary::cases() const {
   std::vector<Case> list;
-  for (const GroupCell& g : groups)
-    if (std::find(list.begin(), list.end(), g.where) == list.end()) list.push_back(g.where);
+  for (const GroupCell& g : groups)  // the groups of a case are contiguous: test the last first
+    if ((list.empty() || !(list.back() == g.where)) &&
+        std::find(list.begin(), list.end(), g.where) == list.end())
+      list.push_back(g.where);
   return list;
 }
 

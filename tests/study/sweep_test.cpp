@@ -192,6 +192,13 @@ TEST_F(SweepCli, EachPointEqualsTheSeparateCampaignRowForRow) {
   EXPECT_TRUE(fs::exists(path("s/fig/winner_nlpv_short_full.svg")));
   EXPECT_TRUE(fs::exists(path("s/fig/ratio_nlpv_short_full.svg")));
   EXPECT_NE(slurp(path("s/report.md")).find("Robustness curves"), std::string::npos);
+  // The tables carry the point: tables.csv a last column, tables.tex one table per point.
+  const std::string tables = slurp(path("s/tables.csv"));
+  EXPECT_EQ(tables.substr(0, tables.find('\n')).substr(tables.find('\n') - 12), ",sweep_point");
+  const std::string tex = slurp(path("s/tables.tex"));
+  EXPECT_NE(tex.find("sweep point 3"), std::string::npos);
+  EXPECT_EQ(tex.find("over 0 trials"), std::string::npos);  // every point's cells are found
+  EXPECT_NE(tex.find("over 6 trials"), std::string::npos);
 }
 
 // A sweep killed mid-run and resumed, and a sweep run under MPI, give the uninterrupted run's
@@ -275,6 +282,31 @@ TEST_F(SweepCli, AnInfeasiblePointIsRecordedAsSuch) {
                          r["reason"].get<std::string>().find("no certified design") == 0);
   EXPECT_TRUE(reason_named) << summary["failures"].dump();
   EXPECT_NE(slurp(path("l/report.md")).find("without a certified H∞ design"), std::string::npos);
+}
+
+// Points that share an infeasible design (a 2-D sweep whose y axis leaves the LMI alone) are
+// each recorded infeasible; those that share a feasible one each run with its gains.
+TEST_F(SweepCli, PointsSharingADesignShareItsFailureToo) {
+  const std::string file =
+      write("shared.toml", filled(kTemplate, "1.0", "0.01") +
+                               "[synthesis]\nformulation = \"paper\"\n[sweep]\nx = { key = "
+                               "\"synthesis.L_phi\", values = [0.05, 1000.0] }\ny = { key = "
+                               "\"scenario.short.measurement_noise\", values = [0.001, 0.01] }\n");
+  const testing::CliRun run = run_hinfmc("run " + file + " --out " + path("d") + " --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto summary = nlohmann::json::parse(slurp(path("d/summary.json")));
+  const auto& points = summary["sweep"]["points"];
+  ASSERT_EQ(points.size(), 4u);
+  EXPECT_TRUE(points[0]["infeasible"].is_null());
+  EXPECT_TRUE(points[1]["infeasible"].is_null());
+  EXPECT_TRUE(points[2]["infeasible"].is_string());
+  EXPECT_TRUE(points[3]["infeasible"].is_string());
+  EXPECT_EQ(summary["failures"]["failed_trials"], 12);
+  // The feasible points' H∞ rows exist and differ (their noise differs), from one design.
+  int hinf_cells = 0;
+  for (const auto& g : summary["groups"])
+    if (g["estimator"] == "hinf" && g["metric"] == "steady_rmse" && g["n"] == 6) ++hinf_cells;
+  EXPECT_EQ(hinf_cells, 8);  // 2 feasible points × 4 states
 }
 
 }  // namespace

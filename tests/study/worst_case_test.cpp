@@ -134,6 +134,7 @@ TEST_F(WorstCaseCli, BeatsTheCampaignsMaximumAndReplaysIdentically) {
   EXPECT_GE(out["worst"]["value"].get<double>(), mc_max);
   EXPECT_EQ(out["worst"]["value"], out["worst"]["replayed_value"]);
   EXPECT_EQ(out["monte_carlo"]["trials"], 12);
+  EXPECT_TRUE(out["monte_carlo"]["max_replayed_exactly"]);
   // The maximum recomputed from the export: √Σ_j steady_rmse_j² of the EKF per trial.
   ASSERT_EQ(run_hinfmc("export " + path("mc") + " --csv " + path("mc.csv")).exit_code, 0);
   std::map<long, double> sum;
