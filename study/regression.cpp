@@ -199,9 +199,13 @@ std::vector<std::string> compare_checked(const OrderedJson& now, const OrderedJs
 }  // namespace
 
 OrderedJson read_baseline(const std::string& path) {
+  return parse_baseline(read_text_file(path, "baseline file"), path);
+}
+
+OrderedJson parse_baseline(const std::string& text, const std::string& path) {
   OrderedJson then;
   try {
-    then = OrderedJson::parse(read_text_file(path, "baseline file"));
+    then = OrderedJson::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not a JSON baseline (" + std::string(e.what()) + ")");
   }

@@ -24,6 +24,8 @@ vocabulary::OrderedJson build_baseline(const std::string& dir);
 /// Reads and checks a baseline file: InputError naming the file when it is not JSON, not an
 /// hinfmc baseline, or malformed.
 vocabulary::OrderedJson read_baseline(const std::string& path);
+/// The same from the file's text; `name` labels the messages.
+vocabulary::OrderedJson parse_baseline(const std::string& text, const std::string& name);
 
 struct Tolerance {
   double rtol = 1e-9;

@@ -2,3 +2,9 @@
 add_executable(config_fuzz config_fuzz.cpp)
 target_link_libraries(config_fuzz PRIVATE hinfmc_study)
 target_link_options(config_fuzz PRIVATE -fsanitize=fuzzer)
+
+add_executable(baseline_fuzz baseline_fuzz.cpp)
+target_link_libraries(baseline_fuzz PRIVATE hinfmc_study)
+target_compile_definitions(baseline_fuzz PRIVATE
+  HINFMC_REFERENCE_BASELINE="${PROJECT_SOURCE_DIR}/tests/baselines/multibody.baseline.json")
+target_link_options(baseline_fuzz PRIVATE -fsanitize=fuzzer)
