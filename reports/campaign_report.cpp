@@ -801,10 +801,11 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
     Document doc;
     const vocabulary::CampaignInfo& campaign = input.summary.campaign;
     doc.heading(1, input.title);
-    const std::string name = campaign.name.empty() ? std::string("(unnamed)") : campaign.name;
+    const std::string campaign_name =
+        campaign.name.empty() ? std::string("(unnamed)") : campaign.name;
     if (input.summary.sweep.active()) {
-      doc.paragraph("Sweep campaign " + name + ": " + std::to_string(campaign.trials_stored) +
-                    " trial indices stored, each run at " +
+      doc.paragraph("Sweep campaign " + campaign_name + ": " +
+                    std::to_string(campaign.trials_stored) + " trial indices stored, each run at " +
                     std::to_string(input.summary.sweep.points.size()) + " sweep points on " +
                     std::to_string(detail::sweep_curves(input.summary).size()) +
                     " plant × scenario × measurement cases. Every number below is read from the "
@@ -814,7 +815,7 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
       calibration_section(doc, input);
       failure_section(doc, input);
     } else {
-      doc.paragraph("Campaign " + name + ": " + std::to_string(campaign.trials_stored) +
+      doc.paragraph("Campaign " + campaign_name + ": " + std::to_string(campaign.trials_stored) +
                     " trials stored on " + std::to_string(cases.size()) +
                     " plant × scenario × measurement cases. Every number below is read from the "
                     "campaign's stored results; the settings are in the appendix.");

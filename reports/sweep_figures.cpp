@@ -104,11 +104,11 @@ FigureFile curve_figure(const CampaignSummary& summary, const vocabulary::Summar
             {sweep.points[i].values[0], st.mean, std::max(st.mean - ci, floor), st.mean + ci});
       }
       const EstimatorId id = estimators[e];
-      const int index = data.add(
+      const int block = data.add(
           std::string(info(id).name) + " x" + std::to_string(state) + " value mean ci_low ci_high",
           rows);
-      if (index >= 0)
-        clauses.push_back(data.source(index) +
+      if (block >= 0)
+        clauses.push_back(data.source(block) +
                           " using 1:2:3:4 with yerrorlines pt 7 lw 2 lc rgb '" + info(id).colour +
                           "' title '" + info(id).label + "'");
     }
@@ -221,15 +221,15 @@ FigureFile map_figure(const CampaignSummary& summary, const vocabulary::SummaryI
                 " at " + num(ix) + ", " + num(iy) + " center front font ',8'\n";
     }
     // Labels are numbered per panel and cleared before the next.
-    const int index = data.add(std::string(winner ? "winner" : "log10_ratio") + " x" +
+    const int block = data.add(std::string(winner ? "winner" : "log10_ratio") + " x" +
                                    std::to_string(state) + " i_x i_y value",
                                cells);
     s << "set title 'x_" << state << "'\nunset label\n" << labels;
-    if (index < 0) {
+    if (block < 0) {
       s << empty_panel("no values");
       continue;
     }
-    s << "plot " << data.source(index) << " using 1:2:3 with image\n";
+    s << "plot " << data.source(block) << " using 1:2:3 with image\n";
   }
   s << "unset multiplot\n";
   data.write();

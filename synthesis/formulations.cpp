@@ -113,7 +113,26 @@ LmiProblem build_lmi(const SynthesisProblem& problem) {
     return A.transpose() * P + P * A + C.transpose() * Y[i].transpose() + Y[i] * C;
   };
 
-  if (problem.formulation == Formulation::BoundedReal) {
+  if (problem.formulation == Formulation::BoundedReal && problem.L_f == 0) {
+    // A linear system (L_f = 0: Φ is constant and leaves the error dynamics): no Lipschitz
+    // channel and no S-procedure multiplier. Kept in, the channel's block [PG; −εI] has no
+    // interior point at any finite ε once its L_f²ε term is gone (phase 1 cannot centre).
+    const AffineMatrix mu = lmi.AddScalar("mu");
+    lmi.SetInitialValue("mu", Eigen::MatrixXd::Ones(1, 1));
+    lmi.SetObjective("mu");
+    for (size_t i = 0; i < problem.A.size(); ++i) {
+      const AffineMatrix top_left =
+          Omega(i) + AffineMatrix::Constant(Q) + (2.0 * problem.alpha) * P;
+      const AffineMatrix noise_column = problem.noise_weight * Y[i];
+      lmi.AddBlock("bounded_real[" + std::to_string(i) + "]",
+                   block_matrix({
+                       {top_left, P, noise_column},
+                       {P, -mu.TimesIdentity(n), AffineMatrix::Zero(n, p)},
+                       {noise_column.transpose(), AffineMatrix::Zero(p, n), -mu.TimesIdentity(p)},
+                   }),
+                   true);
+    }
+  } else if (problem.formulation == Formulation::BoundedReal) {
     const AffineMatrix epsilon = lmi.AddScalar("epsilon");
     const AffineMatrix mu = lmi.AddScalar("mu");
     lmi.SetInitialValue("epsilon", Eigen::MatrixXd::Ones(1, 1));

@@ -15,7 +15,9 @@
 //       [ GᵀP                                              −εI    0     0    ]
 //       [ P                                                 0   −μI     0    ]  ≺ 0
 //       [ wY_iᵀ                                             0     0   −μI    ]
-//     with G = I_n unless a structure Φ = Gφ is given (then −εI is k×k). Q = I gives the
+//     with G = I_n unless a structure Φ = Gφ is given (then −εI is k×k). With L_f = 0 (a
+//     linear system) the GᵀP row and column and ε are left out: the block has no interior
+//     otherwise. Q = I gives the
 //     design reference's performance output z = e; L_φ does not enter (ΔA·x is part of the
 //     exogenous disturbance). w (noise_weight, default 1) weighs the measurement noise v
 //     against the disturbance w̃: γ bounds ‖e‖₂ / ‖(w̃, v/w)‖₂, so a larger w penalizes noise

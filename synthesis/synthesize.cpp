@@ -142,7 +142,8 @@ SynthesisResult synthesize(const SynthesisProblem& problem, const SolverOptions&
     result.Y.push_back(result.lmi.Value("Y" + std::to_string(i), x));
   }
   if (problem.formulation == Formulation::BoundedReal) {
-    result.epsilon = result.lmi.Value("epsilon", x)(0, 0);
+    // No multiplier for a linear system (L_f = 0: the Lipschitz channel is left out).
+    result.epsilon = result.lmi.HasVariable("epsilon") ? result.lmi.Value("epsilon", x)(0, 0) : 0.0;
     result.objective_value = result.lmi.Value("mu", x)(0, 0);
     result.gamma = std::sqrt(result.objective_value);
   } else {

@@ -327,19 +327,19 @@ OrderedJson to_json(const CampaignSummary& s) {
                         {"infeasible",
                          p.infeasible.empty() ? OrderedJson(nullptr) : OrderedJson(p.infeasible)}});
     OrderedJson crossovers = OrderedJson::array();
-    for (const Crossover& c : s.sweep.crossovers)
-      crossovers.push_back({{"plant", c.where.plant},
-                            {"scenario", c.where.scenario},
-                            {"measurement", c.where.measurement},
-                            {"estimator", info(c.estimator).name},
-                            {"reference", info(c.reference).name},
-                            {"state", c.state},
+    for (const Crossover& crossover : s.sweep.crossovers)
+      crossovers.push_back({{"plant", crossover.where.plant},
+                            {"scenario", crossover.where.scenario},
+                            {"measurement", crossover.where.measurement},
+                            {"estimator", info(crossover.estimator).name},
+                            {"reference", info(crossover.reference).name},
+                            {"state", crossover.state},
                             {"metric", info(kHeadlineMetric).name},
-                            {"at", c.at},
-                            {"interval", {c.lo, c.hi}},
-                            {"open", {c.lo_open, c.hi_open}},
-                            {"better_below", info(c.better_below).name},
-                            {"better_above", info(c.better_above).name}});
+                            {"at", crossover.at},
+                            {"interval", {crossover.lo, crossover.hi}},
+                            {"open", {crossover.lo_open, crossover.hi_open}},
+                            {"better_below", info(crossover.better_below).name},
+                            {"better_above", info(crossover.better_above).name}});
     summary["sweep"] = {{"axes", axes}, {"points", points}, {"crossovers", crossovers}};
   }
   return summary;

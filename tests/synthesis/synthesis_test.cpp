@@ -163,6 +163,24 @@ TEST(Synthesis, InfeasibleInstancesAreReportedWithTheReason) {
   EXPECT_EQ(testing::solve_with_csdp(b.lmi, options.margin).code, 2);
 }
 
+// L_f = 0 (a linear system) is certified for both measurement sets, as L_f = 0.001 is, and
+// its γ is the limit from above: every design certified at L_f > 0 is one at L_f = 0.
+TEST(Synthesis, ALinearSystemIsCertifiedAndItsGammaIsTheLimitOfSmallLf) {
+  for (const bool full : {true, false}) {
+    SynthesisProblem problem = arm_problem(true);
+    problem.C = testing::output_matrix(4, full);
+    problem.L_f = 0;
+    const SynthesisResult linear = synthesize(problem);
+    ASSERT_TRUE(linear.certified()) << linear.solver.FullReport();
+    EXPECT_EQ(linear.epsilon, 0.0);
+    problem.L_f = 1e-3;
+    const SynthesisResult small = synthesize(problem);
+    ASSERT_TRUE(small.certified()) << small.solver.FullReport();
+    EXPECT_LE(linear.gamma, small.gamma * (1 + 1e-6)) << (full ? "C = I" : "angles");
+    EXPECT_NEAR(linear.gamma, small.gamma, 0.05 * small.gamma) << (full ? "C = I" : "angles");
+  }
+}
+
 TEST(Synthesis, MalformedInputIsInvalidProblemNamingTheInput) {
   SynthesisProblem problem = arm_problem(false);
   problem.A[1] = Eigen::MatrixXd::Zero(3, 3);
