@@ -165,7 +165,8 @@ struct Crossing {
   /// flip lies in between. An end without such a point is the curve's end, marked open.
   double lo = 0, hi = 0;
   bool lo_open = false, hi_open = false;
-  bool negative_below = false;  ///< d < 0 below the crossing (a better there, for "lower is better")
+  bool negative_below =
+      false;  ///< d < 0 below the crossing (a better there, for "lower is better")
 };
 
 /// The sign changes of d over x (strictly increasing). Points whose d or half-width is not
