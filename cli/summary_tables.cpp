@@ -36,13 +36,8 @@ std::string format_sweep_tables(const vocabulary::CampaignSummary& summary) {
     axes += (axes.empty() ? "" : " × ") + axis.key;
   out << "sweep over " << axes << ": " << sweep.points.size() << " points, lowest mean "
       << headline.label << " per point and state\n";
-  std::vector<vocabulary::Case> curves;
-  for (const vocabulary::Case& c : summary.cases())
-    if (std::find(curves.begin(), curves.end(), c.at_point(vocabulary::Case::kNoSweep)) ==
-        curves.end())
-      curves.push_back(c.at_point(vocabulary::Case::kNoSweep));
   const vocabulary::SummaryIndex index(summary);
-  for (const vocabulary::Case& curve : curves) {
+  for (const vocabulary::Case& curve : summary.sweep_curves()) {
     out << "\n" << curve.label() << "\n";
     for (const vocabulary::SweepPoint& p : sweep.points) {
       std::ostringstream values;

@@ -607,6 +607,13 @@ void paired_section(Document& doc, const vocabulary::CampaignSummary& summary,
   }
 }
 
+/// A sweep point's values as written ("1, 0.001").
+std::string point_values_text(const vocabulary::SweepPoint& p) {
+  std::string values;
+  for (double v : p.values) values += (values.empty() ? "" : ", ") + detail::compact(v);
+  return values;
+}
+
 /// A sweep campaign's first section: what was swept, the robustness curves (or maps), the
 /// crossovers and, per case, the winner at each point.
 void sweep_section(Document& doc, const ReportInput& input,
@@ -642,9 +649,7 @@ void sweep_section(Document& doc, const ReportInput& input,
                    {}};
   for (const vocabulary::SweepPoint& p : sweep.points) {
     if (p.infeasible.empty()) continue;
-    std::string values;
-    for (double v : p.values) values += (values.empty() ? "" : ", ") + detail::compact(v);
-    infeasible.rows.push_back({std::to_string(p.index), values, p.infeasible});
+    infeasible.rows.push_back({std::to_string(p.index), point_values_text(p), p.infeasible});
   }
   if (!infeasible.rows.empty()) doc.table(std::move(infeasible));
   for (const FigureFile& f : figures)
@@ -675,15 +680,13 @@ void sweep_section(Document& doc, const ReportInput& input,
   }
   doc.heading(3, "Winner per point");
   const vocabulary::SummaryIndex index(summary);
-  for (const vocabulary::Case& curve : detail::sweep_curves(summary)) {
+  for (const vocabulary::Case& curve : summary.sweep_curves()) {
     Table table{std::string("Lowest mean ") + metric.label + " per point and state, " +
                     curve.label() + " (the runner-up's mean beside it)",
                 {"Point", "Values", "x1", "x2", "x3", "x4"},
                 {}};
     for (const vocabulary::SweepPoint& p : sweep.points) {
-      std::string values;
-      for (double v : p.values) values += (values.empty() ? "" : ", ") + detail::compact(v);
-      std::vector<std::string> row{std::to_string(p.index), values};
+      std::vector<std::string> row{std::to_string(p.index), point_values_text(p)};
       for (int state = 1; state <= 4; ++state) {
         std::vector<std::pair<double, vocabulary::EstimatorId>> ranked;
         for (vocabulary::EstimatorId e : campaign.estimators) {
@@ -807,7 +810,7 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
       doc.paragraph("Sweep campaign " + campaign_name + ": " +
                     std::to_string(campaign.trials_stored) + " trial indices stored, each run at " +
                     std::to_string(input.summary.sweep.points.size()) + " sweep points on " +
-                    std::to_string(detail::sweep_curves(input.summary).size()) +
+                    std::to_string(input.summary.sweep_curves().size()) +
                     " plant × scenario × measurement cases. Every number below is read from the "
                     "campaign's stored results; the settings are in the appendix.");
       sweep_section(doc, input, figures);

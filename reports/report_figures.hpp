@@ -57,9 +57,6 @@ inline constexpr std::size_t kSummaryFigure = static_cast<std::size_t>(-1);
 std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector<Case>& cases,
                                      const std::string& fig_dir);
 
-/// The curves of a sweep: its cases without their point, in the summary's order.
-std::vector<vocabulary::Case> sweep_curves(const vocabulary::CampaignSummary& summary);
-
 /// The figure jobs of a sweep campaign (drawn by draw_figures in place of the per-case ones).
 std::vector<std::function<FigureFile()>> sweep_figure_jobs(
     const vocabulary::CampaignSummary& summary, const std::string& fig_dir);

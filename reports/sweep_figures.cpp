@@ -250,21 +250,12 @@ FigureFile map_figure(const CampaignSummary& summary, const vocabulary::SummaryI
 
 }  // namespace
 
-std::vector<vocabulary::Case> sweep_curves(const CampaignSummary& summary) {
-  std::vector<vocabulary::Case> curves;
-  for (const vocabulary::Case& where : summary.cases()) {
-    const vocabulary::Case curve = where.at_point(vocabulary::Case::kNoSweep);
-    if (std::find(curves.begin(), curves.end(), curve) == curves.end()) curves.push_back(curve);
-  }
-  return curves;
-}
-
 std::vector<std::function<FigureFile()>> sweep_figure_jobs(const CampaignSummary& summary,
                                                            const std::string& fig_dir) {
   std::vector<std::function<FigureFile()>> jobs;
   // One index for every job (built here, before the jobs' threads start; read-only after).
   const auto index = std::make_shared<const vocabulary::SummaryIndex>(summary);
-  for (const vocabulary::Case& curve : sweep_curves(summary)) {
+  for (const vocabulary::Case& curve : summary.sweep_curves()) {
     if (summary.sweep.axes.size() == 1) {
       jobs.push_back([&summary, index, curve, &fig_dir] {
         return curve_figure(summary, *index, curve, fig_dir);

@@ -41,15 +41,10 @@ void summarize_sweep(const vocabulary::OrderedJson& config,
     if (reason != infeasible.end()) p.infeasible = reason->second;
     sweep.points.push_back(p);
   }
-  if (axis_values.size() != 1) return;   // a 2-D sweep is read from its maps
-  std::vector<vocabulary::Case> curves;  // the cases without their point
-  for (const vocabulary::Case& where : summary.cases())
-    if (std::find(curves.begin(), curves.end(), where.at_point(vocabulary::Case::kNoSweep)) ==
-        curves.end())
-      curves.push_back(where.at_point(vocabulary::Case::kNoSweep));
+  if (axis_values.size() != 1) return;  // a 2-D sweep is read from its maps
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const vocabulary::SummaryIndex index(summary);
-  for (const vocabulary::Case& curve : curves)
+  for (const vocabulary::Case& curve : summary.sweep_curves())
     for (const auto& [a, b] : vocabulary::comparisons_of(summary.campaign.estimators))
       for (int state = 1; state <= sim::kStates; ++state) {
         std::vector<double> d, h;

@@ -191,6 +191,8 @@ struct CampaignSummary {
 
   /// The plant × scenario cases in the order the groups list them.
   std::vector<Case> cases() const;
+  /// The cases without their sweep point (a sweep's curves), in the same order.
+  std::vector<Case> sweep_curves() const;
   /// The cell, or nullptr when the summary has none.
   const GroupCell* group(const Case& where, EstimatorId estimator, int state,
                          MetricId metric) const;

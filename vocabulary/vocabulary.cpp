@@ -160,6 +160,15 @@ std::vector<Case> CampaignSummary::cases() const {
   return list;
 }
 
+std::vector<Case> CampaignSummary::sweep_curves() const {
+  std::vector<Case> curves;
+  for (const Case& where : cases()) {
+    const Case curve = where.at_point(Case::kNoSweep);
+    if (std::find(curves.begin(), curves.end(), curve) == curves.end()) curves.push_back(curve);
+  }
+  return curves;
+}
+
 const GroupCell* CampaignSummary::group(const Case& where, EstimatorId estimator, int state,
                                         MetricId metric) const {
   for (const GroupCell& g : groups)

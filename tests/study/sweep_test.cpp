@@ -217,7 +217,8 @@ TEST_F(SweepCli, KilledThenResumedOrUnderMpiEqualsTheUninterruptedRun) {
   ASSERT_EQ(std::system(script.c_str()), 0);
   EXPECT_EQ(run_and_export("run " + file + " --out " + path("k") + " --resume --quiet", path("k")),
             reference);
-  if (std::system("command -v mpirun >/dev/null 2>&1") == 0) {
+  // Under MPI when this build has it (the sanitizer build does not) and mpirun is present.
+  if (HINFMC_TESTS_WITH_MPI && std::system("command -v mpirun >/dev/null 2>&1") == 0) {
     const std::string mpi = "mpirun --allow-run-as-root --oversubscribe -n 2 " +
                             std::string(HINFMC_EXECUTABLE) + " run " + file + " --out " +
                             path("mpi") + " --threads 1 --quiet > " + path("mpi.log") + " 2>&1";
