@@ -125,12 +125,6 @@ std::string number(double value) {
   return out.str();
 }
 
-Json matrix_json(const sim::StateMatrix& M) {
-  Json rows = Json::array();
-  for (int i = 0; i < 4; ++i) rows.push_back({M(i, 0), M(i, 1), M(i, 2), M(i, 3)});
-  return rows;
-}
-
 void run_worst_case(const WorstCaseOptions& o) {
   const Config config = o.config_path.empty() ? default_config() : load_config(o.config_path);
   if (config.sweep.active())
@@ -297,7 +291,7 @@ void run_worst_case(const WorstCaseOptions& o) {
       {"diverged", found.diverged},
       {"found_by", found.found_by},
       {"payload", found.worst.payload.value_or(kNaN)},
-      {"delta_a", matrix_json(delta)},
+      {"delta_a", to_json(Eigen::MatrixXd(delta))},
       {"delta_a_norm", delta_norm},
       {"uncertainty_norm", replay.uncertainty_norm},
       {"covered", replay.covered},
