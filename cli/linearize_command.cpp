@@ -58,7 +58,7 @@ void run_linearize(const LinearizeOptions& options) {
     points.clear();
     for (const std::string& text : options.points) points.push_back(parse_point(text));
   }
-  require_writable_file(options.json_path, "--json");
+  require_writable_file(options.json_path, "--json", {options.config_path});
 
   sim::Arm arm(config.arm);
   Json out;

@@ -8,6 +8,7 @@
 #include "study/errors.hpp"
 #include "study/output.hpp"
 #include "study/regression.hpp"
+#include "study/result_database.hpp"
 
 namespace hinfmc::cli {
 
@@ -26,7 +27,7 @@ void run_regress(const RegressOptions& o) {
   if (!o.write_baseline.empty()) {
     if (!o.baseline.empty())
       throw InputError("--write-baseline and --baseline: expected one of them, not both");
-    require_writable_file(o.write_baseline, "--write-baseline");
+    require_writable_file(o.write_baseline, "--write-baseline", {results_database_path(o.dir)});
     const vocabulary::OrderedJson baseline = build_baseline(o.dir);
     write_file_atomically(o.write_baseline, baseline.dump(1) + "\n", "--write-baseline");
     std::cout << "wrote baseline " << o.write_baseline << " (" << baseline["rows"].size()

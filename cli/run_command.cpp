@@ -15,6 +15,7 @@
 #include "study/errors.hpp"
 #include "study/mpi_context.hpp"
 #include "study/output.hpp"
+#include "study/result_database.hpp"
 #include "study/result_reader.hpp"
 #include "study/shard_merge.hpp"
 #include "vocabulary/trial_rows.hpp"
@@ -96,7 +97,7 @@ struct ExportOptions {
 
 void run_export(const ExportOptions& o) {
   const ResultReader results = ResultReader::open_directory(o.dir);
-  require_writable_file(o.csv_path, "--csv");
+  require_writable_file(o.csv_path, "--csv", {results_database_path(o.dir)});
   write_file_atomically(o.csv_path, vocabulary::to_csv(results.export_rows()), "--csv");
 }
 

@@ -122,8 +122,13 @@ void run_synth(const SynthOptions& options) {
   }
   if (!options.alpha.empty()) s.alpha = parse_real(options.alpha, "--alpha", 0.0);
   if (options.normalize) s.P_at_least_identity = true;
-  require_writable_file(options.json_path, "--json");
-  if (!options.sdpa_path.empty()) require_writable_file(options.sdpa_path, "--export-sdpa");
+  require_writable_file(options.json_path, "--json", {options.config_path});
+  if (!options.sdpa_path.empty()) {
+    require_writable_file(options.sdpa_path, "--export-sdpa", {options.config_path});
+    if (same_file(options.sdpa_path, options.json_path))
+      throw InputError("--export-sdpa " + options.sdpa_path +
+                       ": is also the --json file; expected a file of its own");
+  }
   if (options.max_lphi) {
     if (!options.sdpa_path.empty())
       throw InputError("--export-sdpa: not with --max-lphi (many problems are solved)");

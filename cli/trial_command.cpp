@@ -98,13 +98,15 @@ void run_trial_command(const TrialOptions& options) {
   }
   const std::uint64_t seed = parse_seed(options.seed_text, "--seed");
   if (options.out_dir.empty()) throw InputError("--out: expected a directory path");
+  require_foreign_output_directory(options.out_dir, "--out");
   std::error_code error;
   fs::create_directories(options.out_dir, error);
   if (error || !fs::is_directory(options.out_dir))
     throw InputError("--out " + options.out_dir + ": cannot create the directory" +
                      (error ? ": " + error.message() : ""));
   const std::string dir = fs::path(options.out_dir).string();
-  require_writable_file(dir + "/trial.json", "--out");
+  for (const char* name : {"/trial.json", "/series.csv"})
+    require_writable_file(dir + name, "--out", {options.config_path});
 
   // A calibrated observer gets its design from the calibration, not from [synthesis] as is.
   const bool fixed_design = runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed;

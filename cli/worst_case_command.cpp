@@ -189,13 +189,16 @@ void run_worst_case(const WorstCaseOptions& o) {
   single.validate();
   single.validate_for_trials();
 
+  require_foreign_output_directory(o.out_dir, "--out");
   std::error_code error;
   fs::create_directories(fs::path(o.out_dir) / "fig", error);
   if (error || !fs::is_directory(o.out_dir))
     throw InputError("--out " + o.out_dir + ": cannot create the directory" +
                      (error ? ": " + error.message() : ""));
   const std::string dir = o.out_dir;
-  require_writable_file(dir + "/worst_case.json", "--out");
+  for (const char* name :
+       {"/worst_case.json", "/history.csv", "/series.csv", "/report.md", "/report.html"})
+    require_writable_file(dir + name, "--out", {o.config_path});
 
   PreparedCases prepared = prepare_cases(single, CaseLabel{}.sweep_point);
   const TrialSetup& setup = prepared.setups.front();

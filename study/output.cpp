@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "study/errors.hpp"
+#include "study/reproduction_study.hpp"
 
 namespace hinfmc::study {
 
@@ -32,12 +33,67 @@ Json vector_to_json(const Eigen::VectorXd& vector) {
   return values;
 }
 
-void require_writable_file(const std::string& path, const std::string& option) {
-  if (path.empty()) throw InputError(option + ": expected a file path, got an empty string");
-  const fs::path target(path);
+namespace {
+
+/// What a campaign directory owns: a user-named output may not be any of these.
+constexpr const char* kCampaignFiles[] = {"results.sqlite",     "results.sqlite-journal",
+                                          "results.sqlite-wal", "results.sqlite-shm",
+                                          "summary.json",       "report.md",
+                                          "report.html",        "tables.tex",
+                                          "tables.csv",         kCampaignLockFile};
+constexpr const char* kReproductionFiles[] = {"reproduction.md", "reproduction.html"};
+
+bool holds_campaign(const fs::path& dir) {
   std::error_code error;
-  if (fs::is_directory(target, error))
+  return fs::exists(dir / "results.sqlite", error);
+}
+
+bool holds_reproduction(const fs::path& dir) {
+  return holds_campaign(dir / kFaithfulDir) || holds_campaign(dir / kRigorousDir);
+}
+
+template <std::size_t N>
+bool is_one_of(const std::string& name, const char* const (&names)[N]) {
+  for (const char* owned : names)
+    if (name == owned) return true;
+  return false;
+}
+
+/// The path with its symlinks resolved, a dangling link's target included (the path itself
+/// when that fails).
+fs::path resolved(const fs::path& path) {
+  std::error_code error;
+  fs::path current = fs::absolute(path, error);
+  if (error) return path;
+  // weakly_canonical stops at a dangling link; follow the links by hand first.
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(current, error)); ++hops) {
+    const fs::path target = fs::read_symlink(current, error);
+    if (error) return path;
+    current = target.is_absolute() ? target : current.parent_path() / target;
+  }
+  const fs::path canonical = fs::weakly_canonical(current, error);
+  return error ? path : canonical;
+}
+
+/// Devices, FIFOs and the /dev, /proc names (/dev/stdout, /proc/self/fd/N) are written
+/// through: renaming a file over them would replace the device, or detach the output from
+/// the descriptor the shell redirected.
+bool writes_through(const std::string& path) {
+  const std::string absolute = fs::absolute(fs::path(path)).lexically_normal().string();
+  if (absolute.rfind("/dev/", 0) == 0 || absolute.rfind("/proc/", 0) == 0) return true;
+  std::error_code error;
+  const fs::file_status status = fs::status(path, error);
+  return !error && fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status);
+}
+
+/// The directory a write to `path` needs (that of a symlink's target).
+void require_writable_directory(const std::string& path, const std::string& option) {
+  if (path.empty()) throw InputError(option + ": expected a file path, got an empty string");
+  std::error_code error;
+  if (fs::is_directory(path, error))
     throw InputError(option + " " + path + ": is a directory, expected a file path");
+  if (writes_through(path)) return;
+  const fs::path target = resolved(path);
   const fs::path directory = target.has_parent_path() ? target.parent_path() : fs::path(".");
   if (!fs::is_directory(directory, error))
     throw InputError(option + " " + path + ": directory " + directory.string() + " does not exist");
@@ -46,10 +102,59 @@ void require_writable_file(const std::string& path, const std::string& option) {
                      " is not writable");
 }
 
+void write_through(const std::string& path, const std::string& content, const std::string& option) {
+  std::ofstream out(path, std::ios::binary);
+  out << content;
+  out.flush();
+  if (!out)
+    throw InputError(option + " " + path +
+                     ": cannot write: " + (errno ? std::strerror(errno) : "the stream failed"));
+}
+
+}  // namespace
+
+bool same_file(const std::string& a, const std::string& b) {
+  if (a.empty() || b.empty()) return false;
+  std::error_code error;
+  return fs::equivalent(a, b, error) || resolved(a) == resolved(b);
+}
+
+void require_writable_file(const std::string& path, const std::string& option,
+                           const std::vector<std::string>& reads) {
+  require_writable_directory(path, option);
+  if (writes_through(path)) return;
+  for (const std::string& input : reads)
+    if (same_file(path, input))
+      throw InputError(option + " " + path + ": is " + input +
+                       ", which this command reads; expected a different output file");
+  const fs::path target = resolved(path);
+  const fs::path dir = target.parent_path();
+  const std::string name = target.filename().string();
+  const bool owned = (holds_campaign(dir) &&
+                      (is_one_of(name, kCampaignFiles) || name.rfind(".report-", 0) == 0)) ||
+                     (dir.filename() == "fig" && holds_campaign(dir.parent_path())) ||
+                     (holds_reproduction(dir) && is_one_of(name, kReproductionFiles));
+  if (owned)
+    throw InputError(option + " " + path + ": belongs to the campaign in " +
+                     (dir.filename() == "fig" ? dir.parent_path() : dir).string() +
+                     "; expected a file outside what a campaign owns");
+}
+
+void require_foreign_output_directory(const std::string& dir, const std::string& option) {
+  if (holds_campaign(dir) || holds_reproduction(dir))
+    throw InputError(option + " " + dir +
+                     ": holds a campaign; expected a directory of its own for this output");
+}
+
 void write_file_atomically(const std::string& path, const std::string& content,
                            const std::string& option) {
-  require_writable_file(path, option);
-  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+  require_writable_directory(path, option);
+  if (writes_through(path)) return write_through(path, content, option);
+  // A symlink stays a symlink: its target is what gets replaced.
+  std::error_code error;
+  const std::string target =
+      fs::is_symlink(fs::symlink_status(path, error)) ? resolved(path).string() : path;
+  const std::string temporary = target + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     out << content;
@@ -60,7 +165,7 @@ void write_file_atomically(const std::string& path, const std::string& content,
       throw InputError(option + " " + path + ": cannot write: " + reason);
     }
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+  if (std::rename(temporary.c_str(), target.c_str()) != 0) {
     const std::string reason = std::strerror(errno);
     std::remove(temporary.c_str());
     throw InputError(option + " " + path + ": cannot replace: " + reason);

@@ -28,6 +28,29 @@ MergeSummary merge_shards(const std::vector<std::string>& inputs, const std::str
         throw InputError(inputs[i] + ": its trials overlap another shard's");
     ranges.emplace_back(shards[i].first_trial, shards[i].end_trial);
   }
+  // The merged database claims the whole campaign, so the shards must cover it: a gap or a
+  // missing shard is named, not hidden behind a range the database does not hold.
+  std::sort(ranges.begin(), ranges.end());
+  std::int64_t covered = 0;
+  for (const auto& [first, end] : ranges) {
+    if (first > covered) break;
+    covered = std::max(covered, end);
+  }
+  if (covered < shards[0].trials) {
+    std::int64_t gap_end = shards[0].trials;
+    for (const auto& [first, end] : ranges)
+      if (first > covered) {
+        gap_end = first;
+        break;
+      }
+    throw InputError("merge: trials " + std::to_string(covered) + ".." +
+                     std::to_string(gap_end - 1) + " of the campaign's " +
+                     std::to_string(shards[0].trials) +
+                     " are in no shard given; expected shards covering every trial");
+  }
+  if (fs::exists(results_database_path(out_dir)))
+    throw InputError("--out " + out_dir + ": already holds a campaign (" +
+                     results_database_path(out_dir) + "); expected a new directory to merge into");
   std::error_code error;
   fs::create_directories(out_dir, error);
   if (error || !fs::is_directory(out_dir))

@@ -15,7 +15,8 @@ struct MergeSummary {
 
 /// Merges the shard directories `inputs` into `out_dir`/results.sqlite:
 ///   read each shard's campaign row; refuse (InputError, nothing written) shards of
-///   another configuration, unfinished shards and overlapping trial ranges;
+///   another configuration, unfinished shards, overlapping trial ranges, shards that leave
+///   a trial of the campaign uncovered, and an `out_dir` that already holds a campaign;
 ///   create the merged database with the campaign row of the whole range, copy every
 ///   shard's rows in the order given, mark it finished at the latest shard's finish.
 /// A failure while copying removes the half-written database.

@@ -2,6 +2,7 @@
 // unusable paths and damaged databases, through every subcommand that reads them. Each
 // must exit 2 with one line naming the input, never crash, and leave existing outputs alone.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -38,7 +39,7 @@ class BadInputSuite : public ::testing::Test {
   /// Snapshot of every file that must survive.
   static std::vector<std::string> snapshot() {
     return {slurp(path("existing/results.sqlite")), slurp(path("existing/summary.json")),
-            slurp(path("out.json"))};
+            slurp(path("existing/report.html")), slurp(path("good.toml")), slurp(path("out.json"))};
   }
   static void expect_refused(const std::string& arguments, const std::string& named) {
     const auto before = snapshot();
@@ -153,6 +154,55 @@ TEST_F(BadInputSuite, BadArgumentsAndPaths) {
       {"synth --lf +0.5 --json " + path("out.json"), "--lf"},
   };
   for (const auto& [arguments, named] : cases) expect_refused(arguments, named);
+}
+
+TEST_F(BadInputSuite, OutputPathsNeverNameAnInputOrACampaignFile) {
+  const std::string good = path("good.toml"), campaign = path("existing");
+  fs::remove(path("db_link"));
+  fs::create_symlink(campaign + "/results.sqlite", path("db_link"));
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      // Before the fix each of these renamed its output over the file and exited 0.
+      {"export " + campaign + " --csv " + campaign + "/results.sqlite", "which this command reads"},
+      {"export " + campaign + " --csv " + path("db_link"), "which this command reads"},
+      {"export " + campaign + " --csv " + campaign + "/summary.json", "belongs to the campaign"},
+      {"export " + campaign + " --csv " + campaign + "/fig/a.svg", "belongs to the campaign"},
+      {"regress " + campaign + " --write-baseline " + campaign + "/report.html",
+       "belongs to the campaign"},
+      {"synth --config " + good + " --json " + good, "which this command reads"},
+      {"synth --json " + path("s.json") + " --export-sdpa " + path("s.json"),
+       "is also the --json file"},
+      {"linearize --config " + good + " --json " + good, "which this command reads"},
+      {"trial --scenario paper-1 --plant nlpv --out " + campaign, "holds a campaign"},
+      {"worst-case " + good + " --estimator hinf --out " + campaign, "holds a campaign"},
+  };
+  for (const auto& [arguments, named] : cases) expect_refused(arguments, named);
+  EXPECT_TRUE(fs::is_symlink(path("db_link")));
+}
+
+TEST_F(BadInputSuite, SymlinkAndFifoOutputsAreWrittenThroughNotReplaced) {
+  const std::string campaign = path("existing");
+  // A symlink stays a link; its (here not yet existing) target gets the CSV.
+  fs::remove(path("link.csv"));
+  fs::remove(path("target.csv"));
+  fs::create_symlink("target.csv", path("link.csv"));
+  CliRun run = run_hinfmc("export " + campaign + " --csv " + path("link.csv"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(fs::is_symlink(path("link.csv")));
+  EXPECT_EQ(slurp(path("target.csv")).rfind("trial,plant,", 0), 0u);
+  // A FIFO is written into, not renamed over: a reader at its other end gets the rows.
+  fs::remove(path("fifo"));
+  ASSERT_EQ(::mkfifo(path("fifo").c_str(), 0600), 0);
+  const std::string received = path("fifo_received.csv");
+  ASSERT_EQ(std::system(("cat " + path("fifo") + " > " + received + " &").c_str()), 0);
+  run = run_hinfmc("export " + campaign + " --csv " + path("fifo"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(fs::is_fifo(path("fifo")));
+  for (int i = 0; i < 100 && slurp(received) != slurp(path("target.csv")); ++i) ::usleep(20000);
+  EXPECT_EQ(slurp(received), slurp(path("target.csv")));
+  // /dev/stdout is written through to the redirected descriptor.
+  run = run_hinfmc("export " + campaign + " --csv /dev/stdout");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, slurp(path("target.csv")));
 }
 
 TEST_F(BadInputSuite, TruncatedOrForeignDatabasesForEveryReader) {

@@ -252,6 +252,32 @@ TEST_F(CampaignCli, ExportIsByteIdenticalForThreadsShardsMpiAndResume) {
   const auto direct_summary = nlohmann::json::parse(slurp(path("t1/summary.json")));
   EXPECT_EQ(merged_summary["groups"], direct_summary["groups"]);
   EXPECT_EQ(merged_summary["paired"], direct_summary["paired"]);
+  // A merge must hold the whole campaign: one shard alone, or shards with a gap, are refused
+  // (they were marked finished and reported a range they did not hold), and so is a
+  // directory that already holds a campaign.
+  ASSERT_EQ(
+      run_hinfmc("run " + campaign + " --out " + path("t0of3") + " --shard 0/3 --quiet").exit_code,
+      0);
+  ASSERT_EQ(
+      run_hinfmc("run " + campaign + " --out " + path("t2of3") + " --shard 2/3 --quiet").exit_code,
+      0);
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {path("s0"), "trials 12..23 of the campaign's 24 are in no shard given"},
+      {path("t0of3") + " " + path("t2of3"), "trials 8..15 of the campaign's 24"},
+  };
+  for (const auto& [inputs, message] : refused) {
+    const CliRun run = run_hinfmc("merge --out " + path("partial") + " " + inputs);
+    EXPECT_EQ(run.exit_code, 2) << inputs << run.err;
+    EXPECT_NE(run.err.find(message), std::string::npos) << run.err;
+    EXPECT_FALSE(fs::exists(path("partial/results.sqlite")));
+  }
+  const std::string merged_before = slurp(path("merged/results.sqlite"));
+  const CliRun again =
+      run_hinfmc("merge --out " + path("merged") + " " + path("s0") + " " + path("s1"));
+  EXPECT_EQ(again.exit_code, 2) << again.err;
+  EXPECT_NE(again.err.find("already holds a campaign"), std::string::npos) << again.err;
+  EXPECT_EQ(again.err.find("--resume"), std::string::npos) << again.err;
+  EXPECT_EQ(slurp(path("merged/results.sqlite")), merged_before);
 
   // Resume after a partial run: a shorter first run (the trial count is part of the
   // configuration, so the partial run is made by a shard that stops early is not allowed;
