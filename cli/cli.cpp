@@ -1,6 +1,9 @@
 #include "cli/cli.hpp"
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <iostream>
 
 #include "cli/commands.hpp"
@@ -85,13 +88,22 @@ int run_cli(int argc, char** argv) {
   } catch (const StorageFailure& e) {
     std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
     return 1;
-  } catch (const Interrupted&) {
+  } catch (const Interrupted& e) {
+    if (*e.what()) std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
     return 130;
   } catch (const SynthesisFailure& e) {
     std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
     return 3;
   } catch (const std::exception& e) {
     std::cerr << "hinfmc: internal error: " << one_line(e.what()) << '\n';
+    return 1;
+  }
+  // What a command printed is part of its result: a failed write (a full disk, a closed
+  // pipe) is a failure, not a success with the tables lost.
+  std::cout.flush();
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::cerr << "hinfmc: cannot write to standard output"
+              << (errno ? std::string(": ") + std::strerror(errno) : std::string()) << '\n';
     return 1;
   }
   return 0;

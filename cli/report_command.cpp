@@ -2,13 +2,16 @@
 // `hinfmc run`, `merge` and `reproduce`.
 #include <unistd.h>
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.hpp"
 #include "reports/campaign_report.hpp"
+#include "study/campaign_store.hpp"
 #include "study/campaign_summary.hpp"
 #include "study/errors.hpp"
+#include "study/result_database.hpp"
 #include "study/result_reader.hpp"
 
 namespace hinfmc::cli {
@@ -28,18 +31,44 @@ struct ReportOptions {
 
 void write_campaign_report(const std::string& dir) {
   const study::ResultReader results = study::ResultReader::open_directory(dir);
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw study::InputError(dir + ": the directory is not writable; cannot write the report");
+  // One writer: a campaign still running here, or another report, would race this one.
+  const study::CampaignLock lock(dir, "report");
+  const std::filesystem::path figures = std::filesystem::path(dir) / "fig";
+  if (std::filesystem::exists(figures) && !std::filesystem::is_directory(figures))
+    throw study::InputError(figures.string() +
+                            ": is not a directory; the report needs it for its figures (move it "
+                            "away and run: hinfmc report " +
+                            dir + ")");
   // Tables come from the summary (all trials); the per-trial rows feed only the figures.
   reports::ReportInput input;
   input.summary = study::summarize_campaign(results);
   const study::CampaignRecord campaign = results.campaign();
-  input.design = campaign.design_json.empty() ? reports::OrderedJson::array()
-                                              : reports::OrderedJson::parse(campaign.design_json);
+  // The design list is written by hinfmc; anything else (a damaged or edited database) is
+  // named, not an internal error.
+  const auto bad_design = [&](const std::string& what) {
+    return study::InputError(study::results_database_path(dir) + ": its campaign.design_json " +
+                             what + "; expected the design list hinfmc stored");
+  };
+  try {
+    input.design = campaign.design_json.empty()
+                       ? reports::OrderedJson::array()
+                       : reports::OrderedJson::parse(campaign.design_json);
+  } catch (const nlohmann::json::exception&) {
+    throw bad_design("is not JSON");
+  }
+  if (!input.design.is_array()) throw bad_design("is not a list");
+  for (const auto& entry : input.design)
+    if (!entry.is_object()) throw bad_design("holds an entry that is not an object");
   input.title = "hinfmc campaign report: " + campaign.name;
   input.rows = results.metric_rows(kReportFigureTrials);
   input.representative = results.representative_series();
-  if (::access(dir.c_str(), W_OK) != 0)
-    throw study::InputError(dir + ": the directory is not writable; cannot write the report");
-  reports::write_campaign_report(input, dir);
+  try {
+    reports::write_campaign_report(input, dir);
+  } catch (const nlohmann::json::exception& error) {
+    throw bad_design(std::string("does not have the expected fields (") + error.what() + ")");
+  }
 }
 
 void add_report(CLI::App& app) {

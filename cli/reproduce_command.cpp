@@ -22,19 +22,21 @@ struct ReproduceOptions {
   std::string trials_text = "200";
   std::string seed_text = "1";
   std::string threads_text;
+  bool resume = false;
 };
 
 void run_reproduce(const ReproduceOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   study::ReproductionOptions options;
   options.out_dir = o.out_dir;
+  options.resume = o.resume;
   options.trials = parse_integer(o.trials_text, "--trials", 2, 1000000);
   options.seed = parse_seed(o.seed_text, "--seed");
   if (!o.threads_text.empty())
     options.threads = static_cast<int>(parse_integer(o.threads_text, "--threads", 1, 1024));
   if (o.out_dir.empty()) throw study::InputError("--out: expected a directory path");
-  vocabulary::ReproductionInput input =
-      naming_flags({"out", "trials", "threads"}, [&] { return study::run_reproduction(options); });
+  vocabulary::ReproductionInput input = naming_flags(
+      {"out", "trials", "threads", "resume"}, [&] { return study::run_reproduction(options); });
   const fs::path out(o.out_dir);
   write_campaign_report((out / study::kFaithfulDir).string());
   write_campaign_report((out / study::kRigorousDir).string());
@@ -55,6 +57,8 @@ void add_reproduce(CLI::App& app) {
   sub->add_option("--trials", o->trials_text, "Monte Carlo trials per scenario (default 200)");
   sub->add_option("--seed", o->seed_text, "Campaign seed (default 1)");
   sub->add_option("--threads", o->threads_text, "OpenMP threads (default: all cores)");
+  sub->add_flag("--resume", o->resume,
+                "Continue an interrupted reproduction in DIR (same --trials and --seed)");
   sub->callback([o] { run_reproduce(*o); });
 }
 

@@ -64,6 +64,11 @@ void run_run(const RunCommandOptions& o) {
     }
   }
 
+  // The report needs DIR/fig as a directory: refused now rather than after the trials ran.
+  const std::filesystem::path figures = std::filesystem::path(o.out_dir) / "fig";
+  if (std::filesystem::exists(figures) && !std::filesystem::is_directory(figures))
+    throw InputError("--out " + o.out_dir + ": " + figures.string() +
+                     " is not a directory; the report needs it for its figures");
   const CampaignRunSummary run = [&] {
     try {
       return naming_flags({"out", "threads", "shard", "resume"},
@@ -75,14 +80,20 @@ void run_run(const RunCommandOptions& o) {
   }();
   if (show_progress) std::fprintf(stderr, "\n");
   const MpiContext& mpi = MpiContext::instance();
-  if (mpi.rank() != 0) return;
-  const vocabulary::CampaignSummary summary = write_summary(o.out_dir);
   if (run.outcome == RunOutcome::Interrupted) {
-    std::cerr << "hinfmc: interrupted; " << summary.campaign.trials_stored
-              << " trials are committed in " << o.out_dir
-              << "/results.sqlite; continue with --resume\n";
+    // The message first: under mpirun the ranks are killed about a second after SIGTERM.
+    if (mpi.rank() == 0) {
+      std::cerr << "hinfmc: interrupted; " << run.trials_committed << " trials are committed in "
+                << o.out_dir << "/results.sqlite; continue with: hinfmc run "
+                << (o.campaign_path.empty() ? "" : o.campaign_path + " ") << "--out " << o.out_dir
+                << (o.trials_text.empty() ? "" : " --trials " + o.trials_text)
+                << (o.shard_text.empty() ? "" : " --shard " + o.shard_text) << " --resume\n";
+      write_summary(o.out_dir);
+    }
     throw Interrupted();
   }
+  if (mpi.rank() != 0) return;
+  const vocabulary::CampaignSummary summary = write_summary(o.out_dir);
   write_campaign_report(o.out_dir);
   if (!o.quiet) std::cout << format_tables(summary) << "engine: " << run.BriefReport() << "\n";
   std::cout << "campaign " << config.campaign.name << ": " << summary.campaign.trials_stored

@@ -13,13 +13,17 @@ namespace {
 
 using vocabulary::info;
 
-/// "  0.0123 ±0.0004" right-aligned in `width` columns; "n/a" when undefined.
+/// "  0.0123 ±0.0004" right-aligned in `width` columns; "n/a" when undefined, and "±n/a"
+/// when the CI is (one trial): never a made-up ±0.
 std::string cell(const vocabulary::GroupCell* g, int precision, std::size_t width) {
   std::string text = "n/a";
   if (g && !std::isnan(g->stats.mean)) {
     std::ostringstream c;
-    c << std::fixed << std::setprecision(precision) << g->stats.mean << " ±"
-      << (std::isnan(g->stats.ci95) ? 0.0 : g->stats.ci95);
+    c << std::fixed << std::setprecision(precision) << g->stats.mean << " ±";
+    if (std::isnan(g->stats.ci95))
+      c << "n/a";
+    else
+      c << g->stats.ci95;
     text = c.str();
   }
   return std::string(text.size() < width ? width - text.size() : 0, ' ') + text;

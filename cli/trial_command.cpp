@@ -123,7 +123,9 @@ void run_trial_command(const TrialOptions& options) {
   }
   TrialWorkspace workspace{sim::Arm(config.arm)};
 
-  std::ostringstream csv;
+  // Streamed to the file as the trial runs: a long trial's series is never held in memory.
+  AtomicFile series(dir + "/series.csv", "--out");
+  std::ostream& csv = series.stream();
   const Eigen::Index p = output_matrix(config.synthesis.measurement).rows();
   // The series columns of the vocabulary for the estimators this trial runs, then ρ and y.
   const std::vector<std::string>& columns = vocabulary::series_columns();
@@ -171,12 +173,12 @@ void run_trial_command(const TrialOptions& options) {
   out["l2_gain"] = json_number(result.l2_gain);
   out["config"] = config.source;
 
-  write_file_atomically(dir + "/series.csv", csv.str(), "--out");
+  series.commit();
   write_file_atomically(dir + "/trial.json", out.dump(2) + "\n", "--out");
   reports::plot_trial_series(
       dir + "/series.csv", dir + "/trial",
       scenario.name + ", " + to_string(plant) + " plant, seed " + std::to_string(seed),
-      setup.estimators);
+      setup.estimators, static_cast<std::size_t>(result.samples));
 
   std::cout << "Trial: scenario " << scenario.name << ", plant " << to_string(plant) << ", seed "
             << seed << ", payload " << result.payload << " kg, ||dA|| " << result.delta_a_norm

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <utility>
 
@@ -42,7 +44,7 @@ std::string case_title(const Case& c) {
 
 std::string mean_ci(double mean, double ci95) {
   if (std::isnan(mean)) return "n/a";
-  return significant(mean) + " ± " + significant(ci95);
+  return significant(mean) + " ± " + (std::isnan(ci95) ? std::string("n/a") : significant(ci95));
 }
 
 std::string median_range(const vocabulary::GroupCell* g) {
@@ -787,6 +789,11 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
   fs::create_directories(dir, error);
   if (error)
     throw std::runtime_error("cannot create the report directory " + dir + ": " + error.message());
+  // A killed report leaves its staging directory behind; the caller holds the campaign's
+  // lock, so any staging directory here is such a leftover.
+  for (const auto& entry : fs::directory_iterator(dir, error))
+    if (entry.path().filename().string().rfind(".report-staging-", 0) == 0)
+      fs::remove_all(entry.path(), error);
   // Everything is written into a staging directory beside the report and moved into place
   // only when complete: a failed gnuplot run or a full disk leaves the previous report whole.
   std::string pattern = dir + "/.report-staging-XXXXXX";
@@ -798,6 +805,22 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
     fs::create_directory(staging + "/fig");
     const std::vector<Case> cases = detail::report_cases(input);
     const std::vector<FigureFile> figures = detail::draw_figures(input, cases, staging + "/fig");
+    // gnuplot titles each SVG curve with its data file's path: the staging path would make
+    // the report's bytes depend on a random name. The figure's own directory is left out.
+    for (const auto& entry : fs::directory_iterator(staging + "/fig"))
+      if (entry.path().extension() == ".svg") {
+        std::ifstream in(entry.path(), std::ios::binary);
+        const std::string svg{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+        const std::string prefix = staging + "/fig/";
+        std::string cleaned;
+        for (std::size_t at = 0;;) {
+          const std::size_t found = svg.find(prefix, at);
+          cleaned.append(svg, at, found == std::string::npos ? std::string::npos : found - at);
+          if (found == std::string::npos) break;
+          at = found + prefix.size();
+        }
+        if (cleaned.size() != svg.size()) detail::write_text(entry.path().string(), cleaned);
+      }
     detail::write_text(staging + "/tables.tex", detail::latex_tables(input.summary, cases));
     detail::write_text(staging + "/tables.csv", detail::csv_tables(input.summary));
 

@@ -4,7 +4,7 @@
 // reports never runs trials.
 //
 // Files written under `dir` by write_campaign_report():
-//   report.md, report.html   one self-contained page: settings, certified gains and γ,
+//   report.md, report.html   one page (figures are the files under fig/): settings, gains, γ,
 //                            statistical error tables, paired comparisons, failures, figures
 //                            (the HTML embeds nothing remote; images are files under fig/)
 //   tables.tex               booktabs tables;  tables.csv  the same numbers, one row a cell

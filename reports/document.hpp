@@ -1,6 +1,7 @@
 #pragma once
 // The document model of the reports: a page is built once as a list of blocks and rendered
-// twice, as CommonMark and as one self-contained HTML5 page, so report.md and report.html
+// twice, as CommonMark and as one HTML5 page (inline style, no remote resource; its figures
+// are files beside it, so copy fig/ with the page), so report.md and report.html
 // (and reproduction.md and reproduction.html) always carry the same content in the same
 // order. Every piece of text handed in is plain text; the renderers escape it, so input
 // such as a solver's reason or a configuration value can never turn into markup.

@@ -201,7 +201,8 @@ std::string findings_text(const Findings& findings) {
       out += "  x" + std::to_string(r.state) + ":";
       for (std::size_t i = 0; i < r.ranked.size(); ++i)
         out += std::string(i ? " <" : "") + " " + info(r.ranked[i].estimator).label + " " +
-               short_number(r.ranked[i].mean) + " ±" + short_number(r.ranked[i].ci95);
+               short_number(r.ranked[i].mean) + " ±" +
+               (std::isnan(r.ranked[i].ci95) ? std::string("n/a") : short_number(r.ranked[i].ci95));
       out += "\n";
     }
     for (const PairVerdict& v : c.verdicts) out += "  " + v.sentence + "\n";

@@ -472,7 +472,7 @@ FigureFile series_figure(const Case& c, const vocabulary::RepresentativeTrial& r
   const std::string csv_path = fig_dir + "/" + stem + ".csv";
   write_text(csv_path, csv.str());
   const std::string title = where(c) + ", trial " + std::to_string(r.trial);
-  plot_trial_series(csv_path, fig_dir + "/" + stem, literal(title), estimators);
+  plot_trial_series(csv_path, fig_dir + "/" + stem, literal(title), estimators, r.rows.size());
   std::string legend;
   for (std::size_t e = 0; e < estimators.size(); ++e)
     legend +=

@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -26,15 +27,29 @@ std::string EngineSummary::BriefReport() const {
 
 namespace {
 
-std::vector<TrialRecord> compute_block(const std::vector<std::int64_t>& indices,
-                                       const std::vector<CaseLabel>& cases,
-                                       const TrialFunction& trial, const EngineOptions& options) {
+/// A block's records; `stopped` when stop_requested() ended it early, in which case the
+/// records are those of its leading trial indices whose every case finished (a trial index
+/// is committed whole or not at all).
+struct ComputedBlock {
+  std::vector<TrialRecord> records;
+  bool stopped = false;
+};
+
+ComputedBlock compute_block(const std::vector<std::int64_t>& indices,
+                            const std::vector<CaseLabel>& cases, const TrialFunction& trial,
+                            const EngineOptions& options) {
   std::vector<TrialItem> items;
   for (std::int64_t index : indices)
     for (std::size_t c = 0; c < cases.size(); ++c) items.push_back({index, c});
   std::vector<TrialRecord> records(items.size());
+  // Polled before every item, so a signal is honoured within one trial's time.
+  std::vector<std::uint8_t> skipped(items.size(), 0);
 #pragma omp parallel for num_threads(options.threads) schedule(dynamic, 1)
   for (std::size_t k = 0; k < items.size(); ++k) {
+    if (options.stop_requested && options.stop_requested()) {
+      skipped[k] = 1;
+      continue;
+    }
     const int thread = omp_get_thread_num();
     TrialRecord& r = records[k];
     r.trial = items[k].trial;
@@ -55,7 +70,35 @@ std::vector<TrialRecord> compute_block(const std::vector<std::int64_t>& indices,
     r.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  return records;
+  ComputedBlock block;
+  const std::size_t first_skipped =
+      static_cast<std::size_t>(std::find(skipped.begin(), skipped.end(), 1) - skipped.begin());
+  block.stopped = first_skipped < items.size();
+  // Whole trial indices only: cut at the start of the index the first skipped item is of.
+  const std::size_t kept = cases.empty() ? 0 : first_skipped / cases.size() * cases.size();
+  records.resize(block.stopped ? kept : records.size());
+  block.records = std::move(records);
+  return block;
+}
+
+// Under MPI a rank's block message is a one-byte header, kStopped when its sender stopped
+// after this (possibly partial, possibly empty) block and sends no more, then the records.
+constexpr std::uint8_t kMore = 0, kStopped = 1;
+// Rank 0's notice to the other ranks that it stopped (checked by them between blocks).
+constexpr int kStopNoticeTag = 0x7ffe;
+
+std::vector<std::uint8_t> block_message(const std::vector<TrialRecord>& records, bool stopped) {
+  std::vector<std::uint8_t> bytes = encode_block(records);
+  bytes.insert(bytes.begin(), stopped ? kStopped : kMore);
+  return bytes;
+}
+
+ComputedBlock read_block_message(const std::vector<std::uint8_t>& bytes) {
+  if (bytes.empty()) throw std::runtime_error("an empty block message");
+  ComputedBlock block;
+  block.stopped = bytes.front() == kStopped;
+  block.records = decode_block(std::vector<std::uint8_t>(bytes.begin() + 1, bytes.end()));
+  return block;
 }
 
 }  // namespace
@@ -72,6 +115,7 @@ EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& ca
   // Counted on the writer thread, read after it joined.
   std::int64_t committed_blocks = 0, committed_records = 0, failed = 0;
   std::unique_ptr<BlockWriter> writer;
+  bool notice_sent = false;
   if (root)
     writer = std::make_unique<BlockWriter>(sink, [&](const std::vector<TrialRecord>& block) {
       ++committed_blocks;
@@ -79,25 +123,59 @@ EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& ca
       for (const TrialRecord& r : block) failed += r.failed;
       if (options.on_block_committed) options.on_block_committed(block);
     });
-  for (std::int64_t b = 0; b < plan.blocks(); ++b) {
-    const int owner = BlockPlan::owner(b, mpi.size());
-    if (owner != mpi.rank() && !root) continue;
-    if (writer && writer->failed()) break;
-    std::vector<TrialRecord> records;
-    if (owner == mpi.rank())
-      records = compute_block(plan.block(b), cases, trial, options);
-    else
-      records = decode_block(mpi.receive(owner, static_cast<int>(b + 1)));
-    if (!root) {
-      mpi.send(0, static_cast<int>(b + 1), encode_block(records));
-      continue;
+  const auto stop_requested = [&] { return options.stop_requested && options.stop_requested(); };
+  bool interrupted = false;
+  if (!root) {
+    // A rank's blocks go to rank 0; it stops at its own signal, or at rank 0's notice
+    // (checked between blocks), and says so in the message of the block it stopped in.
+    for (std::int64_t b = mpi.rank(); b < plan.blocks(); b += mpi.size()) {
+      ComputedBlock block;
+      if (mpi.poll(0, kStopNoticeTag) || stop_requested())
+        block.stopped = true;
+      else
+        block = compute_block(plan.block(b), cases, trial, options);
+      mpi.send(0, static_cast<int>(b + 1), block_message(block.records, block.stopped));
+      if ((interrupted = block.stopped)) break;
     }
-    writer->push(std::move(records));
-    if (!mpi.active() && options.stop_requested && options.stop_requested()) {
-      summary.interrupted = b + 1 < plan.blocks();
-      break;
+  } else {
+    // Rank 0 commits blocks in order: its own, and the others' as they arrive. It stops at
+    // its own signal, a storage failure, or another rank's stopped message.
+    std::vector<bool> rank_stopped(static_cast<std::size_t>(mpi.size()), false);
+    std::int64_t b = 0;
+    for (; b < plan.blocks(); ++b) {
+      if (writer->failed()) break;
+      const int owner = BlockPlan::owner(b, mpi.size());
+      ComputedBlock block = owner == 0
+                                ? compute_block(plan.block(b), cases, trial, options)
+                                : read_block_message(mpi.receive(owner, static_cast<int>(b + 1)));
+      if (block.stopped && owner != 0) rank_stopped[static_cast<std::size_t>(owner)] = true;
+      const bool whole = block.records.size() == plan.block(b).size() * cases.size();
+      const bool stop = block.stopped || stop_requested();
+      if (!block.records.empty()) writer->push(std::move(block.records));
+      if (stop) {
+        // A stop after the last block's last trial has nothing left to interrupt.
+        interrupted = !(whole && b + 1 == plan.blocks());
+        ++b;
+        break;
+      }
+    }
+    if (mpi.active() && b < plan.blocks()) {
+      // Tell every rank, then take (and drop) what the ones still computing send until each
+      // says it stopped or has no block left: no rank is left blocked in a send.
+      for (int r = 1; r < mpi.size(); ++r) mpi.send(r, kStopNoticeTag, {});
+      for (; b < plan.blocks(); ++b) {
+        const int owner = BlockPlan::owner(b, mpi.size());
+        if (owner == 0 || rank_stopped[static_cast<std::size_t>(owner)]) continue;
+        if (read_block_message(mpi.receive(owner, static_cast<int>(b + 1))).stopped)
+          rank_stopped[static_cast<std::size_t>(owner)] = true;
+      }
+      notice_sent = true;
     }
   }
+  // Every rank learns whether the run was interrupted; a rank rank 0 sent the notice reads
+  // it now if it has not yet (no message is left unmatched at MPI_Finalize).
+  summary.interrupted = !mpi.all(!interrupted);
+  if (mpi.active() && !mpi.all(!notice_sent) && !root) mpi.receive(0, kStopNoticeTag);
   if (writer) summary.storage_error = writer->finish();
   summary.blocks_committed = committed_blocks;
   summary.records = committed_records;

@@ -12,15 +12,17 @@
 //     rank 0 receives other ranks' blocks in block order (block_codec.hpp) and hands each
 //     block to the sink on the writer thread (block_writer.hpp), which then calls
 //     options.on_block_committed;
-//   between blocks, options.stop_requested() ends the run after the blocks committed
-//   (not under MPI, where every rank must see every block);
+//   options.stop_requested() is polled before every item: once true, the block's remaining
+//   items are skipped, its leading whole trial indices are committed, and the run ends
+//   (under MPI each rank polls its own; a rank that stops says so in its block message,
+//   and rank 0 then sends every rank a stop notice and drains what they still send);
 //   a sink that throws ends the run; its message is the summary's storage_error.
 // Every record is a pure function of its item when the trial function is, so what the sink
 // receives is identical for any thread count, rank count or interruption.
 //
 // Thread safety: call run_trials() from one thread. The trial function is called
 // concurrently from `threads` threads (thread = 0..threads−1, each with its own slot); the
-// sink and on_block_committed only from the writer thread; stop_requested from the caller's.
+// sink and on_block_committed only from the writer thread; stop_requested from any of them.
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -56,7 +58,8 @@ struct EngineOptions {
   std::function<void(int thread)> on_trial_failure;
   /// Called on the writer thread after the sink accepted a block.
   std::function<void(const std::vector<TrialRecord>& block)> on_block_committed;
-  /// Polled between blocks on the caller's thread; true ends the run early.
+  /// Polled before every item, concurrently from the engine's threads (read a flag); true
+  /// ends the run within one trial's time.
   std::function<bool()> stop_requested;
 };
 
@@ -64,8 +67,8 @@ struct EngineOptions {
 struct EngineSummary {
   std::int64_t blocks_planned = 0, blocks_committed = 0;
   std::int64_t records = 0, failed_records = 0;  ///< committed by this process
-  bool interrupted = false;                      ///< stop_requested ended it before the last block
-  std::string storage_error;                     ///< the sink's error when it failed ("" otherwise)
+  bool interrupted = false;   ///< stop_requested (on any rank) ended it before the last trial
+  std::string storage_error;  ///< the sink's error when it failed ("" otherwise)
   double seconds = 0;
 
   bool completed() const { return !interrupted && storage_error.empty(); }

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "study/design.hpp"
 #include "study/errors.hpp"
 #include "study/mpi_context.hpp"
+#include "study/output.hpp"
 #include "study/result_store.hpp"
 #include "study/version.hpp"
 #include "synthesis/json.hpp"
@@ -25,6 +27,8 @@
 namespace hinfmc::study {
 
 namespace {
+
+constexpr std::int64_t kMaxStoredSeriesSamples = 20000;
 
 volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void on_interrupt(int) {
@@ -290,16 +294,23 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   record.started_at = utc_now();
 
   std::unique_ptr<ResultStore> store;
-  std::set<std::int64_t> done;
+  TrialRanges done;
+  bool finished = false;
   std::exception_ptr rejected;
+  std::optional<CampaignLock> lock;  // rank 0 is the one writer of the directory
+  bool created_directory = false;
   if (root) {
     try {
       if (options.resume) {
+        if (std::filesystem::is_directory(options.out_dir)) lock.emplace(options.out_dir, "--out");
         ResumedStore resumed = resume_campaign_store(options.out_dir, record);
         store = std::move(resumed.store);
         done = std::move(resumed.done);
+        finished = resumed.finished;
       } else {
+        created_directory = !std::filesystem::exists(options.out_dir);
         prepare_output_directory(options.out_dir);
+        lock.emplace(options.out_dir, "--out");
       }
     } catch (...) {
       rejected = std::current_exception();
@@ -309,6 +320,12 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   if (!mpi.all(rejected == nullptr)) {
     if (rejected) std::rethrow_exception(rejected);
     throw InputError("rank " + std::to_string(mpi.rank()) + ": rank 0 rejected the input");
+  }
+  // Resuming a finished campaign has nothing to run: no design, no write, finished_at kept.
+  if (!mpi.all(!finished)) {
+    CampaignRunSummary summary;
+    summary.trials_committed = done.count();
+    return summary;
   }
 
   // --- The cases: one configuration, or every sweep point's --------------------------
@@ -325,25 +342,41 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     }
     for (nlohmann::json& entry : prepared.design) design.push_back(std::move(entry));
   };
-  if (config.sweep.active())
-    for (std::int64_t point = 0; point < config.sweep.points(); ++point)
-      add(prepare_cases(point_configs[static_cast<std::size_t>(point)], point, &design_cache));
-  else
-    add(prepare_cases(config, CaseLabel{}.sweep_point));
+  try {
+    if (config.sweep.active())
+      for (std::int64_t point = 0; point < config.sweep.points(); ++point)
+        add(prepare_cases(point_configs[static_cast<std::size_t>(point)], point, &design_cache));
+    else
+      add(prepare_cases(config, CaseLabel{}.sweep_point));
+  } catch (...) {
+    // A design that fails (exit 3) leaves no empty output directory behind.
+    if (root && created_directory) {
+      lock.reset();
+      std::error_code error;
+      std::filesystem::remove(std::filesystem::path(options.out_dir) / kCampaignLockFile, error);
+      std::filesystem::remove(options.out_dir, error);  // only if empty
+    }
+    throw;
+  }
 
   if (root && !store) store = create_campaign_store(options.out_dir, record);
   if (root) store->set_design(design.dump());
 
   // --- The blocks of this shard that are still to run ----------------------------------
   // Every rank needs the same plan: rank 0, which alone read what is done, sends it.
-  std::vector<std::int64_t> todo = pending_trials(record.first_trial, record.end_trial, done);
+  TrialRanges todo = pending_trials(record.first_trial, record.end_trial, done);
   if (mpi.active()) {
     std::vector<std::uint8_t> bytes;
-    if (root) bytes = nlohmann::json::to_cbor(nlohmann::json(todo));
+    if (root) bytes = nlohmann::json::to_cbor(nlohmann::json(todo.ranges()));
     if (root)
       for (int r = 1; r < mpi.size(); ++r) mpi.send(r, 0, bytes);
-    else
-      todo = nlohmann::json::from_cbor(mpi.receive(0, 0)).get<std::vector<std::int64_t>>();
+    if (!root) {
+      todo = TrialRanges{};
+      for (const auto& [first, end] :
+           nlohmann::json::from_cbor(mpi.receive(0, 0))
+               .get<std::vector<std::pair<std::int64_t, std::int64_t>>>())
+        todo.append(first, end);
+    }
   }
   const BlockPlan plan(std::move(todo), campaign.block_size);
 
@@ -359,15 +392,25 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     auto& workspace = workspaces[static_cast<std::size_t>(thread)];
     if (!workspace)
       workspace = std::make_unique<TrialWorkspace>(TrialWorkspace{sim::Arm(config.arm)});
-    // Trial 0 is the campaign's representative trial: its series is stored for reports.
+    // Trial 0 is the campaign's representative trial: its series is stored for reports, at
+    // most kMaxStoredSeriesSamples of it (every k-th sample and the last), so a long
+    // scenario's record stays small (10⁶ samples held 320 MB).
     SampleSink sink;
-    if (r.trial == 0) sink = [&r](const Sample& s) { r.series.push_back(series_row(s)); };
+    if (r.trial == 0) {
+      const std::int64_t steps = setups[item.case_index].scenario.steps();
+      const std::int64_t stride = std::max<std::int64_t>(
+          1, (steps + 1 + kMaxStoredSeriesSamples - 1) / kMaxStoredSeriesSamples);
+      sink = [&r, stride, steps, k = std::int64_t{0}](const Sample& s) mutable {
+        if (k % stride == 0 || k == steps) r.series.push_back(series_row(s));
+        ++k;
+      };
+    }
     r.result = run_trial(setups[item.case_index], campaign.seed,
                          static_cast<std::uint64_t>(item.trial), *workspace, sink);
   };
   const std::int64_t total = record.end_trial - record.first_trial;
   const auto started = std::chrono::steady_clock::now();
-  std::int64_t committed = static_cast<std::int64_t>(done.size());
+  std::int64_t committed = done.count();
   EngineOptions engine_options;
   engine_options.threads = threads;
   // A failed trial may leave Simbody mid-step: that thread rebuilds its arm.
@@ -378,7 +421,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     committed += static_cast<std::int64_t>(block.size() / std::max<std::size_t>(1, cases.size()));
     if (options.on_progress)
       options.on_progress(
-          {committed, total, static_cast<std::int64_t>(done.size()),
+          {committed, total, done.count(),
            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()});
   };
   engine_options.stop_requested = [] { return g_interrupted != 0; };

@@ -1,15 +1,48 @@
 #include "study/campaign_store.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <filesystem>
 
 #include "study/errors.hpp"
+#include "study/output.hpp"
 #include "study/result_reader.hpp"
 
 namespace hinfmc::study {
 
 namespace fs = std::filesystem;
+
+CampaignLock::CampaignLock(const std::string& dir, const std::string& option) {
+  const std::string path = (fs::path(dir) / kCampaignLockFile).string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw InputError(option + " " + dir + ": cannot create the lock file " + path + ": " +
+                     std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    char holder[32] = {};
+    const ssize_t read = ::pread(fd_, holder, sizeof holder - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    throw InputError(option + " " + dir + ": another hinfmc process" +
+                     (read > 0 ? " (pid " + std::string(holder, static_cast<std::size_t>(read)) + ")"
+                               : std::string()) +
+                     " is writing this campaign; wait for it to end (or stop it) and run again");
+  }
+  // The holder's pid, for the message a second writer gets.
+  const std::string pid = std::to_string(::getpid());
+  if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
+    // The pid is only for the message; a lock without it is still a lock.
+  }
+}
+
+CampaignLock::~CampaignLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
 
 void prepare_output_directory(const std::string& out_dir) {
   const fs::path dir(out_dir);
@@ -50,6 +83,7 @@ ResumedStore resume_campaign_store(const std::string& out_dir, const CampaignRec
     throw InputError(db_path + ": holds shard " + std::to_string(stored.shard_index) + "/" +
                      std::to_string(stored.shard_count) + ", not the requested one");
   resumed.done = reader.completed_trials();
+  resumed.finished = !stored.finished_at.empty();
   return resumed;
 }
 

@@ -4,12 +4,27 @@
 // this very campaign and shard). InputError, with nothing written, otherwise.
 #include <cstdint>
 #include <memory>
-#include <set>
 #include <string>
 
+#include "study/block_plan.hpp"
 #include "study/result_store.hpp"
 
 namespace hinfmc::study {
+
+/// One writer per campaign directory: an advisory lock (flock) on DIR/.hinfmc.lock, held
+/// for the object's lifetime and released by the kernel however the process ends.
+class CampaignLock {
+ public:
+  /// Takes the lock of the existing directory `dir`; InputError naming `option`, `dir` and
+  /// the holder's process id when another process holds it.
+  CampaignLock(const std::string& dir, const std::string& option);
+  ~CampaignLock();
+  CampaignLock(const CampaignLock&) = delete;
+  CampaignLock& operator=(const CampaignLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 /// For a new campaign: creates `out_dir` if needed and checks it is writable and holds no
 /// database yet. Writes nothing else.
@@ -21,7 +36,8 @@ std::unique_ptr<ResultStore> create_campaign_store(const std::string& out_dir,
 
 struct ResumedStore {
   std::unique_ptr<ResultStore> store;
-  std::set<std::int64_t> done;  ///< trial indices already stored
+  TrialRanges done;       ///< trial indices already stored
+  bool finished = false;  ///< the campaign was marked finished
 };
 /// Reopens DIR/results.sqlite to continue `record`'s campaign: refuses a database of
 /// another configuration or shard.

@@ -13,6 +13,7 @@
 #include "sim/arm.hpp"
 #include "sim/arm_closed_form.hpp"
 #include "study/errors.hpp"
+#include "vocabulary/number_format.hpp"
 #include "synthesis/lipschitz.hpp"
 
 namespace hinfmc::study {
@@ -334,10 +335,17 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.uncertainty = config.uncertainty;
   setup.divergence_threshold = config.divergence_threshold;
   setup.metrics = config.metrics;
-  if (std::abs(config.synthesis.dt - scenario.dt) > 1e-12)
-    throw InputError("scenario " + scenario.name + ": dt = " + setting_text(scenario.dt) +
-                     " differs from [synthesis] dt = " + setting_text(config.synthesis.dt) +
+  const double dt = scenario.dt, design_dt = config.synthesis.dt;
+  if (std::abs(design_dt - dt) > 1e-12 * std::max(std::abs(dt), std::abs(design_dt))) {
+    // Two steps that differ only beyond six digits are shown with all of theirs.
+    const bool alike = setting_text(dt) == setting_text(design_dt);
+    const auto shown = [alike](double value) {
+      return alike ? vocabulary::full_precision(value) : setting_text(value);
+    };
+    throw InputError("scenario " + scenario.name + ": dt = " + shown(dt) +
+                     " differs from [synthesis] dt = " + shown(design_dt) +
                      "; the observer gains are certified for one step");
+  }
   return setup;
 }
 

@@ -66,9 +66,10 @@ struct StorageFailure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// A campaign stopped by SIGINT/SIGTERM after committing its finished blocks (exit 130).
+/// A campaign stopped by SIGINT/SIGTERM after committing its finished trials (exit 130).
+/// what() is the line to print, or empty when the command printed it already.
 struct Interrupted : std::runtime_error {
-  Interrupted() : std::runtime_error("interrupted") {}
+  explicit Interrupted(const std::string& message = "") : std::runtime_error(message) {}
 };
 
 }  // namespace hinfmc::study

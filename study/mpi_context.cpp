@@ -61,6 +61,12 @@ std::vector<std::uint8_t> MpiContext::receive(int source, int tag) const {
   return bytes;
 }
 
+bool MpiContext::poll(int source, int tag) const {
+  int waiting = 0;
+  PMPI_Iprobe(source, tag, MPI_COMM_WORLD, &waiting, MPI_STATUS_IGNORE);
+  return waiting != 0;
+}
+
 bool MpiContext::all(bool ok) const {
   if (!active()) return ok;
   int local = ok ? 1 : 0, global = 0;
@@ -81,6 +87,9 @@ void MpiContext::send(int, int, const std::vector<std::uint8_t>&) const {
 }
 std::vector<std::uint8_t> MpiContext::receive(int, int) const {
   throw std::logic_error("MPI receive in a build without MPI");
+}
+bool MpiContext::poll(int, int) const {
+  return false;
 }
 bool MpiContext::all(bool ok) const {
   return ok;

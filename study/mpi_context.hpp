@@ -27,6 +27,8 @@ class MpiContext {
 
   void send(int destination, int tag, const std::vector<std::uint8_t>& bytes) const;
   std::vector<std::uint8_t> receive(int source, int tag) const;
+  /// Whether a message from `source` with `tag` is waiting (it stays waiting).
+  bool poll(int source, int tag) const;
   /// Logical AND of `ok` over all ranks (so every rank fails together on bad input).
   bool all(bool ok) const;
   void barrier() const;

@@ -172,6 +172,31 @@ void write_file_atomically(const std::string& path, const std::string& content,
   }
 }
 
+AtomicFile::AtomicFile(const std::string& path, const std::string& option)
+    : path_(path), option_(option), temporary_(path + ".tmp." + std::to_string(::getpid())) {
+  require_writable_directory(path, option);
+  out_.open(temporary_, std::ios::binary | std::ios::trunc);
+  if (!out_) throw InputError(option + " " + path + ": cannot write: " + std::strerror(errno));
+}
+
+AtomicFile::~AtomicFile() {
+  if (!committed_) {
+    out_.close();
+    std::remove(temporary_.c_str());
+  }
+}
+
+void AtomicFile::commit() {
+  out_.flush();
+  const bool written = static_cast<bool>(out_);
+  out_.close();
+  if (!written || out_.fail())
+    throw InputError(option_ + " " + path_ + ": cannot write: " + std::strerror(errno));
+  if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
+    throw InputError(option_ + " " + path_ + ": cannot replace: " + std::strerror(errno));
+  committed_ = true;
+}
+
 std::string read_text_file(const std::string& path, const std::string& what) {
   std::error_code error;
   if (std::filesystem::is_directory(path, error))

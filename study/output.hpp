@@ -6,6 +6,7 @@
 // /dev or /proc is written through, and a symlink's target is replaced, never the link.
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,25 @@ using vocabulary::json_number;
 /// directory does not exist or is not writable, or the write fails.
 void write_file_atomically(const std::string& path, const std::string& content,
                            const std::string& option);
+
+/// A file written as it is produced (so a long series is never held in memory) and put in
+/// place atomically by commit(): until then, and if commit() is never reached, `path` is
+/// untouched and the temporary sibling is removed.
+class AtomicFile {
+ public:
+  AtomicFile(const std::string& path, const std::string& option);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  std::ostream& stream() { return out_; }
+  /// Flushes and renames over `path`; InputError naming the option on a failed write.
+  void commit();
+
+ private:
+  std::string path_, option_, temporary_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
 
 /// Reads a whole file; InputError naming the path (and `what` it is) when it is missing or
 /// unreadable.

@@ -71,11 +71,21 @@ namespace {
 /// Runs one campaign into dir and gathers what the reproduction needs from its database.
 vocabulary::ReproducedSettings run_settings(const Config& config, const std::string& label,
                                             const std::string& description, const fs::path& dir,
-                                            int threads) {
+                                            const ReproductionOptions& reproduction) {
   RunOptions options;
   options.out_dir = dir.string();
-  options.threads = threads;
-  run_campaign(config, options);
+  options.threads = reproduction.threads;
+  options.resume = reproduction.resume && fs::exists(dir / "results.sqlite");
+  const CampaignRunSummary run = run_campaign(config, options);
+  if (run.outcome == RunOutcome::Interrupted) {
+    write_summary(dir.string());
+    throw Interrupted("interrupted; " + std::to_string(run.trials_committed) + " of " +
+                      std::to_string(config.campaign.trials) + " trials of the " + label +
+                      " campaign are committed in " + dir.string() +
+                      "; no report was written; continue with: hinfmc reproduce --out " +
+                      reproduction.out_dir + " --trials " + std::to_string(reproduction.trials) +
+                      " --seed " + std::to_string(reproduction.seed) + " --resume");
+  }
   vocabulary::ReproducedSettings settings;
   settings.label = label;
   settings.description = description;
@@ -193,11 +203,17 @@ vocabulary::ReproductionInput run_reproduction(const ReproductionOptions& o) {
   o.validate();
   const auto start = std::chrono::steady_clock::now();
   const fs::path out(o.out_dir);
-  for (const char* sub : {kFaithfulDir, kRigorousDir})
-    if (fs::exists(out / sub / "results.sqlite"))
+  bool any = false;
+  for (const char* sub : {kFaithfulDir, kRigorousDir}) {
+    const bool held = fs::exists(out / sub / "results.sqlite");
+    any = any || held;
+    if (held && !o.resume)
       throw InvalidSetting("out", o.out_dir,
                            "a directory without a reproduction (" + (out / sub).string() +
-                               " already holds a campaign)");
+                               " already holds a campaign; continue it with --resume)");
+  }
+  if (o.resume && !any)
+    throw InvalidSetting("resume", o.out_dir, "a directory holding a reproduction to continue");
   std::error_code error;
   fs::create_directories(out, error);
   if (error || !fs::is_directory(out))
@@ -205,7 +221,6 @@ vocabulary::ReproductionInput run_reproduction(const ReproductionOptions& o) {
 
   const std::int64_t trials = o.trials;
   const std::uint64_t seed = o.seed;
-  const int threads = o.threads;
   vocabulary::ReproductionInput input;
   input.seed = seed;
   input.trials = trials;
@@ -216,13 +231,13 @@ vocabulary::ReproductionInput run_reproduction(const ReproductionOptions& o) {
       "LMI (21) as printed with L_f = 1.289, L_φ = 0.09, C = I, normalized by P ⪰ I and "
       "constrained to the Euler disk (r = 0.9/Δt); EKF exactly as printed (§3.5); Euler-stepped "
       "nlpv plant; ω, v as in §4.1; ΔA constant with ‖ΔA‖₂ ≤ 0.09; no payload change.",
-      out / kFaithfulDir, threads);
+      out / kFaithfulDir, o);
   input.rigorous = run_settings(
       rigorous, "rigorous",
       "Bounded-real LMI (DESIGN.md §2b) with the exact L_f = 0.5 of Φ = 0.5 sin(x), C = I, "
       "Euler disk; discrete EKF (Bu, exact Jacobian, P⁻ = ΦPΦᵀ + Q_d, Joseph update, no clip) "
       "with Q_d tuned on calibration trials; RK4 nlpv plant; same noise, ΔA and seeds.",
-      out / kRigorousDir, threads);
+      out / kRigorousDir, o);
 
   // Evidence: LMI (21) unnormalized, and γ against the gain bound κ.
   Config unnormalized = faithful;

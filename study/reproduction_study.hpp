@@ -23,7 +23,8 @@ struct ReproductionOptions {
   std::string out_dir;        ///< campaigns go to out_dir/paper-faithful and out_dir/rigorous
   std::int64_t trials = 200;  ///< Monte Carlo trials per scenario, >= 2
   std::uint64_t seed = 1;
-  int threads = 0;  ///< 0: all cores
+  int threads = 0;      ///< 0: all cores
+  bool resume = false;  ///< continue an interrupted reproduction in out_dir
   /// Throws InputError naming the field when a value is impossible.
   void validate() const;
 };
@@ -35,9 +36,11 @@ inline constexpr const char* kRigorousDir = "rigorous";
 Config paper_faithful_config(std::int64_t trials, std::uint64_t seed);
 Config rigorous_config(std::int64_t trials, std::uint64_t seed);
 
-/// Runs both campaigns (refusing an out_dir that already holds one), writes each one's
-/// summary.json, and gathers everything the reproduction report prints. The campaigns'
-/// own reports are the caller's to write (reports/ is not a dependency of study/).
+/// Runs both campaigns (refusing an out_dir that already holds one unless `resume`, which
+/// continues each campaign that is not finished), writes each one's summary.json, and
+/// gathers everything the reproduction report prints. A signal ends it with Interrupted
+/// (what was committed is kept; the message says how to resume) before any report. The
+/// campaigns' own reports are the caller's to write (reports/ is not a dependency of study/).
 vocabulary::ReproductionInput run_reproduction(const ReproductionOptions& options);
 
 }  // namespace hinfmc::study

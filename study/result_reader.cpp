@@ -79,10 +79,14 @@ std::vector<vocabulary::Case> ResultReader::cases() const {
   return list;
 }
 
-std::set<std::int64_t> ResultReader::completed_trials() const {
-  Statement s(*db_, "SELECT DISTINCT trial FROM trials");
-  std::set<std::int64_t> done;
-  while (s.step()) done.insert(s.integer(0));
+TrialRanges ResultReader::completed_trials() const {
+  // Streamed in index order and coalesced: memory per gap, not per stored trial.
+  Statement s(*db_, "SELECT DISTINCT trial FROM trials ORDER BY trial");
+  TrialRanges done;
+  while (s.step()) {
+    const std::int64_t trial = s.integer(0);
+    done.append(trial, trial + 1);
+  }
   return done;
 }
 

@@ -5,10 +5,10 @@
 // Thread safety: a ResultReader is used from one thread at a time.
 #include <cstdint>
 #include <memory>
-#include <set>
 #include <string>
 #include <vector>
 
+#include "study/block_plan.hpp"
 #include "study/result_database.hpp"
 #include "study/result_store.hpp"
 #include "vocabulary/campaign_summary.hpp"
@@ -30,7 +30,7 @@ class ResultReader {
   /// The stored plant × scenario cases, ordered by plant, then scenario.
   std::vector<vocabulary::Case> cases() const;
   /// Trial indices with rows present (whole blocks only).
-  std::set<std::int64_t> completed_trials() const;
+  TrialRanges completed_trials() const;
   std::int64_t trials_stored() const;
   std::int64_t failed_trials() const;
   std::vector<vocabulary::FailureReason> failure_reasons() const;

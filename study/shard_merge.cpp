@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "study/campaign_store.hpp"
 #include "study/errors.hpp"
 #include "study/result_reader.hpp"
 #include "study/result_store.hpp"
@@ -55,6 +56,9 @@ MergeSummary merge_shards(const std::vector<std::string>& inputs, const std::str
   fs::create_directories(out_dir, error);
   if (error || !fs::is_directory(out_dir))
     throw InvalidSetting("out", out_dir, "a directory that can be created");
+  const CampaignLock lock(out_dir, "--out");
+  if (fs::exists(results_database_path(out_dir)))
+    throw InputError("--out " + out_dir + ": another merge created a campaign here meanwhile");
   MergeSummary summary;
   summary.database = results_database_path(out_dir);
   summary.shards = inputs.size();

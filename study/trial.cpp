@@ -82,6 +82,22 @@ bool exploded(const sim::State& x, double threshold) {
   return !x.allFinite() || x.cwiseAbs().maxCoeff() > threshold;
 }
 
+/// The failure reason of a trial whose true state left |x_j| <= threshold. It names the
+/// state and whether it started outside, not the time or value, so that the summary groups
+/// the trials of one cause under one reason.
+std::string plant_left_envelope(const sim::State& x, double t, double threshold) {
+  int j = 0;
+  for (int i = 0; i < sim::kStates; ++i)
+    if (!std::isfinite(x[i]) || std::abs(x[i]) > threshold) {
+      j = i;
+      break;
+    }
+  return std::string(t == 0 ? "the plant starts outside its envelope"
+                            : "the plant left its envelope") +
+         ": |x" + std::to_string(j + 1) + "| > divergence_threshold = " + setting_text(threshold) +
+         " (the true state, not an estimator; check the ΔA bound, dt, the input and x0)";
+}
+
 }  // namespace
 
 void UncertaintyModel::validate() const {
@@ -250,6 +266,8 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
     return std::make_pair(sim::Output(C * x + v), v);
   };
 
+  if (exploded(scenario.x0, setup.divergence_threshold))
+    throw std::runtime_error(plant_left_envelope(scenario.x0, 0.0, setup.divergence_threshold));
   const bool track_l2 = hinf && x_hat0 == scenario.x0;
   double error_energy = 0, disturbance_energy = 0;
   sim::State x = scenario.x0;
@@ -288,8 +306,12 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
                             v.squaredNorm() / (setup.noise_weight * setup.noise_weight);
     }
     x = plant->step(u, omega);
-    std::tie(y, v) = measure(x);
     const double t_next = (k + 1) * scenario.dt;
+    // The true state leaving the envelope is the plant's failure, not an estimator's: the
+    // trial fails with the reason before any estimator is judged on that sample.
+    if (exploded(x, setup.divergence_threshold))
+      throw std::runtime_error(plant_left_envelope(x, t_next, setup.divergence_threshold));
+    std::tie(y, v) = measure(x);
     for (std::size_t i = 0; i < runs.size(); ++i) {
       EstimatorOutcome& outcome = result.outcomes[i];
       if (outcome.diverged) continue;
@@ -301,9 +323,6 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
       }
       run.shown = outcome.diverged ? sim::State::Constant(kNaN) : run.estimator->estimate();
     }
-    if (!x.allFinite())
-      throw std::runtime_error("plant state became non-finite at t = " + std::to_string(t_next) +
-                               " s");
   }
 
   bool hinf_diverged = false;

@@ -1,6 +1,6 @@
 // write_campaign_report() on a synthetic campaign whose statistics the test computes itself:
 // the files exist and are what they claim (PNG, SVG), the HTML page is well formed and
-// self-contained (checked by an independent parser, check_html.py), the numbers printed
+// loads nothing remote (checked by an independent parser, check_html.py), the numbers printed
 // equal the summary handed in, the figures' data agree with an independent recomputation
 // from the rows, text is escaped, and a failure leaves the previous report untouched.
 #include "reports/campaign_report.hpp"

@@ -1,5 +1,5 @@
 // write_reproduction() on a synthetic input whose Monte Carlo means the test places on
-// either side of each paper value: the HTML page is well formed and self-contained
+// either side of each paper value: the HTML page is well formed and loads nothing remote
 // (check_html.py, an independent parser), every published value of paper_tables.json is
 // printed in its cell, "inside" is "yes" exactly when |paper − mean| <= ci95 (and "n/a"
 // without a group), groups of other plants are ignored, the gaps section has its seven
@@ -245,7 +245,7 @@ fs::path* Reproduction::dir_ = nullptr;
 std::string* Reproduction::md_ = nullptr;
 std::string* Reproduction::html_ = nullptr;
 
-TEST_F(Reproduction, HtmlIsWellFormedAndSelfContained) {
+TEST_F(Reproduction, HtmlIsWellFormedAndLoadsNothingRemote) {
   const auto [status, refs] = run(std::string("python3 ") + HINFMC_CHECK_HTML + " '" +
                                   (*dir_ / "out" / "reproduction.html").string() + "'");
   EXPECT_EQ(status, 0) << "check_html.py rejected reproduction.html";

@@ -168,19 +168,23 @@ TEST_F(CampaignCli, HinfAndUkfAloneAreStoredAndReportedAsExactlyThoseTwo) {
               all_md.find(") lose to direct") != std::string::npos);
 }
 
-/// The campaign's stored design list (design_json), read with SQLite directly.
-nlohmann::json stored_design(const std::string& database) {
+/// One column of the campaign row, read with SQLite directly.
+std::string campaign_column(const std::string& database, const std::string& column) {
   sqlite3* db = nullptr;
   EXPECT_EQ(sqlite3_open_v2(database.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
   sqlite3_stmt* statement = nullptr;
-  sqlite3_prepare_v2(db, "SELECT design_json FROM campaign", -1, &statement, nullptr);
-  nlohmann::json design;
-  if (sqlite3_step(statement) == SQLITE_ROW)
-    design =
-        nlohmann::json::parse(reinterpret_cast<const char*>(sqlite3_column_text(statement, 0)));
+  sqlite3_prepare_v2(db, ("SELECT " + column + " FROM campaign").c_str(), -1, &statement, nullptr);
+  std::string value;
+  if (sqlite3_step(statement) == SQLITE_ROW && sqlite3_column_text(statement, 0))
+    value = reinterpret_cast<const char*>(sqlite3_column_text(statement, 0));
   sqlite3_finalize(statement);
   sqlite3_close(db);
-  return design;
+  return value;
+}
+
+/// The campaign's stored design list (design_json).
+nlohmann::json stored_design(const std::string& database) {
+  return nlohmann::json::parse(campaign_column(database, "design_json"));
 }
 
 TEST_F(CampaignCli, CalibrationTunesEveryAskingEstimatorByOneRuleAndStoresTheEvidence) {
@@ -326,26 +330,180 @@ TEST_F(CampaignCli, SigkillAtARandomPointThenResumeEqualsTheUninterruptedRun) {
       reference);
 }
 
+/// Runs `command` (a shell command line starting `run … --out out`) in the background,
+/// waits until its database exists plus `delay` seconds, sends `signal` to the processes
+/// whose command line starts with `pattern` (so never the shell), and returns the command's
+/// exit code.
+int signal_mid_run(const std::string& command, const std::string& out, const std::string& signal,
+                   const std::string& pattern, double delay) {
+  const std::string script =
+      "sh -c '" + command + " & pid=$!; while kill -0 $pid 2>/dev/null && [ ! -s " + out +
+      "/results.sqlite ]; do sleep 0.02; done; sleep " + std::to_string(delay) + "; pkill -" +
+      signal + " -f \"^" + pattern + "\"; wait $pid; exit $?'";
+  const int status = std::system(script.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::int64_t committed_in_message(const std::string& log) {
+  const std::size_t at = log.find("interrupted; ");
+  return at == std::string::npos ? -1 : std::stoll(log.substr(at + 13));
+}
+
+TEST_F(CampaignCli, ASignalMidBlockStopsWithinATrialUnderMpiTooAndResumeEqualsTheFullRun) {
+  // One block of 3000 trials: before the fix a signal waited for the whole block and the run
+  // exited 0 as if complete.
+  const auto text = [](int block_size) {
+    return "[campaign]\nseed = 9\ntrials = 3000\nblock_size = " + std::to_string(block_size) +
+           "\nplants = [\"nlpv\"]\nscenarios = [\"paper-1\"]\nestimators = [\"hinf\", \"ekf\"]\n";
+  };
+  const std::string campaign = write("one_block.toml", text(3000));
+  const std::string reference =
+      run_and_export("run " + campaign + " --out " + path("ref") + " --quiet", path("ref"));
+  const std::string exe = HINFMC_EXECUTABLE;
+  const std::string command =
+      exe + " run " + campaign + " --out " + path("s") + " --quiet 2> " + path("s.log");
+  EXPECT_EQ(signal_mid_run(command, path("s"), "INT", exe + " run " + campaign, 0.3), 130);
+  const std::string log = slurp(path("s.log"));
+  const std::int64_t committed = committed_in_message(log);
+  EXPECT_GT(committed, 0) << log;
+  EXPECT_LT(committed, 3000) << log;
+  EXPECT_NE(log.find("continue with: hinfmc run " + campaign + " --out " + path("s") + " --resume"),
+            std::string::npos)
+      << log;
+  const auto summary = nlohmann::json::parse(slurp(path("s/summary.json")));
+  EXPECT_EQ(summary["campaign"]["trials_stored"].get<std::int64_t>(), committed);
+  EXPECT_TRUE(run_and_export("run " + campaign + " --out " + path("s") + " --resume --quiet",
+                             path("s")) == reference);
+  // Resuming the finished campaign runs nothing and keeps its finish time (it was rewritten).
+  const std::string finished_at = campaign_column(path("s/results.sqlite"), "finished_at");
+  ASSERT_FALSE(finished_at.empty());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  EXPECT_EQ(run_hinfmc("run " + campaign + " --out " + path("s") + " --resume --quiet").exit_code,
+            0);
+  EXPECT_EQ(campaign_column(path("s/results.sqlite"), "finished_at"), finished_at);
+
+  if (!HINFMC_TESTS_WITH_MPI || std::system("command -v mpirun >/dev/null 2>&1") != 0) return;
+  // Under mpirun, smaller blocks so that both ranks own some. Signalled as Slurm does (every
+  // rank gets SIGTERM): each rank stops within a trial and exits 130, which mpirun returns.
+  // Before the fix: exit 1, no message, no summary.
+  const std::string blocks = write("blocks.toml", text(100));
+  const std::string mpirun = "mpirun --allow-run-as-root --oversubscribe -n 2 ";
+  const std::string ranks = exe + " run " + blocks + " --out " + path("m");
+  EXPECT_EQ(signal_mid_run(mpirun + ranks + " --threads 1 --quiet 2> " + path("m.log"), path("m"),
+                           "TERM", ranks, 0.5),
+            130);
+  const std::string mpi_log = slurp(path("m.log"));
+  EXPECT_GT(committed_in_message(mpi_log), 0) << mpi_log;
+  EXPECT_NE(mpi_log.find("--resume"), std::string::npos) << mpi_log;
+  EXPECT_TRUE(fs::exists(path("m/summary.json"))) << mpi_log;
+  ASSERT_EQ(std::system((mpirun + ranks + " --threads 1 --resume --quiet").c_str()), 0);
+  EXPECT_EQ(run_hinfmc("export " + path("m") + " --csv " + path("m.csv")).exit_code, 0);
+  EXPECT_TRUE(slurp(path("m.csv")) == reference);
+  // SIGTERM to mpirun itself (what Ctrl-C amounts to): mpirun forwards it and exits 1 of its
+  // own accord, killing the ranks a second later; what was committed is intact and resumes.
+  const std::string ranks2 = exe + " run " + blocks + " --out " + path("m2");
+  signal_mid_run(mpirun + ranks2 + " --threads 1 --quiet 2> " + path("m2.log"), path("m2"), "TERM",
+                 "mpirun .*" + path("m2"), 0.5);
+  const std::string mpirun_log = slurp(path("m2.log"));
+  EXPECT_GT(committed_in_message(mpirun_log), 0) << mpirun_log;
+  EXPECT_TRUE(run_and_export("run " + blocks + " --out " + path("m2") + " --resume --quiet",
+                             path("m2")) == reference);
+}
+
+TEST_F(CampaignCli, OneWriterPerCampaignDirectory) {
+  // Before the fix a second --resume raced the first and failed with "UNIQUE constraint
+  // failed … continue with --resume" (data intact, message wrong).
+  const std::string campaign =
+      write("slow.toml",
+            "[campaign]\nseed = 4\ntrials = 4000\nblock_size = 50\nplants = [\"nlpv\"]\n"
+            "scenarios = [\"paper-1\"]\nestimators = [\"hinf\", \"ekf\"]\n");
+  const std::string exe = HINFMC_EXECUTABLE;
+  const std::string first = exe + " run " + campaign + " --out " + path("c") + " --quiet";
+  const std::string script = "sh -c '" + first + " & pid=$!; while kill -0 $pid 2>/dev/null && [ ! -s " +
+                             path("c/results.sqlite") + " ]; do sleep 0.02; done; " + exe +
+                             " run " + campaign + " --out " + path("c") + " --resume --quiet 2> " +
+                             path("second.log") + "; echo $? > " + path("second.code") +
+                             "; wait $pid'";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  EXPECT_EQ(slurp(path("second.code")), "2\n");
+  const std::string log = slurp(path("second.log"));
+  EXPECT_EQ(count_lines(log), 1) << log;
+  EXPECT_NE(log.find("another hinfmc process (pid "), std::string::npos) << log;
+  // The first writer finished undisturbed, and the lock went with it.
+  const auto summary = nlohmann::json::parse(slurp(path("c/summary.json")));
+  EXPECT_EQ(summary["campaign"]["trials_stored"], 4000);
+  EXPECT_EQ(run_hinfmc("run " + campaign + " --out " + path("c") + " --resume --quiet").exit_code,
+            0);
+}
+
+TEST_F(CampaignCli, AnInterruptedReproductionExits130WritesNoReportAndResumes) {
+  // Before the fix: exit 0, the second campaign ran anyway, the report claimed the full
+  // trial count, and a rerun was refused with no --resume to offer.
+  const std::string exe = HINFMC_EXECUTABLE, out = path("r");
+  const std::string reproduce = exe + " reproduce --out " + out + " --trials 1000";
+  EXPECT_EQ(signal_mid_run(reproduce + " 2> " + path("r.log"), out + "/paper-faithful", "INT",
+                           reproduce, 0.3),
+            130);
+  const std::string log = slurp(path("r.log"));
+  const std::int64_t committed = committed_in_message(log);
+  EXPECT_GE(committed, 0) << log;
+  EXPECT_LT(committed, 1000) << log;
+  EXPECT_NE(
+      log.find("continue with: hinfmc reproduce --out " + out + " --trials 1000 --seed 1 --resume"),
+      std::string::npos)
+      << log;
+  EXPECT_FALSE(fs::exists(out + "/reproduction.md"));
+  EXPECT_FALSE(fs::exists(out + "/rigorous"));
+  const CliRun again = run_hinfmc("reproduce --out " + out + " --trials 1000");
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("continue it with --resume"), std::string::npos) << again.err;
+  const CliRun other = run_hinfmc("reproduce --out " + out + " --trials 500 --resume");
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.err.find("different configuration"), std::string::npos) << other.err;
+  const CliRun resumed = run_hinfmc("reproduce --out " + out + " --trials 1000 --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  for (const char* campaign : {"paper-faithful", "rigorous"}) {
+    const auto summary = nlohmann::json::parse(slurp(out + "/" + campaign + "/summary.json"));
+    EXPECT_EQ(summary["campaign"]["trials_stored"], 1000) << campaign;
+  }
+  EXPECT_TRUE(fs::exists(out + "/reproduction.md"));
+  const CliRun nothing = run_hinfmc("reproduce --out " + path("none") + " --resume");
+  EXPECT_EQ(nothing.exit_code, 2);
+  EXPECT_FALSE(fs::exists(path("none")));
+}
+
 TEST_F(CampaignCli, FailingAndDivergingTrialsAreRecordedAndTheCampaignCompletes) {
-  // 'wild': a start so large that the nlpv state overflows (the trial throws) — and 'big':
-  // inputs large enough that the estimates pass the divergence threshold.
-  const std::string campaign = write(
-      "faults.toml",
-      "[campaign]\ntrials = 4\nplants = [\"nlpv\"]\nscenarios = [\"wild\", \"big\", \"paper-1\"]\n"
-      "[scenario.wild]\nx0 = [1e308, 1e308, 1e308, 1e308]\nduration = 1.0\n"
-      "[scenario.big]\ninput_amplitude = 3e3\nduration = 2.0\n");
+  // The plant leaving its envelope fails the trial with that reason, whoever would have
+  // been blamed: 'wild' starts beyond it, 'big' drives the arm out of it (before the fix its
+  // estimators were marked diverged, or not, and a clipped EKF kept an RMSE of 1e124).
+  // 'noisy': a sensor so noisy that estimates leave the threshold while the arm stays in
+  // its envelope, which is an estimator's divergence.
+  const std::string campaign =
+      write("faults.toml",
+            "[campaign]\ntrials = 4\nplants = [\"nlpv\"]\n"
+            "scenarios = [\"wild\", \"big\", \"noisy\", \"paper-1\"]\n"
+            "[scenario.wild]\nx0 = [1e308, 1e308, 1e308, 1e308]\nduration = 1.0\n"
+            "[scenario.big]\ninput_amplitude = 3e3\nduration = 2.0\n"
+            "[scenario.noisy]\nmeasurement_noise = 1e5\nduration = 1.0\n");
   const std::string csv =
       run_and_export("run " + campaign + " --out " + path("f") + " --quiet", path("f"));
   const auto summary = nlohmann::json::parse(slurp(path("f/summary.json")));
-  EXPECT_EQ(summary["failures"]["failed_trials"], 4);
+  EXPECT_EQ(summary["failures"]["failed_trials"], 8);
   ASSERT_FALSE(summary["failures"]["reasons"].empty());
-  EXPECT_NE(summary["failures"]["reasons"][0]["reason"].get<std::string>().find("non-finite"),
-            std::string::npos);
-  int diverged_big = 0;
-  for (const auto& d : summary["failures"]["diverged"])
-    if (d["scenario"] == "big") diverged_big += d["diverged_trials"].get<int>();
-  EXPECT_GT(diverged_big, 0);
+  for (const auto& reason : summary["failures"]["reasons"])
+    EXPECT_NE(reason["reason"].get<std::string>().find(" its envelope: |x"), std::string::npos)
+        << reason;
+  int diverged_noisy = 0;
+  for (const auto& d : summary["failures"]["diverged"]) {
+    if (d["scenario"] == "big") {
+      EXPECT_EQ(d["diverged_trials"], 0) << d;
+    }
+    if (d["scenario"] == "noisy") diverged_noisy += d["diverged_trials"].get<int>();
+  }
+  EXPECT_GT(diverged_noisy, 0);
   EXPECT_NE(csv.find(",wild,full,failed,"), std::string::npos);
+  EXPECT_NE(csv.find(",big,full,failed,"), std::string::npos);
+  EXPECT_EQ(csv.find(",noisy,full,failed,"), std::string::npos);
   EXPECT_NE(csv.find(",paper-1,full,ok,"), std::string::npos);
 }
 

@@ -10,12 +10,15 @@
 #include <cmath>
 #include <cstring>
 #include <mutex>
+#include <random>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
 #include "study/block_codec.hpp"
 #include "study/block_plan.hpp"
 #include "study/campaign_engine.hpp"
+#include "study/config.hpp"
 #include "study/errors.hpp"
 
 namespace hinfmc::study {
@@ -147,28 +150,88 @@ TEST(Engine, AFailingSinkEndsTheRunAfterTheCommittedBlocks) {
   EXPECT_NE(summary.BriefReport().find("storage failed"), std::string::npos);
 }
 
-TEST(Engine, AStopRequestEndsTheRunAfterTheBlocksPushed) {
-  RecordingSink sink;
-  int polls = 0;
-  EngineOptions options;
-  options.stop_requested = [&] { return ++polls == 2; };
-  const EngineSummary summary =
-      run(BlockPlan(pending_trials(0, 10, {}), 2), fake_trial, sink, options);
-  EXPECT_TRUE(summary.interrupted);
-  EXPECT_EQ(summary.blocks_committed, 2);
-  EXPECT_EQ(sink.blocks.size(), 2u);
-  EXPECT_NE(summary.BriefReport().find("2/5 blocks"), std::string::npos) << summary.BriefReport();
+TEST(Engine, AStopRequestEndsTheRunWithinATrialCommittingWholeTrialIndicesOnly) {
+  // One thread, 2 cases: items run in order. The stop comes after 5 items, inside block 1
+  // (trials 2..3): trial 2 is whole (items 4, 5), trial 3 is not started.
+  for (int threads : {1, 2}) {
+    RecordingSink sink;
+    std::atomic<int> computed{0};
+    EngineOptions options;
+    options.threads = threads;
+    options.stop_requested = [&] { return computed.load() >= 6; };
+    const TrialFunction counting = [&](const TrialItem& item, int thread, TrialRecord& r) {
+      fake_trial(item, thread, r);
+      ++computed;
+    };
+    const EngineSummary summary =
+        run(BlockPlan(pending_trials(0, 10, {}), 2), counting, sink, options);
+    EXPECT_TRUE(summary.interrupted);
+    ASSERT_GE(sink.blocks.size(), 2u);
+    ASSERT_EQ(sink.blocks.size(), 2u) << threads;
+    EXPECT_EQ(sink.blocks[0].size(), 4u);
+    // The second block: whole trial indices only, each with both cases, in order.
+    const std::vector<TrialRecord>& partial = sink.blocks[1];
+    ASSERT_EQ(partial.size() % kCases.size(), 0u);
+    EXPECT_LT(partial.size(), 4u) << threads;
+    for (std::size_t k = 0; k < partial.size(); ++k) {
+      EXPECT_EQ(partial[k].trial, 2 + static_cast<std::int64_t>(k / 2));
+      EXPECT_EQ(partial[k].scenario, kCases[k % 2].scenario);
+    }
+    // A stop that never comes: nothing is skipped.
+    RecordingSink all;
+    options.stop_requested = [] { return false; };
+    EXPECT_FALSE(
+        run(BlockPlan(pending_trials(0, 10, {}), 2), fake_trial, all, options).interrupted);
+    EXPECT_EQ(all.blocks.size(), 5u);
+  }
 }
 
 TEST(BlockPlan, ResumeSkipsDoneIndicesAndBlocksCoverTheRestInOrder) {
-  const std::vector<std::int64_t> todo = pending_trials(10, 20, {10, 13, 14, 19, 25});
-  EXPECT_EQ(todo, (std::vector<std::int64_t>{11, 12, 15, 16, 17, 18}));
+  const TrialRanges done = TrialRanges::of({25, 10, 13, 14, 19, 13});
+  EXPECT_EQ(done.ranges(), (std::vector<std::pair<std::int64_t, std::int64_t>>{
+                               {10, 11}, {13, 15}, {19, 20}, {25, 26}}));
+  EXPECT_EQ(done.count(), 5);
+  EXPECT_TRUE(done.contains(14));
+  EXPECT_FALSE(done.contains(15));
+  EXPECT_FALSE(done.contains(9));
+  const TrialRanges todo = pending_trials(10, 20, done);
+  EXPECT_EQ(todo.indices(), (std::vector<std::int64_t>{11, 12, 15, 16, 17, 18}));
   const BlockPlan plan(todo, 4);
   ASSERT_EQ(plan.blocks(), 2);
   EXPECT_EQ(plan.block(0), (std::vector<std::int64_t>{11, 12, 15, 16}));
   EXPECT_EQ(plan.block(1), (std::vector<std::int64_t>{17, 18}));
   EXPECT_EQ(BlockPlan::owner(5, 3), 2);
-  EXPECT_EQ(BlockPlan(std::vector<std::int64_t>{}, 3).blocks(), 0);
+  EXPECT_EQ(BlockPlan(TrialRanges{}, 3).blocks(), 0);
+}
+
+TEST(BlockPlan, RangesAgreeWithABruteForceSetAndHoldHugeCampaignsInOneRange) {
+  std::mt19937_64 random(7);
+  for (int round = 0; round < 200; ++round) {
+    const std::int64_t first = static_cast<std::int64_t>(random() % 20);
+    const std::int64_t end = first + static_cast<std::int64_t>(random() % 60);
+    std::vector<std::int64_t> stored;
+    std::set<std::int64_t> brute;
+    for (int k = 0; k < static_cast<int>(random() % 40); ++k) {
+      stored.push_back(static_cast<std::int64_t>(random() % 90));
+      brute.insert(stored.back());
+    }
+    std::vector<std::int64_t> expected;
+    for (std::int64_t t = first; t < end; ++t)
+      if (!brute.count(t)) expected.push_back(t);
+    const std::int64_t block_size = 1 + static_cast<std::int64_t>(random() % 7);
+    const BlockPlan plan(pending_trials(first, end, TrialRanges::of(stored)), block_size);
+    std::vector<std::int64_t> planned;
+    for (std::int64_t b = 0; b < plan.blocks(); ++b) {
+      const std::vector<std::int64_t> block = plan.block(b);
+      EXPECT_LE(static_cast<std::int64_t>(block.size()), block_size);
+      planned.insert(planned.end(), block.begin(), block.end());
+    }
+    EXPECT_EQ(planned, expected) << round;
+  }
+  const BlockPlan huge(pending_trials(0, kMaxTrials, {}), 100);
+  EXPECT_EQ(huge.trials().ranges().size(), 1u);
+  EXPECT_EQ(huge.blocks(), kMaxTrials / 100);
+  EXPECT_EQ(huge.block(kMaxTrials / 100 - 1).back(), kMaxTrials - 1);
 }
 
 TEST(BlockPlan, ShardsPartitionTheTrialsExactly) {
