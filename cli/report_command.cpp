@@ -51,16 +51,8 @@ void write_campaign_report(const std::string& dir) {
     return study::InputError(study::results_database_path(dir) + ": its campaign.design_json " +
                              what + "; expected the design list hinfmc stored");
   };
-  try {
-    input.design = campaign.design_json.empty()
-                       ? reports::OrderedJson::array()
-                       : reports::OrderedJson::parse(campaign.design_json);
-  } catch (const nlohmann::json::exception&) {
-    throw bad_design("is not JSON");
-  }
-  if (!input.design.is_array()) throw bad_design("is not a list");
-  for (const auto& entry : input.design)
-    if (!entry.is_object()) throw bad_design("holds an entry that is not an object");
+  input.design = campaign.design_json.empty() ? reports::OrderedJson::array()
+                                              : reports::OrderedJson::parse(campaign.design_json);
   input.title = "hinfmc campaign report: " + campaign.name;
   input.rows = results.metric_rows(kReportFigureTrials);
   input.representative = results.representative_series();

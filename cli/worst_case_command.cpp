@@ -340,8 +340,8 @@ void run_worst_case(const WorstCaseOptions& o) {
   const std::string title = vocabulary::info(settings.estimator).label +
                             std::string(" worst case, ") + where.label() + ", " +
                             to_string(settings.objective);
-  reports::plot_trial_series(dir + "/series.csv", dir + "/fig/worst_trial", title,
-                             setup.estimators, static_cast<std::size_t>(replay.samples));
+  reports::plot_trial_series(dir + "/series.csv", dir + "/fig/worst_trial", title, setup.estimators,
+                             static_cast<std::size_t>(replay.samples));
   reports::plot(
       "set encoding utf8\nset grid\nset key bottom right\nset xlabel 'evaluation'\n"
       "set ylabel " +

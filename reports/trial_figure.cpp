@@ -27,7 +27,8 @@ void plot_trial_series(const std::string& series_csv, const std::string& stem,
   // well-formed XML, so browsers show nothing.
   static const char* const kLabels[4] = {"θ_1 (rad)", "dθ_1/dt (rad/s)", "θ_2 (rad)",
                                          "dθ_2/dt (rad/s)"};
-  const std::size_t stride = std::max<std::size_t>(1, (samples + kMaxDrawnSamples - 1) / kMaxDrawnSamples);
+  const std::size_t stride =
+      std::max<std::size_t>(1, (samples + kMaxDrawnSamples - 1) / kMaxDrawnSamples);
   const std::string every = stride > 1 ? " every " + std::to_string(stride) : std::string();
   std::ostringstream script;
   script << "set encoding utf8\nset datafile separator ','\n"
@@ -38,7 +39,8 @@ void plot_trial_series(const std::string& series_csv, const std::string& stem,
     // Columns: 1 = t, 2..5 = x, then four per estimator in the order given.
     script << "set ylabel " << quoted(kLabels[j]) << "\n"
            << (j == 3 ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot " << quoted(series_csv)
-           << every << " using 1:" << 2 + j << " with lines lw 2 lc rgb '#1f4e9c' title 'x_" << j + 1 << "'";
+           << every << " using 1:" << 2 + j << " with lines lw 2 lc rgb '#1f4e9c' title 'x_"
+           << j + 1 << "'";
     for (std::size_t e = 0; e < estimators.size(); ++e) {
       const vocabulary::EstimatorInfo& estimator = vocabulary::info(estimators[e]);
       script << ", ''" << every << " using 1:" << 6 + 4 * e + static_cast<std::size_t>(j)

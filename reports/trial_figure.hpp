@@ -16,8 +16,7 @@ namespace hinfmc::reports {
 inline constexpr std::size_t kMaxDrawnSamples = 4000;
 void plot_trial_series(const std::string& series_csv, const std::string& stem,
                        const std::string& title,
-                       const std::vector<vocabulary::EstimatorId>& estimators,
-                       std::size_t samples);
+                       const std::vector<vocabulary::EstimatorId>& estimators, std::size_t samples);
 
 /// How the estimate at `position` is drawn ("dashed", "dotted", ...), for captions.
 std::string trial_series_style(std::size_t position);

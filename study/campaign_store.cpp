@@ -6,7 +6,6 @@
 
 #include <cerrno>
 #include <cstring>
-
 #include <filesystem>
 
 #include "study/errors.hpp"
@@ -29,8 +28,9 @@ CampaignLock::CampaignLock(const std::string& dir, const std::string& option) {
     ::close(fd_);
     fd_ = -1;
     throw InputError(option + " " + dir + ": another hinfmc process" +
-                     (read > 0 ? " (pid " + std::string(holder, static_cast<std::size_t>(read)) + ")"
-                               : std::string()) +
+                     (read > 0
+                          ? " (pid " + std::string(holder, static_cast<std::size_t>(read)) + ")"
+                          : std::string()) +
                      " is writing this campaign; wait for it to end (or stop it) and run again");
   }
   // The holder's pid, for the message a second writer gets.
@@ -71,6 +71,12 @@ ResumedStore resume_campaign_store(const std::string& out_dir, const CampaignRec
   if (!fs::exists(db_path))
     throw InvalidSetting("resume", out_dir,
                          "a directory holding a campaign (" + db_path + " does not exist)");
+  // SQLite needs to create its journal beside the database (an immutable or read-only
+  // directory fails there, not at open).
+  if (::access(out_dir.c_str(), W_OK) != 0 || ::access(db_path.c_str(), W_OK) != 0)
+    throw InvalidSetting("resume", out_dir,
+                         std::string("a writable directory and database (") +
+                             std::strerror(errno) + ")");
   ResumedStore resumed;
   resumed.store = std::make_unique<ResultStore>(ResultStore::open_existing(db_path));
   const ResultReader reader(resumed.store->database());

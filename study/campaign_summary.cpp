@@ -84,31 +84,40 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   info.started_at = c.started_at;
   info.finished_at = c.finished_at;
   info.config_source = c.config_source;
-  info.config = vocabulary::OrderedJson::parse(c.config_json);
-  info.estimators = results.estimators();
-
-  // One pass over the stored design list: the designs, and what coverage is judged against.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   constexpr std::int64_t kNoSweep = vocabulary::Case::kNoSweep;
   std::map<std::int64_t, double> covered_L_phi;  // per sweep point
   std::map<std::int64_t, std::string> infeasible;
-  if (!c.design_json.empty()) {
-    for (const auto& d : vocabulary::OrderedJson::parse(c.design_json)) {
-      const std::int64_t point = d.value("sweep_point", kNoSweep);
-      if (d.contains("coverage")) {
-        covered_L_phi[point] = d["coverage"].value("L_phi", nan);
-      } else if (d.contains("infeasible")) {
-        infeasible[point] = d.value("infeasible", "");
-      } else if (!d.contains("calibration")) {
-        summary.design.push_back(
-            {d.value("phi_gain", 0.0), d.value("formulation", ""),
-             d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
-             d.value("certified", false), d.value("plant", ""), d.value("scenario", ""),
-             d.value("measurement", "full"),
-             d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan,
-             point});
+  // The stored JSON is hinfmc's; a damaged or edited database is named, not an internal
+  // error.
+  try {
+    info.config = vocabulary::OrderedJson::parse(c.config_json);
+    info.estimators = results.estimators();
+
+    // One pass over the stored design list: the designs, and what coverage is judged against.
+    if (!c.design_json.empty()) {
+      for (const auto& d : vocabulary::OrderedJson::parse(c.design_json)) {
+        const std::int64_t point = d.value("sweep_point", kNoSweep);
+        if (d.contains("coverage")) {
+          covered_L_phi[point] = d["coverage"].value("L_phi", nan);
+        } else if (d.contains("infeasible")) {
+          infeasible[point] = d.value("infeasible", "");
+        } else if (!d.contains("calibration")) {
+          summary.design.push_back(
+              {d.value("phi_gain", 0.0), d.value("formulation", ""),
+               d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
+               d.value("certified", false), d.value("plant", ""), d.value("scenario", ""),
+               d.value("measurement", "full"),
+               d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan,
+               point});
+        }
       }
     }
+  } catch (const nlohmann::json::exception& error) {
+    throw InputError(results.path() +
+                     ": its stored campaign JSON does not have the fields "
+                     "hinfmc writes (" +
+                     error.what() + "); a damaged or edited database");
   }
 
   const auto comparisons = vocabulary::comparisons_of(info.estimators);

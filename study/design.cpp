@@ -13,8 +13,8 @@
 #include "sim/arm.hpp"
 #include "sim/arm_closed_form.hpp"
 #include "study/errors.hpp"
-#include "vocabulary/number_format.hpp"
 #include "synthesis/lipschitz.hpp"
+#include "vocabulary/number_format.hpp"
 
 namespace hinfmc::study {
 

@@ -5,8 +5,8 @@
 // the command reads or a file a campaign directory owns; a device, FIFO or anything under
 // /dev or /proc is written through, and a symlink's target is replaced, never the link.
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 

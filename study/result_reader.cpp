@@ -55,6 +55,21 @@ CampaignRecord ResultReader::campaign() const {
   c.started_at = s.text(11);
   c.finished_at = s.text(12);
   c.design_json = s.text(13);
+  // hinfmc stores a list of objects; anything else is a damaged or edited database, named
+  // here for every reader rather than failing later as an internal error.
+  if (!c.design_json.empty()) {
+    bool list_of_objects = false;
+    try {
+      const nlohmann::json design = nlohmann::json::parse(c.design_json);
+      list_of_objects = design.is_array();
+      for (const auto& entry : design) list_of_objects = list_of_objects && entry.is_object();
+    } catch (const nlohmann::json::exception&) {
+    }
+    if (!list_of_objects)
+      throw InputError(db_->path() +
+                       ": campaign.design_json is not the list of designs hinfmc stores "
+                       "(a damaged or edited database)");
+  }
   return c;
 }
 

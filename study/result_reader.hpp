@@ -24,6 +24,9 @@ class ResultReader {
   /// Reads through a connection owned elsewhere (e.g. the store being resumed).
   explicit ResultReader(Database& db) : db_(&db) {}
 
+  /// The database file's path (for messages).
+  const std::string& path() const { return db_->path(); }
+  /// The campaign row; InputError when its design_json is not the list hinfmc stores.
   CampaignRecord campaign() const;
   /// The estimators the campaign was configured with, in its order.
   std::vector<vocabulary::EstimatorId> estimators() const;

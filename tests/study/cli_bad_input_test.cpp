@@ -3,6 +3,7 @@
 // must exit 2 with one line naming the input, never crash, and leave existing outputs alone.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -203,6 +204,65 @@ TEST_F(BadInputSuite, SymlinkAndFifoOutputsAreWrittenThroughNotReplaced) {
   run = run_hinfmc("export " + campaign + " --csv /dev/stdout");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(run.out, slurp(path("target.csv")));
+}
+
+TEST_F(BadInputSuite, WhatWasExitOneInternalErrorIsExitTwoNamingTheInput) {
+  const std::string good = path("good.toml");
+  // DIR/fig a file: refused before any trial (the report failed after the whole run).
+  fs::create_directories(path("figfile"));
+  file("figfile/fig", "not a directory\n");
+  expect_refused("run " + good + " --out " + path("figfile") + " --quiet",
+                 "fig is not a directory");
+  EXPECT_FALSE(fs::exists(path("figfile/results.sqlite")));
+  // A tampered design list, for every reader of the campaign row.
+  for (const char* design : {"{broken", "[{\"sweep_point\": \"x\"}]", "[1, 2]"}) {
+    fs::remove_all(path("tampered"));
+    fs::copy(path("existing"), path("tampered"), fs::copy_options::recursive);
+    fs::remove(path("tampered/.hinfmc.lock"));
+    const std::string sql = "sqlite3 " + path("tampered/results.sqlite") +
+                            " \"UPDATE campaign SET design_json = '" + design + "'\"";
+    ASSERT_EQ(std::system(sql.c_str()), 0);
+    expect_refused("report " + path("tampered"), "a damaged or edited database");
+  }
+  // --resume in a directory whose files cannot be created (immutable, where chattr works).
+  fs::remove_all(path("frozen"));
+  fs::copy(path("existing"), path("frozen"), fs::copy_options::recursive);
+  if (std::system(("chattr +i " + path("frozen") + " 2>/dev/null").c_str()) == 0) {
+    expect_refused("run " + good + " --out " + path("frozen") + " --resume --quiet", "writable");
+    ASSERT_EQ(std::system(("chattr -i " + path("frozen")).c_str()), 0);
+  }
+}
+
+TEST_F(BadInputSuite, FailuresElsewhereAreHonestToo) {
+  // A full stdout is a failure (exit 1 naming it), not a success with the tables lost.
+  // (run_hinfmc redirects stdout itself, so the shell is called directly.)
+  const std::string out_err = path("full.err");
+  const int status = std::system((std::string(HINFMC_EXECUTABLE) + " synth --json " +
+                                  path("s_full.json") + " > /dev/full 2> " + out_err)
+                                     .c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_NE(slurp(out_err).find("cannot write to standard output"), std::string::npos)
+      << slurp(out_err);
+  // A run refused by its design (exit 3) leaves no empty output directory.
+  const std::string infeasible = file("infeasible_dir.toml", "[synthesis]\nL_f = 1e4\n");
+  EXPECT_EQ(run_hinfmc("run " + infeasible + " --out " + path("never") + " --quiet").exit_code, 3);
+  EXPECT_FALSE(fs::exists(path("never")));
+  // One trial: the CI is undefined and printed as such, never as "± 0.0000".
+  const std::string one = file("one.toml", "[campaign]\ntrials = 1\nplants = [\"nlpv\"]\n");
+  const CliRun single = run_hinfmc("run " + one + " --out " + path("one") + " --threads 1");
+  ASSERT_EQ(single.exit_code, 0) << single.err;
+  EXPECT_EQ(single.out.find("±0.0000"), std::string::npos) << single.out;
+  EXPECT_NE(single.out.find("±n/a"), std::string::npos) << single.out;
+  // A killed report's staging directory is cleared by the next report, and no SVG names it.
+  fs::create_directories(path("one/.report-staging-left/fig"));
+  file("one/.report-staging-left/fig/big.dat", std::string(1000, 'x'));
+  ASSERT_EQ(run_hinfmc("report " + path("one")).exit_code, 0);
+  EXPECT_FALSE(fs::exists(path("one/.report-staging-left")));
+  for (const auto& entry : fs::directory_iterator(path("one/fig"))) {
+    if (entry.path().extension() != ".svg") continue;
+    EXPECT_EQ(slurp(entry.path().string()).find(".report-staging-"), std::string::npos)
+        << entry.path();
+  }
 }
 
 TEST_F(BadInputSuite, TruncatedOrForeignDatabasesForEveryReader) {
