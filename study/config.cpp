@@ -76,6 +76,15 @@ void validate_operating_points(const std::vector<Eigen::Vector2d>& points) {
       throw InvalidSetting("operating_points",
                            "[" + setting_text(q[0]) + ", " + setting_text(q[1]) + "]",
                            "angles in radians within [-2π, 2π]");
+  // Coincident vertices span no polytope: the scheduling variable ρ (measured: the position
+  // along the segment between them) would be 0/0 and every estimator NaN from the start.
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (std::size_t j = i + 1; j < points.size(); ++j)
+      if ((points[i] - points[j]).norm() < 1e-9)
+        throw InvalidSetting(
+            "operating_points",
+            "[" + setting_text(points[i][0]) + ", " + setting_text(points[i][1]) + "] twice",
+            "distinct operating points (the polytope's vertices)");
 }
 
 void validate_simulation(const Config& config) {

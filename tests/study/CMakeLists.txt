@@ -8,3 +8,8 @@ target_compile_definitions(study_tests PRIVATE
   HINFMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(study_tests hinfmc)
 gtest_discover_tests(study_tests DISCOVERY_TIMEOUT 60)
+# Peak memory at the documented limits: 10^8 trials (stopped by SIGINT) and its resume
+# stay within 50 MB of a 1000-trial run.
+add_test(NAME study.memory_at_the_stated_limits
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/memory_at_limits.py $<TARGET_FILE:hinfmc> 8)
+set_tests_properties(study.memory_at_the_stated_limits PROPERTIES TIMEOUT 300)

@@ -64,6 +64,10 @@ TEST_F(BadInputSuite, HostileConfigurationFiles) {
       {"[campaign]\ntrials = \"ten\"\n", "trials"},
       {"[campaign]\ntrials = 10.5\n", "trials"},
       {"[arm]\npayload = nan\n", "payload"},
+      // Coincident vertices: with rho = "measured" every estimator was NaN from step one.
+      {"[polytope]\noperating_points = [[0.3, 0.2], [0.3, 0.2]]\n"
+       "[scenario.paper-1]\nrho = \"measured\"\n",
+       "expected distinct operating points"},
       {"[arm]\ngravity = inf\n", "gravity"},
       {"[arm]\nlink_mass = [1, -inf]\n", "link_mass"},
       {"[uncertainty]\ndelta_a_bound = -nan\n", "delta_a_bound"},

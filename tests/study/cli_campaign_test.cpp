@@ -419,11 +419,11 @@ TEST_F(CampaignCli, OneWriterPerCampaignDirectory) {
             "scenarios = [\"paper-1\"]\nestimators = [\"hinf\", \"ekf\"]\n");
   const std::string exe = HINFMC_EXECUTABLE;
   const std::string first = exe + " run " + campaign + " --out " + path("c") + " --quiet";
-  const std::string script = "sh -c '" + first + " & pid=$!; while kill -0 $pid 2>/dev/null && [ ! -s " +
-                             path("c/results.sqlite") + " ]; do sleep 0.02; done; " + exe +
-                             " run " + campaign + " --out " + path("c") + " --resume --quiet 2> " +
-                             path("second.log") + "; echo $? > " + path("second.code") +
-                             "; wait $pid'";
+  const std::string script =
+      "sh -c '" + first + " & pid=$!; while kill -0 $pid 2>/dev/null && [ ! -s " +
+      path("c/results.sqlite") + " ]; do sleep 0.02; done; " + exe + " run " + campaign +
+      " --out " + path("c") + " --resume --quiet 2> " + path("second.log") + "; echo $? > " +
+      path("second.code") + "; wait $pid'";
   ASSERT_EQ(std::system(script.c_str()), 0);
   EXPECT_EQ(slurp(path("second.code")), "2\n");
   const std::string log = slurp(path("second.log"));

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -101,6 +102,22 @@ TEST_F(TrialCli, SameSeedGivesByteIdenticalSeriesAndAnotherSeedDoesNot) {
   EXPECT_FALSE(a.empty());
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
+}
+
+TEST_F(TrialCli, ALongTrialKeepsEverySampleInTheCsvButDrawsAFigureOfBoundedSize) {
+  // 10⁵ samples: the SVG drew every one (a 10⁶-sample trial wrote 166 MB); now every k-th,
+  // at most 4000 per curve, while series.csv keeps them all.
+  const fs::path config = dir_ / "long.toml";
+  std::ofstream(config) << "[campaign]\nestimators = [\"hinf\", \"ekf\"]\n"
+                           "[scenario.long]\nbase = \"paper-1\"\nduration = 1000.0\n";
+  const fs::path out = dir_ / "long";
+  const CliRun run = run_hinfmc("trial --config " + config.string() +
+                                " --scenario long --plant nlpv --seed 3 --out " + out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string csv = slurp((out / "series.csv").string());
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 100002);  // header + 100001 samples
+  const auto svg_bytes = fs::file_size(out / "trial.svg");
+  EXPECT_LT(svg_bytes, 3u << 20) << svg_bytes;
 }
 
 TEST_F(TrialCli, BadInputExitsTwoWithOneLine) {
