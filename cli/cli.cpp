@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include "cli/commands.hpp"
@@ -91,6 +92,12 @@ int run_cli(int argc, char** argv) {
   } catch (const Interrupted& e) {
     if (*e.what()) std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
     return 130;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that cannot be used (permission denied, not a directory): the
+    // environment's answer, not a broken invariant.
+    std::cerr << "hinfmc: " << (e.path1().empty() ? std::string() : e.path1().string() + ": ")
+              << one_line(e.code().message()) << '\n';
+    return 2;
   } catch (const SynthesisFailure& e) {
     std::cerr << "hinfmc: " << one_line(e.what()) << '\n';
     return 3;

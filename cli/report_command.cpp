@@ -36,7 +36,9 @@ void write_campaign_report(const std::string& dir) {
   // One writer: a campaign still running here, or another report, would race this one.
   const study::CampaignLock lock(dir, "report");
   const std::filesystem::path figures = std::filesystem::path(dir) / "fig";
-  if (std::filesystem::exists(figures) && !std::filesystem::is_directory(figures))
+  std::error_code fs_error;
+  if (std::filesystem::exists(figures, fs_error) &&
+      !std::filesystem::is_directory(figures, fs_error))
     throw study::InputError(figures.string() +
                             ": is not a directory; the report needs it for its figures (move it "
                             "away and run: hinfmc report " +

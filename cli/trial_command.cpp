@@ -136,7 +136,7 @@ void run_trial_command(const TrialOptions& options) {
   csv << ",rho";
   for (Eigen::Index i = 0; i < p; ++i) csv << ",y" << i + 1;
   csv << '\n';
-  const TrialResult result = run_trial(setup, seed, 0, workspace, [&](const Sample& s) {
+  const auto sample_row = [&](const Sample& s) {
     csv << full_precision(s.t);
     for (int j = 0; j < 4; ++j) csv << ',' << full_precision(s.x[j]);
     for (vocabulary::EstimatorId e : setup.estimators)
@@ -149,7 +149,16 @@ void run_trial_command(const TrialOptions& options) {
       csv << full_precision(s.y[i]);
     }
     csv << '\n';
-  });
+  };
+  // The scenario driving the true state out of its envelope is named as such (exit 2).
+  const TrialResult result = [&] {
+    try {
+      return run_trial(setup, seed, 0, workspace, sample_row);
+    } catch (const PlantLeftEnvelope& left) {
+      throw InputError("--scenario " + scenario.name + " --seed " + std::to_string(seed) + ": " +
+                       left.what());
+    }
+  }();
 
   Json out;
   out["scenario"] = scenario.name;

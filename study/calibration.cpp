@@ -170,10 +170,22 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   std::vector<std::unique_ptr<sim::Estimator>> instances;
   for (Candidate& c : candidates) instances.push_back(std::move(c.instance));
   TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
+  // A calibration trial whose plant leaves its envelope tells nothing of the candidates: it
+  // is skipped for all of them alike (counted in the record).
+  std::int64_t plant_failures = 0;
+  std::string plant_failure;
   for (std::int64_t i = 0; i < settings.trials; ++i) {
-    const TrialResult result = run_trial_with(
-        calibration_setup, config_.campaign.seed,
-        kCalibrationFirstIndex + static_cast<std::uint64_t>(i), workspace, instances);
+    TrialResult result;
+    try {
+      result = run_trial_with(calibration_setup, config_.campaign.seed,
+                              kCalibrationFirstIndex + static_cast<std::uint64_t>(i), workspace,
+                              instances);
+    } catch (const PlantLeftEnvelope& error) {
+      ++plant_failures;
+      plant_failure = error.what();
+      workspace = TrialWorkspace{sim::Arm(setup.nominal_arm)};
+      continue;
+    }
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const EstimatorOutcome& outcome = result.outcomes[c];
       if (outcome.diverged) {
@@ -185,6 +197,12 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
     }
   }
 
+  const std::int64_t used_trials = settings.trials - plant_failures;
+  if (used_trials == 0)
+    throw InputError("calibration for " + to_string(setup.plant) + " " + setup.scenario.name +
+                     ": the plant leaves its envelope in every calibration trial (" +
+                     plant_failure + ")");
+  if (plant_failures > 0) record["plant_failures"] = plant_failures;
   CalibrationOutcome outcome;
   for (EstimatorId estimator : {EstimatorId::Ekf, EstimatorId::Ukf, EstimatorId::Hinf}) {
     nlohmann::json tried = nlohmann::json::array();
@@ -192,8 +210,8 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
     double best_criterion = std::numeric_limits<double>::infinity();
     for (const Candidate& c : candidates) {
       if (c.estimator != estimator) continue;
-      const double criterion =
-          c.diverged ? std::numeric_limits<double>::quiet_NaN() : c.criterion_sum / settings.trials;
+      const double criterion = c.diverged ? std::numeric_limits<double>::quiet_NaN()
+                                          : c.criterion_sum / static_cast<double>(used_trials);
       nlohmann::json entry = c.settings;
       entry["criterion"] = c.diverged ? nlohmann::json(nullptr) : nlohmann::json(criterion);
       entry["diverged"] = c.diverged;

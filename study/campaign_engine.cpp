@@ -3,10 +3,12 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <exception>
 #include <memory>
 #include <stdexcept>
+#include <thread>
 
 #include "study/block_codec.hpp"
 
@@ -84,8 +86,11 @@ ComputedBlock compute_block(const std::vector<std::int64_t>& indices,
 // Under MPI a rank's block message is a one-byte header, kStopped when its sender stopped
 // after this (possibly partial, possibly empty) block and sends no more, then the records.
 constexpr std::uint8_t kMore = 0, kStopped = 1;
-// Rank 0's notice to the other ranks that it stopped (checked by them between blocks).
-constexpr int kStopNoticeTag = 0x7ffe;
+// The tag of every block message (rank → 0), and of rank 0's notice that it stopped
+// (0 → rank); tag 0 carries the plan. Fixed tags: a per-block tag would pass MPI_TAG_UB
+// (2²³ with UCX, 32767 guaranteed) at the 10⁷ blocks a 10⁸-trial campaign has.
+constexpr int kBlockTag = 1;
+constexpr int kStopNoticeTag = 2;
 
 std::vector<std::uint8_t> block_message(const std::vector<TrialRecord>& records, bool stopped) {
   std::vector<std::uint8_t> bytes = encode_block(records);
@@ -126,28 +131,47 @@ EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& ca
   const auto stop_requested = [&] { return options.stop_requested && options.stop_requested(); };
   bool interrupted = false;
   if (!root) {
-    // A rank's blocks go to rank 0; it stops at its own signal, or at rank 0's notice
-    // (checked between blocks), and says so in the message of the block it stopped in.
+    // A rank's blocks go to rank 0 (one tag: MPI keeps one sender's messages in order). It
+    // stops at its own signal or at rank 0's notice, both checked before every item — the
+    // notice by OpenMP thread 0, the MPI thread under MPI_THREAD_FUNNELED — and says so in
+    // the message of the block it stopped in.
+    std::atomic<bool> noticed{false};
+    EngineOptions computing = options;
+    computing.stop_requested = [&] {
+      if (!noticed && omp_get_thread_num() == 0 && mpi.poll(0, kStopNoticeTag)) noticed = true;
+      return noticed || stop_requested();
+    };
     for (std::int64_t b = mpi.rank(); b < plan.blocks(); b += mpi.size()) {
       ComputedBlock block;
-      if (mpi.poll(0, kStopNoticeTag) || stop_requested())
+      if (computing.stop_requested())
         block.stopped = true;
       else
-        block = compute_block(plan.block(b), cases, trial, options);
-      mpi.send(0, static_cast<int>(b + 1), block_message(block.records, block.stopped));
+        block = compute_block(plan.block(b), cases, trial, computing);
+      mpi.send(0, kBlockTag, block_message(block.records, block.stopped));
       if ((interrupted = block.stopped)) break;
     }
   } else {
     // Rank 0 commits blocks in order: its own, and the others' as they arrive. It stops at
-    // its own signal, a storage failure, or another rank's stopped message.
+    // its own signal (also while it waits for another rank's block), a storage failure, or
+    // another rank's stopped message.
     std::vector<bool> rank_stopped(static_cast<std::size_t>(mpi.size()), false);
+    const auto arrived = [&](int owner) {
+      while (!mpi.poll(owner, kBlockTag)) {
+        if (stop_requested()) return false;
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+      return true;
+    };
     std::int64_t b = 0;
     for (; b < plan.blocks(); ++b) {
       if (writer->failed()) break;
       const int owner = BlockPlan::owner(b, mpi.size());
-      ComputedBlock block = owner == 0
-                                ? compute_block(plan.block(b), cases, trial, options)
-                                : read_block_message(mpi.receive(owner, static_cast<int>(b + 1)));
+      if (owner != 0 && !arrived(owner)) {
+        interrupted = true;  // block b is not received: the drain below takes it
+        break;
+      }
+      ComputedBlock block = owner == 0 ? compute_block(plan.block(b), cases, trial, options)
+                                       : read_block_message(mpi.receive(owner, kBlockTag));
       if (block.stopped && owner != 0) rank_stopped[static_cast<std::size_t>(owner)] = true;
       const bool whole = block.records.size() == plan.block(b).size() * cases.size();
       const bool stop = block.stopped || stop_requested();
@@ -161,22 +185,27 @@ EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& ca
     }
     if (mpi.active() && b < plan.blocks()) {
       // Tell every rank, then take (and drop) what the ones still computing send until each
-      // says it stopped or has no block left: no rank is left blocked in a send.
+      // says it stopped or has no block left: no rank is left blocked in a send. (The
+      // notices are empty messages, which MPI implementations send eagerly.)
       for (int r = 1; r < mpi.size(); ++r) mpi.send(r, kStopNoticeTag, {});
       for (; b < plan.blocks(); ++b) {
         const int owner = BlockPlan::owner(b, mpi.size());
         if (owner == 0 || rank_stopped[static_cast<std::size_t>(owner)]) continue;
-        if (read_block_message(mpi.receive(owner, static_cast<int>(b + 1))).stopped)
+        if (read_block_message(mpi.receive(owner, kBlockTag)).stopped)
           rank_stopped[static_cast<std::size_t>(owner)] = true;
       }
       notice_sent = true;
     }
+    summary.storage_error = writer->finish();
   }
-  // Every rank learns whether the run was interrupted; a rank rank 0 sent the notice reads
-  // it now if it has not yet (no message is left unmatched at MPI_Finalize).
-  summary.interrupted = !mpi.all(!interrupted);
+  // Every rank learns how the run ended: a storage failure on rank 0 is every rank's
+  // failure (exit 1 everywhere), else a stop on any rank is every rank's interruption. A
+  // rank rank 0 sent the notice reads it now if it has not yet (nothing is left unmatched
+  // at MPI_Finalize).
+  const bool stored = mpi.all(summary.storage_error.empty());
+  if (!stored && !root) summary.storage_error = "rank 0 could not store the trials";
+  summary.interrupted = stored && !mpi.all(!interrupted);
   if (mpi.active() && !mpi.all(!notice_sent) && !root) mpi.receive(0, kStopNoticeTag);
-  if (writer) summary.storage_error = writer->finish();
   summary.blocks_committed = committed_blocks;
   summary.records = committed_records;
   summary.failed_records = failed;

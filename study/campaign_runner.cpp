@@ -30,16 +30,19 @@ namespace {
 
 constexpr std::int64_t kMaxStoredSeriesSamples = 20000;
 
-volatile std::sig_atomic_t g_interrupted = 0;
+// Set by the handler, read by every engine thread: a lock-free atomic is both async-signal
+// safe and free of data races.
+std::atomic<int> g_interrupted{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 extern "C" void on_interrupt(int) {
-  g_interrupted = 1;
+  g_interrupted.store(1);
 }
 
 /// Restores the previous SIGINT/SIGTERM handlers on scope exit.
 class InterruptGuard {
  public:
   InterruptGuard() {
-    g_interrupted = 0;
+    g_interrupted.store(0);
     previous_int_ = std::signal(SIGINT, on_interrupt);
     previous_term_ = std::signal(SIGTERM, on_interrupt);
   }
@@ -297,20 +300,24 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   TrialRanges done;
   bool finished = false;
   std::exception_ptr rejected;
-  std::optional<CampaignLock> lock;  // rank 0 is the one writer of the directory
+  std::shared_ptr<CampaignLock> lock;  // rank 0 is the one writer of the directory
   bool created_directory = false;
   if (root) {
     try {
       if (options.resume) {
-        if (std::filesystem::is_directory(options.out_dir)) lock.emplace(options.out_dir, "--out");
+        // Locked only where a campaign is (a refused resume writes nothing, no lock file).
+        std::error_code error;
+        if (std::filesystem::exists(results_database_path(options.out_dir), error))
+          lock = std::make_shared<CampaignLock>(options.out_dir, "--out");
         ResumedStore resumed = resume_campaign_store(options.out_dir, record);
         store = std::move(resumed.store);
         done = std::move(resumed.done);
         finished = resumed.finished;
       } else {
-        created_directory = !std::filesystem::exists(options.out_dir);
+        std::error_code error;
+        created_directory = !std::filesystem::exists(options.out_dir, error) && !error;
         prepare_output_directory(options.out_dir);
-        lock.emplace(options.out_dir, "--out");
+        lock = std::make_shared<CampaignLock>(options.out_dir, "--out");
       }
     } catch (...) {
       rejected = std::current_exception();
@@ -325,6 +332,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   if (!mpi.all(!finished)) {
     CampaignRunSummary summary;
     summary.trials_committed = done.count();
+    summary.lock = lock;
     return summary;
   }
 
@@ -398,8 +406,10 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     SampleSink sink;
     if (r.trial == 0) {
       const std::int64_t steps = setups[item.case_index].scenario.steps();
+      // ⌊steps/stride⌋ + 1 kept, plus the last when stride does not divide steps: at most
+      // kMaxStoredSeriesSamples with stride = ⌈steps / (kMax − 1)⌉.
       const std::int64_t stride = std::max<std::int64_t>(
-          1, (steps + 1 + kMaxStoredSeriesSamples - 1) / kMaxStoredSeriesSamples);
+          1, (steps + kMaxStoredSeriesSamples - 2) / (kMaxStoredSeriesSamples - 1));
       sink = [&r, stride, steps, k = std::int64_t{0}](const Sample& s) mutable {
         if (k % stride == 0 || k == steps) r.series.push_back(series_row(s));
         ++k;
@@ -424,11 +434,12 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
           {committed, total, done.count(),
            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()});
   };
-  engine_options.stop_requested = [] { return g_interrupted != 0; };
+  engine_options.stop_requested = [] { return g_interrupted.load() != 0; };
 
   InterruptGuard interrupt_guard;
   StoreSink sink(store.get());
   CampaignRunSummary summary;
+  summary.lock = lock;
   summary.engine = run_trials(plan, cases, trial, sink, engine_options, mpi);
   summary.trials_committed = committed;
   if (!summary.engine.storage_error.empty())

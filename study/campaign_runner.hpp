@@ -13,7 +13,8 @@
 //   leaves nothing behind;
 //   the trial function runs run_trial() on a per-thread TrialWorkspace (Simbody arm), and
 //   stores trial 0's series (the representative trial);
-//   SIGINT/SIGTERM end the run after the blocks committed.
+//   SIGINT/SIGTERM during the trials end the run within one trial, after committing the
+//   whole trial indices finished (a signal before the trials start has its default action).
 // Every trial is a pure function of (config, seed, index), so the stored rows are
 // bit-identical for any thread count, shard split, rank count or interruption.
 //
@@ -22,6 +23,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -31,6 +33,8 @@
 #include "study/design.hpp"
 
 namespace hinfmc::study {
+
+class CampaignLock;
 
 /// How far a campaign is: trial indices committed of this shard's range.
 struct CampaignProgress {
@@ -56,6 +60,9 @@ struct CampaignRunSummary {
   RunOutcome outcome = RunOutcome::Completed;
   EngineSummary engine;
   std::int64_t trials_committed = 0;  ///< in the store, this run's and earlier ones
+  /// Rank 0's lock of the directory, held as long as a copy of this summary lives: the
+  /// caller's summary and report are written by the same one writer (CampaignLock).
+  std::shared_ptr<CampaignLock> lock;
   std::string BriefReport() const { return engine.BriefReport(); }
 };
 

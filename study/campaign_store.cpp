@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <mutex>
 
 #include "study/errors.hpp"
 #include "study/output.hpp"
@@ -16,17 +18,40 @@ namespace hinfmc::study {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+/// This process's held locks: lock file → (descriptor, holders).
+struct HeldLocks {
+  std::mutex mutex;
+  std::map<std::string, std::pair<int, int>> files;
+};
+HeldLocks& held_locks() {
+  static HeldLocks locks;
+  return locks;
+}
+
+}  // namespace
+
 CampaignLock::CampaignLock(const std::string& dir, const std::string& option) {
   const std::string path = (fs::path(dir) / kCampaignLockFile).string();
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0)
+  std::error_code error;
+  const fs::path canonical_dir = fs::weakly_canonical(fs::absolute(dir, error), error);
+  key_ = ((error ? fs::path(dir) : canonical_dir) / kCampaignLockFile).string();
+  HeldLocks& held = held_locks();
+  const std::lock_guard<std::mutex> guard(held.mutex);
+  if (const auto found = held.files.find(key_); found != held.files.end()) {
+    ++found->second.second;
+    return;
+  }
+  errno = 0;
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0)
     throw InputError(option + " " + dir + ": cannot create the lock file " + path + ": " +
                      std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     char holder[32] = {};
-    const ssize_t read = ::pread(fd_, holder, sizeof holder - 1, 0);
-    ::close(fd_);
-    fd_ = -1;
+    const ssize_t read = ::pread(fd, holder, sizeof holder - 1, 0);
+    ::close(fd);
     throw InputError(option + " " + dir + ": another hinfmc process" +
                      (read > 0
                           ? " (pid " + std::string(holder, static_cast<std::size_t>(read)) + ")"
@@ -35,13 +60,19 @@ CampaignLock::CampaignLock(const std::string& dir, const std::string& option) {
   }
   // The holder's pid, for the message a second writer gets.
   const std::string pid = std::to_string(::getpid());
-  if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
+  if (::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
     // The pid is only for the message; a lock without it is still a lock.
   }
+  held.files[key_] = {fd, 1};
 }
 
 CampaignLock::~CampaignLock() {
-  if (fd_ >= 0) ::close(fd_);
+  HeldLocks& held = held_locks();
+  const std::lock_guard<std::mutex> guard(held.mutex);
+  const auto found = held.files.find(key_);
+  if (found == held.files.end() || --found->second.second > 0) return;
+  ::close(found->second.first);
+  held.files.erase(found);
 }
 
 void prepare_output_directory(const std::string& out_dir) {
@@ -74,9 +105,9 @@ ResumedStore resume_campaign_store(const std::string& out_dir, const CampaignRec
   // SQLite needs to create its journal beside the database (an immutable or read-only
   // directory fails there, not at open).
   if (::access(out_dir.c_str(), W_OK) != 0 || ::access(db_path.c_str(), W_OK) != 0)
-    throw InvalidSetting("resume", out_dir,
-                         std::string("a writable directory and database (") +
-                             std::strerror(errno) + ")");
+    throw InvalidSetting(
+        "resume", out_dir,
+        std::string("a writable directory and database (") + std::strerror(errno) + ")");
   ResumedStore resumed;
   resumed.store = std::make_unique<ResultStore>(ResultStore::open_existing(db_path));
   const ResultReader reader(resumed.store->database());

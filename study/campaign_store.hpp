@@ -12,7 +12,9 @@
 namespace hinfmc::study {
 
 /// One writer per campaign directory: an advisory lock (flock) on DIR/.hinfmc.lock, held
-/// for the object's lifetime and released by the kernel however the process ends.
+/// for the object's lifetime and released by the kernel however the process ends. Within
+/// one process it is re-entrant (a count per directory), so a command can hold it across the
+/// run, the summary and the report that each take it too.
 class CampaignLock {
  public:
   /// Takes the lock of the existing directory `dir`; InputError naming `option`, `dir` and
@@ -23,7 +25,7 @@ class CampaignLock {
   CampaignLock& operator=(const CampaignLock&) = delete;
 
  private:
-  int fd_ = -1;
+  std::string key_;  ///< the lock file's canonical path
 };
 
 /// For a new campaign: creates `out_dir` if needed and checks it is writable and holds no

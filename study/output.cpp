@@ -75,12 +75,31 @@ fs::path resolved(const fs::path& path) {
   return error ? path : canonical;
 }
 
-/// Devices, FIFOs and the /dev, /proc names (/dev/stdout, /proc/self/fd/N) are written
-/// through: renaming a file over them would replace the device, or detach the output from
-/// the descriptor the shell redirected.
+/// Whether the path names an open descriptor (/dev/stdout, /dev/fd/N, /proc/PID/fd/N):
+/// renaming a file over its target would detach the output from the descriptor the shell
+/// redirected, so it is written through even when it leads to a regular file.
+bool names_a_descriptor(const std::string& path) {
+  std::error_code error;
+  const std::string absolute = fs::absolute(fs::path(path), error).lexically_normal().string();
+  if (absolute == "/dev/stdout" || absolute == "/dev/stderr" || absolute.rfind("/dev/fd/", 0) == 0)
+    return true;
+  if (absolute.rfind("/proc/", 0) != 0) return false;
+  const std::size_t fd = absolute.find("/fd/");
+  return fd != std::string::npos && absolute.find('/', fd + 4) == std::string::npos;
+}
+
+/// Devices, FIFOs and sockets (followed through links), and descriptor names, are written
+/// through: renaming a file over them would replace the device or detach the descriptor.
+/// Anything else, /dev/shm and /proc/self/cwd/… included, is replaced atomically.
 bool writes_through(const std::string& path) {
-  const std::string absolute = fs::absolute(fs::path(path)).lexically_normal().string();
-  if (absolute.rfind("/dev/", 0) == 0 || absolute.rfind("/proc/", 0) == 0) return true;
+  if (names_a_descriptor(path)) return true;
+  std::error_code error;
+  const fs::file_status status = fs::status(path, error);
+  return !error && fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status);
+}
+
+/// Whether the followed target is a device, FIFO or socket (not a file a command reads).
+bool is_special(const std::string& path) {
   std::error_code error;
   const fs::file_status status = fs::status(path, error);
   return !error && fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status);
@@ -103,6 +122,7 @@ void require_writable_directory(const std::string& path, const std::string& opti
 }
 
 void write_through(const std::string& path, const std::string& content, const std::string& option) {
+  errno = 0;
   std::ofstream out(path, std::ios::binary);
   out << content;
   out.flush();
@@ -122,7 +142,9 @@ bool same_file(const std::string& a, const std::string& b) {
 void require_writable_file(const std::string& path, const std::string& option,
                            const std::vector<std::string>& reads) {
   require_writable_directory(path, option);
-  if (writes_through(path)) return;
+  // A device or FIFO is no file anything reads or owns; every other target, a descriptor
+  // name leading to a regular file included, is checked where it really is.
+  if (is_special(path)) return;
   for (const std::string& input : reads)
     if (same_file(path, input))
       throw InputError(option + " " + path + ": is " + input +
@@ -173,14 +195,23 @@ void write_file_atomically(const std::string& path, const std::string& content,
 }
 
 AtomicFile::AtomicFile(const std::string& path, const std::string& option)
-    : path_(path), option_(option), temporary_(path + ".tmp." + std::to_string(::getpid())) {
+    : path_(path), option_(option) {
   require_writable_directory(path, option);
-  out_.open(temporary_, std::ios::binary | std::ios::trunc);
+  if (writes_through(path)) {
+    // A device or descriptor: written into directly, as write_file_atomically() does.
+    out_.open(path, std::ios::binary);
+  } else {
+    // A symlink stays a symlink: its target is what gets replaced.
+    std::error_code error;
+    target_ = fs::is_symlink(fs::symlink_status(path, error)) ? resolved(path).string() : path;
+    temporary_ = target_ + ".tmp." + std::to_string(::getpid());
+    out_.open(temporary_, std::ios::binary | std::ios::trunc);
+  }
   if (!out_) throw InputError(option + " " + path + ": cannot write: " + std::strerror(errno));
 }
 
 AtomicFile::~AtomicFile() {
-  if (!committed_) {
+  if (!committed_ && !temporary_.empty()) {
     out_.close();
     std::remove(temporary_.c_str());
   }
@@ -192,7 +223,11 @@ void AtomicFile::commit() {
   out_.close();
   if (!written || out_.fail())
     throw InputError(option_ + " " + path_ + ": cannot write: " + std::strerror(errno));
-  if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
+  if (temporary_.empty()) {  // written through
+    committed_ = true;
+    return;
+  }
+  if (std::rename(temporary_.c_str(), target_.c_str()) != 0)
     throw InputError(option_ + " " + path_ + ": cannot replace: " + std::strerror(errno));
   committed_ = true;
 }

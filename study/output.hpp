@@ -43,7 +43,9 @@ class AtomicFile {
   void commit();
 
  private:
-  std::string path_, option_, temporary_;
+  std::string path_, option_;
+  std::string target_;     ///< what is replaced (a symlink's target)
+  std::string temporary_;  ///< empty when written through
   std::ofstream out_;
   bool committed_ = false;
 };
@@ -68,7 +70,7 @@ bool same_file(const std::string& a, const std::string& b);
 /// reproduction: a command writing its own report there would replace the campaign's.
 void require_foreign_output_directory(const std::string& dir, const std::string& option);
 
-/// The advisory-lock file of a campaign directory (see result_store.hpp).
+/// The advisory-lock file of a campaign directory (see campaign_store.hpp).
 inline constexpr const char* kCampaignLockFile = ".hinfmc.lock";
 
 }  // namespace hinfmc::study

@@ -32,7 +32,8 @@ class ResultReader {
   std::vector<vocabulary::EstimatorId> estimators() const;
   /// The stored plant × scenario cases, ordered by plant, then scenario.
   std::vector<vocabulary::Case> cases() const;
-  /// Trial indices with rows present (whole blocks only).
+  /// Trial indices with rows present (each with all its cases: blocks and interrupted
+  /// blocks commit whole trial indices only).
   TrialRanges completed_trials() const;
   std::int64_t trials_stored() const;
   std::int64_t failed_trials() const;

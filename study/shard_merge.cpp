@@ -56,7 +56,7 @@ MergeSummary merge_shards(const std::vector<std::string>& inputs, const std::str
   fs::create_directories(out_dir, error);
   if (error || !fs::is_directory(out_dir))
     throw InvalidSetting("out", out_dir, "a directory that can be created");
-  const CampaignLock lock(out_dir, "--out");
+  auto lock = std::make_shared<CampaignLock>(out_dir, "--out");
   if (fs::exists(results_database_path(out_dir)))
     throw InputError("--out " + out_dir + ": another merge created a campaign here meanwhile");
   MergeSummary summary;
@@ -80,6 +80,7 @@ MergeSummary merge_shards(const std::vector<std::string>& inputs, const std::str
     fs::remove(summary.database);
     throw;
   }
+  summary.lock = std::move(lock);
   summary.first_trial = merged.first_trial;
   summary.end_trial = merged.end_trial;
   return summary;

@@ -267,7 +267,7 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
   };
 
   if (exploded(scenario.x0, setup.divergence_threshold))
-    throw std::runtime_error(plant_left_envelope(scenario.x0, 0.0, setup.divergence_threshold));
+    throw PlantLeftEnvelope(plant_left_envelope(scenario.x0, 0.0, setup.divergence_threshold));
   const bool track_l2 = hinf && x_hat0 == scenario.x0;
   double error_energy = 0, disturbance_energy = 0;
   sim::State x = scenario.x0;
@@ -310,7 +310,7 @@ TrialResult simulate(const TrialSetup& setup, std::uint64_t seed, std::uint64_t 
     // The true state leaving the envelope is the plant's failure, not an estimator's: the
     // trial fails with the reason before any estimator is judged on that sample.
     if (exploded(x, setup.divergence_threshold))
-      throw std::runtime_error(plant_left_envelope(x, t_next, setup.divergence_threshold));
+      throw PlantLeftEnvelope(plant_left_envelope(x, t_next, setup.divergence_threshold));
     std::tie(y, v) = measure(x);
     for (std::size_t i = 0; i < runs.size(); ++i) {
       EstimatorOutcome& outcome = result.outcomes[i];

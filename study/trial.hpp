@@ -26,6 +26,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,12 @@ struct UncertaintyModel {
   double link_length_percent = 0.0;   ///< each length (and com) scaled likewise
   /// InvalidSetting naming the field (e.g. "payload_max") when a value is impossible.
   void validate() const;
+};
+
+/// Thrown by a trial whose true state leaves |x_j| <= divergence_threshold: the plant's
+/// failure (a campaign records the trial as failed with what(); calibration skips it).
+struct PlantLeftEnvelope : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 struct TrialSetup {

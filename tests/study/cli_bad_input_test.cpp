@@ -182,6 +182,21 @@ TEST_F(BadInputSuite, OutputPathsNeverNameAnInputOrACampaignFile) {
   };
   for (const auto& [arguments, named] : cases) expect_refused(arguments, named);
   EXPECT_TRUE(fs::is_symlink(path("db_link")));
+  // Paths under /proc or /dev that lead to ordinary files get the same checks (a first
+  // version wrote through anything under /dev or /proc, unchecked).
+  expect_refused("export " + campaign + " --csv /proc/self/cwd/" +
+                     fs::relative(campaign + "/results.sqlite", fs::current_path()).string(),
+                 "which this command reads");
+  if (fs::is_directory("/dev/shm")) {
+    const std::string shm = "/dev/shm/hinfmc_bad_" + std::to_string(::getpid());
+    fs::remove_all(shm);
+    fs::copy(campaign, shm, fs::copy_options::recursive);
+    const std::string before = slurp(shm + "/results.sqlite");
+    const CliRun run = run_hinfmc("export " + shm + " --csv " + shm + "/results.sqlite");
+    EXPECT_EQ(run.exit_code, 2) << run.err;
+    EXPECT_EQ(slurp(shm + "/results.sqlite"), before);
+    fs::remove_all(shm);
+  }
 }
 
 TEST_F(BadInputSuite, SymlinkAndFifoOutputsAreWrittenThroughNotReplaced) {
@@ -198,7 +213,7 @@ TEST_F(BadInputSuite, SymlinkAndFifoOutputsAreWrittenThroughNotReplaced) {
   fs::remove(path("fifo"));
   ASSERT_EQ(::mkfifo(path("fifo").c_str(), 0600), 0);
   const std::string received = path("fifo_received.csv");
-  ASSERT_EQ(std::system(("cat " + path("fifo") + " > " + received + " &").c_str()), 0);
+  ASSERT_EQ(std::system(("timeout 20 cat " + path("fifo") + " > " + received + " &").c_str()), 0);
   run = run_hinfmc("export " + campaign + " --csv " + path("fifo"));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_TRUE(fs::is_fifo(path("fifo")));
@@ -228,6 +243,18 @@ TEST_F(BadInputSuite, WhatWasExitOneInternalErrorIsExitTwoNamingTheInput) {
     ASSERT_EQ(std::system(sql.c_str()), 0);
     expect_refused("report " + path("tampered"), "a damaged or edited database");
   }
+  // The plant leaving its envelope in every calibration trial, and in `trial`: named (it was
+  // "internal error" in between).
+  const std::string wild = file("wild.toml",
+                                "[campaign]\ntrials = 2\nplants = [\"nlpv\"]\n"
+                                "scenarios = [\"paper-1\"]\n[ekf]\nnoise = \"tuned\"\n"
+                                "[uncertainty]\ndelta_a_bound = 1e6\n");
+  expect_refused("run " + wild + " --out " + path("wild_run") + " --quiet",
+                 "leaves its envelope in every calibration trial");
+  EXPECT_FALSE(fs::exists(path("wild_run")));
+  expect_refused(
+      "trial --config " + wild + " --scenario paper-1 --plant nlpv --out " + path("wild_trial"),
+      "the plant left its envelope");
   // --resume in a directory whose files cannot be created (immutable, where chattr works).
   fs::remove_all(path("frozen"));
   fs::copy(path("existing"), path("frozen"), fs::copy_options::recursive);

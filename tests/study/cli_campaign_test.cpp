@@ -361,7 +361,7 @@ TEST_F(CampaignCli, ASignalMidBlockStopsWithinATrialUnderMpiTooAndResumeEqualsTh
       run_and_export("run " + campaign + " --out " + path("ref") + " --quiet", path("ref"));
   const std::string exe = HINFMC_EXECUTABLE;
   const std::string command =
-      exe + " run " + campaign + " --out " + path("s") + " --quiet 2> " + path("s.log");
+      exe + " run " + campaign + " --out " + path("s") + " --threads 1 --quiet 2> " + path("s.log");
   EXPECT_EQ(signal_mid_run(command, path("s"), "INT", exe + " run " + campaign, 0.3), 130);
   const std::string log = slurp(path("s.log"));
   const std::int64_t committed = committed_in_message(log);
@@ -388,6 +388,8 @@ TEST_F(CampaignCli, ASignalMidBlockStopsWithinATrialUnderMpiTooAndResumeEqualsTh
   // Before the fix: exit 1, no message, no summary.
   const std::string blocks = write("blocks.toml", text(100));
   const std::string mpirun = "mpirun --allow-run-as-root --oversubscribe -n 2 ";
+  // Time for rank 0 to write its message when mpirun itself is signalled (README).
+  const std::string patient = mpirun + "--mca odls_base_sigkill_timeout 10 ";
   const std::string ranks = exe + " run " + blocks + " --out " + path("m");
   EXPECT_EQ(signal_mid_run(mpirun + ranks + " --threads 1 --quiet 2> " + path("m.log"), path("m"),
                            "TERM", ranks, 0.5),
@@ -402,7 +404,7 @@ TEST_F(CampaignCli, ASignalMidBlockStopsWithinATrialUnderMpiTooAndResumeEqualsTh
   // SIGTERM to mpirun itself (what Ctrl-C amounts to): mpirun forwards it and exits 1 of its
   // own accord, killing the ranks a second later; what was committed is intact and resumes.
   const std::string ranks2 = exe + " run " + blocks + " --out " + path("m2");
-  signal_mid_run(mpirun + ranks2 + " --threads 1 --quiet 2> " + path("m2.log"), path("m2"), "TERM",
+  signal_mid_run(patient + ranks2 + " --threads 1 --quiet 2> " + path("m2.log"), path("m2"), "TERM",
                  "mpirun .*" + path("m2"), 0.5);
   const std::string mpirun_log = slurp(path("m2.log"));
   EXPECT_GT(committed_in_message(mpirun_log), 0) << mpirun_log;
@@ -418,7 +420,8 @@ TEST_F(CampaignCli, OneWriterPerCampaignDirectory) {
             "[campaign]\nseed = 4\ntrials = 4000\nblock_size = 50\nplants = [\"nlpv\"]\n"
             "scenarios = [\"paper-1\"]\nestimators = [\"hinf\", \"ekf\"]\n");
   const std::string exe = HINFMC_EXECUTABLE;
-  const std::string first = exe + " run " + campaign + " --out " + path("c") + " --quiet";
+  const std::string first =
+      exe + " run " + campaign + " --out " + path("c") + " --threads 1 --quiet";
   const std::string script =
       "sh -c '" + first + " & pid=$!; while kill -0 $pid 2>/dev/null && [ ! -s " +
       path("c/results.sqlite") + " ]; do sleep 0.02; done; " + exe + " run " + campaign +

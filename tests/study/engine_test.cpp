@@ -151,8 +151,8 @@ TEST(Engine, AFailingSinkEndsTheRunAfterTheCommittedBlocks) {
 }
 
 TEST(Engine, AStopRequestEndsTheRunWithinATrialCommittingWholeTrialIndicesOnly) {
-  // One thread, 2 cases: items run in order. The stop comes after 5 items, inside block 1
-  // (trials 2..3): trial 2 is whole (items 4, 5), trial 3 is not started.
+  // 2 cases, blocks of 2 trials (4 items). The stop comes once 6 items are computed, inside
+  // block 1 (trials 2..3): trial 2 is whole (items 4, 5), trial 3 is not (or not started).
   for (int threads : {1, 2}) {
     RecordingSink sink;
     std::atomic<int> computed{0};

@@ -17,7 +17,7 @@ import time
 LIMIT_MB = 50.0
 
 
-def peak_mb(arguments, stop_after=None):
+def peak_mb(arguments, stop_after=None, database=None):
     """Runs hinfmc in a fresh child process and returns (exit code, peak RSS in MB of that
     process alone): the measuring child forks hinfmc, so RUSAGE_CHILDREN holds only it."""
     read_end, write_end = os.pipe()
@@ -26,6 +26,9 @@ def peak_mb(arguments, stop_after=None):
         os.close(read_end)
         child = subprocess.Popen(arguments, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         if stop_after is not None:
+            # The clock starts when the trials do (the database appears after the design).
+            while database and not os.path.exists(database) and child.poll() is None:
+                time.sleep(0.05)
             time.sleep(stop_after)
             child.send_signal(signal.SIGINT)
         _, err = child.communicate()
@@ -55,9 +58,10 @@ def main():
         assert code == 0, err
         huge = os.path.join(work, "huge")
         run = [binary, "run", campaign, "--trials", "100000000", "--out", huge, "--quiet"]
-        code, first, err = peak_mb(run, stop_after=seconds)
+        database = os.path.join(huge, "results.sqlite")
+        code, first, err = peak_mb(run, stop_after=seconds, database=database)
         assert code == 130, f"the 10^8 run should stop with 130 on SIGINT, got {code}: {err}"
-        code, resumed, err = peak_mb(run + ["--resume"], stop_after=seconds)
+        code, resumed, err = peak_mb(run + ["--resume"], stop_after=seconds, database=database)
         assert code == 130, f"its --resume should stop with 130 on SIGINT, got {code}: {err}"
         print(f"peak RSS: 10^3 trials {small:.1f} MB; 10^8 trials stopped after {seconds:.0f} s "
               f"{first:.1f} MB; its --resume {resumed:.1f} MB (limit: +{LIMIT_MB:.0f} MB)")
