@@ -551,10 +551,12 @@ void Config::validate_for_trials() const {
                          "exactly 2 points for trials (ρ(t) schedules two vertices)");
   for (const std::string& name : campaign.scenarios) {
     const Scenario scenario = find_scenario(name, scenarios);
-    if (std::abs(synthesis.dt - scenario.dt) > 1e-12)
-      throw InvalidSetting("scenario." + name + ".dt", setting_text(scenario.dt),
-                           "the [synthesis] dt = " + setting_text(synthesis.dt) +
+    if (!same_step(scenario.dt, synthesis.dt)) {
+      const auto [dt, design_dt] = setting_texts(scenario.dt, synthesis.dt);
+      throw InvalidSetting("scenario." + name + ".dt", dt,
+                           "the [synthesis] dt = " + design_dt +
                                " the observer gains are certified for");
+    }
     // The calibration criterion needs samples after `from` in every case it tunes.
     if (Calibrator::needed(*this) && !(calibration.from < scenario.duration))
       throw InvalidSetting("calibration.from", setting_text(calibration.from),

@@ -335,15 +335,10 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.uncertainty = config.uncertainty;
   setup.divergence_threshold = config.divergence_threshold;
   setup.metrics = config.metrics;
-  const double dt = scenario.dt, design_dt = config.synthesis.dt;
-  if (std::abs(design_dt - dt) > 1e-12 * std::max(std::abs(dt), std::abs(design_dt))) {
-    // Two steps that differ only beyond six digits are shown with all of theirs.
-    const bool alike = setting_text(dt) == setting_text(design_dt);
-    const auto shown = [alike](double value) {
-      return alike ? vocabulary::full_precision(value) : setting_text(value);
-    };
-    throw InputError("scenario " + scenario.name + ": dt = " + shown(dt) +
-                     " differs from [synthesis] dt = " + shown(design_dt) +
+  if (!same_step(scenario.dt, config.synthesis.dt)) {
+    const auto [dt, design_dt] = setting_texts(scenario.dt, config.synthesis.dt);
+    throw InputError("scenario " + scenario.name + ": dt = " + dt +
+                     " differs from [synthesis] dt = " + design_dt +
                      "; the observer gains are certified for one step");
   }
   return setup;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace hinfmc::study {
 
@@ -37,6 +38,20 @@ inline std::string setting_text(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.6g", value);
   return buffer;
+}
+
+/// Two numbers as a message shows them side by side: six digits each, or seventeen where six
+/// would make two different numbers look alike ("dt = 0.01 differs from dt = 0.01").
+inline std::pair<std::string, std::string> setting_texts(double a, double b) {
+  std::pair<std::string, std::string> texts{setting_text(a), setting_text(b)};
+  if (texts.first == texts.second && a != b) {
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%.17g", a);
+    texts.first = buffer;
+    std::snprintf(buffer, sizeof buffer, "%.17g", b);
+    texts.second = buffer;
+  }
+  return texts;
 }
 
 /// Rethrows an InvalidSetting of a part (e.g. "dt") as one of the whole ("synthesis.dt").

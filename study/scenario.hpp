@@ -9,6 +9,8 @@
 //   paper-2: B = diag(1, 1, 0.05, 0.05), u(t) = sin(4t)·1₄
 // Both use the paper's input model (Bu on every row); `input = "torque"` drives the
 // acceleration rows only.
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -32,6 +34,11 @@ enum class ScheduleKind {
 /// The largest sample count N = T/Δt a scenario may have (a wrap and typo guard: 10⁸ samples
 /// of one trial is ~1 h of computing).
 constexpr double kMaxSteps = 1e8;
+
+/// Whether a scenario's step is the one the observer was designed for (relative 1e-12).
+inline bool same_step(double dt, double design_dt) {
+  return std::abs(design_dt - dt) <= 1e-12 * std::max(std::abs(dt), std::abs(design_dt));
+}
 
 struct Scenario {
   std::string name = "paper-1";
