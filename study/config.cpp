@@ -553,9 +553,9 @@ void Config::validate_for_trials() const {
     const Scenario scenario = find_scenario(name, scenarios);
     if (!same_step(scenario.dt, synthesis.dt)) {
       const auto [dt, design_dt] = setting_texts(scenario.dt, synthesis.dt);
-      throw InvalidSetting("scenario." + name + ".dt", dt,
-                           "the [synthesis] dt = " + design_dt +
-                               " the observer gains are certified for");
+      throw InvalidSetting(
+          "scenario." + name + ".dt", dt,
+          "the [synthesis] dt = " + design_dt + " the observer gains are certified for");
     }
     // The calibration criterion needs samples after `from` in every case it tunes.
     if (Calibrator::needed(*this) && !(calibration.from < scenario.duration))

@@ -81,8 +81,7 @@ TEST_F(BadInputSuite, HostileConfigurationFiles) {
       // Sample counts that would wrap or vanish (N = T/dt beyond 1e8).
       {"[scenario.x]\ndt = 1e-300\n", "dt = 1e-300: expected a step giving at most 1e8"},
       // Two steps six digits cannot tell apart are shown with all of theirs.
-      {"[synthesis]\ndt = 0.0100000001\n",
-       "dt = 0.01: expected the [synthesis] dt = 0.0100000001"},
+      {"[synthesis]\ndt = 0.0100000001\n", "dt = 0.01: expected the [synthesis] dt = 0.0100000001"},
       {"[scenario.x]\nduration = 4295\ndt = 1e-6\n", "dt = 1e-06: expected a step giving"},
       {"[metrics]\nburn_in = 1\n", "renamed: the steady-state window starts at steady_from"},
       {"[campaign]\nmeasurements = [\"full\", \"rates\"]\n", "measurements"},
