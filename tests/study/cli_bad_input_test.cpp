@@ -229,6 +229,8 @@ TEST_F(BadInputSuite, SymlinkAndFifoOutputsAreWrittenThroughNotReplaced) {
 
 TEST_F(BadInputSuite, WhatWasExitOneInternalErrorIsExitTwoNamingTheInput) {
   const std::string good = path("good.toml");
+  // An --out longer than PATH_MAX (it was "internal error").
+  expect_refused("run " + good + " --out " + path(std::string(4085, 'a')) + " --quiet", "--out");
   // DIR/fig a file: refused before any trial (the report failed after the whole run).
   fs::create_directories(path("figfile"));
   file("figfile/fig", "not a directory\n");
