@@ -2,7 +2,6 @@
 // `hinfmc run`, `merge` and `reproduce`.
 #include <unistd.h>
 
-#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -11,6 +10,7 @@
 #include "study/campaign_store.hpp"
 #include "study/campaign_summary.hpp"
 #include "study/errors.hpp"
+#include "study/output.hpp"
 #include "study/result_database.hpp"
 #include "study/result_reader.hpp"
 
@@ -35,14 +35,7 @@ void write_campaign_report(const std::string& dir) {
     throw study::InputError(dir + ": the directory is not writable; cannot write the report");
   // One writer: a campaign still running here, or another report, would race this one.
   const study::CampaignLock lock(dir, "report");
-  const std::filesystem::path figures = std::filesystem::path(dir) / "fig";
-  std::error_code fs_error;
-  if (std::filesystem::exists(figures, fs_error) &&
-      !std::filesystem::is_directory(figures, fs_error))
-    throw study::InputError(figures.string() +
-                            ": is not a directory; the report needs it for its figures (move it "
-                            "away and run: hinfmc report " +
-                            dir + ")");
+  study::require_figure_directory(dir, "report");
   // Tables come from the summary (all trials); the per-trial rows feed only the figures.
   reports::ReportInput input;
   input.summary = study::summarize_campaign(results);

@@ -65,11 +65,7 @@ void run_run(const RunCommandOptions& o) {
   }
 
   // The report needs DIR/fig as a directory: refused now rather than after the trials ran.
-  const std::filesystem::path figures = std::filesystem::path(o.out_dir) / "fig";
-  std::error_code error;
-  if (std::filesystem::exists(figures, error) && !std::filesystem::is_directory(figures, error))
-    throw InputError("--out " + o.out_dir + ": " + figures.string() +
-                     " is not a directory; the report needs it for its figures");
+  require_figure_directory(o.out_dir, "--out");
   const CampaignRunSummary run = [&] {
     try {
       return naming_flags({"out", "threads", "shard", "resume"},

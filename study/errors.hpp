@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include "vocabulary/number_format.hpp"
+
 namespace hinfmc::study {
 
 /// Bad usage or bad input. The message names the input and what was expected, on one line.
@@ -44,13 +46,8 @@ inline std::string setting_text(double value) {
 /// would make two different numbers look alike ("dt = 0.01 differs from dt = 0.01").
 inline std::pair<std::string, std::string> setting_texts(double a, double b) {
   std::pair<std::string, std::string> texts{setting_text(a), setting_text(b)};
-  if (texts.first == texts.second && a != b) {
-    char buffer[40];
-    std::snprintf(buffer, sizeof buffer, "%.17g", a);
-    texts.first = buffer;
-    std::snprintf(buffer, sizeof buffer, "%.17g", b);
-    texts.second = buffer;
-  }
+  if (texts.first == texts.second && a != b)
+    texts = {vocabulary::full_precision(a), vocabulary::full_precision(b)};
   return texts;
 }
 

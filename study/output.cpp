@@ -88,21 +88,18 @@ bool names_a_descriptor(const std::string& path) {
   return fd != std::string::npos && absolute.find('/', fd + 4) == std::string::npos;
 }
 
-/// Devices, FIFOs and sockets (followed through links), and descriptor names, are written
-/// through: renaming a file over them would replace the device or detach the descriptor.
-/// Anything else, /dev/shm and /proc/self/cwd/… included, is replaced atomically.
-bool writes_through(const std::string& path) {
-  if (names_a_descriptor(path)) return true;
-  std::error_code error;
-  const fs::file_status status = fs::status(path, error);
-  return !error && fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status);
-}
-
 /// Whether the followed target is a device, FIFO or socket (not a file a command reads).
 bool is_special(const std::string& path) {
   std::error_code error;
   const fs::file_status status = fs::status(path, error);
   return !error && fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status);
+}
+
+/// Devices, FIFOs and sockets (followed through links), and descriptor names, are written
+/// through: renaming a file over them would replace the device or detach the descriptor.
+/// Anything else, /dev/shm and /proc/self/cwd/… included, is replaced atomically.
+bool writes_through(const std::string& path) {
+  return names_a_descriptor(path) || is_special(path);
 }
 
 /// The directory a write to `path` needs (that of a symlink's target).
@@ -119,16 +116,6 @@ void require_writable_directory(const std::string& path, const std::string& opti
   if (::access(directory.c_str(), W_OK) != 0)
     throw InputError(option + " " + path + ": directory " + directory.string() +
                      " is not writable");
-}
-
-void write_through(const std::string& path, const std::string& content, const std::string& option) {
-  errno = 0;
-  std::ofstream out(path, std::ios::binary);
-  out << content;
-  out.flush();
-  if (!out)
-    throw InputError(option + " " + path +
-                     ": cannot write: " + (errno ? std::strerror(errno) : "the stream failed"));
 }
 
 }  // namespace
@@ -168,37 +155,26 @@ void require_foreign_output_directory(const std::string& dir, const std::string&
                      ": holds a campaign; expected a directory of its own for this output");
 }
 
+void require_figure_directory(const std::string& dir, const std::string& option) {
+  const fs::path figures = fs::path(dir) / "fig";
+  std::error_code error;
+  if (fs::exists(figures, error) && !fs::is_directory(figures, error))
+    throw InputError(option + " " + dir + ": " + figures.string() +
+                     " is not a directory; the report needs it for its figures (move it away)");
+}
+
 void write_file_atomically(const std::string& path, const std::string& content,
                            const std::string& option) {
-  require_writable_directory(path, option);
-  if (writes_through(path)) return write_through(path, content, option);
-  // A symlink stays a symlink: its target is what gets replaced.
-  std::error_code error;
-  const std::string target =
-      fs::is_symlink(fs::symlink_status(path, error)) ? resolved(path).string() : path;
-  const std::string temporary = target + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.flush();
-    if (!out) {
-      const std::string reason = std::strerror(errno);
-      std::remove(temporary.c_str());
-      throw InputError(option + " " + path + ": cannot write: " + reason);
-    }
-  }
-  if (std::rename(temporary.c_str(), target.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    std::remove(temporary.c_str());
-    throw InputError(option + " " + path + ": cannot replace: " + reason);
-  }
+  AtomicFile file(path, option);
+  file.stream() << content;
+  file.commit();
 }
 
 AtomicFile::AtomicFile(const std::string& path, const std::string& option)
     : path_(path), option_(option) {
   require_writable_directory(path, option);
   if (writes_through(path)) {
-    // A device or descriptor: written into directly, as write_file_atomically() does.
+    // A device or descriptor: written into directly.
     out_.open(path, std::ios::binary);
   } else {
     // A symlink stays a symlink: its target is what gets replaced.

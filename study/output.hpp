@@ -70,6 +70,10 @@ bool same_file(const std::string& a, const std::string& b);
 /// reproduction: a command writing its own report there would replace the campaign's.
 void require_foreign_output_directory(const std::string& dir, const std::string& option);
 
+/// Refuses (InputError naming `option` and `dir`) a DIR/fig that exists and is not a
+/// directory: the campaign report writes its figures there.
+void require_figure_directory(const std::string& dir, const std::string& option);
+
 /// The advisory-lock file of a campaign directory (see campaign_store.hpp).
 inline constexpr const char* kCampaignLockFile = ".hinfmc.lock";
 
