@@ -99,17 +99,22 @@ void BM_DirectStep(benchmark::State& state) {
 BENCHMARK(BM_DirectStep)->Arg(0)->Arg(1);
 
 /// One whole trial (1000 steps, plant + every estimator — hinf, ekf, ukf, direct — + noise +
-/// metrics); a new payload per trial, as in a campaign.
+/// metrics); a new payload per trial, as in a campaign. Arg 0 nlpv, 1 multibody (the default
+/// rk4), 2 multibody with the setting before issue 15 (RK-Merson at 10⁻⁶).
 void BM_Trial(benchmark::State& state) {
-  const auto plant = static_cast<study::PlantKind>(state.range(0));
-  const study::TrialSetup setup = setup_for(plant);
+  const bool before = state.range(0) == 2;
+  const auto plant =
+      before ? study::PlantKind::Multibody : static_cast<study::PlantKind>(state.range(0));
+  study::TrialSetup setup = setup_for(plant);
+  if (before) setup.multibody = sim::SimulationOptions{sim::Integrator::RungeKuttaMerson, 1e-6, 1};
   study::TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
   std::uint64_t index = 0;
   for (auto _ : state) benchmark::DoNotOptimize(study::run_trial(setup, 1, index++, workspace));
-  state.SetLabel(study::to_string(plant));
+  state.SetLabel(study::to_string(plant) + " " + sim::to_string(setup.multibody.integrator));
 }
 BENCHMARK(BM_Trial)->Arg(0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Trial)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Trial)->Arg(2)->Unit(benchmark::kMillisecond);
 
 /// The bare Simbody integration of the trajectory a multibody trial simulates: same
 /// integrator, accuracy, payload and the same joint torques (recorded from a trial's plant).

@@ -2,7 +2,9 @@
 
 #include <Simbody.h>
 
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -36,6 +38,12 @@ SimTK::MassProperties link_mass_properties(double mass, double com, double inert
   return SimTK::MassProperties(total_mass, first_moment / total_mass, about_origin);
 }
 
+/// Bitwise equality (so −0 ≠ +0 and NaN = the same NaN): the cached kinematics are reused
+/// only for exactly the values they were computed from.
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
 }  // namespace
 
 void ArmParameters::validate() const {
@@ -60,12 +68,16 @@ void ArmParameters::validate() const {
 }
 
 Integrator parse_integrator(const std::string& name) {
+  if (name == "rk4") return Integrator::RungeKutta4;
   if (name == "rk-merson") return Integrator::RungeKuttaMerson;
   if (name == "rk3") return Integrator::RungeKutta3;
   if (name == "rk-feldberg") return Integrator::RungeKuttaFeldberg;
   if (name == "semi-explicit-euler2") return Integrator::SemiExplicitEuler2;
-  throw std::invalid_argument("integrator '" + name +
-                              "': expected rk-merson, rk3, rk-feldberg or semi-explicit-euler2");
+  throw std::invalid_argument("integrator '" + name + "': expected " + integrator_choices());
+}
+
+std::string integrator_choices() {
+  return "rk4, rk-merson, rk3, rk-feldberg or semi-explicit-euler2";
 }
 
 std::string to_string(Integrator integrator) {
@@ -78,6 +90,8 @@ std::string to_string(Integrator integrator) {
       return "rk-feldberg";
     case Integrator::SemiExplicitEuler2:
       return "semi-explicit-euler2";
+    case Integrator::RungeKutta4:
+      return "rk4";
   }
   return "unknown";
 }
@@ -97,6 +111,28 @@ struct Arm::Model {
   SimTK::State state;
   std::unique_ptr<SimTK::Integrator> integrator;
   SimTK::Vector tau_buffer{2, 0.0};
+
+  /// The operator route (accelerations(), rk4): its own State, realized to Instance once
+  /// per topology, so that setting q and u invalidates nothing but the kinematics.
+  SimTK::State operator_state;
+  SimTK::Vector mobility_forces{2, 0.0};
+  SimTK::Vector_<SimTK::SpatialVec> body_forces{3,
+                                                SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0))};
+  SimTK::Vector no_udot;  // empty: the residual at q̈ = 0
+  SimTK::Vector residual{2, 0.0};
+  SimTK::Vector udot{2, 0.0};
+  SimTK::Vector ma{2, 0.0};
+  /// Gravity m_b·g on each link at its mass centre (payload lumped into link 2): the force
+  /// and the centre in the body frame, as Force::Gravity applies it.
+  std::array<SimTK::Vec3, 2> weight;
+  std::array<SimTK::Vec3, 2> mass_centre;
+
+  /// rk4's simulation: the state and time at the last sample, and the step count.
+  bool rk4_running = false;
+  Vector4d rk4_x = Vector4d::Zero();
+  double rk4_t = 0;
+  int rk4_steps = 1;
+  long long rk4_evaluations = 0;
 
   explicit Model(const ArmParameters& p)
       : parameters(p),
@@ -129,9 +165,71 @@ struct Arm::Model {
 
   void rebuild() {
     integrator.reset();
+    rk4_running = false;
     system.realizeTopology();
     state = system.getDefaultState();
     system.realizeModel(state);
+    operator_state = state;
+    system.realize(operator_state, SimTK::Stage::Instance);
+    positions_set = speeds_set = false;
+    const SimTK::MobilizedBody* links[2] = {&link1, &link2};
+    for (int i = 0; i < 2; ++i) {
+      const SimTK::MassProperties& mp = links[i]->getBodyMassProperties(operator_state);
+      weight[i] = SimTK::Vec3(0, -parameters.gravity * mp.getMass(), 0);
+      mass_centre[i] = mp.getMassCenter();
+    }
+  }
+
+  /// Sets q of the operator state and realizes its position kinematics. An unchanged q is
+  /// not written, so the kinematics (and the articulated-body inertias M⁻¹ uses) realized
+  /// for it stay valid: the torque, the disturbance and RK4's first stage at a sample share
+  /// one realization. Simbody recomputes exactly when q changes, so results do not depend
+  /// on what was evaluated before.
+  void set_position(double q1, double q2) {
+    SimTK::State& s = operator_state;
+    if (!same_bits(s.getQ()[0], q1) || !same_bits(s.getQ()[1], q2) || !positions_set) {
+      s.updQ()[0] = q1;
+      s.updQ()[1] = q2;
+      positions_set = true;
+    }
+    matter.realizePositionKinematics(s);
+  }
+  /// set_position plus u and the velocity kinematics, likewise written only on a change.
+  void set_kinematics(const Vector4d& x) {
+    set_position(x[0], x[2]);
+    SimTK::State& s = operator_state;
+    if (!same_bits(s.getU()[0], x[1]) || !same_bits(s.getU()[1], x[3]) || !speeds_set) {
+      s.updU()[0] = x[1];
+      s.updU()[1] = x[3];
+      speeds_set = true;
+    }
+    matter.realizeVelocityKinematics(s);
+  }
+  bool positions_set = false, speeds_set = false;
+
+  /// q̈ = M⁻¹(τ − D q̇ + J_gᵀ(weights) − c(q, q̇)) at the kinematics set last: the residual
+  /// force at q̈ = 0 is c − (applied forces), so M q̈ = −residual.
+  Vector2d accelerations(const Vector4d& x, const Vector2d& tau) {
+    const SimTK::State& s = operator_state;
+    mobility_forces[0] = tau[0] - parameters.friction[0] * x[1];
+    mobility_forces[1] = tau[1] - parameters.friction[1] * x[3];
+    const SimTK::MobilizedBody* links[2] = {&link1, &link2};
+    for (int i = 0; i < 2; ++i) {
+      const SimTK::Vec3 arm_of_weight = links[i]->getBodyRotation(s) * mass_centre[i];
+      body_forces[links[i]->getMobilizedBodyIndex()] =
+          SimTK::SpatialVec(arm_of_weight % weight[i], weight[i]);
+    }
+    matter.calcResidualForceIgnoringConstraints(s, mobility_forces, body_forces, no_udot, residual);
+    residual *= -1;
+    matter.multiplyByMInv(s, residual, udot);
+    ++rk4_evaluations;
+    return Vector2d(udot[0], udot[1]);
+  }
+
+  Vector4d rate(const Vector4d& x, const Vector2d& tau) {
+    set_kinematics(x);
+    const Vector2d qdd = accelerations(x, tau);
+    return Vector4d(x[1], qdd[0], x[3], qdd[1]);
   }
 
   /// Writes x and τ into the working state (q = [θ1, θ2], u = [θ̇1, θ̇2]).
@@ -176,6 +274,20 @@ Vector4d Arm::derivative(const Vector4d& x, const Vector2d& tau) {
   m.system.realize(m.state, SimTK::Stage::Acceleration);
   const SimTK::Vector& udot = m.state.getUDot();
   return Vector4d(x[1], udot[0], x[3], udot[1]);
+}
+
+Vector2d Arm::accelerations(const Vector4d& x, const Vector2d& tau) {
+  model_->set_kinematics(x);
+  return model_->accelerations(x, tau);
+}
+
+Vector2d Arm::mass_times(const Vector2d& q, const Vector2d& a) {
+  Model& m = *model_;
+  m.set_position(q[0], q[1]);
+  m.udot[0] = a[0];
+  m.udot[1] = a[1];
+  m.matter.multiplyByM(m.operator_state, m.udot, m.ma);
+  return Vector2d(m.ma[0], m.ma[1]);
 }
 
 Matrix2d Arm::mass_matrix(const Vector2d& q) {
@@ -243,7 +355,23 @@ Linearization Arm::linearize(const Vector2d& q) {
 
 void Arm::start(const Vector4d& x, const SimulationOptions& options, double t0) {
   Model& m = *model_;
+  m.integrator.reset();
+  m.rk4_running = false;
+  if (options.integrator == Integrator::RungeKutta4) {
+    if (!(options.steps_per_sample >= 1))
+      throw std::invalid_argument(
+          "simulation steps_per_sample = " + std::to_string(options.steps_per_sample) +
+          ": expected an integer >= 1");
+    m.rk4_running = true;
+    m.rk4_x = x;
+    m.rk4_t = t0;
+    m.rk4_steps = options.steps_per_sample;
+    m.rk4_evaluations = 0;
+    return;
+  }
   switch (options.integrator) {
+    case Integrator::RungeKutta4:
+      break;
     case Integrator::RungeKuttaMerson:
       m.integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(m.system);
       break;
@@ -272,6 +400,20 @@ void Arm::start(const Vector4d& x, const SimulationOptions& options, double t0) 
 
 Vector4d Arm::advance(const Vector2d& tau, double dt) {
   Model& m = *model_;
+  if (m.rk4_running) {
+    // Classical RK4 with τ held; the sample grid is the step grid, so nothing interpolates.
+    const double h = dt / m.rk4_steps;
+    Vector4d& x = m.rk4_x;
+    for (int i = 0; i < m.rk4_steps; ++i) {
+      const Vector4d k1 = m.rate(x, tau);
+      const Vector4d k2 = m.rate(x + h / 2 * k1, tau);
+      const Vector4d k3 = m.rate(x + h / 2 * k2, tau);
+      const Vector4d k4 = m.rate(x + h * k3, tau);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    m.rk4_t += dt;
+    return x;
+  }
   if (!m.integrator) throw std::logic_error("Arm::advance called before Arm::start");
   SimTK::State& s = m.integrator->updAdvancedState();
   m.tau_buffer[0] = tau[0];
@@ -291,11 +433,13 @@ Vector4d Arm::advance(const Vector2d& tau, double dt) {
 }
 
 double Arm::time() const {
+  if (model_->rk4_running) return model_->rk4_t;
   if (!model_->integrator) return model_->state.getTime();
   return model_->integrator->getTime();
 }
 
 long long Arm::realizations() const {
+  if (model_->rk4_running) return model_->rk4_evaluations;
   if (!model_->integrator) return 0;
   return model_->integrator->getNumRealizations();
 }

@@ -50,17 +50,35 @@ struct Linearization {
   Matrix42d B;
 };
 
-/// Simbody integrators offered for simulation over fixed sample intervals.
-enum class Integrator { RungeKuttaMerson, RungeKutta3, RungeKuttaFeldberg, SemiExplicitEuler2 };
+/// Integrators offered for simulation over fixed sample intervals.
+///   RungeKutta4   classical fixed-step RK4, `steps_per_sample` steps per interval, with q̈
+///                 from Simbody's operators (position and velocity kinematics, the residual
+///                 force, M⁻¹) instead of a full realization: 4 q̈ per step, no error
+///                 control and no per-interval re-initialization. The default (issue 15:
+///                 its metrics agree with RK-Merson at 10⁻¹⁰ to 10⁻⁵ relative).
+///   the others    Simbody's own error-controlled (or, for SemiExplicitEuler2, adaptive)
+///                 TimeStepper integrators at `accuracy`, re-initialized at every interval
+///                 because the held torque changes there.
+enum class Integrator {
+  RungeKuttaMerson,
+  RungeKutta3,
+  RungeKuttaFeldberg,
+  SemiExplicitEuler2,
+  RungeKutta4
+};
 
-/// Parses "rk-merson", "rk3", "rk-feldberg", "semi-explicit-euler2"; throws
+/// Parses "rk4", "rk-merson", "rk3", "rk-feldberg", "semi-explicit-euler2"; throws
 /// std::invalid_argument otherwise.
 Integrator parse_integrator(const std::string& name);
 std::string to_string(Integrator integrator);
+/// "rk4, rk-merson, rk3, rk-feldberg or semi-explicit-euler2", for error messages.
+std::string integrator_choices();
 
 struct SimulationOptions {
-  Integrator integrator = Integrator::RungeKuttaMerson;
-  double accuracy = 1e-6;  ///< Simbody's relative accuracy per step (error-controlled methods)
+  Integrator integrator = Integrator::RungeKutta4;
+  /// Simbody's relative accuracy per step (its error-controlled integrators; rk4 has none).
+  double accuracy = 1e-6;
+  int steps_per_sample = 1;  ///< rk4: fixed steps per sample interval
 };
 
 /// The Simbody model of the arm plus one working State.
@@ -89,8 +107,13 @@ class Arm {
 
   /// ẋ = f(x, τ), evaluated by Simbody at the given state without integrating.
   Vector4d derivative(const Vector4d& x, const Vector2d& tau);
+  /// q̈ of ẋ = f(x, τ) from Simbody's operators without a realization (what rk4 steps
+  /// with): M⁻¹(τ − D q̇ − c(q, q̇) − g(q)); equals derivative()'s q̈ to rounding.
+  Vector2d accelerations(const Vector4d& x, const Vector2d& tau);
   /// Joint-space mass matrix M(q).
   Matrix2d mass_matrix(const Vector2d& q);
+  /// M(q)·a by Simbody's O(n) operator (no explicit M).
+  Vector2d mass_times(const Vector2d& q, const Vector2d& a);
   /// b(q, q̇) in M q̈ + b = τ: Coriolis/centrifugal, gravity and friction forces.
   Vector2d bias_forces(const Vector4d& x);
   /// The torque that holds the arm at rest at q (equals the gravity torque g(q)).
@@ -112,7 +135,8 @@ class Arm {
   Vector4d advance(const Vector2d& tau, double dt);
   /// Time of the simulation (s).
   double time() const;
-  /// Number of Simbody right-hand-side evaluations since start() (for benchmarks).
+  /// Number of Simbody right-hand-side evaluations since start() (for benchmarks): full
+  /// realizations for Simbody's integrators, accelerations() calls for rk4.
   long long realizations() const;
 
  private:

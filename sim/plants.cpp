@@ -67,9 +67,10 @@ void MultibodyPlant::reset(const State& x0, double t0) {
 
 namespace {
 
-/// τ = M(q) S a: the joint torques that produce the model-level accelerations a.
+/// τ = M(q) S a: the joint torques that produce the model-level accelerations a (by
+/// Simbody's M·v operator: no realization, no explicit M).
 Vector2d torque_for(Arm& arm, const State& x, const State& acceleration) {
-  return arm.mass_matrix(Vector2d(x[0], x[2])) * Vector2d(acceleration[1], acceleration[3]);
+  return arm.mass_times(Vector2d(x[0], x[2]), Vector2d(acceleration[1], acceleration[3]));
 }
 
 }  // namespace
@@ -86,7 +87,8 @@ State MultibodyPlant::disturbance(const NlpvModel& nominal, double rho, const In
                                   const State& omega) {
   const State acceleration = B_ * u + uncertainty_.at(t_) * x_ + omega;
   const Vector2d tau = torque_for(arm_, x_, acceleration);
-  return arm_.derivative(x_, tau) - nominal.derivative(x_, rho, u);
+  const Vector2d qdd = arm_.accelerations(x_, tau);
+  return State(x_[1], qdd[0], x_[3], qdd[1]) - nominal.derivative(x_, rho, u);
 }
 
 }  // namespace hinfmc::sim

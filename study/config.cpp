@@ -223,10 +223,13 @@ void read_simulation(TomlReader& reader, Config& config) {
   try {
     config.multibody.integrator = sim::parse_integrator(multibody);
   } catch (const std::invalid_argument&) {
-    reader.fail("multibody_integrator",
-                "expected rk-merson, rk3, rk-feldberg or semi-explicit-euler2");
+    reader.fail("multibody_integrator", "expected " + sim::integrator_choices());
   }
   config.multibody.accuracy = reader.number("multibody_accuracy", config.multibody.accuracy);
+  const long long steps = reader.integer("multibody_steps", config.multibody.steps_per_sample);
+  if (steps < 1 || steps > 1000)
+    reader.fail("multibody_steps", "expected 1 <= multibody_steps <= 1000 (rk4 steps per sample)");
+  config.multibody.steps_per_sample = static_cast<int>(steps);
   config.divergence_threshold = reader.number("divergence_threshold", config.divergence_threshold);
   reader.reject_unknown_keys();
   reader.validated([&] { validate_simulation(config); });
@@ -850,6 +853,7 @@ nlohmann::json to_json(const Config& config) {
   j["simulation"] = {{"nlpv_integrator", kPlantIntegratorNames.name(config.nlpv_integrator)},
                      {"multibody_integrator", sim::to_string(config.multibody.integrator)},
                      {"multibody_accuracy", config.multibody.accuracy},
+                     {"multibody_steps", config.multibody.steps_per_sample},
                      {"divergence_threshold", config.divergence_threshold}};
   nlohmann::json scenarios = nlohmann::json::object();
   for (const Scenario& scenario : config.scenarios)

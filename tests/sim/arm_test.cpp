@@ -51,28 +51,34 @@ TEST(Arm, MatchesClosedFormModelAtArbitraryStates) {
 }
 
 TEST(Arm, EnergyIsConservedWithoutFrictionOrTorque) {
-  Arm arm(frictionless());
-  SimulationOptions options;
-  options.accuracy = 1e-8;
-  const Vector4d x0(1.0, 0.0, -0.5, 0.5);
-  const double e0 = arm.energy(x0);
-  arm.start(x0, options);
-  double worst = 0;
-  Vector4d x = x0;
-  for (int k = 0; k < 1000; ++k) {
-    x = arm.advance(Vector2d::Zero(), 0.01);
-    worst = std::max(worst, std::abs(arm.energy(x) - e0));
+  // Both routes: Simbody's RK-Merson at 1e-8 and the operator RK4 at one step per sample.
+  for (const Integrator integrator : {Integrator::RungeKuttaMerson, Integrator::RungeKutta4}) {
+    SCOPED_TRACE(to_string(integrator));
+    Arm arm(frictionless());
+    SimulationOptions options;
+    options.integrator = integrator;
+    options.accuracy = 1e-8;
+    const Vector4d x0(1.0, 0.0, -0.5, 0.5);
+    const double e0 = arm.energy(x0);
+    arm.start(x0, options);
+    double worst = 0;
+    Vector4d x = x0;
+    for (int k = 0; k < 1000; ++k) {
+      x = arm.advance(Vector2d::Zero(), 0.01);
+      worst = std::max(worst, std::abs(arm.energy(x) - e0));
+    }
+    EXPECT_NEAR(arm.time(), 10.0, 1e-9);
+    // The arm swings for real (not a trivially resting state)...
+    EXPECT_GT((x - x0).norm(), 0.1);
+    // ...and energy drifts by no more than the integrator's accuracy scale allows.
+    EXPECT_LT(worst / std::abs(e0), 1e-5) << "energy drift " << worst << " J of " << e0 << " J";
   }
-  EXPECT_NEAR(arm.time(), 10.0, 1e-9);
-  // The arm swings for real (not a trivially resting state)...
-  EXPECT_GT((x - x0).norm(), 0.1);
-  // ...and energy drifts by no more than the integrator's accuracy scale allows.
-  EXPECT_LT(worst / std::abs(e0), 1e-5) << "energy drift " << worst << " J of " << e0 << " J";
 }
 
 TEST(Arm, EnergyDecreasesMonotonicallyWithFriction) {
   Arm arm;  // nominal friction, no torque
   SimulationOptions options;
+  options.integrator = Integrator::RungeKuttaMerson;
   options.accuracy = 1e-8;
   const Vector4d x0(1.0, 0.0, -0.5, 0.5);
   arm.start(x0, options);
@@ -209,6 +215,7 @@ TEST(Arm, ZeroOrderHoldTorqueIsApplied) {
   const Vector2d q(kPi / 3, 0.2);
   const Vector2d tau = arm.gravity_compensating_torque(q);
   SimulationOptions accurate;
+  accurate.integrator = Integrator::RungeKuttaMerson;
   accurate.accuracy = 1e-9;  // the raised rest point is unstable: errors grow like e^{5t}
   arm.start(Vector4d(q[0], 0, q[1], 0), accurate);
   Vector4d x;
@@ -217,6 +224,103 @@ TEST(Arm, ZeroOrderHoldTorqueIsApplied) {
   arm.start(Vector4d(q[0], 0, q[1], 0), SimulationOptions{});
   for (int k = 0; k < 10; ++k) x = arm.advance(Vector2d::Zero(), 0.01);
   EXPECT_GT((x - Vector4d(q[0], 0, q[1], 0)).norm(), 1e-2);
+}
+
+TEST(Arm, OperatorAccelerationsEqualTheRealizedDerivative) {
+  // The rk4 route's q̈ (kinematics, residual force, M⁻¹) against realize(Acceleration) with
+  // Simbody's own gravity and damper forces, after payload and link changes too (the cached
+  // link weights must follow the parameters).
+  Arm arm;
+  for (const double payload : {0.0, 0.5, 1.7}) {
+    ArmParameters p;
+    p.payload = payload;
+    p.link_length[0] = 0.45 + 0.1 * payload;
+    p.friction = {0.3, 0.05 + payload};
+    p.gravity = 9.0 + payload;
+    arm.set_parameters(p);
+    for (const Vector4d& x : sample_states(40, 11)) {
+      const Vector2d tau(0.4 * x[1] - 1, 0.9 * x[2]);
+      const Vector4d reference = arm.derivative(x, tau);
+      const Vector2d qdd = arm.accelerations(x, tau);
+      EXPECT_LT((qdd - Vector2d(reference[1], reference[3])).norm(), 1e-12 * (1 + reference.norm()))
+          << "payload " << payload << " at " << x.transpose();
+      const Vector2d a(x[1], -x[3]);
+      EXPECT_LT(
+          (arm.mass_times(Vector2d(x[0], x[2]), a) - arm.mass_matrix(Vector2d(x[0], x[2])) * a)
+              .norm(),
+          1e-13);
+    }
+  }
+}
+
+/// The arm driven by a torque that changes every sample, from x0, for n samples.
+std::vector<Vector4d> driven_trajectory(Arm& arm, const SimulationOptions& options, int n) {
+  const Vector4d x0(0.3, -0.5, 0.8, 1.0);
+  arm.start(x0, options);
+  std::vector<Vector4d> path;
+  for (int k = 0; k < n; ++k)
+    path.push_back(arm.advance(Vector2d(3 * std::sin(0.07 * k), -std::cos(0.11 * k)), 0.01));
+  return path;
+}
+
+double worst_difference(const std::vector<Vector4d>& a, const std::vector<Vector4d>& b) {
+  double worst = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, (a[k] - b[k]).norm());
+  return worst;
+}
+
+TEST(Arm, OperatorRk4IsFourthOrderAndAgreesWithTightRkMerson) {
+  Arm arm;
+  SimulationOptions reference;
+  reference.integrator = Integrator::RungeKuttaMerson;
+  reference.accuracy = 1e-11;
+  const std::vector<Vector4d> tight = driven_trajectory(arm, reference, 300);
+  SimulationOptions rk4;
+  rk4.integrator = Integrator::RungeKutta4;
+  double previous = 0;
+  for (const int steps : {1, 2, 4}) {
+    rk4.steps_per_sample = steps;
+    const double error = worst_difference(driven_trajectory(arm, rk4, 300), tight);
+    EXPECT_EQ(arm.realizations(), 300LL * steps * 4) << "4 q̈ per step, nothing else";
+    EXPECT_LT(error, 1e-4 / (steps * steps * steps * steps));
+    // Halving h divides the error by ~16 (until the reference's own error shows).
+    if (steps > 1) {
+      EXPECT_NEAR(previous / error, 16, 5) << steps << " steps per sample";
+    }
+    previous = error;
+  }
+  EXPECT_NEAR(arm.time(), 3.0, 1e-12);
+}
+
+TEST(Arm, OperatorRk4EqualsRk4OnTheClosedFormModel) {
+  // A second, independent implementation: the same RK4 on ClosedFormArm's f(x, τ).
+  ArmParameters p;
+  p.payload = 0.9;
+  Arm arm(p);
+  const ClosedFormArm closed(p);
+  SimulationOptions rk4;
+  rk4.integrator = Integrator::RungeKutta4;
+  const std::vector<Vector4d> simbody = driven_trajectory(arm, rk4, 300);
+  Vector4d x(0.3, -0.5, 0.8, 1.0);
+  const double h = 0.01;
+  double worst = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Vector2d tau(3 * std::sin(0.07 * k), -std::cos(0.11 * k));
+    const Vector4d k1 = closed.derivative(x, tau);
+    const Vector4d k2 = closed.derivative(x + h / 2 * k1, tau);
+    const Vector4d k3 = closed.derivative(x + h / 2 * k2, tau);
+    const Vector4d k4 = closed.derivative(x + h * k3, tau);
+    x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    worst = std::max(worst, (simbody[k] - x).norm());
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(Arm, Rk4RefusesZeroStepsPerSample) {
+  Arm arm;
+  SimulationOptions rk4;
+  rk4.steps_per_sample = 0;
+  EXPECT_THROW(arm.start(Vector4d::Zero(), rk4), std::invalid_argument);
 }
 
 TEST(ArmParameters, RejectsImpossibleValuesNamingTheField) {

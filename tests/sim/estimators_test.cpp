@@ -185,8 +185,11 @@ TEST(MultibodyPlant, NoNoiseNoDeltaAMatchesTheNominalSimbodySimulationExactly) {
   for (int k = 0; k < 300; ++k) {
     const double t = 0.01 * k;
     const Input u = Input::Constant(4, std::sin(2 * t));
-    // The documented mapping, computed here from the arm's own mass matrix.
-    const Vector2d tau = bare_arm.mass_matrix(Vector2d(x[0], x[2])) * Vector2d(u[1], u[3]);
+    // The documented mapping τ = M(q)·S(Bu), by the arm's M·v operator (the plant's way)
+    // and, to rounding, by its explicit mass matrix.
+    const Vector2d q(x[0], x[2]), a(u[1], u[3]);
+    const Vector2d tau = bare_arm.mass_times(q, a);
+    ASSERT_LT((tau - bare_arm.mass_matrix(q) * a).norm(), 1e-13);
     const Vector4d bare = bare_arm.advance(tau, 0.01);
     const State& stepped = plant.step(u, State::Zero());
     ASSERT_EQ(0, std::memcmp(bare.data(), stepped.data(), sizeof(Vector4d))) << "step " << k;
