@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cli/argument_parsing.hpp"
 #include "cli/commands.hpp"
 #include "reports/campaign_report.hpp"
 #include "study/campaign_store.hpp"
@@ -25,11 +26,13 @@ constexpr std::int64_t kReportFigureTrials = 2000;
 
 struct ReportOptions {
   std::string dir;
+  std::string threads_text;
 };
 
 }  // namespace
 
-void write_campaign_report(const std::string& dir) {
+void write_campaign_report(const std::string& dir, const vocabulary::CampaignSummary* summary,
+                           int threads) {
   const study::ResultReader results = study::ResultReader::open_directory(dir);
   if (::access(dir.c_str(), W_OK) != 0)
     throw study::InputError(dir + ": the directory is not writable; cannot write the report");
@@ -38,7 +41,7 @@ void write_campaign_report(const std::string& dir) {
   study::require_figure_directory(dir, "report");
   // Tables come from the summary (all trials); the per-trial rows feed only the figures.
   reports::ReportInput input;
-  input.summary = study::summarize_campaign(results);
+  input.summary = summary ? *summary : study::summarize_campaign(results);
   const study::CampaignRecord campaign = results.campaign();
   // The design list is written by hinfmc; anything else (a damaged or edited database) is
   // named, not an internal error.
@@ -49,6 +52,7 @@ void write_campaign_report(const std::string& dir) {
   input.design = campaign.design_json.empty() ? reports::OrderedJson::array()
                                               : reports::OrderedJson::parse(campaign.design_json);
   input.title = "hinfmc campaign report: " + campaign.name;
+  input.threads = threads;
   input.rows = results.metric_rows(kReportFigureTrials);
   input.representative = results.representative_series();
   try {
@@ -63,8 +67,14 @@ void add_report(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "report", "Write report.md/html, tables.tex/csv and fig/ from DIR/results.sqlite");
   sub->add_option("dir", o->dir, "Campaign directory")->required();
+  sub->add_option("--threads", o->threads_text,
+                  "gnuplot processes drawing figures at once (default: one per core)");
   sub->callback([o] {
-    write_campaign_report(o->dir);
+    const int threads =
+        o->threads_text.empty()
+            ? 0
+            : static_cast<int>(parse_integer(o->threads_text, "--threads", 1, 1024));
+    write_campaign_report(o->dir, nullptr, threads);
     std::cout << "report: " << o->dir
               << "/report.html (and report.md, tables.tex, tables.csv, fig/)\n";
   });

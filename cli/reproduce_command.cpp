@@ -38,8 +38,8 @@ void run_reproduce(const ReproduceOptions& o) {
   vocabulary::ReproductionInput input = naming_flags(
       {"out", "trials", "threads", "resume"}, [&] { return study::run_reproduction(options); });
   const fs::path out(o.out_dir);
-  write_campaign_report((out / study::kFaithfulDir).string());
-  write_campaign_report((out / study::kRigorousDir).string());
+  write_campaign_report((out / study::kFaithfulDir).string(), nullptr, options.threads);
+  write_campaign_report((out / study::kRigorousDir).string(), nullptr, options.threads);
   input.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   reports::write_reproduction(input, out.string());
   std::cout << "reproduce: " << options.trials << " trials per scenario in " << input.seconds

@@ -91,7 +91,7 @@ void run_run(const RunCommandOptions& o) {
   }
   if (mpi.rank() != 0) return;
   const vocabulary::CampaignSummary summary = write_summary(o.out_dir);
-  write_campaign_report(o.out_dir);
+  write_campaign_report(o.out_dir, &summary, options.threads);
   if (!o.quiet) std::cout << format_tables(summary) << "engine: " << run.BriefReport() << "\n";
   std::cout << "campaign " << config.campaign.name << ": " << summary.campaign.trials_stored
             << " trials in " << o.out_dir << "/results.sqlite; summary in " << o.out_dir
@@ -117,8 +117,8 @@ struct MergeOptions {
 void run_merge(const MergeOptions& o) {
   const MergeSummary merged =
       naming_flags({"out"}, [&] { return merge_shards(o.inputs, o.out_dir); });
-  write_summary(o.out_dir);
-  write_campaign_report(o.out_dir);
+  const vocabulary::CampaignSummary summary = write_summary(o.out_dir);
+  write_campaign_report(o.out_dir, &summary);
   std::cout << "merged " << merged.shards << " shards (trials " << merged.first_trial << ".."
             << merged.end_trial - 1 << ") into " << merged.database << '\n';
 }

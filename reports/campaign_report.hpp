@@ -38,6 +38,9 @@ struct ReportInput {
   std::vector<vocabulary::TrialRow> rows;
   std::vector<vocabulary::RepresentativeTrial> representative;
   std::string title = "hinfmc campaign report";
+  /// gnuplot processes drawing figures at once (one per figure); 0 = one per core. A run's
+  /// `--threads` is its report's too, so `--threads 1` keeps to one core throughout.
+  int threads = 0;
 };
 
 /// Writes the files listed in the header comment into `dir` (created if needed; fig/

@@ -522,6 +522,10 @@ std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector
   const std::vector<EstimatorId>& estimators = input.summary.campaign.estimators;
   std::vector<CaseData> data(cases.size());
   std::vector<std::function<FigureFile()>> jobs;
+  // The series figures (20 curves of every sample) take gnuplot 2-3 times longer than the
+  // others: started first, they do not leave one worker drawing alone at the end. (The
+  // figures keep their order in the report whatever order they are drawn in.)
+  std::vector<std::size_t> series_jobs;
   std::vector<std::string> measurements;
   for (const Case& c : cases)
     if (std::find(measurements.begin(), measurements.end(), c.measurement) == measurements.end())
@@ -558,19 +562,25 @@ std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector
       std::string stem =
           "series_" + c.key + (copies ? "-" + std::to_string(copies + 1) : std::string());
       ++copies;
+      series_jobs.push_back(jobs.size());
       jobs.push_back([&c, &r, &estimators, stem, &fig_dir, i] {
         return series_figure(c, r, estimators, stem, fig_dir, i);
       });
     }
   }
 
+  std::vector<std::size_t> order = series_jobs;
+  for (std::size_t j = 0; j < jobs.size(); ++j)
+    if (std::find(series_jobs.begin(), series_jobs.end(), j) == series_jobs.end())
+      order.push_back(j);
   std::vector<FigureFile> figures(jobs.size());
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::exception_ptr first_error;
   std::mutex error_mutex;
   auto work = [&] {
-    for (std::size_t j; !failed && (j = next++) < jobs.size();) try {
+    for (std::size_t n; !failed && (n = next++) < jobs.size();) try {
+        const std::size_t j = order[n];
         figures[j] = jobs[j]();
         read_svg_size(fig_dir + "/" + figures[j].stem + ".svg", figures[j]);
       } catch (...) {
@@ -579,8 +589,9 @@ std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector
         failed = true;
       }
   };
-  const std::size_t workers =
-      std::min<std::size_t>(jobs.size(), std::max(2u, std::thread::hardware_concurrency()));
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t workers = std::max<std::size_t>(
+      1, std::min<std::size_t>(jobs.size(), input.threads > 0 ? input.threads : cores));
   std::vector<std::thread> threads;
   for (std::size_t w = 1; w < workers; ++w) threads.emplace_back(work);
   work();

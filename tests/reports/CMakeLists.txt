@@ -1,4 +1,4 @@
-add_executable(reports_tests campaign_report_test.cpp document_test.cpp reproduction_test.cpp)
+add_executable(reports_tests campaign_report_test.cpp document_test.cpp gnuplot_test.cpp reproduction_test.cpp)
 target_link_libraries(reports_tests PRIVATE hinfmc_reports Boost::headers GTest::gtest_main)
 # check_html.py is the independent HTML5 well-formedness check the tests run on the pages.
 target_compile_definitions(reports_tests PRIVATE
