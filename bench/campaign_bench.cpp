@@ -18,7 +18,9 @@ using namespace hinfmc;
 double campaign_throughput(study::PlantKind plant, int threads) {
   study::Config config = study::default_config();
   config.campaign.plants = {plant};
-  config.campaign.trials = plant == study::PlantKind::Nlpv ? 4000 : 40;
+  // 120 multibody trials: with rk4 (issue 15) a multibody trial costs a quarter of what it
+  // did, and 40 would measure the serial design as much as the engine.
+  config.campaign.trials = plant == study::PlantKind::Nlpv ? 4000 : 120;
   config.campaign.block_size = plant == study::PlantKind::Nlpv ? 64 : 8;
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("hinfmc_bench_campaign_" + std::to_string(::getpid()));

@@ -116,6 +116,18 @@ BENCHMARK(BM_Trial)->Arg(0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Trial)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Trial)->Arg(2)->Unit(benchmark::kMillisecond);
 
+/// One nlpv trial-scenario with the issue-15 pair: the H∞ observer and the paper's EKF
+/// (the estimators of bench/campaigns/nlpv-1000.toml).
+void BM_NlpvTrialHinfPaperEkf(benchmark::State& state) {
+  study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  setup.estimators = {vocabulary::EstimatorId::Hinf, vocabulary::EstimatorId::Ekf};
+  setup.ekf_variant = study::EkfVariant::Paper;
+  study::TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
+  std::uint64_t index = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(study::run_trial(setup, 1, index++, workspace));
+}
+BENCHMARK(BM_NlpvTrialHinfPaperEkf)->Unit(benchmark::kMillisecond);
+
 /// The bare Simbody integration of the trajectory a multibody trial simulates: same
 /// integrator, accuracy, payload and the same joint torques (recorded from a trial's plant).
 void BM_BareSimbodyOfTrialTrajectory(benchmark::State& state) {

@@ -38,8 +38,11 @@ void run_reproduce(const ReproduceOptions& o) {
   vocabulary::ReproductionInput input = naming_flags(
       {"out", "trials", "threads", "resume"}, [&] { return study::run_reproduction(options); });
   const fs::path out(o.out_dir);
-  write_campaign_report((out / study::kFaithfulDir).string(), nullptr, options.threads);
-  write_campaign_report((out / study::kRigorousDir).string(), nullptr, options.threads);
+  // Each campaign's summary was computed (and written) by run_reproduction.
+  write_campaign_report((out / study::kFaithfulDir).string(), &input.faithful.summary,
+                        options.threads);
+  write_campaign_report((out / study::kRigorousDir).string(), &input.rigorous.summary,
+                        options.threads);
   input.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   reports::write_reproduction(input, out.string());
   std::cout << "reproduce: " << options.trials << " trials per scenario in " << input.seconds
@@ -56,7 +59,8 @@ void add_reproduce(CLI::App& app) {
   sub->add_option("--out", o->out_dir, "Output directory")->required();
   sub->add_option("--trials", o->trials_text, "Monte Carlo trials per scenario (default 200)");
   sub->add_option("--seed", o->seed_text, "Campaign seed (default 1)");
-  sub->add_option("--threads", o->threads_text, "OpenMP threads (default: all cores)");
+  sub->add_option("--threads", o->threads_text,
+                  "OpenMP threads, and the reports' gnuplot processes (default: all cores)");
   sub->add_flag("--resume", o->resume,
                 "Continue an interrupted reproduction in DIR (same --trials and --seed)");
   sub->callback([o] { run_reproduce(*o); });

@@ -132,7 +132,8 @@ void add_run(CLI::App& app) {
   sub->add_option("campaign", o->campaign_path,
                   "Campaign file (TOML); default: the built-in paper campaign");
   sub->add_option("--out", o->out_dir, "Output directory")->required();
-  sub->add_option("--threads", o->threads_text, "OpenMP threads (default: all cores)");
+  sub->add_option("--threads", o->threads_text,
+                  "OpenMP threads, and the report's gnuplot processes (default: all cores)");
   sub->add_option("--trials", o->trials_text, "Number of trials (overrides the file)");
   sub->add_option("--shard", o->shard_text,
                   "Run trial range i of N (i/N, 0-based), for job arrays");

@@ -96,7 +96,8 @@ std::string to_string(Integrator integrator) {
   return "unknown";
 }
 
-/// Everything Simbody: the System (built once), its subsystems and one working State.
+/// Everything Simbody: the System (built once), its subsystems, the working State of
+/// derivative() and Simbody's integrators, and the operator State of the rk4 route.
 struct Arm::Model {
   ArmParameters parameters;
   SimTK::MultibodySystem system;
@@ -369,6 +370,10 @@ void Arm::start(const Vector4d& x, const SimulationOptions& options, double t0) 
     m.rk4_evaluations = 0;
     return;
   }
+  // Checked before an integrator exists, so that a refused start leaves none behind.
+  if (!(options.accuracy > 0 && options.accuracy < 1))
+    throw std::invalid_argument("simulation accuracy = " + std::to_string(options.accuracy) +
+                                ": expected a value in (0, 1)");
   switch (options.integrator) {
     case Integrator::RungeKutta4:
       break;
@@ -385,9 +390,6 @@ void Arm::start(const Vector4d& x, const SimulationOptions& options, double t0) 
       m.integrator = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(m.system);
       break;
   }
-  if (!(options.accuracy > 0 && options.accuracy < 1))
-    throw std::invalid_argument("simulation accuracy = " + std::to_string(options.accuracy) +
-                                ": expected a value in (0, 1)");
   m.integrator->setAccuracy(options.accuracy);
   // The torque changes at every sample boundary (zero-order hold), so the integrator must
   // stop exactly there rather than step past and interpolate back.

@@ -81,10 +81,11 @@ struct SimulationOptions {
   int steps_per_sample = 1;  ///< rk4: fixed steps per sample interval
 };
 
-/// The Simbody model of the arm plus one working State.
+/// The Simbody model of the arm plus its working States (one for realizations and Simbody's
+/// integrators, one for the operator route of rk4).
 ///
 /// Thread safety: an Arm is NOT safe to share between threads — every call writes its
-/// private SimTK::State, and Simbody's System itself cannot be shared (DESIGN.md §4).
+/// private SimTK::States, and Simbody's System itself cannot be shared (DESIGN.md §4).
 /// The contract is one Arm per thread: construct one inside each OpenMP thread (or one
 /// per worker slot) and keep it for that thread's trials. Distinct Arm objects share
 /// nothing, so they may be used concurrently, and an Arm gives bit-identical results
@@ -107,12 +108,15 @@ class Arm {
 
   /// ẋ = f(x, τ), evaluated by Simbody at the given state without integrating.
   Vector4d derivative(const Vector4d& x, const Vector2d& tau);
-  /// q̈ of ẋ = f(x, τ) from Simbody's operators without a realization (what rk4 steps
-  /// with): M⁻¹(τ − D q̇ − c(q, q̇) − g(q)); equals derivative()'s q̈ to rounding.
+  /// q̈ of ẋ = f(x, τ) from Simbody's operators, without realizing the System's stages
+  /// (what rk4 steps with): position and velocity kinematics, the residual force and
+  /// M⁻¹(τ − D q̇ − c(q, q̇) − g(q)); equals derivative()'s q̈ to rounding. About half a
+  /// derivative()'s cost (~4 µs on an idle core; the kinematics are reused when q, u repeat).
   Vector2d accelerations(const Vector4d& x, const Vector2d& tau);
   /// Joint-space mass matrix M(q).
   Matrix2d mass_matrix(const Vector2d& q);
-  /// M(q)·a by Simbody's O(n) operator (no explicit M).
+  /// M(q)·a by Simbody's O(n) operator (no explicit M); reuses the position kinematics of
+  /// the last accelerations() call at the same q.
   Vector2d mass_times(const Vector2d& q, const Vector2d& a);
   /// b(q, q̇) in M q̈ + b = τ: Coriolis/centrifugal, gravity and friction forces.
   Vector2d bias_forces(const Vector4d& x);
@@ -127,7 +131,9 @@ class Arm {
   /// B is also exact in closed form (B = [0; M⁻¹] rows), which the tests check.
   Linearization linearize(const Vector2d& q);
 
-  /// Starts a simulation at time t0 from state x with the chosen Simbody integrator.
+  /// Starts a simulation at time t0 from state x with the chosen integrator (rk4 on the
+  /// operators, or one of Simbody's). Throws std::invalid_argument for an accuracy outside
+  /// (0, 1) (Simbody's integrators) or steps_per_sample < 1 (rk4).
   void start(const Vector4d& x, const SimulationOptions& options, double t0 = 0.0);
   /// Integrates over one sample interval of length dt with the generalized force
   /// `tau` held constant (zero-order hold) and returns the state at the end of it.

@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 
+#include "study/config.hpp"
 #include "study/errors.hpp"
 #include "study/output.hpp"
 #include "study/result_reader.hpp"
@@ -112,10 +114,20 @@ ResumedStore resume_campaign_store(const std::string& out_dir, const CampaignRec
   resumed.store = std::make_unique<ResultStore>(ResultStore::open_existing(db_path));
   const ResultReader reader(resumed.store->database());
   const CampaignRecord stored = reader.campaign();
-  if (stored.config_json != record.config_json)
-    throw InputError(db_path +
-                     ": was run with a different configuration (compare its campaign."
-                     "config_json with this run's settings); refusing to mix results");
+  if (stored.config_json != record.config_json) {
+    // A campaign of an earlier hinfmc lacks keys added since; filled in, it may still match.
+    nlohmann::json there;
+    try {
+      there = comparable_config(nlohmann::json::parse(stored.config_json));
+    } catch (const nlohmann::json::exception&) {
+      there = nullptr;
+    }
+    const std::string difference = config_difference(
+        there, nlohmann::json::parse(record.config_json), "stored campaign", "this run");
+    if (!difference.empty())
+      throw InputError(db_path + ": was run with a different configuration (" + difference +
+                       "); refusing to mix results");
+  }
   if (stored.shard_index != record.shard_index || stored.shard_count != record.shard_count)
     throw InputError(db_path + ": holds shard " + std::to_string(stored.shard_index) + "/" +
                      std::to_string(stored.shard_count) + ", not the requested one");

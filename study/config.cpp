@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/arm_closed_form.hpp"
 #include "study/calibration.hpp"
 #include "study/errors.hpp"
 #include "study/output.hpp"
@@ -87,10 +88,55 @@ void validate_operating_points(const std::vector<Eigen::Vector2d>& points) {
             "distinct operating points (the polytope's vertices)");
 }
 
+/// The largest h·|λ| the fixed-step rk4 is let run at, λ the fastest eigenvalue of the
+/// nominal arm linearized at rest at the operating points and at the hanging rest. At the
+/// default arm h·|λ| = 0.11 (10 ms, |λ| = 10.6 /s), where the metrics agree with RK-Merson at
+/// 10⁻¹⁰ to 3·10⁻⁶ (tests/study/multibody_accuracy_test.cpp); RK4's error grows like
+/// (h·|λ|)⁴, so at this bound it is about 30 times that. (RK4 itself is stable to ≈ 2.8.)
+constexpr double kMaxRk4StepTimesRate = 0.25;
+
+/// A guard, not a proof: a stiff arm (heavy friction on a light link, a tiny inertia) makes
+/// the multibody trials' fixed rk4 step inaccurate long before it is unstable, which an
+/// error-controlled integrator would have absorbed by stepping smaller. Refused naming the
+/// steps per sample that bring h·|λ| back under kMaxRk4StepTimesRate.
+void validate_multibody_step(const Config& config) {
+  const bool multibody = std::find(config.campaign.plants.begin(), config.campaign.plants.end(),
+                                   PlantKind::Multibody) != config.campaign.plants.end();
+  if (!multibody || config.multibody.integrator != sim::Integrator::RungeKutta4) return;
+  const sim::ClosedFormArm arm(config.arm);
+  double fastest = 0;
+  std::vector<Eigen::Vector2d> points = config.operating_points;
+  points.push_back(Eigen::Vector2d::Zero());
+  for (const Eigen::Vector2d& q : points) {
+    const Eigen::Matrix4d A = arm.linearize_at_rest(q).A;
+    fastest = std::max(fastest,
+                       Eigen::EigenSolver<Eigen::Matrix4d>(A).eigenvalues().cwiseAbs().maxCoeff());
+  }
+  double dt = config.synthesis.dt;
+  for (const std::string& name : config.campaign.scenarios)
+    dt = std::max(dt, find_scenario(name, config.scenarios).dt);
+  const int steps = config.multibody.steps_per_sample;
+  if (dt / steps * fastest <= kMaxRk4StepTimesRate) return;
+  const int needed = static_cast<int>(std::ceil(dt * fastest / kMaxRk4StepTimesRate));
+  throw InvalidSetting(
+      "simulation.multibody_steps", std::to_string(steps),
+      "at least " + std::to_string(needed) + " rk4 steps per " + setting_text(dt) +
+          " s sample for this arm (its fastest mode, |λ| = " + setting_text(fastest) +
+          " /s, needs h·|λ| <= " + setting_text(kMaxRk4StepTimesRate) +
+          "), or multibody_integrator = \"rk-merson\"");
+}
+
+/// rk4 steps per 10 ms sample beyond this would be 10 µs steps: far past any accuracy need.
+constexpr int kMaxMultibodySteps = 1000;
+
 void validate_simulation(const Config& config) {
   if (!(config.multibody.accuracy > 0 && config.multibody.accuracy < 1))
     throw InvalidSetting("multibody_accuracy", setting_text(config.multibody.accuracy),
                          "0 < accuracy < 1");
+  const int steps = config.multibody.steps_per_sample;
+  if (steps < 1 || steps > kMaxMultibodySteps)
+    throw InvalidSetting("multibody_steps", std::to_string(steps),
+                         "an integer 1 <= multibody_steps <= 1000 (rk4 steps per sample)");
   if (!(config.divergence_threshold > 0))
     throw InvalidSetting("divergence_threshold", setting_text(config.divergence_threshold),
                          "a value > 0");
@@ -227,7 +273,9 @@ void read_simulation(TomlReader& reader, Config& config) {
   }
   config.multibody.accuracy = reader.number("multibody_accuracy", config.multibody.accuracy);
   const long long steps = reader.integer("multibody_steps", config.multibody.steps_per_sample);
-  if (steps < 1 || steps > 1000)
+  // Checked here as read (beyond int's range it could not be stored), and by
+  // validate_simulation() for a Config built in code.
+  if (steps < 1 || steps > kMaxMultibodySteps)
     reader.fail("multibody_steps", "expected 1 <= multibody_steps <= 1000 (rk4 steps per sample)");
   config.multibody.steps_per_sample = static_cast<int>(steps);
   config.divergence_threshold = reader.number("divergence_threshold", config.divergence_threshold);
@@ -552,6 +600,7 @@ void Config::validate_for_trials() const {
     throw InvalidSetting("polytope.operating_points",
                          std::to_string(operating_points.size()) + " points",
                          "exactly 2 points for trials (ρ(t) schedules two vertices)");
+  validate_multibody_step(*this);
   for (const std::string& name : campaign.scenarios) {
     const Scenario scenario = find_scenario(name, scenarios);
     if (!same_step(scenario.dt, synthesis.dt)) {
@@ -868,6 +917,50 @@ nlohmann::json to_json(const Config& config) {
     j["sweep"] = axes;
   }
   return j;
+}
+
+nlohmann::json comparable_config(nlohmann::json stored) {
+  if (stored.is_object() && stored.contains("simulation") && stored["simulation"].is_object() &&
+      !stored["simulation"].contains("multibody_steps"))
+    stored["simulation"]["multibody_steps"] = 1;
+  return stored;
+}
+
+namespace {
+
+void first_difference(const nlohmann::json& there, const nlohmann::json& here,
+                      const std::string& path, const std::string& there_name,
+                      const std::string& here_name, std::string& found) {
+  if (!found.empty() || there == here) return;
+  if (there.is_object() && here.is_object()) {
+    for (const auto& [key, value] : there.items()) {
+      const std::string at = path.empty() ? key : path + "." + key;
+      if (!here.contains(key)) {
+        found = at + ": " + value.dump() + " in the " + there_name + ", absent in " + here_name;
+        return;
+      }
+      first_difference(value, here[key], at, there_name, here_name, found);
+      if (!found.empty()) return;
+    }
+    for (const auto& [key, value] : here.items())
+      if (!there.contains(key)) {
+        found = (path.empty() ? key : path + "." + key) + ": absent in the " + there_name + ", " +
+                value.dump() + " in " + here_name;
+        return;
+      }
+    return;
+  }
+  found = (path.empty() ? std::string("the configuration") : path) + ": " + there.dump() +
+          " in the " + there_name + ", " + here.dump() + " in " + here_name;
+}
+
+}  // namespace
+
+std::string config_difference(const nlohmann::json& there, const nlohmann::json& here,
+                              const std::string& there_name, const std::string& here_name) {
+  std::string found;
+  first_difference(there, here, "", there_name, here_name, found);
+  return found;
 }
 
 }  // namespace hinfmc::study

@@ -146,6 +146,18 @@ struct Config {
 /// campaign, compared on --resume and shown in reports.
 nlohmann::json to_json(const Config& config);
 
+/// A stored configuration (a campaign's config_json, a baseline's "config") with the keys
+/// an earlier hinfmc did not write filled in by the value that meant its behaviour
+/// (`simulation.multibody_steps` = 1, before rk4 existed), so that comparing it with
+/// to_json() of today's settings sees only real differences. Anything else is unchanged.
+nlohmann::json comparable_config(nlohmann::json stored);
+
+/// The first setting in which two configurations differ, for messages, e.g. with the names
+/// "stored campaign" and "this run": "simulation.multibody_integrator: \"rk-merson\" in the
+/// stored campaign, \"rk4\" in this run"; empty when they are equal.
+std::string config_difference(const nlohmann::json& there, const nlohmann::json& here,
+                              const std::string& there_name, const std::string& here_name);
+
 /// The built-in default: the nominal arm of sim::ArmParameters and its two vertex points.
 Config default_config();
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "study/campaign_summary.hpp"
+#include "study/config.hpp"
 #include "study/errors.hpp"
 #include "study/output.hpp"
 #include "study/result_reader.hpp"
@@ -168,8 +169,11 @@ void compare_lists(DriftReport& report, const OrderedJson& now, const OrderedJso
 std::vector<std::string> compare_checked(const OrderedJson& now, const OrderedJson& then,
                                          const Tolerance& tolerance) {
   DriftReport report(tolerance.rtol, tolerance.atol);
-  if (now.at("config") != then.at("config"))
-    report.add("configuration: differs from the baseline's (the campaign is not the same)");
+  const std::string difference = config_difference(comparable_config(then.at("config")),
+                                                   now.at("config"), "baseline", "this campaign");
+  if (!difference.empty())
+    report.add("configuration: differs from the baseline's (the campaign is not the same): " +
+               difference);
   std::map<std::string, const OrderedJson*> rows;
   for (const auto& row : then.at("rows")) rows[row_key(row)] = &row;
   const OrderedJson columns = row_columns(false);  // the named columns (a point comes last)

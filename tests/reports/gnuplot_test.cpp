@@ -38,9 +38,11 @@ TEST(Gnuplot, OneProcessDrawsBothFilesAsTwoFreshProcessesDo) {
   // Settings the first pass changes (key, grid, multiplot, styles, ranges, colours) must not
   // reach the second: a leak would show in the PNG.
   const std::string script =
+      "set encoding utf8\nwidth = 2\n$points << EOD\n1 0.5\n2 0.25\n3 0.125\nEOD\n"
       "set key top left box\nset grid\nset style data linespoints\nset xrange [0:6]\n"
       "set multiplot layout 2,1 title 'two panels'\n"
-      "plot sin(x) lw 2 lc rgb '#1f77b4' title 'sin', cos(x) dt 2 title 'cos'\n"
+      "plot sin(x) lw width lc rgb '#1f77b4' title 'sin θ', cos(x) dt 2 title 'cos', "
+      "$points with points pt 7 title 'ρ'\n"
       "set logscale y\nplot exp(x) with lines lc rgb 'red' notitle\nunset multiplot\n";
   hinfmc::reports::plot(script, (dir / "both").string(), 640, 480);
   fresh_process("set terminal svg size 640,480 dynamic enhanced font 'Helvetica,12'",

@@ -634,6 +634,46 @@ INSTANTIATE_TEST_SUITE_P(
                     "--resume --out {dir}/existing", "different configuration"}),
     [](const ::testing::TestParamInfo<BadCampaign>& test) { return std::string(test.param.name); });
 
+TEST_F(CampaignCli, ACampaignOfAnEarlierVersionResumesWhereItsSettingsStillHold) {
+  // Before rk4 (issue 15) the stored configuration had no simulation.multibody_steps and the
+  // default multibody integrator was rk-merson. Such a campaign, made here by removing the
+  // key and the last two trials, resumes under a file that names rk-merson; under today's
+  // default it is refused, naming the setting that differs.
+  const std::string merson = write(
+      "merson.toml",
+      "[campaign]\ntrials = 4\nblock_size = 2\nplants = [\"nlpv\"]\nscenarios = [\"paper-1\"]\n"
+      "[simulation]\nmultibody_integrator = \"rk-merson\"\n");
+  ASSERT_EQ(run_hinfmc("run " + merson + " --out " + path("old") + " --quiet").exit_code, 0);
+  const std::string db = path("old/results.sqlite");
+  ASSERT_EQ(std::system(("sqlite3 " + db +
+                         " \"UPDATE campaign SET finished_at = NULL, config_json = "
+                         "json_remove(config_json, '$.simulation.multibody_steps'); DELETE FROM "
+                         "trials WHERE trial >= 2; DELETE FROM metrics WHERE trial >= 2;\"")
+                            .c_str()),
+            0);
+  const std::string today = write("today.toml",
+                                  "[campaign]\ntrials = 4\nblock_size = 2\nplants = [\"nlpv\"]\n"
+                                  "scenarios = [\"paper-1\"]\n");
+  const std::string before = slurp(db);
+  const CliRun refused = run_hinfmc("run " + today + " --resume --out " + path("old"));
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_EQ(count_lines(refused.err), 1) << refused.err;
+  EXPECT_NE(refused.err.find("different configuration (simulation.multibody_integrator: "
+                             "\"rk-merson\" in the stored campaign, \"rk4\" in this run)"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_EQ(slurp(db), before);
+  const CliRun resumed =
+      run_hinfmc("run " + merson + " --resume --out " + path("old") + " --quiet");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  ASSERT_EQ(run_hinfmc("run " + merson + " --out " + path("whole") + " --quiet").exit_code, 0);
+  const CliRun a = run_hinfmc("export " + path("old") + " --csv " + path("old.csv"));
+  const CliRun b = run_hinfmc("export " + path("whole") + " --csv " + path("whole.csv"));
+  ASSERT_EQ(a.exit_code, 0);
+  ASSERT_EQ(b.exit_code, 0);
+  EXPECT_EQ(slurp(path("old.csv")), slurp(path("whole.csv")));
+}
+
 TEST_F(CampaignCli, CorruptOrForeignDatabaseOnResumeIsRefusedUntouched) {
   fs::create_directories(path("foreign"));
   ASSERT_EQ(std::system(("sqlite3 " + path("foreign/results.sqlite") +

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <cstdio>
+
+#include "sim/arm_closed_form.hpp"
 #include "study/errors.hpp"
 
 namespace hinfmc::study {
@@ -32,6 +36,58 @@ TEST(Config, ExampleFileEqualsBuiltInDefault) {
     EXPECT_EQ(file.operating_points[i], builtin.operating_points[i]);
 }
 
+TEST(Config, TheMultibodyStepIsReadAndStored) {
+  const Config c = parse_config(
+      "[simulation]\nmultibody_integrator = 'rk-merson'\n"
+      "multibody_steps = 3\nmultibody_accuracy = 1e-8\n",
+      "test.toml");
+  EXPECT_EQ(c.multibody.integrator, sim::Integrator::RungeKuttaMerson);
+  EXPECT_EQ(c.multibody.steps_per_sample, 3);
+  EXPECT_EQ(c.multibody.accuracy, 1e-8);
+  EXPECT_EQ(default_config().multibody.integrator, sim::Integrator::RungeKutta4);
+  EXPECT_EQ(default_config().multibody.steps_per_sample, 1);
+}
+
+TEST(Config, AStiffArmNeedsMoreRk4StepsPerSample) {
+  // The default arm runs rk4 at one step per sample; the guard's margin is printed.
+  Config c = default_config();
+  const sim::ClosedFormArm arm(c.arm);
+  double fastest = 0;
+  for (const Eigen::Vector2d& q :
+       {c.operating_points[0], c.operating_points[1], Eigen::Vector2d(Eigen::Vector2d::Zero())}) {
+    const Eigen::Matrix4d A = arm.linearize_at_rest(q).A;
+    fastest = std::max(fastest,
+                       Eigen::EigenSolver<Eigen::Matrix4d>(A).eigenvalues().cwiseAbs().maxCoeff());
+  }
+  std::printf("default arm: fastest |lambda| = %.3g /s, h*|lambda| = %.3g at 10 ms\n", fastest,
+              0.01 * fastest);
+  EXPECT_LT(0.01 * fastest, 0.25);
+  EXPECT_NO_THROW(c.validate_for_trials());
+  // Heavy friction on the light outer link: a fast mode rk4 at 10 ms would get wrong.
+  c.arm.friction = {0.2, 3.0};
+  try {
+    c.validate_for_trials();
+    ADD_FAILURE() << "a stiff arm ran rk4 at one step per sample";
+  } catch (const InvalidSetting& error) {
+    EXPECT_EQ(error.field, "simulation.multibody_steps");
+    EXPECT_NE(error.expected.find("rk4 steps per 0.01 s sample"), std::string::npos)
+        << error.expected;
+    const int needed = std::stoi(error.expected.substr(std::string("at least ").size()));
+    EXPECT_GT(needed, 1);
+    c.multibody.steps_per_sample = needed;
+    EXPECT_NO_THROW(c.validate_for_trials());
+    c.multibody.steps_per_sample = needed - 1;
+    EXPECT_THROW(c.validate_for_trials(), InvalidSetting);
+  }
+  // Simbody's error-controlled integrators step as small as they need; nlpv runs no arm.
+  c.multibody.steps_per_sample = 1;
+  c.multibody.integrator = sim::Integrator::RungeKuttaMerson;
+  EXPECT_NO_THROW(c.validate_for_trials());
+  c.multibody.integrator = sim::Integrator::RungeKutta4;
+  c.campaign.plants = {PlantKind::Nlpv};
+  EXPECT_NO_THROW(c.validate_for_trials());
+}
+
 TEST(Config, ReadsValuesAndKeepsDefaultsForAbsentKeys) {
   const Config config = parse_config("[arm]\npayload = 1.25\nlink_mass = [3, 2.5]\n", "t.toml");
   EXPECT_EQ(config.arm.payload, 1.25);
@@ -55,6 +111,15 @@ TEST(Config, MessagesNameFileTableKeyAndExpectation) {
             0u);
   EXPECT_EQ(message_of("[arm\n").find("test.toml:1:"), 0u);
   EXPECT_EQ(message_of("arm = 3\n"), "test.toml: arm = 3: expected a table");
+  // The multibody step: rk4 by default, its steps per sample an integer in 1..1000.
+  for (const char* bad : {"0", "1001", "-3", "1.5", "'2'"})
+    EXPECT_EQ(message_of(std::string("[simulation]\nmultibody_steps = ") + bad + "\n")
+                  .find("test.toml: [simulation] multibody_steps = "),
+              0u)
+        << bad;
+  EXPECT_EQ(message_of("[simulation]\nmultibody_integrator = 'rk5'\n"),
+            "test.toml: [simulation] multibody_integrator = 'rk5': expected rk4, rk-merson, rk3, "
+            "rk-feldberg or semi-explicit-euler2");
 }
 
 TEST(Config, ExampleCampaignFileParsesWithEveryTable) {
@@ -150,6 +215,9 @@ TEST(Config, SettingsBuiltInCodeValidateThemselvesNamingTheField) {
   c = default_config();
   c.calibration.trials = 0;
   EXPECT_EQ(field_of(c), "calibration.trials");
+  c = default_config();
+  c.multibody.steps_per_sample = 0;
+  EXPECT_EQ(field_of(c), "simulation.multibody_steps");
   c = default_config();
   c.metrics.steady_from = 20;
   EXPECT_EQ(field_of(c), "metrics.steady_from");

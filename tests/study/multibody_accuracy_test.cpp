@@ -1,7 +1,8 @@
 // The default multibody integrator against a tight reference, on the study's own numbers
 // (issue 15): every metric of every estimator on 20 seeded trials of paper-1 and paper-2
-// with rk4 (one step per sample) agrees with RK-Merson at accuracy 10⁻¹⁰ to 10⁻⁵ relative.
-// The same check of the setting before it (RK-Merson at 10⁻⁶) is printed beside it.
+// with rk4 (one step per sample) agrees with RK-Merson at accuracy 10⁻¹⁰ to 10⁻⁵ relative,
+// and so does the empirical L2 gain on 5 trials started at the true state. The same check
+// of the setting before it (RK-Merson at 10⁻⁶) is printed beside it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -92,6 +93,23 @@ TEST(MultibodyAccuracy, DefaultRk4MetricsAgreeWithRkMersonAt1e10On20Trials) {
         now_agreement.convergence_flips, now_agreement.worst_r2_itself, before_agreement.worst,
         before_agreement.where, before_agreement.convergence_flips,
         before_agreement.worst_r2_itself);
+    // The L2 gain (tracked when x̂₀ = x₀) goes through the plant's disturbance: M·a and the
+    // operator q̈ at every sample.
+    TrialOverride started_at_the_truth = sampled_override(setup, 2026, 0);
+    started_at_the_truth.x_hat0 = setup.scenario.x0;
+    double worst_l2 = 0;
+    for (std::uint64_t index = 0; index < 5; ++index) {
+      started_at_the_truth = sampled_override(setup, 2026, index);
+      started_at_the_truth.x_hat0 = setup.scenario.x0;
+      const double truth =
+          run_trial(tight, 2026, index, workspace, nullptr, &started_at_the_truth).l2_gain;
+      const double now =
+          run_trial(setup, 2026, index, workspace, nullptr, &started_at_the_truth).l2_gain;
+      ASSERT_TRUE(std::isfinite(truth) && truth > 0) << index;
+      worst_l2 = std::max(worst_l2, std::abs(now - truth) / truth);
+    }
+    std::printf("paper-%d, 5 trials from x0: L2 gain worst relative %.2e\n", paper, worst_l2);
+    EXPECT_LE(worst_l2, 1e-5) << "paper-" << paper;
     EXPECT_GT(now_agreement.compared, 20 * 4 * 5 * 3);  // most estimators and metrics compared
     EXPECT_LE(now_agreement.worst, 1e-5) << "paper-" << paper << ": " << now_agreement.where;
     EXPECT_EQ(now_agreement.convergence_flips, 0) << "paper-" << paper;
