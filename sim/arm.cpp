@@ -172,7 +172,6 @@ struct Arm::Model {
     system.realizeModel(state);
     operator_state = state;
     system.realize(operator_state, SimTK::Stage::Instance);
-    positions_set = speeds_set = false;
     const SimTK::MobilizedBody* links[2] = {&link1, &link2};
     for (int i = 0; i < 2; ++i) {
       const SimTK::MassProperties& mp = links[i]->getBodyMassProperties(operator_state);
@@ -181,17 +180,17 @@ struct Arm::Model {
     }
   }
 
-  /// Sets q of the operator state and realizes its position kinematics. An unchanged q is
-  /// not written, so the kinematics (and the articulated-body inertias M⁻¹ uses) realized
-  /// for it stay valid: the torque, the disturbance and RK4's first stage at a sample share
-  /// one realization. Simbody recomputes exactly when q changes, so results do not depend
-  /// on what was evaluated before.
+  /// Sets q of the operator state and realizes its position kinematics (which Simbody
+  /// computes when they are not valid: after a rebuild, or once q was written). An
+  /// unchanged q is not written, so the kinematics (and the articulated-body inertias M⁻¹ uses)
+  /// realized for it stay valid: the torque, the disturbance and RK4's first stage at a sample
+  /// share one realization. Simbody recomputes exactly when q changes, so results do not depend on
+  /// what was evaluated before.
   void set_position(double q1, double q2) {
     SimTK::State& s = operator_state;
-    if (!same_bits(s.getQ()[0], q1) || !same_bits(s.getQ()[1], q2) || !positions_set) {
+    if (!same_bits(s.getQ()[0], q1) || !same_bits(s.getQ()[1], q2)) {
       s.updQ()[0] = q1;
       s.updQ()[1] = q2;
-      positions_set = true;
     }
     matter.realizePositionKinematics(s);
   }
@@ -199,14 +198,12 @@ struct Arm::Model {
   void set_kinematics(const Vector4d& x) {
     set_position(x[0], x[2]);
     SimTK::State& s = operator_state;
-    if (!same_bits(s.getU()[0], x[1]) || !same_bits(s.getU()[1], x[3]) || !speeds_set) {
+    if (!same_bits(s.getU()[0], x[1]) || !same_bits(s.getU()[1], x[3])) {
       s.updU()[0] = x[1];
       s.updU()[1] = x[3];
-      speeds_set = true;
     }
     matter.realizeVelocityKinematics(s);
   }
-  bool positions_set = false, speeds_set = false;
 
   /// q̈ = M⁻¹(τ − D q̇ + J_gᵀ(weights) − c(q, q̇)) at the kinematics set last: the residual
   /// force at q̈ = 0 is c − (applied forces), so M q̈ = −residual.
