@@ -2,9 +2,12 @@
 // trial <= 1.25x the bare Simbody integration of the same trajectory).
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "sim/batch.hpp"
 #include "sim/estimators.hpp"
 #include "sim/plants.hpp"
 #include "study/config.hpp"
@@ -98,6 +101,91 @@ void BM_DirectStep(benchmark::State& state) {
 }
 BENCHMARK(BM_DirectStep)->Arg(0)->Arg(1);
 
+/// One step of a batch kernel (sim/batch.hpp): kLaneWidth trials at once; `per_trial` is
+/// the time per trial-step (the rows above are the single-trial reference classes).
+template <typename Build>
+void batch_step(benchmark::State& state, const Build& build) {
+  const study::Measurement measurement =
+      state.range(0) == 0 ? study::Measurement::Full : study::Measurement::Angles;
+  const sim::OutputMatrix C = study::output_matrix(measurement);
+  std::unique_ptr<sim::BatchEstimator> estimator = build(C);
+  sim::BatchOutput y{};
+  sim::BatchState x{};
+  for (int l = 0; l < sim::kLaneWidth; ++l) {
+    sim::set_lane(x, l, sim::State::Ones());
+    for (Eigen::Index i = 0; i < C.rows(); ++i) y[static_cast<std::size_t>(i)][l] = 0.1;
+  }
+  estimator->reset(x, y);
+  const sim::Input u = sim::Input::Constant(4, 0.3);
+  const sim::Lanes rho = sim::Lanes::all(0.4);
+  for (auto _ : state) {
+    estimator->step(rho, u, y);
+    benchmark::DoNotOptimize(estimator->estimate());
+  }
+  state.counters["per_trial"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * sim::kLaneWidth,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel(study::to_string(measurement) + ", " + sim::lane_instruction_set());
+}
+
+void BM_BatchHinfStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  batch_step(state, [&](const sim::OutputMatrix& C) {
+    const Eigen::Index p = C.rows();
+    return sim::make_batch_hinf(setup.nominal_model(), C, setup.L1.leftCols(p),
+                                setup.L2.leftCols(p), 0.01);
+  });
+}
+BENCHMARK(BM_BatchHinfStep)->Arg(0)->Arg(1);
+
+void BM_BatchPaperEkfStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  batch_step(state, [&](const sim::OutputMatrix& C) {
+    return sim::make_batch_paper_ekf(setup.nominal_model(), C, 0.01, sim::PaperEkfOptions{});
+  });
+}
+BENCHMARK(BM_BatchPaperEkfStep)->Arg(0)->Arg(1);
+
+void BM_BatchDiscreteEkfStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  batch_step(state, [&](const sim::OutputMatrix& C) {
+    return sim::make_batch_discrete_ekf(setup.nominal_model(), C, 0.01,
+                                        sim::DiscreteFilterOptions{});
+  });
+}
+BENCHMARK(BM_BatchDiscreteEkfStep)->Arg(0)->Arg(1);
+
+void BM_BatchUkfStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  batch_step(state, [&](const sim::OutputMatrix& C) {
+    return sim::make_batch_ukf(setup.nominal_model(), C, 0.01, sim::UnscentedOptions{});
+  });
+}
+BENCHMARK(BM_BatchUkfStep)->Arg(0)->Arg(1);
+
+void BM_BatchDirectStep(benchmark::State& state) {
+  batch_step(state, [&](const sim::OutputMatrix& C) { return sim::make_batch_direct(C, 0.01); });
+}
+BENCHMARK(BM_BatchDirectStep)->Arg(0)->Arg(1);
+
+void BM_BatchNlpvPlantStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  std::array<sim::NlpvModel, sim::kLaneWidth> truths;
+  truths.fill(setup.nominal_model());
+  sim::BatchNlpvPlant plant(
+      truths, {}, [](double t) { return 0.5 + 0.5 * std::sin(t); }, 0.01);
+  plant.reset(sim::BatchState{}, 0);
+  const sim::Input u = sim::Input::Constant(4, 0.3);
+  sim::BatchState omega;
+  for (int l = 0; l < sim::kLaneWidth; ++l) sim::set_lane(omega, l, sim::State::Constant(1e-3));
+  for (auto _ : state) benchmark::DoNotOptimize(plant.step(u, omega));
+  state.counters["per_trial"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * sim::kLaneWidth,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel(sim::lane_instruction_set());
+}
+BENCHMARK(BM_BatchNlpvPlantStep);
+
 /// One whole trial (1000 steps, plant + every estimator — hinf, ekf, ukf, direct — + noise +
 /// metrics); a new payload per trial, as in a campaign. Arg 0 nlpv, 1 multibody (the default
 /// rk4), 2 multibody with the setting before issue 15 (RK-Merson at 10⁻⁶).
@@ -116,8 +204,34 @@ BENCHMARK(BM_Trial)->Arg(0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Trial)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Trial)->Arg(2)->Unit(benchmark::kMillisecond);
 
-/// One nlpv trial-scenario with the issue-15 pair: the H∞ observer and the paper's EKF
-/// (the estimators of bench/campaigns/nlpv-1000.toml).
+/// nlpv trials in batches of kLaneWidth, as a campaign runs them (run_trial_batch);
+/// `per_trial` is the time per trial-scenario. Arg 0: every estimator (as BM_Trial/0, which
+/// runs one trial alone: a batch with one trial in its lanes); arg 1: the issue-15 pair, the
+/// H∞ observer and the paper's EKF (the estimators of bench/campaigns/nlpv-1000.toml).
+void BM_NlpvTrialBatch(benchmark::State& state) {
+  study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  if (state.range(0) == 1) {
+    setup.estimators = {vocabulary::EstimatorId::Hinf, vocabulary::EstimatorId::Ekf};
+    setup.ekf_variant = study::EkfVariant::Paper;
+  }
+  study::TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
+  std::uint64_t index = 0;
+  for (auto _ : state) {
+    std::vector<std::uint64_t> batch;
+    for (int l = 0; l < sim::kLaneWidth; ++l) batch.push_back(index++);
+    benchmark::DoNotOptimize(study::run_trial_batch(setup, 1, batch, workspace));
+  }
+  state.counters["per_trial"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * sim::kLaneWidth,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel(std::string(state.range(0) == 1 ? "hinf + paper EKF" : "every estimator") + ", " +
+                 sim::lane_instruction_set());
+}
+BENCHMARK(BM_NlpvTrialBatch)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NlpvTrialBatch)->Arg(1)->Unit(benchmark::kMillisecond);
+
+/// One nlpv trial-scenario with the issue-15 pair, run alone (run_trial: the trial in
+/// every lane of one batch), as the worst-case search and `hinfmc trial` run it.
 void BM_NlpvTrialHinfPaperEkf(benchmark::State& state) {
   study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
   setup.estimators = {vocabulary::EstimatorId::Hinf, vocabulary::EstimatorId::Ekf};

@@ -41,7 +41,7 @@ struct Candidate {
   double q_d = 0;  ///< tuned filters
   sim::StateMatrix shape = sim::StateMatrix::Identity();
   const DesignedObserver* design = nullptr;  ///< calibrated observer
-  std::unique_ptr<sim::Estimator> instance;
+  std::unique_ptr<sim::BatchEstimator> instance;
   double criterion_sum = 0;
   bool diverged = false;
 };
@@ -167,7 +167,7 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   // Every candidate on the same calibration trials; the criterion window starts at `from`.
   TrialSetup calibration_setup = setup;
   calibration_setup.metrics.steady_from = settings.from;
-  std::vector<std::unique_ptr<sim::Estimator>> instances;
+  std::vector<std::unique_ptr<sim::BatchEstimator>> instances;
   for (Candidate& c : candidates) instances.push_back(std::move(c.instance));
   TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
   // A calibration trial whose plant leaves its envelope tells nothing of the candidates: it

@@ -38,46 +38,76 @@ struct ComputedBlock {
 };
 
 ComputedBlock compute_block(const std::vector<std::int64_t>& indices,
-                            const std::vector<CaseLabel>& cases, const TrialFunction& trial,
+                            const std::vector<CaseLabel>& cases, const BatchTrialFunction& trial,
                             const EngineOptions& options) {
-  std::vector<TrialItem> items;
-  for (std::int64_t index : indices)
-    for (std::size_t c = 0; c < cases.size(); ++c) items.push_back({index, c});
-  std::vector<TrialRecord> records(items.size());
-  // Polled before every item, so a signal is honoured within one trial's time.
-  std::vector<std::uint8_t> skipped(items.size(), 0);
+  const std::size_t n_cases = cases.size();
+  std::vector<TrialRecord> records(indices.size() * n_cases);
+  // A batch: `count` consecutive indices of the block from `first`, on one case. Batches are
+  // listed index-major, so threads finish the block's first indices first.
+  struct Batch {
+    std::size_t first, count, case_index;
+  };
+  std::vector<Batch> batches;
+  std::size_t widest = 1;
+  for (const CaseLabel& c : cases)
+    widest = std::max(widest, static_cast<std::size_t>(c.batch_width));
+  for (std::size_t first = 0; first < indices.size(); first += widest)
+    for (std::size_t c = 0; c < n_cases; ++c) {
+      const auto width = static_cast<std::size_t>(std::max(1, cases[c].batch_width));
+      const std::size_t end = std::min(indices.size(), first + widest);
+      for (std::size_t from = first; from < end; from += width)
+        batches.push_back({from, std::min(width, end - from), c});
+    }
+  // Polled before every batch, so a signal is honoured within one batch's time.
+  std::vector<std::uint8_t> skipped(records.size(), 0);
 #pragma omp parallel for num_threads(options.threads) schedule(dynamic, 1)
-  for (std::size_t k = 0; k < items.size(); ++k) {
+  for (std::size_t b = 0; b < batches.size(); ++b) {
+    const Batch& batch = batches[b];
+    std::vector<TrialItem> items;
+    std::vector<TrialRecord*> batch_records;
+    for (std::size_t i = batch.first; i < batch.first + batch.count; ++i) {
+      const std::size_t slot = i * n_cases + batch.case_index;
+      items.push_back({indices[i], batch.case_index});
+      batch_records.push_back(&records[slot]);
+    }
     if (options.stop_requested && options.stop_requested()) {
-      skipped[k] = 1;
+      for (std::size_t i = batch.first; i < batch.first + batch.count; ++i)
+        skipped[i * n_cases + batch.case_index] = 1;
       continue;
     }
     const int thread = omp_get_thread_num();
-    TrialRecord& r = records[k];
-    r.trial = items[k].trial;
-    r.plant = cases[items[k].case_index].plant;
-    r.scenario = cases[items[k].case_index].scenario;
-    r.measurement = cases[items[k].case_index].measurement;
-    r.sweep_point = cases[items[k].case_index].sweep_point;
+    const CaseLabel& label = cases[batch.case_index];
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      TrialRecord& r = *batch_records[i];
+      r.trial = items[i].trial;
+      r.plant = label.plant;
+      r.scenario = label.scenario;
+      r.measurement = label.measurement;
+      r.sweep_point = label.sweep_point;
+    }
     const auto start = std::chrono::steady_clock::now();
     try {
-      trial(items[k], thread, r);
+      trial(items, thread, batch_records);
     } catch (const std::exception& error) {
-      r.failed = true;
-      r.reason = error.what();
-      r.result = TrialResult{};
-      r.series.clear();
+      for (TrialRecord* r : batch_records) {
+        r->failed = true;
+        r->reason = error.what();
+        r->result = TrialResult{};
+        r->series.clear();
+      }
       if (options.on_trial_failure) options.on_trial_failure(thread);
     }
-    r.wall_seconds =
+    const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (TrialRecord* r : batch_records)
+      r->wall_seconds = seconds / static_cast<double>(batch_records.size());
   }
   ComputedBlock block;
   const std::size_t first_skipped =
       static_cast<std::size_t>(std::find(skipped.begin(), skipped.end(), 1) - skipped.begin());
-  block.stopped = first_skipped < items.size();
+  block.stopped = first_skipped < records.size();
   // Whole trial indices only: cut at the start of the index the first skipped item is of.
-  const std::size_t kept = cases.empty() ? 0 : first_skipped / cases.size() * cases.size();
+  const std::size_t kept = n_cases == 0 ? 0 : first_skipped / n_cases * n_cases;
   records.resize(block.stopped ? kept : records.size());
   block.records = std::move(records);
   return block;
@@ -111,6 +141,18 @@ ComputedBlock read_block_message(const std::vector<std::uint8_t>& bytes) {
 EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& cases,
                          const TrialFunction& trial, ResultSink& sink, const EngineOptions& options,
                          const MpiContext& mpi) {
+  std::vector<CaseLabel> single = cases;
+  for (CaseLabel& c : single) c.batch_width = 1;
+  const BatchTrialFunction one_at_a_time = [&trial](const std::vector<TrialItem>& items, int thread,
+                                                    const std::vector<TrialRecord*>& records) {
+    trial(items.front(), thread, *records.front());
+  };
+  return run_trials(plan, single, one_at_a_time, sink, options, mpi);
+}
+
+EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& cases,
+                         const BatchTrialFunction& trial, ResultSink& sink,
+                         const EngineOptions& options, const MpiContext& mpi) {
   if (options.threads < 1)
     throw std::logic_error("run_trials: EngineOptions::threads must be >= 1");
   const auto start = std::chrono::steady_clock::now();

@@ -5,15 +5,17 @@
 //
 // Algorithm of run_trials(plan, cases, trial, sink, options, mpi):
 //   for each block b of the plan, in order (block b belongs to MPI rank b mod K):
-//     the owner's OpenMP threads (dynamic scheduling) run every (index, case) item of the
-//     block: trial(item, thread, record); a trial that throws is recorded as failed with the
-//     exception's message, and options.on_trial_failure(thread) is called;
+//     the block's (index, case) items are cut into batches: runs of at most the case's
+//     batch_width consecutive indices of the block on one case;
+//     the owner's OpenMP threads (dynamic scheduling) run every batch:
+//     trial(items, thread, records); a batch that throws records each of its trials as
+//     failed with the exception's message, and options.on_trial_failure(thread) is called;
 //     records are placed by item (index order, then case order), never by finishing order;
 //     rank 0 receives other ranks' blocks in block order (block_codec.hpp) and hands each
 //     block to the sink on the writer thread (block_writer.hpp), which then calls
 //     options.on_block_committed;
-//   options.stop_requested() is polled before every item: once true, the block's remaining
-//   items are skipped, its leading whole trial indices are committed, and the run ends
+//   options.stop_requested() is polled before every batch: once true, the block's remaining
+//   batches are skipped, its leading whole trial indices are committed, and the run ends
 //   (under MPI each rank polls its own; a rank that stops says so in its block message,
 //   and rank 0 then sends every rank a stop notice and drains what they still send);
 //   a sink that throws ends the run; its message is the summary's storage_error.
@@ -42,15 +44,24 @@ struct TrialItem {
   std::size_t case_index = 0;
 };
 
-/// The names a case's records carry (the engine does not interpret them).
+/// The names a case's records carry (the engine does not interpret them), and how many of
+/// its trial indices one call of the trial function takes.
 struct CaseLabel {
   std::string plant, scenario, measurement;
   std::int64_t sweep_point = -1;  ///< -1 in a plain campaign
+  int batch_width = 1;            ///< >= 1
 };
 
 /// Fills record.result (and record.series) for the item; record.trial, plant and scenario
 /// are set before the call, failed/reason/wall_seconds by the engine.
 using TrialFunction = std::function<void(const TrialItem& item, int thread, TrialRecord& record)>;
+
+/// The same for a batch: items of one case with consecutive indices of a block, at most
+/// the case's batch_width; records[i] belongs to items[i]. It may record a trial as failed
+/// itself (failed, reason); throwing fails the whole batch. wall_seconds is the batch's
+/// time shared equally.
+using BatchTrialFunction = std::function<void(const std::vector<TrialItem>& items, int thread,
+                                              const std::vector<TrialRecord*>& records)>;
 
 struct EngineOptions {
   int threads = 1;  ///< OpenMP threads, >= 1
@@ -76,6 +87,10 @@ struct EngineSummary {
   std::string BriefReport() const;
 };
 
+EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& cases,
+                         const BatchTrialFunction& trial, ResultSink& sink,
+                         const EngineOptions& options, const MpiContext& mpi);
+/// The same with one item per call (every case's batch_width taken as 1).
 EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& cases,
                          const TrialFunction& trial, ResultSink& sink, const EngineOptions& options,
                          const MpiContext& mpi);

@@ -344,8 +344,11 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   DesignCache design_cache;  // the sweep points' designs, by what they depend on
   auto add = [&](PreparedCases prepared) {
     for (std::size_t i = 0; i < prepared.setups.size(); ++i) {
+      // nlpv trials run kLaneWidth to a call, in SIMD lanes (sim/batch.hpp).
+      CaseLabel label = prepared.labels[i];
+      if (prepared.setups[i].plant == PlantKind::Nlpv) label.batch_width = sim::kLaneWidth;
       setups.push_back(std::move(prepared.setups[i]));
-      cases.push_back(prepared.labels[i]);
+      cases.push_back(std::move(label));
       case_infeasible.push_back(prepared.infeasible);
     }
     for (nlohmann::json& entry : prepared.design) design.push_back(std::move(entry));
@@ -391,32 +394,68 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
   // --- The trial function and the engine ----------------------------------------------
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
   std::vector<std::unique_ptr<TrialWorkspace>> workspaces(static_cast<std::size_t>(threads));
-  const TrialFunction trial = [&](const TrialItem& item, int thread, TrialRecord& r) {
-    if (!case_infeasible[item.case_index].empty()) {
-      r.failed = true;
-      r.reason = "no certified design at this sweep point: " + case_infeasible[item.case_index];
+  const BatchTrialFunction trial = [&](const std::vector<TrialItem>& items, int thread,
+                                       const std::vector<TrialRecord*>& records) {
+    const std::size_t case_index = items.front().case_index;
+    if (!case_infeasible[case_index].empty()) {
+      for (TrialRecord* r : records) {
+        r->failed = true;
+        r->reason = "no certified design at this sweep point: " + case_infeasible[case_index];
+      }
       return;
     }
     auto& workspace = workspaces[static_cast<std::size_t>(thread)];
     if (!workspace)
       workspace = std::make_unique<TrialWorkspace>(TrialWorkspace{sim::Arm(config.arm)});
+    const TrialSetup& setup = setups[case_index];
     // Trial 0 is the campaign's representative trial: its series is stored for reports, at
     // most kMaxStoredSeriesSamples of it (every k-th sample and the last), so a long
-    // scenario's record stays small (10⁶ samples held 320 MB).
-    SampleSink sink;
-    if (r.trial == 0) {
-      const std::int64_t steps = setups[item.case_index].scenario.steps();
+    // scenario's record stays small (10⁶ samples held 320 MB). It runs alone, with its
+    // sink; alone or in a batch, its numbers are the same bits.
+    std::vector<std::uint64_t> batch;
+    std::vector<TrialRecord*> batch_records;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      TrialRecord& r = *records[i];
+      if (r.trial != 0) {
+        batch.push_back(static_cast<std::uint64_t>(items[i].trial));
+        batch_records.push_back(&r);
+        continue;
+      }
+      const std::int64_t steps = setup.scenario.steps();
       // ⌊steps/stride⌋ + 1 kept, plus the last when stride does not divide steps: at most
       // kMaxStoredSeriesSamples with stride = ⌈steps / (kMax − 1)⌉.
       const std::int64_t stride = std::max<std::int64_t>(
           1, (steps + kMaxStoredSeriesSamples - 2) / (kMaxStoredSeriesSamples - 1));
-      sink = [&r, stride, steps, k = std::int64_t{0}](const Sample& s) mutable {
+      const SampleSink sink = [&r, stride, steps, k = std::int64_t{0}](const Sample& s) mutable {
         if (k % stride == 0 || k == steps) r.series.push_back(series_row(s));
         ++k;
       };
+      try {
+        r.result = run_trial(setup, campaign.seed, 0, *workspace, sink);
+      } catch (const PlantLeftEnvelope& error) {
+        r.failed = true;
+        r.reason = error.what();
+        r.series.clear();
+      }
     }
-    r.result = run_trial(setups[item.case_index], campaign.seed,
-                         static_cast<std::uint64_t>(item.trial), *workspace, sink);
+    // A failed multibody trial may leave Simbody mid-step: the thread rebuilds its arm, as
+    // after any failure (the engine's on_trial_failure).
+    const auto after = [&] {
+      for (TrialRecord* r : records)
+        if (r->failed && setup.plant == PlantKind::Multibody) workspace.reset();
+    };
+    if (batch.empty()) return after();
+    std::vector<BatchTrial> trials = run_trial_batch(setup, campaign.seed, batch, *workspace);
+    for (std::size_t i = 0; i < trials.size(); ++i) {
+      TrialRecord& r = *batch_records[i];
+      if (trials[i].failed()) {
+        r.failed = true;
+        r.reason = trials[i].plant_failure;
+      } else {
+        r.result = std::move(trials[i].result);
+      }
+    }
+    after();
   };
   const std::int64_t total = record.end_trial - record.first_trial;
   const auto started = std::chrono::steady_clock::now();

@@ -1,7 +1,5 @@
 #include "study/random_stream.hpp"
 
-#include <cmath>
-
 namespace hinfmc::study {
 
 RandomStream::RandomStream(std::uint64_t seed, std::uint64_t trial, Stream stream) {
@@ -27,14 +25,44 @@ double RandomStream::normal() {
     has_spare_normal_ = false;
     return spare_normal_;
   }
-  constexpr double kTwoPi = 6.283185307179586476925286766559;
   // u1 in (0, 1] so that log(u1) is finite.
   const double u1 = 1.0 - uniform();
   const double u2 = uniform();
-  const double radius = std::sqrt(-2.0 * std::log(u1));
-  spare_normal_ = radius * std::sin(kTwoPi * u2);
+  double z_cos = 0;
+  sim::box_muller_one(u1, u2, z_cos, spare_normal_);
   has_spare_normal_ = true;
-  return radius * std::cos(kTwoPi * u2);
+  return z_cos;
+}
+
+namespace {
+
+std::array<RandomStream, sim::kLaneWidth> streams_of(
+    std::uint64_t seed, const std::array<std::uint64_t, sim::kLaneWidth>& trials, Stream stream) {
+  static_assert(sim::kLaneWidth == 4, "streams_of lists kLaneWidth streams");
+  return {RandomStream(seed, trials[0], stream), RandomStream(seed, trials[1], stream),
+          RandomStream(seed, trials[2], stream), RandomStream(seed, trials[3], stream)};
+}
+
+}  // namespace
+
+NormalLanes::NormalLanes(std::uint64_t seed,
+                         const std::array<std::uint64_t, sim::kLaneWidth>& trials, Stream stream)
+    : streams_(streams_of(seed, trials, stream)) {}
+
+sim::Lanes NormalLanes::next() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  sim::Lanes u1, u2, z_cos;
+  for (int l = 0; l < sim::kLaneWidth; ++l) {
+    RandomStream& s = streams_[static_cast<std::size_t>(l)];
+    u1[l] = 1.0 - s.uniform();  // as RandomStream::normal(): u1 in (0, 1]
+    u2[l] = s.uniform();
+  }
+  sim::box_muller(u1, u2, z_cos, spare_);
+  has_spare_ = true;
+  return z_cos;
 }
 
 }  // namespace hinfmc::study

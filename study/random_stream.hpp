@@ -6,13 +6,17 @@
 // trial replays bit for bit from its three numbers, in any order, on any thread or rank.
 //
 // Uniforms use the top 53 bits of each 64-bit word; normals use the Box–Muller transform
-// implemented here (std::normal_distribution differs between standard libraries).
-// Bit-identical results across machines therefore rest on Philox (exact integer
-// arithmetic) and on IEEE-754 sqrt (exact) plus the platform's log/cos (glibc's are the
-// same on every x86-64 Debian machine).
+// of sim/batch.hpp (std::normal_distribution differs between standard libraries), with
+// SLEEF's deterministic log and sincos. Bit-identical results across machines therefore
+// rest on Philox (exact integer arithmetic), IEEE-754 sqrt (exact) and SLEEF's cinz
+// functions (the same bits from its scalar, SSE2 and AVX code), and a batch of streams
+// (NormalLanes) draws exactly the numbers each stream draws alone.
 #include <Random123/philox.h>
 
+#include <array>
 #include <cstdint>
+
+#include "sim/batch.hpp"
 
 namespace hinfmc::study {
 
@@ -47,6 +51,21 @@ class RandomStream {
   int used_ = 4;  // words of block_ already consumed
   bool has_spare_normal_ = false;
   double spare_normal_ = 0;
+};
+
+/// kLaneWidth streams drawing normals in lock step, Box–Muller vectorized: lane l gives
+/// exactly the sequence RandomStream(seed, trials[l], stream).normal() gives (tested).
+class NormalLanes {
+ public:
+  NormalLanes(std::uint64_t seed, const std::array<std::uint64_t, sim::kLaneWidth>& trials,
+              Stream stream);
+  /// The next standard normal of every lane.
+  sim::Lanes next();
+
+ private:
+  std::array<RandomStream, sim::kLaneWidth> streams_;
+  bool has_spare_ = false;
+  sim::Lanes spare_{};
 };
 
 }  // namespace hinfmc::study

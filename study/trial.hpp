@@ -18,6 +18,12 @@
 //   metrics over every sample k = 0..N (steady-state ones over t_k >= T_s), accumulated on
 //   the fly (study/metrics.hpp)
 //
+// The plant and the estimators are the batch kernels of sim/batch.hpp: run_trial_batch()
+// runs up to sim::kLaneWidth nlpv trials in lock step, one per SIMD lane, and run_trial()
+// is a batch whose lane 0 is the trial. A trial's numbers are the same bits in either, in
+// any lane (tests/study/trial_batch_test.cpp). A multibody trial runs alone: the Simbody
+// arm is one plant, and its state is every lane's.
+//
 // Thread safety: `setup` is read-only and may be shared by all threads; a TrialWorkspace
 // (which owns a Simbody Arm) belongs to one thread. Results depend only on
 // (setup, seed, index), never on the thread or on the order trials run in.
@@ -31,6 +37,7 @@
 #include <vector>
 
 #include "sim/arm.hpp"
+#include "sim/batch.hpp"
 #include "sim/estimators.hpp"
 #include "sim/plants.hpp"
 #include "study/estimator_settings.hpp"
@@ -171,14 +178,30 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
                       TrialWorkspace& workspace, const SampleSink& sink = nullptr,
                       const TrialOverride* override = nullptr);
 
-/// The estimator `id` of `setup`, for its scenario's C and Δt.
-std::unique_ptr<sim::Estimator> make_estimator(const TrialSetup& setup, vocabulary::EstimatorId id);
+/// One trial of a batch: its result, or the reason its plant left the envelope (what
+/// run_trial() throws as PlantLeftEnvelope).
+struct BatchTrial {
+  TrialResult result;
+  std::string plant_failure;
+  bool failed() const { return !plant_failure.empty(); }
+};
+
+/// The trials `indices` of `setup` (sampled values, no sink), in batches of
+/// sim::kLaneWidth consecutive entries (a multibody setup: one at a time). Entry i equals
+/// run_trial(setup, seed, indices[i], …) bit for bit, or its PlantLeftEnvelope reason.
+std::vector<BatchTrial> run_trial_batch(const TrialSetup& setup, std::uint64_t seed,
+                                        const std::vector<std::uint64_t>& indices,
+                                        TrialWorkspace& workspace);
+
+/// The estimator `id` of `setup`, for its scenario's C and Δt, as a batch kernel.
+std::unique_ptr<sim::BatchEstimator> make_estimator(const TrialSetup& setup,
+                                                    vocabulary::EstimatorId id);
 
 /// The trial (seed, index) of `setup` with caller-built estimators in place of the setup's —
 /// one plant trajectory for many candidates (calibration). Outcome i belongs to
 /// `estimators[i]`; its `estimator` field is meaningless, and l2_gain is NaN.
 TrialResult run_trial_with(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
                            TrialWorkspace& workspace,
-                           const std::vector<std::unique_ptr<sim::Estimator>>& estimators);
+                           const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators);
 
 }  // namespace hinfmc::study

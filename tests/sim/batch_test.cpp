@@ -1,0 +1,307 @@
+// The batch kernels (sim/batch.hpp) against the single-trial reference classes (Eigen, glibc's
+// libm), and their lane independence: a lane's numbers depend on its own inputs only.
+#include "sim/batch.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <memory>
+#include <random>
+#include <vector>
+
+namespace hinfmc::sim {
+namespace {
+
+NlpvModel test_model(InputModel input = InputModel::Paper) {
+  NlpvModel m;
+  m.A1 << 0, 1, 0, 0, -25, -0.7, 27, 0.9, 0, 0, 0, 1, 34, 1.8, -100, -3;
+  m.A2 << 0, 1, 0, 0, -22, -0.4, 0, 0.4, 0, 0, 0, 1, 46, 0.9, 0, -1.5;
+  m.input = input;
+  m.B = driven_input_rows(input, InputMatrix::Identity(4, 4));
+  m.phi_gain = 0.5;
+  return m;
+}
+
+OutputMatrix full() {
+  return OutputMatrix::Identity(4, 4);
+}
+OutputMatrix angles() {
+  OutputMatrix C = OutputMatrix::Zero(2, 4);
+  C(0, 0) = C(1, 2) = 1;
+  return C;
+}
+
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+/// The estimates of four lanes with their own prior, measurements and ρ, each stepped by
+/// the batch kernel and by its reference: the worst relative difference over `steps` steps,
+/// and whether the kernel's lanes equal a run with the lanes in reverse order bit for bit.
+struct Agreement {
+  double worst = 0;
+  bool lanes_independent = true;
+};
+
+Agreement compare(const std::function<std::unique_ptr<BatchEstimator>()>& make_batch,
+                  const std::function<std::unique_ptr<Estimator>()>& make_reference,
+                  const OutputMatrix& C, int steps) {
+  const Eigen::Index p = C.rows();
+  std::mt19937_64 random(17);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  // Lane l's truth: a slow sinusoid per state with its own phase; its prior is off by l/4.
+  auto truth = [](int lane, int k) {
+    State x;
+    for (int j = 0; j < 4; ++j) x[j] = 0.8 * std::sin(0.02 * k + 0.7 * lane + j);
+    return x;
+  };
+  std::vector<std::vector<Output>> y(4, std::vector<Output>(static_cast<std::size_t>(steps) + 1));
+  for (int l = 0; l < 4; ++l)
+    for (int k = 0; k <= steps; ++k) {
+      Output v(p);
+      for (Eigen::Index i = 0; i < p; ++i) v[i] = noise(random);
+      y[static_cast<std::size_t>(l)][static_cast<std::size_t>(k)] = C * truth(l, k) + v;
+    }
+  auto rho_of = [](int lane, int k) { return 0.5 + 0.5 * std::sin(0.01 * k + lane); };
+  const Input u = Input::Constant(4, 0.3);
+
+  // forward: lane l runs trial l; reversed: lane l runs trial 3 − l.
+  auto batch_of = [&](bool reversed, std::vector<BatchState>& estimates) {
+    std::unique_ptr<BatchEstimator> batch = make_batch();
+    auto trial = [&](int lane) { return reversed ? 3 - lane : lane; };
+    auto outputs = [&](int k) {
+      BatchOutput out{};
+      for (int l = 0; l < 4; ++l)
+        for (Eigen::Index i = 0; i < p; ++i)
+          out[static_cast<std::size_t>(i)][l] =
+              y[static_cast<std::size_t>(trial(l))][static_cast<std::size_t>(k)][i];
+      return out;
+    };
+    BatchState x0{};
+    for (int l = 0; l < 4; ++l)
+      set_lane(x0, l, truth(trial(l), 0) + State::Constant(0.25 * trial(l)));
+    batch->reset(x0, outputs(0));
+    estimates.push_back(batch->estimate());
+    for (int k = 0; k < steps; ++k) {
+      Lanes rho;
+      for (int l = 0; l < 4; ++l) rho[l] = rho_of(trial(l), k);
+      batch->step(rho, u, outputs(k + 1));
+      estimates.push_back(batch->estimate());
+    }
+  };
+  std::vector<BatchState> forward, reversed;
+  batch_of(false, forward);
+  batch_of(true, reversed);
+
+  Agreement agreement;
+  for (int l = 0; l < 4; ++l) {
+    std::unique_ptr<Estimator> reference = make_reference();
+    const auto& y_l = y[static_cast<std::size_t>(l)];
+    reference->reset(truth(l, 0) + State::Constant(0.25 * l), y_l[0]);
+    for (int k = 0; k <= steps; ++k) {
+      if (k > 0) reference->step(rho_of(l, k - 1), u, y_l[static_cast<std::size_t>(k)]);
+      const State batch = lane_state(forward[static_cast<std::size_t>(k)], l);
+      const State mirrored = lane_state(reversed[static_cast<std::size_t>(k)], 3 - l);
+      for (int j = 0; j < 4; ++j) {
+        agreement.lanes_independent =
+            agreement.lanes_independent && same_bits(batch[j], mirrored[j]);
+        const double scale = std::max(1.0, std::abs(reference->estimate()[j]));
+        agreement.worst =
+            std::max(agreement.worst, std::abs(batch[j] - reference->estimate()[j]) / scale);
+      }
+    }
+  }
+  return agreement;
+}
+
+GainMatrix gains(const OutputMatrix& C, double scale) {
+  GainMatrix L = scale * C.transpose();
+  return L;
+}
+
+void expect_agreement(const char* name, const Agreement& a, double tolerance) {
+  std::printf("%s: worst difference from the reference %.3g, lanes independent %d\n", name, a.worst,
+              a.lanes_independent);
+  EXPECT_LE(a.worst, tolerance) << name;
+  EXPECT_TRUE(a.lanes_independent) << name;
+}
+
+TEST(Batch, EveryEstimatorFollowsItsReferenceAndKeepsItsLanesApart) {
+  const NlpvModel model = test_model();
+  const double dt = 0.01;
+  for (const OutputMatrix& C : {full(), angles()}) {
+    const std::string pattern = C.rows() == 4 ? " (full)" : " (angles)";
+    const GainMatrix L1 = gains(C, 20), L2 = gains(C, 30);
+    expect_agreement(
+        ("hinf" + pattern).c_str(),
+        compare([&] { return make_batch_hinf(model, C, L1, L2, dt); },
+                [&] { return std::make_unique<HinfObserver>(model, C, L1, L2, dt); }, C, 1000),
+        1e-12);
+    PaperEkfOptions paper;
+    expect_agreement(
+        ("paper EKF" + pattern).c_str(),
+        compare([&] { return make_batch_paper_ekf(model, C, dt, paper); },
+                [&] { return std::make_unique<PaperExtendedKalmanFilter>(model, C, dt, paper); }, C,
+                1000),
+        1e-12);
+    for (bool wrap : {false, true}) {
+      DiscreteFilterOptions discrete;
+      discrete.noise.q_d = 1e-5;
+      discrete.wrap_angles = wrap;
+      const std::string tag = pattern + (wrap ? " wrapped" : "");
+      expect_agreement(("discrete EKF" + tag).c_str(),
+                       compare([&] { return make_batch_discrete_ekf(model, C, dt, discrete); },
+                               [&] {
+                                 return std::make_unique<DiscreteExtendedKalmanFilter>(model, C, dt,
+                                                                                       discrete);
+                               },
+                               C, 1000),
+                       1e-12);
+      UnscentedOptions unscented;
+      unscented.filter = discrete;
+      expect_agreement(
+          ("UKF" + tag).c_str(),
+          compare([&] { return make_batch_ukf(model, C, dt, unscented); },
+                  [&] { return std::make_unique<UnscentedKalmanFilter>(model, C, dt, unscented); },
+                  C, 1000),
+          1e-12);
+    }
+    expect_agreement(("direct" + pattern).c_str(),
+                     compare([&] { return make_batch_direct(C, dt); },
+                             [&] { return std::make_unique<DirectEstimator>(C, dt); }, C, 1000),
+                     0.0);
+  }
+}
+
+TEST(Batch, ANonFiniteLaneLeavesTheOtherLanesBitForBitAsTheyWere) {
+  // Lane 2's measurement turns NaN at step 5 (for the UKF, its covariance then has no
+  // Cholesky factor). The other lanes must not notice: every kernel is compared with a run
+  // in which no lane is poisoned.
+  const NlpvModel model = test_model();
+  const OutputMatrix C = angles();
+  const GainMatrix L1 = gains(C, 20), L2 = gains(C, 30);
+  UnscentedOptions unscented;
+  unscented.filter.noise.q_d = 1e-5;
+  const std::vector<std::function<std::unique_ptr<BatchEstimator>()>> kernels = {
+      [&] { return make_batch_hinf(model, C, L1, L2, 0.01); },
+      [&] { return make_batch_paper_ekf(model, C, 0.01, PaperEkfOptions{}); },
+      [&] { return make_batch_discrete_ekf(model, C, 0.01, unscented.filter); },
+      [&] { return make_batch_ukf(model, C, 0.01, unscented); },
+      [&] { return make_batch_direct(C, 0.01); }};
+  for (std::size_t e = 0; e < kernels.size(); ++e) {
+    auto run = [&](bool poisoned) {
+      std::unique_ptr<BatchEstimator> kernel = kernels[e]();
+      BatchOutput y{};
+      kernel->reset(BatchState{}, y);
+      std::vector<BatchState> estimates;
+      for (int k = 0; k < 50; ++k) {
+        for (int l = 0; l < 4; ++l) {
+          y[0][l] = 0.3 * std::sin(0.1 * k + l);
+          y[1][l] = -0.2 * std::cos(0.1 * k + l);
+        }
+        if (poisoned && k == 5) y[0][2] = std::nan("");
+        kernel->step(Lanes::all(0.5), Input::Constant(4, 0.1), y);
+        estimates.push_back(kernel->estimate());
+      }
+      return estimates;
+    };
+    const std::vector<BatchState> clean = run(false), poisoned = run(true);
+    EXPECT_TRUE(std::isnan(lane_state(poisoned[5], 2).sum())) << "kernel " << e;
+    for (std::size_t k = 0; k < clean.size(); ++k)
+      for (int l : {0, 1, 3})
+        for (int j = 0; j < 4; ++j)
+          ASSERT_TRUE(same_bits(lane_state(clean[k], l)[j], lane_state(poisoned[k], l)[j]))
+              << "kernel " << e << ", step " << k << ", lane " << l;
+  }
+}
+
+TEST(Batch, ThePlantFollowsTheReferenceNlpvPlantPerLane) {
+  for (InputModel input : {InputModel::Paper, InputModel::Torque})
+    for (PlantIntegrator integrator : {PlantIntegrator::RungeKutta4, PlantIntegrator::Euler}) {
+      std::array<NlpvModel, 4> truths;
+      std::array<ModelUncertainty, 4> deltas;
+      for (int l = 0; l < 4; ++l) {
+        truths[static_cast<std::size_t>(l)] = test_model(input);
+        truths[static_cast<std::size_t>(l)].A1(1, 0) -= l;  // each lane its own vertices
+        ModelUncertainty& d = deltas[static_cast<std::size_t>(l)];
+        d.delta_A = 0.02 * (l + 1) * StateMatrix::Ones();
+        d.time_varying = true;
+        d.frequency = 3.0;
+        d.phase = 0.4 * l;
+      }
+      const Schedule rho = [](double t) { return 0.5 + 0.5 * std::sin(t); };
+      BatchNlpvPlant batch(truths, deltas, rho, 0.01, integrator);
+      BatchState x0{};
+      for (int l = 0; l < 4; ++l) set_lane(x0, l, State(0.1 * l, 0.2, -0.3, 0.1));
+      batch.reset(x0, 0.0);
+      std::vector<NlpvPlant> references;
+      for (int l = 0; l < 4; ++l) {
+        references.emplace_back(truths[static_cast<std::size_t>(l)],
+                                deltas[static_cast<std::size_t>(l)], rho, 0.01, integrator);
+        references.back().reset(State(0.1 * l, 0.2, -0.3, 0.1), 0.0);
+      }
+      const NlpvModel nominal = test_model(input);
+      double worst = 0, worst_disturbance = 0;
+      for (int k = 0; k < 1000; ++k) {
+        const Input u = Input::Constant(4, std::sin(2.0 * 0.01 * k));
+        BatchState omega{};
+        for (int l = 0; l < 4; ++l) set_lane(omega, l, State::Constant(0.001 * (l - 1.5)));
+        const BatchState w = batch.disturbance(nominal, Lanes::all(rho(0.01 * k)), u, omega);
+        batch.step(u, omega);
+        for (int l = 0; l < 4; ++l) {
+          NlpvPlant& reference = references[static_cast<std::size_t>(l)];
+          const State w_ref =
+              reference.disturbance(nominal, rho(0.01 * k), u, lane_state(omega, l));
+          reference.step(u, lane_state(omega, l));
+          worst = std::max(
+              worst, (lane_state(batch.state(), l) - reference.state()).cwiseAbs().maxCoeff() /
+                         std::max(1.0, reference.state().cwiseAbs().maxCoeff()));
+          worst_disturbance =
+              std::max(worst_disturbance, (lane_state(w, l) - w_ref).cwiseAbs().maxCoeff() /
+                                              std::max(1.0, w_ref.cwiseAbs().maxCoeff()));
+        }
+      }
+      std::printf("plant (%s, %s): worst state difference %.3g, disturbance %.3g\n",
+                  input == InputModel::Paper ? "paper" : "torque",
+                  integrator == PlantIntegrator::Euler ? "euler" : "rk4", worst, worst_disturbance);
+      EXPECT_LE(worst, 1e-12);
+      EXPECT_LE(worst_disturbance, 1e-12);
+    }
+}
+
+TEST(Batch, BoxMullerInLanesEqualsTheScalarFormulaBitForBitAndLibmToRounding) {
+  std::mt19937_64 random(5);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  double worst = 0;
+  int differing = 0;
+  for (int n = 0; n < 250000; ++n) {
+    Lanes u1, u2, c, s;
+    for (int l = 0; l < 4; ++l) {
+      u1[l] = 1.0 - uniform(random);
+      u2[l] = uniform(random);
+    }
+    if (n == 0) u1[0] = 1.0, u2[0] = 0.0;  // the ends of the ranges: r = 0, angle 0
+    box_muller(u1, u2, c, s);
+    for (int l = 0; l < 4; ++l) {
+      double c1 = 0, s1 = 0;
+      box_muller_one(u1[l], u2[l], c1, s1);
+      differing += !same_bits(c[l], c1) || !same_bits(s[l], s1);
+      const double r = std::sqrt(-2.0 * std::log(u1[l]));
+      const double angle = 6.283185307179586476925286766559 * u2[l];
+      worst = std::max(
+          {worst, std::abs(c[l] - r * std::cos(angle)), std::abs(s[l] - r * std::sin(angle))});
+    }
+  }
+  std::printf(
+      "box_muller (%s) against the scalar cinz: %d of 10^6 pairs differ; against "
+      "glibc %.3g\n",
+      lane_instruction_set(), differing, worst);
+  EXPECT_EQ(differing, 0);
+  EXPECT_LE(worst, 1e-14);  // |z| < 6, SLEEF's 1-ulp functions
+}
+
+}  // namespace
+}  // namespace hinfmc::sim
