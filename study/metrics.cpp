@@ -1,6 +1,7 @@
 #include "study/metrics.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "study/errors.hpp"
 
@@ -20,7 +21,21 @@ void MetricSettings::validate() const {
 MetricsAccumulator::MetricsAccumulator(MetricSettings settings, double dt, double duration)
     : settings_(settings), dt_(dt), steady_from_(settings.steady_from_for(duration) - 1e-3 * dt) {}
 
+void TruthAccumulator::add(const sim::State& x) {
+  ++n_;
+  const sim::State delta = x - mean_;
+  mean_ += delta / static_cast<double>(n_);
+  m2_ += delta.cwiseProduct(x - mean_);
+  min_ = min_.cwiseMin(x);
+  max_ = max_.cwiseMax(x);
+}
+
 void MetricsAccumulator::add(double t, const sim::State& x, const sim::State& x_hat) {
+  truth_.add(x);
+  add_error(t, x, x_hat);
+}
+
+void MetricsAccumulator::add_error(double t, const sim::State& x, const sim::State& x_hat) {
   ++n_;
   last_t_ = t;
   const sim::State error = x - x_hat;
@@ -36,20 +51,17 @@ void MetricsAccumulator::add(double t, const sim::State& x, const sim::State& x_
     while (!stack.empty() && stack.back().magnitude <= magnitude) stack.pop_back();
     stack.push_back({t, magnitude});
   }
-  const sim::State delta = x - mean_;
-  mean_ += delta / static_cast<double>(n_);
-  m2_ += delta.cwiseProduct(x - mean_);
-  min_ = min_.cwiseMin(x);
-  max_ = max_.cwiseMax(x);
 }
 
 void StateMetrics::invalidate() {
   for (auto& metric : values) metric.fill(std::numeric_limits<double>::quiet_NaN());
 }
 
-StateMetrics MetricsAccumulator::result() const {
+StateMetrics MetricsAccumulator::result(const TruthAccumulator& truth) const {
   using vocabulary::MetricId;
   StateMetrics metrics;
+  if (truth.n_ != n_)
+    throw std::logic_error("MetricsAccumulator::result: the truth saw other samples");
   if (n_ == 0 || steady_n_ == 0) {
     metrics.invalidate();
     return metrics;
@@ -58,12 +70,12 @@ StateMetrics MetricsAccumulator::result() const {
   for (int j = 0; j < sim::kStates; ++j) {
     const double rmse = std::sqrt(squared_error_[j] / static_cast<double>(n_));
     const double steady_rmse = std::sqrt(steady_squared_error_[j] / static_cast<double>(steady_n_));
-    const double range = max_[j] - min_[j];
+    const double range = truth.max_[j] - truth.min_[j];
     metrics[MetricId::SteadyRmse][j] = steady_rmse;
     metrics[MetricId::Rmse][j] = rmse;
     metrics[MetricId::PeakError][j] = peak_[j];
     metrics[MetricId::Nrmse][j] = range > 0 ? 100.0 * rmse / range : nan;
-    metrics[MetricId::R2][j] = m2_[j] > 0 ? 1.0 - squared_error_[j] / m2_[j] : nan;
+    metrics[MetricId::R2][j] = truth.m2_[j] > 0 ? 1.0 - squared_error_[j] / truth.m2_[j] : nan;
 
     // The last excursion above the band is the latest suffix maximum above it (magnitudes
     // decrease along the stack, so it is the last entry still above the band).

@@ -58,6 +58,23 @@ struct StateMetrics {
   void invalidate();
 };
 
+/// The true state's statistics the metrics need — its mean and sum of squares about it
+/// (Welford) and its range — which are the same for every estimator of a trial: a trial
+/// accumulates them once and every estimator's MetricsAccumulator reads them.
+class TruthAccumulator {
+ public:
+  void add(const sim::State& x);
+  std::int64_t count() const { return n_; }
+
+ private:
+  friend class MetricsAccumulator;
+  std::int64_t n_ = 0;
+  sim::State mean_ = sim::State::Zero();
+  sim::State m2_ = sim::State::Zero();  // Σ (x − x̄)², Welford
+  sim::State min_ = sim::State::Constant(std::numeric_limits<double>::infinity());
+  sim::State max_ = sim::State::Constant(-std::numeric_limits<double>::infinity());
+};
+
 class MetricsAccumulator {
  public:
   /// `dt` is the sample interval (the convergence time is the sample after the last
@@ -65,7 +82,11 @@ class MetricsAccumulator {
   MetricsAccumulator(MetricSettings settings, double dt, double duration);
   /// Sample k at time t (samples must come in order, k = 0..N).
   void add(double t, const sim::State& x, const sim::State& x_hat);
-  StateMetrics result() const;
+  StateMetrics result() const { return result(truth_); }
+  /// The same with the true state's statistics kept by the caller: add_error() for every
+  /// sample, and `truth` must have seen exactly the same samples' x.
+  void add_error(double t, const sim::State& x, const sim::State& x_hat);
+  StateMetrics result(const TruthAccumulator& truth) const;
   std::int64_t count() const { return n_; }
   std::int64_t steady_count() const { return steady_n_; }
 
@@ -81,10 +102,7 @@ class MetricsAccumulator {
   sim::State squared_error_ = sim::State::Zero();
   sim::State steady_squared_error_ = sim::State::Zero();
   sim::State peak_ = sim::State::Zero();
-  sim::State mean_ = sim::State::Zero();
-  sim::State m2_ = sim::State::Zero();  // Σ (x − x̄)², Welford
-  sim::State min_ = sim::State::Constant(std::numeric_limits<double>::infinity());
-  sim::State max_ = sim::State::Constant(-std::numeric_limits<double>::infinity());
+  TruthAccumulator truth_;  // add()'s own
   // Per state, samples whose |e| exceeds all later ones: t increasing, magnitude decreasing.
   std::array<std::vector<Excursion>, sim::kStates> suffix_maxima_;
 };

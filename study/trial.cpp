@@ -315,8 +315,10 @@ std::vector<BatchTrial> simulate(const TrialSetup& setup, std::uint64_t seed,
   const Eigen::Index p = C.rows();
   const std::size_t E = estimators.size();
   // One metrics accumulator per (lane, estimator); each estimator is measured until it
-  // diverges. The estimators are independent, so their order changes no number.
+  // diverges (the true state's statistics, shared by a lane's estimators, once per lane). The
+  // estimators are independent, so their order changes no number.
   std::vector<MetricsAccumulator> metrics;
+  std::array<TruthAccumulator, kLanes> truth;  // the true state's statistics, per lane
   std::vector<std::uint8_t> diverged(kLanes * E, 0);
   std::vector<sim::State> shown(kLanes * E, sim::State::Zero());
   for (int l = 0; l < kLanes; ++l) {
@@ -401,9 +403,10 @@ std::vector<BatchTrial> simulate(const TrialSetup& setup, std::uint64_t seed,
       if (!failure[static_cast<std::size_t>(l)].empty()) continue;
       ++results[static_cast<std::size_t>(l)].samples;
       const sim::State x_l = sim::lane_state(x, l);
+      truth[static_cast<std::size_t>(l)].add(x_l);
       for (std::size_t i = 0; i < E; ++i)
         if (!diverged[at(l, i)])
-          metrics[at(l, i)].add(t, x_l, sim::lane_state(estimators[i]->estimate(), l));
+          metrics[at(l, i)].add_error(t, x_l, sim::lane_state(estimators[i]->estimate(), l));
     }
     if (sink) {
       sample.t = t;
@@ -471,8 +474,10 @@ std::vector<BatchTrial> simulate(const TrialSetup& setup, std::uint64_t seed,
     TrialResult& result = results[lane];
     for (std::size_t i = 0; i < E; ++i) {
       EstimatorOutcome& outcome = result.outcomes[i];
-      outcome.metrics = metrics[at(l, i)].result();
-      if (outcome.diverged) outcome.metrics.invalidate();
+      if (outcome.diverged)
+        outcome.metrics.invalidate();
+      else
+        outcome.metrics = metrics[at(l, i)].result(truth[lane]);
     }
     const bool hinf_diverged = hinf_slot < E && diverged[at(l, hinf_slot)];
     result.l2_gain = track_l2[lane] && disturbance_energy[lane] > 0 && !hinf_diverged
