@@ -46,8 +46,11 @@ void MetricsAccumulator::add_error(double t, const sim::State& x, const sim::Sta
     peak_ = peak_.cwiseMax(error.cwiseAbs());
   }
   for (int j = 0; j < sim::kStates; ++j) {
-    std::vector<Excursion>& stack = suffix_maxima_[static_cast<std::size_t>(j)];
     const double magnitude = std::abs(error[j]);
+    // A sample at or below the floor is inside every band (band >= floor), and so is every
+    // sample it would pop: leaving both out changes no convergence time.
+    if (magnitude <= settings_.convergence_floor) continue;
+    std::vector<Excursion>& stack = suffix_maxima_[static_cast<std::size_t>(j)];
     while (!stack.empty() && stack.back().magnitude <= magnitude) stack.pop_back();
     stack.push_back({t, magnitude});
   }

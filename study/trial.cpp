@@ -78,8 +78,11 @@ bool same_arm(const sim::ArmParameters& a, const sim::ArmParameters& b) {
          a.payload == b.payload && a.gravity == b.gravity;
 }
 
+/// Some |x_j| > threshold or not finite (one pass: a NaN fails the comparison).
 bool exploded(const sim::State& x, double threshold) {
-  return !x.allFinite() || x.cwiseAbs().maxCoeff() > threshold;
+  bool inside = true;
+  for (int j = 0; j < sim::kStates; ++j) inside &= std::abs(x[j]) <= threshold;
+  return !inside;
 }
 
 /// The failure reason of a trial whose true state left |x_j| <= threshold. It names the
