@@ -24,6 +24,15 @@
 
 namespace hinfmc::reports::detail {
 
+std::vector<std::vector<double>> every_kth(const std::vector<std::vector<double>>& rows,
+                                           std::size_t k) {
+  if (k <= 1) return rows;
+  std::vector<std::vector<double>> kept;
+  for (std::size_t i = 0; i < rows.size(); i += k) kept.push_back(rows[i]);
+  if ((rows.size() - 1) % k != 0) kept.push_back(rows.back());
+  return kept;
+}
+
 namespace {
 
 /// The headline metric of one trial of a case, indexed [estimator position][state − 1]
@@ -80,6 +89,14 @@ std::size_t skipped_values(const std::vector<TrialValues>& trials) {
     for (const auto& estimator : t.value)
       for (double v : estimator) count += std::isnan(v);
   return count;
+}
+
+/// "one point per trial", or which trials a thinned scatter shows (drawn_stride()).
+std::string drawn_points(std::size_t stride) {
+  if (stride <= 1) return "one point per trial";
+  return "one point per trial for one trial in " + std::to_string(stride) +
+         " of those with a finite value, in trial order (at most " +
+         std::to_string(kMaxDrawnTrials) + " per estimator; the medians use every trial)";
 }
 
 std::string drawn_from(const std::vector<TrialValues>& trials) {
@@ -317,6 +334,7 @@ FigureFile robustness_figure(const Case& c, const CaseData& data_in, const std::
     << x.padded() << "\n"
     << "set key at screen 0.5, screen 0.01 center bottom horizontal maxrows 1 font ',10'\n";
   bool key_drawn = false;
+  std::size_t stride = 1;  // the largest k of the panels' point sets
   for (int j = 0; j < 4; ++j) {
     Range y;
     std::vector<std::string> clauses;
@@ -330,6 +348,8 @@ FigureFile robustness_figure(const Case& c, const CaseData& data_in, const std::
           in_bin[bin_of(x_of(t))].push_back(t.value[e][j]);
           y.add(t.value[e][j]);
         }
+      stride = std::max(stride, drawn_stride(points.size()));
+      points = every_kth(points, drawn_stride(points.size()));
       std::vector<std::vector<double>> medians;
       for (int k = 0; k < bins; ++k)
         if (!in_bin[k].empty())
@@ -362,8 +382,8 @@ FigureFile robustness_figure(const Case& c, const CaseData& data_in, const std::
   return {stem,
           "Scatter of " + metric + " against " + std::string(payload ? "payload mass" : "‖ΔA‖") +
               " with binned medians, " + where(c),
-          metric + " of each state against the trial's " + axis + " on the " + where(c) +
-              ": one point per trial, " + colour_legend(data_in.estimators) +
+          metric + " of each state against the trial's " + axis + " on the " + where(c) + ": " +
+              drawn_points(stride) + ", " + colour_legend(data_in.estimators) +
               ", with the median in " + std::to_string(bins) + " equal-width bin" +
               (bins > 1 ? "s" : "") + " over " + span + " (bins without a trial are skipped; log " +
               metric + " axis where a panel's values span more than a factor " +
@@ -384,6 +404,7 @@ FigureFile convergence_figure(const Case& c, const CaseData& data_in, const std:
   std::ostringstream s;
   // One panel per state (rows) and estimator (columns): the estimators' errors can differ by
   // orders of magnitude, and each band must be readable on its own scale.
+  std::size_t stride = 1;  // the largest k of the panels' curves
   s << kScriptHead << "set multiplot layout 4," << count << " title "
     << quoted(literal("Monte Carlo mean of " + metric + " with running 95 % CI, " + where(c)))
     << "\n"
@@ -414,8 +435,11 @@ FigureFile convergence_figure(const Case& c, const CaseData& data_in, const std:
         }
       }
       const std::string name = std::string(estimator.name) + " x" + std::to_string(j + 1);
-      const int band_index = data.add(name + " trials mean-ci95 mean+ci95", band);
-      const int mean_index = data.add(name + " trials running_mean", means);
+      stride = std::max(stride, drawn_stride(means.size()));
+      const int band_index = data.add(name + " trials mean-ci95 mean+ci95",
+                                      every_kth(band, drawn_stride(band.size())));
+      const int mean_index =
+          data.add(name + " trials running_mean", every_kth(means, drawn_stride(means.size())));
       std::vector<std::string> clauses;
       if (band_index >= 0)
         clauses.push_back(data.source(band_index) +
@@ -448,7 +472,11 @@ FigureFile convergence_figure(const Case& c, const CaseData& data_in, const std:
               " (columns, in that order) over the trials in trial order on the " + where(c) +
               ", with the running 95 % confidence interval of the mean (shaded; Student t, from "
               "two trials on). The y range covers the band from " +
-              std::to_string(kBandRangeFrom) + " trials on. " + drawn_from(trials),
+              std::to_string(kBandRangeFrom) + " trials on." +
+              (stride > 1 ? " The curves are drawn at one trial in " + std::to_string(stride) +
+                                " and at the last."
+                          : std::string()) +
+              " " + drawn_from(trials),
           case_index};
 }
 

@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "reports/report_figures.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -781,6 +783,27 @@ TEST_F(CampaignReport, BinnedMediansAndHistogramsAgreeWithTheRows) {
     double total = 0;
     for (const auto& row : block->second) total += row[1];
     EXPECT_EQ(total, state == 3 ? 11 : 12) << "x" << state;
+  }
+}
+
+TEST(FigureThinning, AtMostTheCapIsDrawnEvenlyInTrialOrderEndingAtTheLastTrial) {
+  using hinfmc::reports::detail::drawn_stride;
+  using hinfmc::reports::detail::every_kth;
+  using hinfmc::reports::detail::kMaxDrawnTrials;
+  for (std::size_t n : {std::size_t{1}, kMaxDrawnTrials, kMaxDrawnTrials + 1, std::size_t{2500},
+                        std::size_t{3000}, std::size_t{100000}}) {
+    std::vector<std::vector<double>> rows;
+    for (std::size_t i = 0; i < n; ++i) rows.push_back({static_cast<double>(i)});
+    const std::size_t k = drawn_stride(n);
+    const auto kept = every_kth(rows, k);
+    EXPECT_EQ(k == 1, n <= kMaxDrawnTrials) << n;
+    // ⌈n/k⌉ rows on the grid 0, k, 2k, … plus the last when the grid misses it.
+    const std::size_t expected = (n + k - 1) / k + ((n - 1) % k != 0);
+    ASSERT_EQ(kept.size(), expected) << n;
+    EXPECT_LE(kept.size(), kMaxDrawnTrials + 1) << n;
+    EXPECT_EQ(kept.back()[0], static_cast<double>(n - 1)) << n;
+    for (std::size_t i = 0; i + 1 < kept.size(); ++i)
+      EXPECT_EQ(kept[i][0], static_cast<double>(i * k)) << n;
   }
 }
 
