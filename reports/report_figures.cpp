@@ -26,7 +26,7 @@ namespace hinfmc::reports::detail {
 
 std::vector<std::vector<double>> every_kth(const std::vector<std::vector<double>>& rows,
                                            std::size_t k) {
-  if (k <= 1) return rows;
+  if (k <= 1 || rows.empty()) return rows;
   std::vector<std::vector<double>> kept;
   for (std::size_t i = 0; i < rows.size(); i += k) kept.push_back(rows[i]);
   if ((rows.size() - 1) % k != 0) kept.push_back(rows.back());

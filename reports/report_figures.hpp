@@ -68,15 +68,15 @@ void write_text(const std::string& path, const std::string& text);
 inline constexpr int kRobustnessBins = 10;
 
 /// The most points a per-trial curve or scatter draws per estimator and state. Past it,
-/// every k-th trial (in trial order, k = ⌈n / max⌉) is drawn, and what the figure computes
-/// (the binned medians, the running mean's last value) still uses every trial: a figure's
-/// size and drawing time stay bounded however many trials a campaign has (at 2000 trials a
-/// scatter's SVG held 1.7 MB; at 10⁵ it would hold 85 MB), and a 1000-pixel-wide figure
-/// cannot show more points apart anyway.
+/// every k-th trial (in trial order; drawn_stride()) and the last are drawn, and what the
+/// figure computes (the binned medians, the running mean's last value) still uses every
+/// trial: at 2000 trials (the figures' bound) a scatter's SVG held 1.7 MB, and a
+/// 1000-pixel-wide figure cannot show more points apart anyway.
 inline constexpr std::size_t kMaxDrawnTrials = 1000;
-/// k for n points: 1 up to kMaxDrawnTrials.
+/// k for n points: 1 up to kMaxDrawnTrials, else k = ⌈n / (kMaxDrawnTrials − 1)⌉, so that
+/// the ⌈n/k⌉ grid rows and the last stay within kMaxDrawnTrials.
 inline std::size_t drawn_stride(std::size_t n) {
-  return n <= kMaxDrawnTrials ? 1 : (n + kMaxDrawnTrials - 1) / kMaxDrawnTrials;
+  return n <= kMaxDrawnTrials ? 1 : (n + kMaxDrawnTrials - 2) / (kMaxDrawnTrials - 1);
 }
 /// Rows 0, k, 2k, … and the last (a thinned curve ends where the data does).
 std::vector<std::vector<double>> every_kth(const std::vector<std::vector<double>>& rows,

@@ -33,12 +33,16 @@ set(batch_flags -ffp-contract=off -Wno-psabi)
 if(simd STREQUAL "avx")
   list(APPEND batch_flags -mavx)
 endif()
-# Eigen would align its fixed-size types to 32 bytes under -mavx: batch.cpp must see the
-# same layout as the rest of the build (it shares State, NlpvModel, ... with it), 16 bytes.
-# It instantiates no Eigen reduction, so no Eigen arithmetic differs between the two.
-set_source_files_properties(batch.cpp PROPERTIES COMPILE_OPTIONS "${batch_flags}"
-                                                 COMPILE_DEFINITIONS EIGEN_MAX_STATIC_ALIGN_BYTES=16)
+set_source_files_properties(batch.cpp PROPERTIES COMPILE_OPTIONS "${batch_flags}")
+# Eigen aligns its fixed-size types to 32 bytes under -mavx and to 16 without: batch.cpp
+# must see the same layout as every file it shares State, NlpvModel, ... with, whatever
+# flags those get (a global -march=native included). So every user of hinfmc::sim, the
+# installed package's consumers among them, gets 16 bytes. batch.cpp instantiates no Eigen
+# reduction, so no Eigen arithmetic differs between it and the rest.
+target_compile_definitions(hinfmc_sim PUBLIC EIGEN_MAX_STATIC_ALIGN_BYTES=16)
+# SLEEF (Debian libsleef-dev) has no CMake package: linked by name, which the installed
+# package's consumers resolve the same way (cmake/hinfmcConfig.cmake.in checks for it).
 find_library(SLEEF_LIBRARY sleef REQUIRED)
 find_path(SLEEF_INCLUDE_DIR sleef.h REQUIRED)
 target_include_directories(hinfmc_sim SYSTEM PRIVATE ${SLEEF_INCLUDE_DIR})
-target_link_libraries(hinfmc_sim PRIVATE ${SLEEF_LIBRARY})
+target_link_libraries(hinfmc_sim PRIVATE sleef)

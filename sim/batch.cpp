@@ -38,6 +38,19 @@ constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
+LaneElementary lane_elementary(const Lanes& x) {
+  LaneElementary out;
+  const Lane v = load(x);
+  store(out.sin, lanes::sin(v));
+  store(out.cos, lanes::cos(v));
+  Lane s, c;
+  lanes::sincos(v, s, c);
+  store(out.sincos_sin, s);
+  store(out.sincos_cos, c);
+  store(out.log, lanes::log(v));
+  return out;
+}
+
 void box_muller(const Lanes& u1, const Lanes& u2, Lanes& z_cos, Lanes& z_sin) {
   const Lane radius = lanes::sqrt(splat(-2.0) * lanes::log(load(u1)));
   Lane s, c;
@@ -62,10 +75,16 @@ struct Selector {
   int p = 0;
   int state[kMaxOutputs] = {};
   explicit Selector(const OutputMatrix& C) : p(static_cast<int>(C.rows())) {
+    if (p < 1) throw std::invalid_argument("the batch kernels need a measured output");
     for (int r = 0; r < p; ++r) {
       Eigen::Index column = 0;
       C.row(r).maxCoeff(&column);
       state[r] = static_cast<int>(column);
+      // A plain loop: batch.cpp instantiates no Eigen reduction (sim/CMakeLists.txt).
+      bool selects = C(r, column) == 1.0;
+      for (Eigen::Index j = 0; j < C.cols(); ++j) selects &= j == column || C(r, j) == 0.0;
+      if (!selects)
+        throw std::invalid_argument("the batch kernels need a C that selects measured states");
     }
   }
 };
@@ -405,7 +424,9 @@ class BatchUkf final : public BatchEstimator {
     // form (sim/estimators.cpp explains the odd and even parts).
     const StateVec x = load(x_hat_);
     // The Cholesky factor L of P, lane by lane in lock step; a lane whose pivot is not
-    // positive has no factor (Eigen's LLT fails there), and its estimate becomes NaN.
+    // positive has no factor (Eigen's LLT fails there) and its estimate becomes NaN. A NaN
+    // pivot counts as a failure here; Eigen's LLT lets it through, and the reference's
+    // estimate turns NaN at the same step all the same.
     StateMat L;
     Mask failed = splat(0.0) != splat(0.0);
     for (int j = 0; j < kStates; ++j) {
@@ -581,6 +602,14 @@ BatchNlpvPlant::BatchNlpvPlant(const std::array<NlpvModel, kLaneWidth>& truths,
       }
     m.phase[lane] = uncertainties[l].phase;
   }
+  // What the lanes share must agree: a lane with its own B, Φ or ΔA(t) law is a misuse.
+  for (std::size_t l = 1; l < truths.size(); ++l)
+    if (truths[l].B != truths[0].B || truths[l].phi_gain != truths[0].phi_gain ||
+        truths[l].input != truths[0].input ||
+        uncertainties[l].time_varying != uncertainties[0].time_varying ||
+        uncertainties[l].frequency != uncertainties[0].frequency)
+      throw std::invalid_argument(
+          "BatchNlpvPlant: the lanes' B, phi gain, input model and ΔA time variation must agree");
   m.a = splat<kStates, 1>(truths[0].phi_weights());
   m.B = truths[0].B;
   m.torque = truths[0].input == InputModel::Torque;

@@ -51,6 +51,13 @@ void set_lane(BatchState& x, int lane, const State& value);
 /// The SIMD instruction set the kernels were built for ("avx" or "sse2").
 const char* lane_instruction_set();
 
+/// The kernels' elementary functions on each lane — sin, cos, sincos (both parts) and log
+/// of x — for tests: they must equal SLEEF's scalar and SSE2 cinz functions bit for bit.
+struct LaneElementary {
+  Lanes sin, cos, sincos_sin, sincos_cos, log;
+};
+LaneElementary lane_elementary(const Lanes& x);
+
 /// Box–Muller on each lane, with SLEEF's deterministic log and sincos:
 ///   r = √(−2 ln u1),  z_cos = r cos 2πu2,  z_sin = r sin 2πu2   (u1 in (0, 1]).
 /// box_muller_one() is the same formula on one value, bit for bit (SLEEF's scalar cinz).

@@ -174,7 +174,7 @@ EngineSummary run_trials(const BlockPlan& plan, const std::vector<CaseLabel>& ca
   bool interrupted = false;
   if (!root) {
     // A rank's blocks go to rank 0 (one tag: MPI keeps one sender's messages in order). It
-    // stops at its own signal or at rank 0's notice, both checked before every item — the
+    // stops at its own signal or at rank 0's notice, both checked before every batch — the
     // notice by OpenMP thread 0, the MPI thread under MPI_THREAD_FUNNELED — and says so in
     // the message of the block it stopped in.
     std::atomic<bool> noticed{false};

@@ -69,8 +69,8 @@ struct EngineOptions {
   std::function<void(int thread)> on_trial_failure;
   /// Called on the writer thread after the sink accepted a block.
   std::function<void(const std::vector<TrialRecord>& block)> on_block_committed;
-  /// Polled before every item, concurrently from the engine's threads (read a flag); true
-  /// ends the run within one trial's time.
+  /// Polled before every batch, concurrently from the engine's threads (read a flag); true
+  /// ends the run within one batch's time (at most the widest batch_width trials).
   std::function<bool()> stop_requested;
 };
 

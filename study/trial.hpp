@@ -14,7 +14,8 @@
 //     every estimator of the setup: x̂_{k+1} from x̂_k, ρ_k, u_k and y_{k+1} (the one
 //     information pattern of sim/estimators.hpp: x̂_k uses y_0..y_k)
 //     an estimate that turns non-finite or leaves |x̂| <= divergence_threshold is marked
-//     diverged at t_{k+1} and no longer stepped (its metrics become NaN)
+//     diverged at t_{k+1} and no longer measured (its metrics become NaN; in a batch its
+//     lane is still stepped, its numbers confined to that lane)
 //   metrics over every sample k = 0..N (steady-state ones over t_k >= T_s), accumulated on
 //   the fly (study/metrics.hpp)
 //

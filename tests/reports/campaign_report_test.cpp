@@ -800,7 +800,7 @@ TEST(FigureThinning, AtMostTheCapIsDrawnEvenlyInTrialOrderEndingAtTheLastTrial) 
     // ⌈n/k⌉ rows on the grid 0, k, 2k, … plus the last when the grid misses it.
     const std::size_t expected = (n + k - 1) / k + ((n - 1) % k != 0);
     ASSERT_EQ(kept.size(), expected) << n;
-    EXPECT_LE(kept.size(), kMaxDrawnTrials + 1) << n;
+    EXPECT_LE(kept.size(), kMaxDrawnTrials) << n;
     EXPECT_EQ(kept.back()[0], static_cast<double>(n - 1)) << n;
     for (std::size_t i = 0; i + 1 < kept.size(); ++i)
       EXPECT_EQ(kept[i][0], static_cast<double>(i * k)) << n;

@@ -2,12 +2,15 @@
 // libm), and their lane independence: a lane's numbers depend on its own inputs only.
 #include "sim/batch.hpp"
 
+#include <emmintrin.h>
 #include <gtest/gtest.h>
+#include <sleef.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <random>
 #include <vector>
@@ -44,18 +47,19 @@ bool same_bits(double a, double b) {
 struct Agreement {
   double worst = 0;
   bool lanes_independent = true;
+  int non_finite = 0;  ///< compared values that were not finite (in both)
 };
 
 Agreement compare(const std::function<std::unique_ptr<BatchEstimator>()>& make_batch,
                   const std::function<std::unique_ptr<Estimator>()>& make_reference,
-                  const OutputMatrix& C, int steps) {
+                  const OutputMatrix& C, int steps, double amplitude = 0.8) {
   const Eigen::Index p = C.rows();
   std::mt19937_64 random(17);
   std::normal_distribution<double> noise(0.0, 0.01);
   // Lane l's truth: a slow sinusoid per state with its own phase; its prior is off by l/4.
-  auto truth = [](int lane, int k) {
+  auto truth = [amplitude](int lane, int k) {
     State x;
-    for (int j = 0; j < 4; ++j) x[j] = 0.8 * std::sin(0.02 * k + 0.7 * lane + j);
+    for (int j = 0; j < 4; ++j) x[j] = amplitude * std::sin(0.02 * k + 0.7 * lane + j);
     return x;
   };
   std::vector<std::vector<Output>> y(4, std::vector<Output>(static_cast<std::size_t>(steps) + 1));
@@ -108,9 +112,18 @@ Agreement compare(const std::function<std::unique_ptr<BatchEstimator>()>& make_b
       for (int j = 0; j < 4; ++j) {
         agreement.lanes_independent =
             agreement.lanes_independent && same_bits(batch[j], mirrored[j]);
-        const double scale = std::max(1.0, std::abs(reference->estimate()[j]));
-        agreement.worst =
-            std::max(agreement.worst, std::abs(batch[j] - reference->estimate()[j]) / scale);
+        const double expected = reference->estimate()[j];
+        if (!std::isfinite(expected) || !std::isfinite(batch[j])) {
+          // Non-finite only together (then the same kind), and counted: a run that turns NaN
+          // compares nothing after.
+          ++agreement.non_finite;
+          if (std::isnan(expected) != std::isnan(batch[j]) ||
+              (!std::isnan(expected) && expected != batch[j]))
+            agreement.worst = std::numeric_limits<double>::infinity();
+          continue;
+        }
+        const double scale = std::max(1.0, std::abs(expected));
+        agreement.worst = std::max(agreement.worst, std::abs(batch[j] - expected) / scale);
       }
     }
   }
@@ -123,9 +136,12 @@ GainMatrix gains(const OutputMatrix& C, double scale) {
 }
 
 void expect_agreement(const char* name, const Agreement& a, double tolerance) {
-  std::printf("%s: worst difference from the reference %.3g, lanes independent %d\n", name, a.worst,
-              a.lanes_independent);
+  std::printf(
+      "%s: worst difference from the reference %.3g, lanes independent %d, %d values "
+      "not finite\n",
+      name, a.worst, a.lanes_independent, a.non_finite);
   EXPECT_LE(a.worst, tolerance) << name;
+  EXPECT_EQ(a.non_finite, 0) << name;
   EXPECT_TRUE(a.lanes_independent) << name;
 }
 
@@ -173,6 +189,24 @@ TEST(Batch, EveryEstimatorFollowsItsReferenceAndKeepsItsLanesApart) {
                      compare([&] { return make_batch_direct(C, dt); },
                              [&] { return std::make_unique<DirectEstimator>(C, dt); }, C, 1000),
                      0.0);
+  }
+}
+
+TEST(Batch, ThePaperEkfsClipAndCovarianceBoundFollowTheReference) {
+  // A truth of amplitude 5 rad drives the estimate into the clip at ±π, and p_max = 0.05
+  // makes the covariance bound scale P at most steps; r = 1e-4 makes the gain large.
+  const NlpvModel model = test_model();
+  for (const OutputMatrix& C : {full(), angles()}) {
+    PaperEkfOptions paper;
+    paper.p_max = 0.05;
+    paper.r = 1e-4;
+    expect_agreement(
+        C.rows() == 4 ? "paper EKF clipped and bounded (full)"
+                      : "paper EKF clipped and bounded (angles)",
+        compare([&] { return make_batch_paper_ekf(model, C, 0.01, paper); },
+                [&] { return std::make_unique<PaperExtendedKalmanFilter>(model, C, 0.01, paper); },
+                C, 1000, 5.0),
+        1e-12);
   }
 }
 
@@ -270,6 +304,45 @@ TEST(Batch, ThePlantFollowsTheReferenceNlpvPlantPerLane) {
       EXPECT_LE(worst, 1e-12);
       EXPECT_LE(worst_disturbance, 1e-12);
     }
+}
+
+TEST(Batch, TheKernelsElementaryFunctionsEqualSleefsScalarAndSse2CodeBitForBit) {
+  // The kernels' build (AVX here when the machine has it) against SLEEF's scalar purec and
+  // SSE2 cinz functions: a trial's numbers must not depend on the instruction set.
+  std::mt19937_64 random(11);
+  std::uniform_real_distribution<double> angle(-40.0, 40.0), positive(1e-300, 10.0);
+  int differing = 0;
+  for (int n = 0; n < 250000; ++n) {
+    Lanes x;
+    for (int l = 0; l < 4; ++l) x[l] = n % 2 ? angle(random) : positive(random);
+    const LaneElementary lanes = lane_elementary(x);
+    for (int l = 0; l < 4; l += 2) {
+      const __m128d pair = _mm_set_pd(x[l + 1], x[l]);
+      double sse[5][2];
+      _mm_storeu_pd(sse[0], Sleef_cinz_sind2_u10sse2(pair));
+      _mm_storeu_pd(sse[1], Sleef_cinz_cosd2_u10sse2(pair));
+      const Sleef___m128d_2 sc = Sleef_cinz_sincosd2_u10sse2(pair);
+      _mm_storeu_pd(sse[2], sc.x);
+      _mm_storeu_pd(sse[3], sc.y);
+      _mm_storeu_pd(sse[4], Sleef_cinz_logd2_u10sse2(pair));
+      for (int h = 0; h < 2; ++h) {
+        const int lane = l + h;
+        const Sleef_double_2 scalar_sc = Sleef_cinz_sincosd1_u10purec(x[lane]);
+        const double scalar[5] = {Sleef_cinz_sind1_u10purec(x[lane]),
+                                  Sleef_cinz_cosd1_u10purec(x[lane]), scalar_sc.x, scalar_sc.y,
+                                  Sleef_cinz_logd1_u10purec(x[lane])};
+        const double kernel[5] = {lanes.sin[lane], lanes.cos[lane], lanes.sincos_sin[lane],
+                                  lanes.sincos_cos[lane], lanes.log[lane]};
+        for (int f = 0; f < 5; ++f) {
+          if (f == 4 && !(x[lane] > 0)) continue;
+          differing += !same_bits(kernel[f], scalar[f]) || !same_bits(kernel[f], sse[f][h]);
+        }
+      }
+    }
+  }
+  std::printf("elementary functions (%s kernels) against purec and SSE2: %d differ\n",
+              lane_instruction_set(), differing);
+  EXPECT_EQ(differing, 0);
 }
 
 TEST(Batch, BoxMullerInLanesEqualsTheScalarFormulaBitForBitAndLibmToRounding) {

@@ -186,6 +186,116 @@ TEST(Engine, AStopRequestEndsTheRunWithinATrialCommittingWholeTrialIndicesOnly) 
   }
 }
 
+/// Batches of consecutive indices of one case: each record from fake_trial, and every batch
+/// checked for what the engine promises (one case, consecutive indices, at most its width).
+std::vector<CaseLabel> batched_cases() {
+  std::vector<CaseLabel> cases = kCases;
+  cases[0].batch_width = 4;  // nlpv: batches of 4; multibody alone
+  return cases;
+}
+
+BatchTrialFunction batched_fake(std::atomic<int>& bad_batches, std::atomic<int>& calls) {
+  return [&](const std::vector<TrialItem>& items, int thread,
+             const std::vector<TrialRecord*>& records) {
+    ++calls;
+    const std::size_t width = items.front().case_index == 0 ? 4 : 1;
+    bool good = !items.empty() && items.size() <= width && items.size() == records.size();
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      good = good && items[i].case_index == items.front().case_index &&
+             items[i].trial == items.front().trial + static_cast<std::int64_t>(i) &&
+             records[i]->trial == items[i].trial;
+      fake_trial(items[i], thread, *records[i]);
+    }
+    if (!good) ++bad_batches;
+  };
+}
+
+TEST(Engine, BatchesOfMixedWidthsPlaceEveryRecordAsOneItemAtATimeDoes) {
+  const BlockPlan plan(pending_trials(0, 23, {}), 5);
+  RecordingSink single;
+  run(plan, fake_trial, single);
+  for (int threads : {1, 2, 3}) {
+    RecordingSink sink;
+    EngineOptions options;
+    options.threads = threads;
+    std::atomic<int> bad{0}, calls{0};
+    const EngineSummary summary = run_trials(plan, batched_cases(), batched_fake(bad, calls), sink,
+                                             options, MpiContext::instance());
+    EXPECT_TRUE(summary.completed());
+    EXPECT_EQ(bad.load(), 0);
+    // Blocks of 5 indices: nlpv in batches of 4 + 1, multibody one at a time.
+    EXPECT_EQ(calls.load(), 5 * 2 - 1 + 23) << threads;  // the last block holds 3 indices
+    ASSERT_EQ(sink.blocks.size(), single.blocks.size());
+    for (std::size_t b = 0; b < sink.blocks.size(); ++b) {
+      ASSERT_EQ(sink.blocks[b].size(), single.blocks[b].size());
+      for (std::size_t k = 0; k < sink.blocks[b].size(); ++k) {
+        const TrialRecord &x = sink.blocks[b][k], &y = single.blocks[b][k];
+        EXPECT_EQ(x.trial, y.trial);
+        EXPECT_EQ(x.plant, y.plant);
+        EXPECT_EQ(x.scenario, y.scenario);
+        EXPECT_EQ(x.result.payload, y.result.payload);
+        EXPECT_GT(x.wall_seconds, 0.0);
+      }
+    }
+  }
+}
+
+TEST(Engine, ABatchThatThrowsFailsEachOfItsTrialsAndNoOther) {
+  RecordingSink sink;
+  std::atomic<int> failures{0};
+  EngineOptions options;
+  options.threads = 2;
+  options.on_trial_failure = [&](int) { ++failures; };
+  const BatchTrialFunction trial = [](const std::vector<TrialItem>& items, int thread,
+                                      const std::vector<TrialRecord*>& records) {
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      records[i]->series.push_back({});
+      fake_trial(items[i], thread, *records[i]);
+    }
+    if (items.front().case_index == 0 && items.front().trial == 4)
+      throw std::runtime_error("lane set-up failed");
+  };
+  const EngineSummary summary = run_trials(BlockPlan(pending_trials(0, 12, {}), 8), batched_cases(),
+                                           trial, sink, options, MpiContext::instance());
+  EXPECT_EQ(summary.failed_records, 4);
+  EXPECT_EQ(failures.load(), 1);
+  for (const auto& block : sink.blocks)
+    for (const TrialRecord& r : block) {
+      const bool in_batch = r.plant == "nlpv" && r.trial >= 4 && r.trial < 8;
+      EXPECT_EQ(r.failed, in_batch) << r.plant << " " << r.trial;
+      if (!in_batch) continue;
+      EXPECT_EQ(r.reason, "lane set-up failed");
+      EXPECT_TRUE(r.series.empty());
+      EXPECT_EQ(r.result.payload, 0);
+    }
+}
+
+TEST(Engine, AStopRequestInsideBatchesStillCommitsWholeTrialIndicesOnly) {
+  // Blocks of 8 indices: nlpv batches of 4, multibody single. The stop comes after 5 calls,
+  // inside block 0; what is committed is a prefix of whole indices, each with both cases.
+  for (int threads : {1, 2}) {
+    RecordingSink sink;
+    std::atomic<int> bad{0}, calls{0};
+    EngineOptions options;
+    options.threads = threads;
+    options.stop_requested = [&] { return calls.load() >= 5; };
+    const EngineSummary summary =
+        run_trials(BlockPlan(pending_trials(0, 24, {}), 8), batched_cases(),
+                   batched_fake(bad, calls), sink, options, MpiContext::instance());
+    EXPECT_TRUE(summary.interrupted);
+    EXPECT_EQ(bad.load(), 0);
+    ASSERT_EQ(sink.blocks.size(), 1u) << threads;
+    const std::vector<TrialRecord>& partial = sink.blocks[0];
+    ASSERT_EQ(partial.size() % 2, 0u);
+    EXPECT_LT(partial.size(), 16u);
+    for (std::size_t k = 0; k < partial.size(); ++k) {
+      EXPECT_EQ(partial[k].trial, static_cast<std::int64_t>(k / 2)) << threads;
+      EXPECT_EQ(partial[k].plant, kCases[k % 2].plant);
+      EXPECT_EQ(partial[k].result.payload, 10.0 * static_cast<double>(k / 2) + (k % 2));
+    }
+  }
+}
+
 TEST(BlockPlan, ResumeSkipsDoneIndicesAndBlocksCoverTheRestInOrder) {
   const TrialRanges done = TrialRanges::of({25, 10, 13, 14, 19, 13});
   EXPECT_EQ(done.ranges(), (std::vector<std::pair<std::int64_t, std::int64_t>>{
