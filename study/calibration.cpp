@@ -174,18 +174,27 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   // is skipped for all of them alike (counted in the record).
   std::int64_t plant_failures = 0;
   std::string plant_failure;
+  // nlpv calibration trials run sim::kLaneWidth to a batch (a multibody trial alone); the
+  // results are taken in trial order, so the criteria's sums are those of one at a time.
+  const std::int64_t batch_size = setup.plant == PlantKind::Nlpv ? sim::kLaneWidth : 1;
+  std::vector<BatchTrial> batch;
   for (std::int64_t i = 0; i < settings.trials; ++i) {
-    TrialResult result;
-    try {
-      result = run_trial_with(calibration_setup, config_.campaign.seed,
-                              kCalibrationFirstIndex + static_cast<std::uint64_t>(i), workspace,
-                              instances);
-    } catch (const PlantLeftEnvelope& error) {
+    if (i % batch_size == 0) {
+      std::vector<std::uint64_t> indices;
+      for (std::int64_t j = i; j < std::min(settings.trials, i + batch_size); ++j)
+        indices.push_back(kCalibrationFirstIndex + static_cast<std::uint64_t>(j));
+      batch =
+          run_trials_with(calibration_setup, config_.campaign.seed, indices, workspace, instances);
+    }
+    const BatchTrial& trial = batch[static_cast<std::size_t>(i % batch_size)];
+    if (trial.failed()) {
       ++plant_failures;
-      plant_failure = error.what();
+      plant_failure = trial.plant_failure;
+      // A failed multibody trial may leave Simbody mid-step: rebuild the arm.
       workspace = TrialWorkspace{sim::Arm(setup.nominal_arm)};
       continue;
     }
+    const TrialResult& result = trial.result;
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const EstimatorOutcome& outcome = result.outcomes[c];
       if (outcome.diverged) {

@@ -8,7 +8,8 @@
 //   candidates: each q_d of the grid for each tuned filter; each (r, α, w) of [hinf]'s grids
 //               for a calibrated observer — a full synthesis, discarded unless its LMI is
 //               certified and its current-form error map is a contraction (current_form_bound)
-//   for i = 0 .. trials−1: one trial (seed, kCalibrationFirstIndex + i) of the case, every
+//   for i = 0 .. trials−1: one trial (seed, kCalibrationFirstIndex + i) of the case (nlpv:
+//               four to a batch, study/trial.hpp; the same numbers as one at a time), every
 //               candidate on the same plant trajectory and measurements
 //   criterion:  mean over the trials of Σ_j mean_{t >= from} (x_j − x̂_j)²; a candidate that
 //               diverges in any trial is out; per estimator, the smallest criterion wins

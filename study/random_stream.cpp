@@ -47,15 +47,30 @@ std::array<RandomStream, sim::kLaneWidth> streams_of(
 
 NormalLanes::NormalLanes(std::uint64_t seed,
                          const std::array<std::uint64_t, sim::kLaneWidth>& trials, Stream stream)
-    : streams_(streams_of(seed, trials, stream)) {}
+    : streams_(streams_of(seed, trials, stream)) {
+  for (int l = 0; l < sim::kLaneWidth; ++l) {
+    source_[static_cast<std::size_t>(l)] = l;
+    for (int k = 0; k < l; ++k)
+      if (trials[static_cast<std::size_t>(k)] == trials[static_cast<std::size_t>(l)]) {
+        source_[static_cast<std::size_t>(l)] = k;
+        break;
+      }
+  }
+}
 
 sim::Lanes NormalLanes::next() {
   if (has_spare_) {
     has_spare_ = false;
     return spare_;
   }
-  sim::Lanes u1, u2, z_cos;
+  sim::Lanes u1{}, u2{}, z_cos;
   for (int l = 0; l < sim::kLaneWidth; ++l) {
+    const int from = source_[static_cast<std::size_t>(l)];
+    if (from != l) {  // the same stream as lane `from`: the same words
+      u1[l] = u1[from];
+      u2[l] = u2[from];
+      continue;
+    }
     RandomStream& s = streams_[static_cast<std::size_t>(l)];
     u1[l] = 1.0 - s.uniform();  // as RandomStream::normal(): u1 in (0, 1]
     u2[l] = s.uniform();

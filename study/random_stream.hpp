@@ -64,6 +64,9 @@ class NormalLanes {
 
  private:
   std::array<RandomStream, sim::kLaneWidth> streams_;
+  /// The first lane with the same trial: a repeated trial (a lone trial's lanes, a short
+  /// batch's padding) draws its words once.
+  std::array<int, sim::kLaneWidth> source_{};
   bool has_spare_ = false;
   sim::Lanes spare_{};
 };

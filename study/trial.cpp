@@ -454,9 +454,10 @@ std::vector<BatchTrial> simulate(const TrialSetup& setup, std::uint64_t seed,
     if (live == 0) break;
     measure(x);
     for (std::size_t i = 0; i < E; ++i) {
-      // Every lane is stepped (a diverged lane's numbers stay in its lane, unused).
+      // Every lane is stepped (a diverged lane's numbers stay in its lane, unused); the
+      // lanes past `count` repeat a trial and are never judged.
       estimators[i]->step(rho, u, y);
-      for (int l = 0; l < kLanes; ++l) {
+      for (int l = 0; l < count; ++l) {
         std::uint8_t& gone = diverged[at(l, i)];
         const sim::State estimate = sim::lane_state(estimators[i]->estimate(), l);
         if (!gone && exploded(estimate, setup.divergence_threshold)) {
@@ -558,14 +559,14 @@ std::vector<BatchTrial> run_trial_batch(const TrialSetup& setup, std::uint64_t s
   return trials;
 }
 
-TrialResult run_trial_with(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
-                           TrialWorkspace& workspace,
-                           const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators) {
+std::vector<BatchTrial> run_trials_with(
+    const TrialSetup& setup, std::uint64_t seed, const std::vector<std::uint64_t>& indices,
+    TrialWorkspace& workspace,
+    const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators) {
   std::vector<sim::BatchEstimator*> all;
   for (const auto& e : estimators) all.push_back(e.get());
-  return lone_result(
-      std::move(simulate(setup, seed, {index}, {nullptr}, workspace, all, nullptr, nullptr, nullptr)
-                    .front()));
+  return simulate(setup, seed, indices, std::vector<const TrialOverride*>(indices.size(), nullptr),
+                  workspace, all, nullptr, nullptr, nullptr);
 }
 
 }  // namespace hinfmc::study

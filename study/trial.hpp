@@ -198,11 +198,13 @@ std::vector<BatchTrial> run_trial_batch(const TrialSetup& setup, std::uint64_t s
 std::unique_ptr<sim::BatchEstimator> make_estimator(const TrialSetup& setup,
                                                     vocabulary::EstimatorId id);
 
-/// The trial (seed, index) of `setup` with caller-built estimators in place of the setup's —
-/// one plant trajectory for many candidates (calibration). Outcome i belongs to
-/// `estimators[i]`; its `estimator` field is meaningless, and l2_gain is NaN.
-TrialResult run_trial_with(const TrialSetup& setup, std::uint64_t seed, std::uint64_t index,
-                           TrialWorkspace& workspace,
-                           const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators);
+/// The trials `indices` of `setup` — 1..sim::kLaneWidth of them in one batch; a multibody
+/// setup takes one — with caller-built estimators in place of the setup's: one plant
+/// trajectory per trial for many candidates (calibration). Entry i is indices[i]'s result or
+/// plant failure, as in run_trial_batch(); outcome j belongs to `estimators[j]`, its
+/// `estimator` field is meaningless, and l2_gain is NaN.
+std::vector<BatchTrial> run_trials_with(
+    const TrialSetup& setup, std::uint64_t seed, const std::vector<std::uint64_t>& indices,
+    TrialWorkspace& workspace, const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators);
 
 }  // namespace hinfmc::study
