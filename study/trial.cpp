@@ -304,10 +304,15 @@ std::vector<BatchTrial> simulate(const TrialSetup& setup, std::uint64_t seed,
   std::array<LaneDraws, kLanes> draws;
   std::array<TrialResult, kLanes> results;
   for (int l = 0; l < kLanes; ++l) {
-    const auto source = static_cast<std::size_t>(std::min(l, count - 1));
     const auto lane = static_cast<std::size_t>(l);
-    lane_index[lane] = indices[source];
-    draws[lane] = draw_lane(setup, seed, indices[source], overrides[source], results[lane]);
+    if (l >= count) {  // a padding lane repeats the last trial: copy its draws
+      lane_index[lane] = lane_index[lane - 1];
+      draws[lane] = draws[lane - 1];
+      results[lane] = results[lane - 1];
+      continue;
+    }
+    lane_index[lane] = indices[lane];
+    draws[lane] = draw_lane(setup, seed, indices[lane], overrides[lane], results[lane]);
   }
   NormalLanes process_noise(seed, lane_index, Stream::ProcessNoise);
   NormalLanes measurement_noise(seed, lane_index, Stream::MeasurementNoise);
