@@ -572,10 +572,11 @@ struct BatchNlpvPlant::Model {
   bool time_varying;
   double frequency;
 
-  /// f(t, x) = A_true(ρ)x + Bu + Φ(x) + S(ΔA(t)x + ω), with Bu given.
-  StateVec f(double t, double rho, const StateVec& x, const StateVec& bu,
+  /// A_true(ρ) per lane.
+  StateMat A(double rho) const { return blend(A1, A2, splat(rho)); }
+  /// f(t, x) = A_true(ρ)x + Bu + Φ(x) + S(ΔA(t)x + ω), with A_true(ρ) and Bu given.
+  StateVec f(double t, const StateMat& A, const StateVec& x, const StateVec& bu,
              const StateVec& omega) const {
-    const StateMat A = blend(A1, A2, splat(rho));
     StateVec out = A * x + bu + hadamard(a, sin(x));
     StateMat dA = delta_A;
     if (time_varying) dA = lanes::cos(splat(frequency * t) + phase) * delta_A;
@@ -630,14 +631,14 @@ const BatchState& BatchNlpvPlant::step(const Input& u, const BatchState& omega_l
   const StateVec omega = load(omega_lanes);
   StateVec x = load(x_);
   if (integrator_ == PlantIntegrator::Euler) {
-    x = x + splat(dt_) * m.f(t_, rho_(t_), x, bu, omega);
+    x = x + splat(dt_) * m.f(t_, m.A(rho_(t_)), x, bu, omega);
   } else {
     const double h = dt_;
-    const double rho_mid = rho_(t_ + h / 2);
-    const StateVec k1 = m.f(t_, rho_(t_), x, bu, omega);
-    const StateVec k2 = m.f(t_ + h / 2, rho_mid, x + splat(h / 2) * k1, bu, omega);
-    const StateVec k3 = m.f(t_ + h / 2, rho_mid, x + splat(h / 2) * k2, bu, omega);
-    const StateVec k4 = m.f(t_ + h, rho_(t_ + h), x + splat(h) * k3, bu, omega);
+    const StateMat A_mid = m.A(rho_(t_ + h / 2));  // the two middle stages share ρ
+    const StateVec k1 = m.f(t_, m.A(rho_(t_)), x, bu, omega);
+    const StateVec k2 = m.f(t_ + h / 2, A_mid, x + splat(h / 2) * k1, bu, omega);
+    const StateVec k3 = m.f(t_ + h / 2, A_mid, x + splat(h / 2) * k2, bu, omega);
+    const StateVec k4 = m.f(t_ + h, m.A(rho_(t_ + h)), x + splat(h) * k3, bu, omega);
     x = x + splat(h / 6) * (k1 + splat(2.0) * k2 + splat(2.0) * k3 + k4);
   }
   store(x_, x);
@@ -654,7 +655,7 @@ BatchState BatchNlpvPlant::disturbance(const NlpvModel& nominal, const Lanes& rh
   const StateVec nominal_f = blend(model.A1, model.A2, load(rho_lanes)) * x +
                              input_term(model.B, u) + hadamard(model.a, sin(x));
   BatchState out;
-  store(out, m.f(t_, rho_(t_), x, bu, load(omega)) - nominal_f);
+  store(out, m.f(t_, m.A(rho_(t_)), x, bu, load(omega)) - nominal_f);
   return out;
 }
 

@@ -36,17 +36,9 @@ inline Lane load(const Lanes& l) {
 inline void store(Lanes& l, Lane v) {
   std::memcpy(l.v, &v, sizeof v);
 }
-inline Lanes stored(Lane v) {
-  Lanes l;
-  store(l, v);
-  return l;
-}
 /// m ? a : b per lane (m from a comparison: all bits set or none).
 inline Lane select(Mask m, Lane a, Lane b) {
   return m ? a : b;
-}
-inline bool any(Mask m) {
-  return m[0] | m[1] | m[2] | m[3];
 }
 
 #if defined(__AVX__)
