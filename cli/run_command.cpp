@@ -105,6 +105,9 @@ struct ExportOptions {
 
 void run_export(const ExportOptions& o) {
   const ResultReader results = ResultReader::open_directory(o.dir);
+  // The campaign row is read (and checked) even though the CSV does not show it: an export
+  // of a database whose campaign row is damaged or edited would pass it on as valid.
+  (void)results.campaign();
   require_writable_file(o.csv_path, "--csv", {results_database_path(o.dir)});
   write_file_atomically(o.csv_path, vocabulary::to_csv(results.export_rows()), "--csv");
 }

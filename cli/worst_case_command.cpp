@@ -345,10 +345,10 @@ void run_worst_case(const WorstCaseOptions& o) {
   reports::plot(
       "set encoding utf8\nset grid\nset key bottom right\nset xlabel 'evaluation'\n"
       "set ylabel " +
-          reports::quoted(to_string(settings.objective)) +
+          reports::gnuplot_string(to_string(settings.objective)) +
           "\n"
           "set datafile separator ','\nplot " +
-          reports::quoted(dir + "/history.csv") +
+          reports::gnuplot_path(dir + "/history.csv") +
           " using 1:3 skip 1 with points pt 7 ps 0.4 lc rgb '#999999' title "
           "'evaluation', '' using 1:4 skip 1 with lines lw 2 lc rgb '#b2182b' title "
           "'best so far'\n",

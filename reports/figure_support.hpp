@@ -32,7 +32,8 @@ inline const vocabulary::MetricInfo& headline() {
 }
 
 /// Names from the campaign must print literally, but gnuplot's enhanced text mode reads
-/// ^ _ @ & ~ { } as markup; in a single-quoted string a backslash makes each one literal.
+/// ^ _ @ & ~ { } as markup; a backslash before each makes it literal (gnuplot_string keeps
+/// the backslash in the string's value).
 inline std::string literal(const std::string& text) {
   std::string out;
   for (char c : text) {
@@ -69,7 +70,9 @@ class DataFile {
     return blocks_++;
   }
   void write() const { write_text(path_, text_.empty() ? "# no finite values\n" : text_); }
-  std::string source(int index) const { return quoted(path_) + " index " + std::to_string(index); }
+  std::string source(int index) const {
+    return gnuplot_path(path_) + " index " + std::to_string(index);
+  }
 
  private:
   std::string path_, text_;
@@ -118,7 +121,7 @@ inline std::string join(const std::vector<std::string>& parts) {
 
 /// A panel that says why it is empty instead of failing the whole figure.
 inline std::string empty_panel(const std::string& message) {
-  return "unset logscale y\nset label 1 " + quoted(message) +
+  return "unset logscale y\nset label 1 " + gnuplot_string(message) +
          " at graph 0.5, graph 0.5 center\nplot [0:1] [0:1] 2 notitle\nunset label 1\n";
 }
 

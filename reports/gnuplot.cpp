@@ -5,18 +5,34 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <stdexcept>
 
 namespace hinfmc::reports {
 
-std::string quoted(const std::string& text) {
-  std::string out = "'";
+std::string gnuplot_string(const std::string& text) {
+  static const char* const kVerbatim = " .,:_+-=()/%[]{}^~";
+  std::string out = "\"";
   for (char c : text) {
-    if (c == '\'') out += '\'';
-    out += c;
+    const auto byte = static_cast<unsigned char>(c);
+    const bool verbatim = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') ||
+                          (c >= '0' && c <= '9') || (c != '\0' && std::strchr(kVerbatim, c));
+    if (verbatim) {
+      out += c;
+    } else {
+      const char octal[] = {'\\', static_cast<char>('0' + (byte >> 6)),
+                            static_cast<char>('0' + ((byte >> 3) & 7)),
+                            static_cast<char>('0' + (byte & 7))};
+      out.append(octal, sizeof octal);
+    }
   }
-  return out + "'";
+  return out + "\"";
+}
+
+std::string gnuplot_path(const std::string& path) {
+  const bool plain = !path.empty() && (path[0] == '/' || path.rfind("./", 0) == 0);
+  return gnuplot_string(plain ? path : "./" + path);
 }
 
 namespace {
@@ -46,8 +62,8 @@ std::string figure_commands(const std::string& script, const std::string& stem, 
       {"set terminal pngcairo size " + size + " enhanced font 'Helvetica,10'", ".png"}};
   std::string commands;
   for (const auto& terminal : terminals)
-    commands += "reset\n" + terminal[0] + "\nset output " + quoted(stem + terminal[1]) + "\n" +
-                script + "\nunset output\n";
+    commands += "reset\n" + terminal[0] + "\nset output " + gnuplot_path(stem + terminal[1]) +
+                "\n" + script + "\nunset output\n";
   return commands;
 }
 

@@ -13,7 +13,22 @@ namespace hinfmc::reports {
 /// before it.
 void plot(const std::string& script, const std::string& stem, int width, int height);
 
-/// Quotes a string for a gnuplot script (single quotes, doubled inside).
-std::string quoted(const std::string& text);
+/// `text` as a gnuplot string literal whose value is exactly `text`, whatever it holds. This
+/// is the one way a string enters a gnuplot script. gnuplot reads a script line by line, runs
+/// `system`, `!` and backquotes, expands `@macros` and continues a line ending in a
+/// backslash, so a raw newline, quote, backquote or backslash in a name would let a hostile
+/// campaign file or database run commands. The literal is double-quoted and every byte
+/// outside letters, digits, space and `.,:_+-=()/%[]{}^~` is written as a three-digit
+/// octal escape — UTF-8 too, byte by byte: gnuplot's scanner may step over what it takes for
+/// a multi-byte character, closing quote included — so no byte of the script outside the
+/// quotes comes from `text` (tests/reports/gnuplot_test.cpp reads hostile
+/// strings back through gnuplot).
+std::string gnuplot_string(const std::string& text);
+
+/// A file path as a gnuplot string literal (gnuplot_string) that gnuplot opens as a file:
+/// gnuplot runs a file name starting with `<` (input) or `|` (output) as a shell command and
+/// gives `-`, `+`, `++` and the empty name special meanings, so a relative path is written as
+/// `./path`.
+std::string gnuplot_path(const std::string& path);
 
 }  // namespace hinfmc::reports

@@ -124,9 +124,10 @@ FigureFile summary_figure(const vocabulary::CampaignSummary& summary,
   std::ostringstream s;
   s << kScriptHead << "set multiplot layout " << rows << "," << columns
     << " margins 0.07,0.98,0.14,0.92 spacing 0.07,0.12 title "
-    << quoted(literal(metric + " (mean ± 95 % CI), " + measurement + " measurement")) << "\n"
+    << gnuplot_string(literal(metric + " (mean ± 95 % CI), " + measurement + " measurement"))
+    << "\n"
     << "set xrange [0.5:4.5]\nset xtics ('x_1' 1, 'x_2' 2, 'x_3' 3, 'x_4' 4)\n"
-    << "set ylabel " << quoted(metric) << "\nset pointsize 1.1\n"
+    << "set ylabel " << gnuplot_string(metric) << "\nset pointsize 1.1\n"
     << "set key at screen 0.5, screen 0.01 center bottom horizontal maxrows 1 font ',11'\n";
   bool key_drawn = false;
   for (const Case* c : panels) {
@@ -156,9 +157,9 @@ FigureFile summary_figure(const vocabulary::CampaignSummary& summary,
           std::string(estimator.name) + " " + c->key + " x_position mean ci_low ci_high", points);
       if (index >= 0)
         clauses.push_back(data.source(index) + " using 1:2:3:4 with yerrorbars pt 7 lw 2 lc rgb '" +
-                          estimator.colour + "' title '" + estimator.label + "'");
+                          estimator.colour + "' title " + gnuplot_string(estimator.label));
     }
-    s << "set title " << quoted(literal(c->plant + ", " + c->scenario)) << "\n";
+    s << "set title " << gnuplot_string(literal(c->plant + ", " + c->scenario)) << "\n";
     if (clauses.empty()) {
       s << empty_panel("no finite " + metric);
       continue;
@@ -196,11 +197,11 @@ FigureFile box_figure(const Case& c, const CaseData& data_in, const std::string&
             std::to_string(e + 1);
   std::ostringstream s;
   s << kScriptHead << "set multiplot layout 1,4 title "
-    << quoted(literal(metric + " per state, " + where(c))) << "\n"
+    << gnuplot_string(literal(metric + " per state, " + where(c))) << "\n"
     << "set style boxplot outliers pointtype 7\nset pointsize 0.4\n"
     << "set style fill solid 0.35 border -1\nset boxwidth 0.6\nset xrange [0.4:"
     << num(static_cast<double>(count) + 0.6) << "]\n"
-    << "set xtics (" << tics << ")\nunset key\nset ylabel " << quoted(metric) << "\n";
+    << "set xtics (" << tics << ")\nunset key\nset ylabel " << gnuplot_string(metric) << "\n";
   for (int j = 0; j < 4; ++j) {
     Range y;
     std::vector<std::string> clauses;
@@ -248,12 +249,13 @@ FigureFile difference_figure(const Case& c, const CaseData& data_in, std::size_t
   DataFile data(fig_dir + "/" + stem + ".dat");
   std::ostringstream s;
   s << kScriptHead << "set multiplot layout 2,2 title "
-    << quoted(literal("Paired " + metric + " difference " + first.label + " − " + second.label +
-                      ", " + where(c)))
+    << gnuplot_string(literal("Paired " + metric + " difference " + first.label + " − " +
+                              second.label + ", " + where(c)))
     << "\n"
     << "set style fill solid 0.5 border -1\nunset key\nset ylabel 'trials'\n"
     << "set xlabel "
-    << quoted(metric + "_{" + first.label + "} − " + metric + "_{" + second.label + "}") << "\n";
+    << gnuplot_string(metric + "_{" + first.label + "} − " + metric + "_{" + second.label + "}")
+    << "\n";
   std::string counts;
   for (int j = 0; j < 4; ++j) {
     std::vector<double> d;
@@ -266,7 +268,8 @@ FigureFile difference_figure(const Case& c, const CaseData& data_in, std::size_t
     const std::string tally = std::string(first.label) + " " + lower + " in " +
                               std::to_string(wins) + " of " + std::to_string(d.size());
     counts += std::string(j ? "; " : "") + "x" + std::to_string(j + 1) + ": " + tally;
-    s << "set title " << quoted("x_" + std::to_string(j + 1) + ": " + tally + " trials") << "\n";
+    s << "set title " << gnuplot_string("x_" + std::to_string(j + 1) + ": " + tally + " trials")
+      << "\n";
     if (d.empty()) {
       s << empty_panel("no trial with both " + metric + " finite");
       continue;
@@ -327,11 +330,11 @@ FigureFile robustness_figure(const Case& c, const CaseData& data_in, const std::
   // One legend for the four panels, below them, so it never hides a point.
   s << kScriptHead << "set multiplot layout 2,2 margins 0.08,0.98,0.13,0.92 spacing 0.08,0.12 "
     << "title "
-    << quoted(
+    << gnuplot_string(
            literal(metric + " vs " + std::string(payload ? "payload" : "‖ΔA‖") + ", " + where(c)))
     << "\n"
-    << "set xlabel " << quoted(axis) << "\nset ylabel " << quoted(metric) << "\nset xrange "
-    << x.padded() << "\n"
+    << "set xlabel " << gnuplot_string(axis) << "\nset ylabel " << gnuplot_string(metric)
+    << "\nset xrange " << x.padded() << "\n"
     << "set key at screen 0.5, screen 0.01 center bottom horizontal maxrows 1 font ',10'\n";
   bool key_drawn = false;
   std::size_t stride = 1;  // the largest k of the panels' point sets
@@ -359,11 +362,13 @@ FigureFile robustness_figure(const Case& c, const CaseData& data_in, const std::
       const int median_index = data.add(name + " binned median: bin_centre median", medians);
       if (point_index >= 0)
         clauses.push_back(data.source(point_index) + " using 1:2 with points pt 6 ps 0.6 lc rgb '" +
-                          estimator.colour + "' title '" + estimator.label + " (one trial)'");
+                          estimator.colour + "' title " +
+                          gnuplot_string(estimator.label + std::string(" (one trial)")));
       if (median_index >= 0)
         clauses.push_back(data.source(median_index) +
                           " using 1:2 with linespoints lw 2.5 pt 7 ps 0.9 lc rgb '" +
-                          estimator.colour + "' title '" + estimator.label + " binned median'");
+                          estimator.colour + "' title " +
+                          gnuplot_string(estimator.label + std::string(" binned median")));
     }
     s << "set title 'x_" << j + 1 << "'\n";
     if (clauses.empty()) {
@@ -406,9 +411,10 @@ FigureFile convergence_figure(const Case& c, const CaseData& data_in, const std:
   // orders of magnitude, and each band must be readable on its own scale.
   std::size_t stride = 1;  // the largest k of the panels' curves
   s << kScriptHead << "set multiplot layout 4," << count << " title "
-    << quoted(literal("Monte Carlo mean of " + metric + " with running 95 % CI, " + where(c)))
+    << gnuplot_string(
+           literal("Monte Carlo mean of " + metric + " with running 95 % CI, " + where(c)))
     << "\n"
-    << "unset key\nset ylabel " << quoted("mean " + metric) << "\n";
+    << "unset key\nset ylabel " << gnuplot_string("mean " + metric) << "\n";
   for (int j = 0; j < 4; ++j)
     for (std::size_t e = 0; e < count; ++e) {
       const vocabulary::EstimatorInfo& estimator = info(data_in.estimators[e]);
@@ -450,10 +456,11 @@ FigureFile convergence_figure(const Case& c, const CaseData& data_in, const std:
         clauses.push_back(data.source(mean_index) + " using 1:2 with " +
                           (means.size() > 1 ? "lines lw 2" : "points pt 7") + " lc rgb '" +
                           estimator.colour + "'");
-      s << "set title " << quoted("x_" + std::to_string(j + 1) + ", " + estimator.label) << "\n"
-        << (j == 3
-                ? "set xlabel " + quoted("trials with finite " + metric + " (trial order)") + "\n"
-                : std::string("unset xlabel\n"));
+      s << "set title " << gnuplot_string("x_" + std::to_string(j + 1) + ", " + estimator.label)
+        << "\n"
+        << (j == 3 ? "set xlabel " +
+                         gnuplot_string("trials with finite " + metric + " (trial order)") + "\n"
+                   : std::string("unset xlabel\n"));
       if (clauses.empty()) {
         s << empty_panel("no finite " + metric);
         continue;

@@ -71,9 +71,10 @@ FigureFile curve_figure(const CampaignSummary& summary, const vocabulary::Summar
   std::ostringstream s;
   s << kScriptHead << "set multiplot layout 2,2 margins 0.08,0.98,0.14,0.92 spacing 0.08,0.12 "
     << "title "
-    << reports::quoted(literal(metric_label() + " vs " + axis.key + ", " + curve_title(curve)))
-    << "\nset xlabel " << reports::quoted(literal(axis.key)) << "\nset ylabel "
-    << reports::quoted(literal(metric_label())) << "\nset pointsize 0.9\n"
+    << reports::gnuplot_string(
+           literal(metric_label() + " vs " + axis.key + ", " + curve_title(curve)))
+    << "\nset xlabel " << reports::gnuplot_string(literal(axis.key)) << "\nset ylabel "
+    << reports::gnuplot_string(literal(metric_label())) << "\nset pointsize 0.9\n"
     << (log_x ? "set logscale x\n" : "unset logscale x\n")
     << "set key at screen 0.5, screen 0.01 center bottom horizontal maxrows 1 font ',11'\n";
   Range x;
@@ -110,7 +111,7 @@ FigureFile curve_figure(const CampaignSummary& summary, const vocabulary::Summar
       if (block >= 0)
         clauses.push_back(data.source(block) +
                           " using 1:2:3:4 with yerrorlines pt 7 lw 2 lc rgb '" + info(id).colour +
-                          "' title '" + info(id).label + "'");
+                          "' title " + reports::gnuplot_string(info(id).label));
     }
     s << "set title 'x_" << state << "'\nunset arrow\n";
     for (const vocabulary::Crossover& c : sweep.crossovers)
@@ -161,21 +162,22 @@ FigureFile map_figure(const CampaignSummary& summary, const vocabulary::SummaryI
     const std::size_t n = axis == 0 ? nx : ny;
     for (std::size_t i = 0; i < n; ++i) {
       const vocabulary::SweepPoint& p = sweep.points[axis == 0 ? i * ny : i];
-      t += (i ? ", " : "") + reports::quoted(compact(p.values[axis])) + " " + std::to_string(i);
+      t += (i ? ", " : "") + reports::gnuplot_string(compact(p.values[axis])) + " " +
+           std::to_string(i);
     }
     return "(" + t + ")";
   };
   std::ostringstream s;
   const std::string first = info(estimators.front()).label;
   s << kScriptHead << "set multiplot layout 2,2 margins 0.09,0.93,0.1,0.9 spacing 0.16,0.14 title "
-    << reports::quoted(literal(
+    << reports::gnuplot_string(literal(
            std::string(winner ? "Lowest " : "Ratio of ") +
            (winner ? metric_label() : first + " to the best other estimator, " + metric_label()) +
            ", " + curve_title(curve)))
-    << "\nset xlabel " << reports::quoted(literal(sweep.axes[0].key)) << "\nset ylabel "
-    << reports::quoted(literal(sweep.axes[1].key)) << "\nset xtics " << tics(0) << "\nset ytics "
-    << tics(1) << "\nset xrange [-0.5:" << nx - 0.5 << "]\nset yrange [-0.5:" << ny - 0.5
-    << "]\nunset key\nset tics font ',8'\n";
+    << "\nset xlabel " << reports::gnuplot_string(literal(sweep.axes[0].key)) << "\nset ylabel "
+    << reports::gnuplot_string(literal(sweep.axes[1].key)) << "\nset xtics " << tics(0)
+    << "\nset ytics " << tics(1) << "\nset xrange [-0.5:" << nx - 0.5
+    << "]\nset yrange [-0.5:" << ny - 0.5 << "]\nunset key\nset tics font ',8'\n";
   if (winner) {
     s << "set cbrange [-0.5:" << estimators.size() - 0.5 << "]\nset palette maxcolors "
       << estimators.size() << " defined (";
@@ -217,8 +219,9 @@ FigureFile map_figure(const CampaignSummary& summary, const vocabulary::SummaryI
         label = significant(first_mean / best_other, 3);
       }
       cells.push_back({ix, iy, value});
-      labels += "set label " + std::to_string(++label_count) + " " + reports::quoted(label) +
-                " at " + num(ix) + ", " + num(iy) + " center front font ',8'\n";
+      labels += "set label " + std::to_string(++label_count) + " " +
+                reports::gnuplot_string(label) + " at " + num(ix) + ", " + num(iy) +
+                " center front font ',8'\n";
     }
     // Labels are numbered per panel and cleared before the next.
     const int block = data.add(std::string(winner ? "winner" : "log10_ratio") + " x" +

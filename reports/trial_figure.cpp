@@ -33,19 +33,19 @@ void plot_trial_series(const std::string& series_csv, const std::string& stem,
   std::ostringstream script;
   script << "set encoding utf8\nset datafile separator ','\n"
          << "set key autotitle columnhead\n"
-         << "set multiplot layout 4,1 title " << quoted(title) << "\n"
+         << "set multiplot layout 4,1 title " << gnuplot_string(title) << "\n"
          << "set grid\nset key top right horizontal\n";
   for (int j = 0; j < 4; ++j) {
     // Columns: 1 = t, 2..5 = x, then four per estimator in the order given.
-    script << "set ylabel " << quoted(kLabels[j]) << "\n"
-           << (j == 3 ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot " << quoted(series_csv)
-           << every << " using 1:" << 2 + j << " with lines lw 2 lc rgb '#1f4e9c' title 'x_"
-           << j + 1 << "'";
+    script << "set ylabel " << gnuplot_string(kLabels[j]) << "\n"
+           << (j == 3 ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot "
+           << gnuplot_path(series_csv) << every << " using 1:" << 2 + j
+           << " with lines lw 2 lc rgb '#1f4e9c' title 'x_" << j + 1 << "'";
     for (std::size_t e = 0; e < estimators.size(); ++e) {
       const vocabulary::EstimatorInfo& estimator = vocabulary::info(estimators[e]);
       script << ", ''" << every << " using 1:" << 6 + 4 * e + static_cast<std::size_t>(j)
              << " with lines lw 1.5 dt " << kDashTypes[e % 4] << " lc rgb '" << estimator.colour
-             << "' title " << quoted(estimator.gnuplot);
+             << "' title " << gnuplot_string(estimator.gnuplot);
     }
     script << "\n";
   }

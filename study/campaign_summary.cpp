@@ -8,6 +8,7 @@
 
 #include "statistics/statistics.hpp"
 #include "study/output.hpp"
+#include "vocabulary/names.hpp"
 
 namespace hinfmc::study {
 
@@ -23,6 +24,12 @@ void summarize_sweep(const vocabulary::OrderedJson& config,
   std::vector<std::vector<double>> axis_values;
   for (const auto& axis : config["sweep"]) {
     sweep.axes.push_back({axis.value("key", ""), axis.value("scale", "linear")});
+    const vocabulary::SweepAxis& read = sweep.axes.back();
+    if (!vocabulary::is_valid_name(read.key) || (read.scale != "linear" && read.scale != "log"))
+      throw InputError("the stored sweep axis '" + vocabulary::printable(read.key) + "' (scale '" +
+                       vocabulary::printable(read.scale) +
+                       "') is not one hinfmc writes: a key of " + vocabulary::name_rule() +
+                       ", scale linear or log");
     axis_values.push_back(axis.at("values").get<std::vector<double>>());
   }
   std::int64_t points = 1;
@@ -103,6 +110,12 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
         } else if (d.contains("infeasible")) {
           infeasible[point] = d.value("infeasible", "");
         } else if (!d.contains("calibration")) {
+          for (const char* field : {"plant", "scenario", "measurement", "formulation"})
+            if (const std::string value = d.value(field, "");
+                !value.empty() && !vocabulary::is_valid_name(value))
+              throw InputError(results.path() + ": campaign.design_json holds the " + field + " '" +
+                               vocabulary::printable(value) +
+                               "', not a name hinfmc writes; a damaged or edited database");
           summary.design.push_back(
               {d.value("phi_gain", 0.0), d.value("formulation", ""),
                d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
@@ -180,7 +193,11 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
         summary.coverage_split.push_back({count.where, estimator, state, side(true), side(false)});
       }
   }
-  summarize_sweep(info.config, infeasible, summary);
+  try {
+    summarize_sweep(info.config, infeasible, summary);
+  } catch (const InputError& error) {
+    throw InputError(results.path() + ": " + error.what() + "; a damaged or edited database");
+  }
   return summary;
 }
 

@@ -10,6 +10,7 @@
 #include "study/output.hpp"
 #include "study/setting_names.hpp"
 #include "study/toml_reader.hpp"
+#include "vocabulary/names.hpp"
 
 namespace hinfmc::study {
 
@@ -336,6 +337,9 @@ std::vector<std::string> read_names(TomlReader& reader, const std::string& key,
     const auto* text = node.as_string();
     if (!text) reader.fail(key, std::string("expected an array of ") + expected);
     const std::string name = text->get();
+    if (!vocabulary::is_valid_name(name))
+      reader.fail(key, "'" + vocabulary::printable(name) + "' is not a name (" +
+                           vocabulary::name_rule() + ")");
     if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), name) == allowed.end())
       reader.fail(key, "'" + name + "' is not one of " + expected);
     if (std::find(names.begin(), names.end(), name) != names.end())
@@ -533,8 +537,12 @@ void SynthesisSettings::validate() const {
 }
 
 void CampaignSettings::validate() const {
-  if (name.empty() || name.size() > 200)
-    throw InvalidSetting("name", "'" + name.substr(0, 40) + "'", "1 to 200 characters");
+  if (!vocabulary::is_valid_name(name))
+    throw InvalidSetting("name", "'" + vocabulary::printable(name) + "'", vocabulary::name_rule());
+  for (const std::string& scenario : scenarios)
+    if (!vocabulary::is_valid_name(scenario))
+      throw InvalidSetting("scenarios", "'" + vocabulary::printable(scenario) + "'",
+                           "scenario names of " + vocabulary::name_rule());
   if (trials <= 0 || trials > kMaxTrials)
     throw InvalidSetting("trials", std::to_string(trials),
                          "1 <= trials <= " + std::to_string(kMaxTrials));
@@ -733,6 +741,9 @@ Config parse_config_table(const toml::table& root, const std::string& text,
     TomlReader scenarios(*table, name + ": [scenario]");
     for (const auto& [key, node] : *table) {
       const std::string scenario_name(key.str());
+      if (!vocabulary::is_valid_name(scenario_name))
+        throw InputError(name + ": [scenario." + vocabulary::printable(scenario_name) +
+                         "]: the scenario name must be " + vocabulary::name_rule());
       if (scenario_name == "paper-1" || scenario_name == "paper-2")
         scenarios.fail(scenario_name, "the paper's scenarios are built in; choose another name");
       const toml::table* body = scenarios.table(scenario_name);

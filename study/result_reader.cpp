@@ -4,6 +4,7 @@
 
 #include "vocabulary/estimators.hpp"
 #include "vocabulary/metrics.hpp"
+#include "vocabulary/names.hpp"
 
 namespace hinfmc::study {
 
@@ -30,6 +31,14 @@ EstimatorId estimator_named(const std::string& name, const std::string& path) {
 
 }  // namespace
 
+std::string ResultReader::stored_name(const std::string& value, const char* column) const {
+  if (!vocabulary::is_valid_name(value))
+    throw InputError(db_->path() + ": " + column + " '" + vocabulary::printable(value) +
+                     "' is not a name hinfmc writes (" + vocabulary::name_rule() +
+                     "); a damaged or edited database");
+  return value;
+}
+
 ResultReader ResultReader::open_directory(const std::string& dir) {
   return ResultReader(open_results_read_only(results_database_path(dir)));
 }
@@ -41,7 +50,7 @@ CampaignRecord ResultReader::campaign() const {
               "COALESCE(finished_at, ''), COALESCE(design_json, '') FROM campaign WHERE id = 1");
   if (!s.step()) throw InputError(db_->path() + ": corrupt database (no campaign row)");
   CampaignRecord c;
-  c.name = s.text(0);
+  c.name = stored_name(s.text(0), "campaign.name");
   c.seed = static_cast<std::uint64_t>(s.integer(1));
   c.trials = s.integer(2);
   c.shard_index = s.integer(3);
@@ -90,7 +99,10 @@ std::vector<vocabulary::Case> ResultReader::cases() const {
               "SELECT DISTINCT plant, scenario, measurement, sweep_point FROM trials ORDER BY "
               "plant, scenario, measurement = 'angles', measurement, sweep_point");  // C = I first
   std::vector<vocabulary::Case> list;
-  while (s.step()) list.push_back({s.text(0), s.text(1), s.text(2), s.integer(3)});
+  while (s.step())
+    list.push_back({stored_name(s.text(0), "trials.plant"),
+                    stored_name(s.text(1), "trials.scenario"),
+                    stored_name(s.text(2), "trials.measurement"), s.integer(3)});
   return list;
 }
 
@@ -123,7 +135,11 @@ std::vector<vocabulary::FailureReason> ResultReader::failure_reasons() const {
   std::vector<vocabulary::FailureReason> list;
   while (s.step())
     list.push_back(
-        {{s.text(0), s.text(1), s.text(2), s.integer(3)}, s.text(4), s.integer(5), s.integer(6)});
+        {{stored_name(s.text(0), "trials.plant"), stored_name(s.text(1), "trials.scenario"),
+          stored_name(s.text(2), "trials.measurement"), s.integer(3)},
+         s.text(4),
+         s.integer(5),
+         s.integer(6)});
   return list;
 }
 
@@ -264,9 +280,9 @@ std::vector<vocabulary::TrialRow> ResultReader::rows(const std::string& where, b
     vocabulary::TrialRow r;
     int column = 0;
     r.trial = s.integer(column++);
-    r.plant = s.text(column++);
-    r.scenario = s.text(column++);
-    r.measurement = s.text(column++);
+    r.plant = stored_name(s.text(column++), "trials.plant");
+    r.scenario = stored_name(s.text(column++), "trials.scenario");
+    r.measurement = stored_name(s.text(column++), "trials.measurement");
     r.sweep_point = s.integer(column++);
     r.status = s.text(column++);
     r.payload = s.real(column++);
@@ -307,7 +323,12 @@ std::vector<vocabulary::RepresentativeTrial> ResultReader::representative_series
   while (s.step()) {
     if (list.empty() || list.back().plant != s.text(0) || list.back().scenario != s.text(1) ||
         list.back().measurement != s.text(2) || list.back().sweep_point != s.integer(3))
-      list.push_back({s.text(0), s.text(1), s.text(2), s.integer(4), {}, s.integer(3)});
+      list.push_back({stored_name(s.text(0), "trials.plant"),
+                      stored_name(s.text(1), "trials.scenario"),
+                      stored_name(s.text(2), "trials.measurement"),
+                      s.integer(4),
+                      {},
+                      s.integer(3)});
     vocabulary::SeriesRow row{};
     for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
       row[c] = s.real(static_cast<int>(5 + c));

@@ -72,6 +72,10 @@ class ResultReader {
 
  private:
   ResultReader(std::unique_ptr<Database> owned) : owned_(std::move(owned)), db_(owned_.get()) {}
+  /// `value` when it obeys the name rule (vocabulary/names.hpp); else InputError naming the
+  /// database and `column`: a name is checked where it is read, before any figure script,
+  /// file name or HTML page sees it.
+  std::string stored_name(const std::string& value, const char* column) const;
   std::vector<vocabulary::TrialRow> rows(const std::string& where, bool with_failed,
                                          std::int64_t bound) const;
   std::shared_ptr<Database> owned_;
