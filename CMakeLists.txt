@@ -62,12 +62,13 @@ function(hinfmc_uses_simbody target)
 endfunction()
 
 # hinfmc_library(<target> <name> [PRIVATE_HEADERS <file>...]): makes <target>, a library
-# of the folder <name>/, part of the installed package: the alias hinfmc::<name> (the name
-# a consumer of the installed package links, EXPORT_NAME), the include path (the source
-# root in the build tree, so "sim/arm.hpp"; <prefix>/include once installed), C++17 for
-# every includer, and install rules for the library and the folder's *.hpp (into
-# include/<name>/; PRIVATE_HEADERS, headers only the folder's own .cpp files include, stay
-# out). Dependencies are the caller's: PUBLIC only what the installed headers include.
+# of the folder hinfmc/<name>/, part of the installed package: the alias hinfmc::<name> (the
+# name a consumer of the installed package links, EXPORT_NAME), the include path (the source
+# root in the build tree, so "hinfmc/sim/arm.hpp"; <prefix>/include once installed, so
+# <hinfmc/sim/arm.hpp> the same way), C++17 for every includer, and install rules for the
+# library and the folder's *.hpp (into include/hinfmc/<name>/; PRIVATE_HEADERS, headers only
+# the folder's own .cpp files include, stay out). Dependencies are the caller's: PUBLIC only
+# what the installed headers include.
 function(hinfmc_library target name)
   cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "PRIVATE_HEADERS")
   add_library(hinfmc::${name} ALIAS ${target})
@@ -80,18 +81,16 @@ function(hinfmc_library target name)
   foreach(header IN LISTS arg_PRIVATE_HEADERS)
     list(REMOVE_ITEM headers ${CMAKE_CURRENT_SOURCE_DIR}/${header})
   endforeach()
-  install(FILES ${headers} DESTINATION include/${name})
+  install(FILES ${headers} DESTINATION include/hinfmc/${name})
 endfunction()
 
-# Layers, lowest first: statistics → vocabulary → {reports, study}; sim, synthesis → study;
-# study, reports → cli (the executable). README.md ("Layout") draws the picture.
-add_subdirectory(statistics)
-add_subdirectory(vocabulary)
-add_subdirectory(sim)
-add_subdirectory(synthesis)
-add_subdirectory(reports)
-add_subdirectory(study)
-add_subdirectory(cli)
+# Layers, lowest first (a folder includes only its own and lower layers; scripts/check-layers
+# keeps it so in ctest, with no include cycle between components):
+#   statistics → vocabulary, sim, synthesis → base → config, reports → model → engine → store
+#   → study → cli (the executable). README.md ("Where things live") says each folder's job.
+foreach(layer statistics vocabulary sim synthesis base config reports model engine store study cli)
+  add_subdirectory(hinfmc/${layer})
+endforeach()
 
 if(HINFMC_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/arm.hpp"
-#include "sim/arm_closed_form.hpp"
+#include "hinfmc/sim/arm.hpp"
+#include "hinfmc/sim/arm_closed_form.hpp"
 
 namespace {
 

@@ -7,8 +7,8 @@
 #include <chrono>
 #include <filesystem>
 
-#include "study/campaign_runner.hpp"
-#include "study/config.hpp"
+#include "hinfmc/config/config.hpp"
+#include "hinfmc/study/campaign_runner.hpp"
 
 namespace {
 

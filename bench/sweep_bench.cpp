@@ -8,10 +8,10 @@
 #include <chrono>
 #include <filesystem>
 
-#include "study/campaign_runner.hpp"
-#include "study/config.hpp"
-#include "study/design.hpp"
-#include "study/worst_case.hpp"
+#include "hinfmc/config/config.hpp"
+#include "hinfmc/model/design.hpp"
+#include "hinfmc/study/campaign_runner.hpp"
+#include "hinfmc/study/worst_case.hpp"
 
 namespace {
 

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "statistics/statistics.hpp"
-#include "synthesis/formulations.hpp"
-#include "synthesis/ipopt_lmi_solver.hpp"
+#include "hinfmc/statistics/statistics.hpp"
+#include "hinfmc/synthesis/formulations.hpp"
+#include "hinfmc/synthesis/ipopt_lmi_solver.hpp"
 #include "tests/support/csdp_reference.hpp"
 #include "tests/support/instances.hpp"
 

@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "sim/batch.hpp"
-#include "sim/estimators.hpp"
-#include "sim/plants.hpp"
-#include "study/config.hpp"
-#include "study/design.hpp"
-#include "study/trial.hpp"
+#include "hinfmc/config/config.hpp"
+#include "hinfmc/model/design.hpp"
+#include "hinfmc/model/trial.hpp"
+#include "hinfmc/sim/batch.hpp"
+#include "hinfmc/sim/estimators.hpp"
+#include "hinfmc/sim/plants.hpp"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include <sstream>
 #include <string>
 
-#include "study/errors.hpp"
-#include "study/regression.hpp"
+#include "hinfmc/base/errors.hpp"
+#include "hinfmc/study/regression.hpp"
 
 namespace {
 

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "study/config.hpp"
-#include "study/errors.hpp"
+#include "hinfmc/base/errors.hpp"
+#include "hinfmc/config/config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

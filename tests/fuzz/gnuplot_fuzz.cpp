@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "reports/figure_support.hpp"
-#include "reports/gnuplot.hpp"
+#include "hinfmc/reports/figure_support.hpp"
+#include "hinfmc/reports/gnuplot.hpp"
 #include "tests/support/hostile_strings.hpp"
 
 namespace {

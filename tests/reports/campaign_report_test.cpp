@@ -3,7 +3,7 @@
 // loads nothing remote (checked by an independent parser, check_html.py), the numbers printed
 // equal the summary handed in, the figures' data agree with an independent recomputation
 // from the rows, text is escaped, and a failure leaves the previous report untouched.
-#include "reports/campaign_report.hpp"
+#include "hinfmc/reports/campaign_report.hpp"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "reports/report_figures.hpp"
+#include "hinfmc/reports/report_figures.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // The document model on its own: text that looks like Markdown block markup stays text,
 // a preformatted block survives backticks and a leading blank line in both renderings,
 // every block kind yields a page check_html.py accepts, and bad input is refused by name.
-#include "reports/document.hpp"
+#include "hinfmc/reports/document.hpp"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>

@@ -15,7 +15,7 @@ import sys
 import tempfile
 import zlib
 
-HINF_COLOUR = (0xC0, 0x39, 0x2B)  # vocabulary/estimators.hpp: H∞ "#c0392b"
+HINF_COLOUR = (0xC0, 0x39, 0x2B)  # vocabulary/estimator_table.hpp: H∞ "#c0392b"
 
 CAMPAIGN = """
 [campaign]

@@ -2,7 +2,7 @@
 // byte for byte what a fresh gnuplot process, given only that terminal, draws. Every string
 // and path written into a script reaches gnuplot as data: gnuplot itself reads hostile
 // strings back unchanged, and the commands they carry never run.
-#include "reports/gnuplot.hpp"
+#include "hinfmc/reports/gnuplot.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "reports/figure_support.hpp"
+#include "hinfmc/reports/figure_support.hpp"
 #include "tests/support/hostile_strings.hpp"
 
 namespace {
@@ -93,6 +93,16 @@ std::set<std::string> files_in(const fs::path& dir) {
   return names;
 }
 
+/// Whether `canary` exists now or within a second: a command gnuplot starts through a pipe
+/// (`set output '|cmd'`) may still be running when gnuplot has exited.
+bool canary_appears(const std::string& canary) {
+  for (int i = 0; i < 100; ++i) {
+    if (fs::exists(canary)) return true;
+    ::usleep(10000);
+  }
+  return false;
+}
+
 class GnuplotQuoting : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -122,7 +132,7 @@ TEST_F(GnuplotQuoting, EveryHostileStringIsLiveUnescaped) {
     for (const auto& [before, after] : naive_forms) {
       if (live) break;
       run_gnuplot(dir_, before + text + after);
-      live = live || fs::exists(canary_);
+      live = canary_appears(canary_);
       fs::remove(canary_);
     }
     EXPECT_TRUE(live) << "not a live attack: " << text;
@@ -155,6 +165,7 @@ TEST_F(GnuplotQuoting, HostileAndAwkwardStringsReadBackExactlyAndRunNothing) {
     fs::remove(printed);
     fs::remove(dir_ / "figure.svg");
   }
+  EXPECT_FALSE(canary_appears(canary_)) << "a command gnuplot started ran late";
 }
 
 // Paths reach gnuplot through gnuplot_path: a relative path starting with < or | is a file
@@ -182,6 +193,7 @@ TEST_F(GnuplotQuoting, PlotWritesHostileFileNamesAsFilesOnly) {
     }
   }
   fs::current_path(start);
+  EXPECT_FALSE(canary_appears(canary_)) << "a command gnuplot started ran late";
 }
 
 }  // namespace

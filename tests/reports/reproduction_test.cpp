@@ -4,8 +4,6 @@
 // printed in its cell, "inside" is "yes" exactly when |paper − mean| <= ci95 (and "n/a"
 // without a group), groups of other plants are ignored, the gaps section has its seven
 // numbered items, and the unbounded LMI's status and reason appear, escaped.
-#include "reports/reproduction.hpp"
-
 #include <gtest/gtest.h>
 #include <stdlib.h>
 #include <sys/wait.h>
@@ -20,6 +18,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "hinfmc/reports/reproduction_report.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // The Simbody arm against physics and against an independent closed-form model.
-#include "sim/arm.hpp"
+#include "hinfmc/sim/arm.hpp"
 
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "sim/arm_closed_form.hpp"
+#include "hinfmc/sim/arm_closed_form.hpp"
 
 namespace hinfmc::sim {
 namespace {

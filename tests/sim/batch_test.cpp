@@ -1,6 +1,6 @@
 // The batch kernels (sim/batch.hpp) against the single-trial reference classes (Eigen, glibc's
 // libm), and their lane independence: a lane's numbers depend on its own inputs only.
-#include "sim/batch.hpp"
+#include "hinfmc/sim/batch.hpp"
 
 #include <emmintrin.h>
 #include <gtest/gtest.h>

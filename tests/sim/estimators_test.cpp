@@ -1,5 +1,5 @@
 // Estimators and plants against hand-written formulas and analytic solutions.
-#include "sim/estimators.hpp"
+#include "hinfmc/sim/estimators.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <cstring>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "sim/arm.hpp"
-#include "sim/plants.hpp"
+#include "hinfmc/sim/arm.hpp"
+#include "hinfmc/sim/plants.hpp"
 
 namespace hinfmc::sim {
 namespace {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/estimators.hpp"
+#include "hinfmc/sim/estimators.hpp"
 
 namespace hinfmc::sim {
 namespace {

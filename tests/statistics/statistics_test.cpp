@@ -2,7 +2,7 @@
 // type-7 quantiles worked by hand, Student t quantiles computed to 30 digits with mpmath,
 // and Wilcoxon null distributions obtained here by brute-force enumeration of all 2^n
 // sign assignments or by a probability recursion written independently of the library.
-#include "statistics/statistics.hpp"
+#include "hinfmc/statistics/statistics.hpp"
 
 #include <gtest/gtest.h>
 

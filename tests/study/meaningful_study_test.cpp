@@ -12,13 +12,13 @@
 #include <sstream>
 #include <vector>
 
-#include "cli_runner.hpp"
-#include "sim/arm.hpp"
-#include "sim/plants.hpp"
-#include "study/calibration.hpp"
-#include "study/config.hpp"
-#include "study/design.hpp"
-#include "study/trial.hpp"
+#include "hinfmc/config/config.hpp"
+#include "hinfmc/model/calibration.hpp"
+#include "hinfmc/model/design.hpp"
+#include "hinfmc/model/trial.hpp"
+#include "hinfmc/sim/arm.hpp"
+#include "hinfmc/sim/plants.hpp"
+#include "tests/support/cli_runner.hpp"
 
 namespace hinfmc::study {
 namespace {

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "cli_runner.hpp"
-#include "study/config.hpp"
-#include "study/errors.hpp"
+#include "hinfmc/base/errors.hpp"
+#include "hinfmc/config/config.hpp"
+#include "tests/support/cli_runner.hpp"
 
 namespace hinfmc::study {
 namespace {

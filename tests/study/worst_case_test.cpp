@@ -1,7 +1,7 @@
 // The worst-case search (issue: robustness curves and the worst case): a known boundary
 // maximum found against a grid, Monte Carlo trials replayed bit for bit as starts, the search
 // reproducible from its seed, the certificate compared with γ, and the certified region.
-#include "study/worst_case.hpp"
+#include "hinfmc/study/worst_case.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "cli_runner.hpp"
-#include "study/campaign_runner.hpp"
-#include "study/config.hpp"
-#include "study/design.hpp"
-#include "study/errors.hpp"
+#include "hinfmc/base/errors.hpp"
+#include "hinfmc/config/config.hpp"
+#include "hinfmc/model/design.hpp"
+#include "hinfmc/study/campaign_runner.hpp"
+#include "tests/support/cli_runner.hpp"
 
 namespace hinfmc::study {
 namespace {

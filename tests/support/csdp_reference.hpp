@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "synthesis/lmi.hpp"
-#include "synthesis/sdpa.hpp"
+#include "hinfmc/synthesis/lmi.hpp"
+#include "hinfmc/synthesis/sdpa.hpp"
 
 extern "C" {
 #include <declarations.h>

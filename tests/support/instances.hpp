@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "synthesis/formulations.hpp"
+#include "hinfmc/synthesis/formulations.hpp"
 
 namespace hinfmc::synthesis::testing {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "synthesis/synthesize.hpp"
+#include "hinfmc/synthesis/synthesize.hpp"
 #include "tests/support/csdp_reference.hpp"
 #include "tests/support/instances.hpp"
 

@@ -1,4 +1,4 @@
-#include "synthesis/lipschitz.hpp"
+#include "hinfmc/synthesis/lipschitz.hpp"
 
 #include <gtest/gtest.h>
 

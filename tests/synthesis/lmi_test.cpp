@@ -1,11 +1,11 @@
-#include "synthesis/lmi.hpp"
+#include "hinfmc/synthesis/lmi.hpp"
 
 #include <gtest/gtest.h>
 
 #include <random>
 #include <stdexcept>
 
-#include "synthesis/log_det_barrier.hpp"
+#include "hinfmc/synthesis/log_det_barrier.hpp"
 #include "tests/support/instances.hpp"
 
 namespace hinfmc::synthesis {

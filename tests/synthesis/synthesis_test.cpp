@@ -11,9 +11,9 @@
 #include <sstream>
 #include <thread>
 
-#include "synthesis/json.hpp"
-#include "synthesis/sdpa.hpp"
-#include "synthesis/synthesize.hpp"
+#include "hinfmc/synthesis/json.hpp"
+#include "hinfmc/synthesis/sdpa.hpp"
+#include "hinfmc/synthesis/synthesize.hpp"
 #include "tests/support/csdp_reference.hpp"
 #include "tests/support/instances.hpp"
 

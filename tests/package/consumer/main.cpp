@@ -2,17 +2,16 @@
 // static libraries. Exits nonzero on the first mismatch (run by ctest as package.consumer).
 #include <cmath>
 #include <cstdio>
+#include <hinfmc/config/config.hpp>
+#include <hinfmc/config/scenario.hpp>
+#include <hinfmc/model/design.hpp>
+#include <hinfmc/reports/document.hpp>
+#include <hinfmc/sim/arm.hpp>
+#include <hinfmc/statistics/statistics.hpp>
+#include <hinfmc/study/version.hpp>
+#include <hinfmc/vocabulary/campaign_summary.hpp>
 #include <string>
 #include <vector>
-
-#include "reports/document.hpp"
-#include "sim/arm.hpp"
-#include "statistics/statistics.hpp"
-#include "study/config.hpp"
-#include "study/design.hpp"
-#include "study/scenario.hpp"
-#include "study/version.hpp"
-#include "vocabulary/campaign_summary.hpp"
 
 namespace {
 

@@ -1,0 +1,223 @@
+#include "hinfmc/base/output.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "hinfmc/base/directory_layout.hpp"
+#include "hinfmc/base/errors.hpp"
+
+namespace hinfmc::study {
+
+namespace fs = std::filesystem;
+
+Json to_json(const Eigen::MatrixXd& matrix) {
+  Json rows = Json::array();
+  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
+    Json row = Json::array();
+    for (Eigen::Index j = 0; j < matrix.cols(); ++j) row.push_back(matrix(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+Json vector_to_json(const Eigen::VectorXd& vector) {
+  Json values = Json::array();
+  for (Eigen::Index i = 0; i < vector.size(); ++i) values.push_back(vector[i]);
+  return values;
+}
+
+namespace {
+
+/// What a campaign directory owns: a user-named output may not be any of these.
+constexpr const char* kCampaignFiles[] = {"results.sqlite",     "results.sqlite-journal",
+                                          "results.sqlite-wal", "results.sqlite-shm",
+                                          "summary.json",       "report.md",
+                                          "report.html",        "tables.tex",
+                                          "tables.csv",         kCampaignLockFile};
+constexpr const char* kReproductionFiles[] = {"reproduction.md", "reproduction.html"};
+
+bool holds_campaign(const fs::path& dir) {
+  std::error_code error;
+  return fs::exists(dir / "results.sqlite", error);
+}
+
+bool holds_reproduction(const fs::path& dir) {
+  return holds_campaign(dir / kFaithfulDir) || holds_campaign(dir / kRigorousDir);
+}
+
+template <std::size_t N>
+bool is_one_of(const std::string& name, const char* const (&names)[N]) {
+  for (const char* owned : names)
+    if (name == owned) return true;
+  return false;
+}
+
+/// The path with its symlinks resolved, a dangling link's target included (the path itself
+/// when that fails).
+fs::path resolved(const fs::path& path) {
+  std::error_code error;
+  fs::path current = fs::absolute(path, error);
+  if (error) return path;
+  // weakly_canonical stops at a dangling link; follow the links by hand first.
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(current, error)); ++hops) {
+    const fs::path target = fs::read_symlink(current, error);
+    if (error) return path;
+    current = target.is_absolute() ? target : current.parent_path() / target;
+  }
+  const fs::path canonical = fs::weakly_canonical(current, error);
+  return error ? path : canonical;
+}
+
+/// Whether the path names an open descriptor (/dev/stdout, /dev/fd/N, /proc/PID/fd/N):
+/// renaming a file over its target would detach the output from the descriptor the shell
+/// redirected, so it is written through even when it leads to a regular file.
+bool names_a_descriptor(const std::string& path) {
+  std::error_code error;
+  const std::string absolute = fs::absolute(fs::path(path), error).lexically_normal().string();
+  if (absolute == "/dev/stdout" || absolute == "/dev/stderr" || absolute.rfind("/dev/fd/", 0) == 0)
+    return true;
+  if (absolute.rfind("/proc/", 0) != 0) return false;
+  const std::size_t fd = absolute.find("/fd/");
+  return fd != std::string::npos && absolute.find('/', fd + 4) == std::string::npos;
+}
+
+/// Whether the followed target is a device, FIFO or socket (not a file a command reads).
+bool is_special(const std::string& path) {
+  std::error_code error;
+  const fs::file_status status = fs::status(path, error);
+  return !error && fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status);
+}
+
+/// Devices, FIFOs and sockets (followed through links), and descriptor names, are written
+/// through: renaming a file over them would replace the device or detach the descriptor.
+/// Anything else, /dev/shm and /proc/self/cwd/… included, is replaced atomically.
+bool writes_through(const std::string& path) {
+  return names_a_descriptor(path) || is_special(path);
+}
+
+/// The directory a write to `path` needs (that of a symlink's target).
+void require_writable_directory(const std::string& path, const std::string& option) {
+  if (path.empty()) throw InputError(option + ": expected a file path, got an empty string");
+  std::error_code error;
+  if (fs::is_directory(path, error))
+    throw InputError(option + " " + path + ": is a directory, expected a file path");
+  if (writes_through(path)) return;
+  const fs::path target = resolved(path);
+  const fs::path directory = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::is_directory(directory, error))
+    throw InputError(option + " " + path + ": directory " + directory.string() + " does not exist");
+  if (::access(directory.c_str(), W_OK) != 0)
+    throw InputError(option + " " + path + ": directory " + directory.string() +
+                     " is not writable");
+}
+
+}  // namespace
+
+bool same_file(const std::string& a, const std::string& b) {
+  if (a.empty() || b.empty()) return false;
+  std::error_code error;
+  return fs::equivalent(a, b, error) || resolved(a) == resolved(b);
+}
+
+void require_writable_file(const std::string& path, const std::string& option,
+                           const std::vector<std::string>& reads) {
+  require_writable_directory(path, option);
+  // A device or FIFO is no file anything reads or owns; every other target, a descriptor
+  // name leading to a regular file included, is checked where it really is.
+  if (is_special(path)) return;
+  for (const std::string& input : reads)
+    if (same_file(path, input))
+      throw InputError(option + " " + path + ": is " + input +
+                       ", which this command reads; expected a different output file");
+  const fs::path target = resolved(path);
+  const fs::path dir = target.parent_path();
+  const std::string name = target.filename().string();
+  const bool owned = (holds_campaign(dir) &&
+                      (is_one_of(name, kCampaignFiles) || name.rfind(".report-", 0) == 0)) ||
+                     (dir.filename() == "fig" && holds_campaign(dir.parent_path())) ||
+                     (holds_reproduction(dir) && is_one_of(name, kReproductionFiles));
+  if (owned)
+    throw InputError(option + " " + path + ": belongs to the campaign in " +
+                     (dir.filename() == "fig" ? dir.parent_path() : dir).string() +
+                     "; expected a file outside what a campaign owns");
+}
+
+void require_foreign_output_directory(const std::string& dir, const std::string& option) {
+  if (holds_campaign(dir) || holds_reproduction(dir))
+    throw InputError(option + " " + dir +
+                     ": holds a campaign; expected a directory of its own for this output");
+}
+
+void require_figure_directory(const std::string& dir, const std::string& option) {
+  const fs::path figures = fs::path(dir) / "fig";
+  std::error_code error;
+  if (fs::exists(figures, error) && !fs::is_directory(figures, error))
+    throw InputError(option + " " + dir + ": " + figures.string() +
+                     " is not a directory; the report needs it for its figures (move it away)");
+}
+
+void write_file_atomically(const std::string& path, const std::string& content,
+                           const std::string& option) {
+  AtomicFile file(path, option);
+  file.stream() << content;
+  file.commit();
+}
+
+AtomicFile::AtomicFile(const std::string& path, const std::string& option)
+    : path_(path), option_(option) {
+  require_writable_directory(path, option);
+  if (writes_through(path)) {
+    // A device or descriptor: written into directly.
+    out_.open(path, std::ios::binary);
+  } else {
+    // A symlink stays a symlink: its target is what gets replaced.
+    std::error_code error;
+    target_ = fs::is_symlink(fs::symlink_status(path, error)) ? resolved(path).string() : path;
+    temporary_ = target_ + ".tmp." + std::to_string(::getpid());
+    out_.open(temporary_, std::ios::binary | std::ios::trunc);
+  }
+  if (!out_) throw InputError(option + " " + path + ": cannot write: " + std::strerror(errno));
+}
+
+AtomicFile::~AtomicFile() {
+  if (!committed_ && !temporary_.empty()) {
+    out_.close();
+    std::remove(temporary_.c_str());
+  }
+}
+
+void AtomicFile::commit() {
+  out_.flush();
+  const bool written = static_cast<bool>(out_);
+  out_.close();
+  if (!written || out_.fail())
+    throw InputError(option_ + " " + path_ + ": cannot write: " + std::strerror(errno));
+  if (temporary_.empty()) {  // written through
+    committed_ = true;
+    return;
+  }
+  if (std::rename(temporary_.c_str(), target_.c_str()) != 0)
+    throw InputError(option_ + " " + path_ + ": cannot replace: " + std::strerror(errno));
+  committed_ = true;
+}
+
+std::string read_text_file(const std::string& path, const std::string& what) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error))
+    throw InputError(path + ": is a directory, expected the " + what);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the " + what);
+  std::ostringstream content;
+  content << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read the " + what);
+  return content.str();
+}
+
+}  // namespace hinfmc::study

@@ -1,0 +1,20 @@
+#include "hinfmc/config/metric_settings.hpp"
+
+#include <cmath>
+
+#include "hinfmc/base/errors.hpp"
+
+namespace hinfmc::study {
+
+void MetricSettings::validate() const {
+  if (steady_from && !(*steady_from >= 0 && std::isfinite(*steady_from)))
+    throw InvalidSetting("steady_from", setting_text(*steady_from), "a time >= 0 s");
+  if (!(convergence_band >= 1 && std::isfinite(convergence_band)))
+    throw InvalidSetting("convergence_band", setting_text(convergence_band),
+                         "a multiple >= 1 of the steady RMSE");
+  if (!(convergence_floor >= 0 && std::isfinite(convergence_floor)))
+    throw InvalidSetting("convergence_floor", setting_text(convergence_floor),
+                         "a finite error >= 0");
+}
+
+}  // namespace hinfmc::study

@@ -1,0 +1,215 @@
+#include "hinfmc/reports/findings.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace hinfmc::reports {
+
+namespace {
+
+using vocabulary::EstimatorId;
+using vocabulary::info;
+
+std::string short_number(double value) {
+  if (std::isnan(value)) return "n/a";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g", value);
+  return buffer;
+}
+
+std::string names(const std::vector<EstimatorId>& estimators) {
+  std::string text;
+  for (std::size_t i = 0; i < estimators.size(); ++i)
+    text += std::string(i == 0                       ? ""
+                        : i + 1 == estimators.size() ? " and "
+                                                     : ", ") +
+            info(estimators[i]).label;
+  return text;
+}
+
+std::int64_t diverged_in(const vocabulary::CampaignSummary& summary, const vocabulary::Case& c,
+                         EstimatorId estimator) {
+  std::int64_t trials = 0;
+  for (const vocabulary::DivergenceCount& d : summary.diverged)
+    if (d.where == c && d.estimator == estimator) trials += d.trials;
+  return trials;
+}
+
+/// The verdict of `first` against `second` on one state: the stored pair may be either way.
+Verdict judge(const vocabulary::CampaignSummary& summary, const vocabulary::Case& c,
+              EstimatorId first, EstimatorId second, int state, double& holm_p, double& win_rate,
+              double& mean_diff) {
+  const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
+  double orientation = 1;
+  const vocabulary::PairedCell* p = summary.pair(c, first, second, state, metric.id);
+  if (!p) {
+    p = summary.pair(c, second, first, state, metric.id);
+    orientation = -1;
+  }
+  holm_p = p ? p->holm_p : std::numeric_limits<double>::quiet_NaN();
+  win_rate = p ? (orientation > 0 ? p->comparison.win_rate : 1 - p->comparison.win_rate)
+               : std::numeric_limits<double>::quiet_NaN();
+  mean_diff = p ? orientation * p->comparison.mean_diff : std::numeric_limits<double>::quiet_NaN();
+  const bool first_diverged = diverged_in(summary, c, first) > 0;
+  const bool second_diverged = diverged_in(summary, c, second) > 0;
+  if (first_diverged != second_diverged)
+    return first_diverged ? Verdict::SecondBetter : Verdict::FirstBetter;
+  if (!p || std::isnan(holm_p) || std::isnan(mean_diff)) return Verdict::Undefined;
+  if (holm_p >= kAlpha || mean_diff == 0) return Verdict::NoDifference;
+  const bool first_lower = mean_diff < 0;
+  const bool lower_better = metric.better == statistics::Better::Lower;
+  // The signed-rank test is about the differences' centre, not their mean: with skewed
+  // differences (narrow losses, a few large wins) the mean and most trials can disagree.
+  // A direction is stated only when the mean and the win rate agree on it.
+  const bool first_by_mean = first_lower == lower_better;
+  if (first_by_mean != (win_rate > 0.5)) return Verdict::NoDifference;
+  return first_by_mean ? Verdict::FirstBetter : Verdict::SecondBetter;
+}
+
+}  // namespace
+
+std::string state_list(const std::vector<int>& states) {
+  std::string text;
+  for (int s : states) text += (text.empty() ? "x" : ", x") + std::to_string(s);
+  return text;
+}
+
+Findings find_findings(const vocabulary::CampaignSummary& summary) {
+  const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
+  const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
+  const EstimatorId baseline = vocabulary::kBaselineEstimator;
+  Findings findings;
+  findings.baseline_runs =
+      std::find(estimators.begin(), estimators.end(), baseline) != estimators.end();
+  for (const vocabulary::Case& c : summary.cases()) {
+    CaseFindings f;
+    f.where = c;
+    for (const vocabulary::CoverageCount& count : summary.coverage)
+      if (count.where == c)
+        f.trials = count.trials, f.covered = count.covered, f.L_phi = count.L_phi;
+
+    // Ranking per state by the mean; a diverged estimator ranks last (its mean leaves out the
+    // trials it diverged in, so it cannot be compared on equal terms).
+    std::string best;
+    for (int state = 1; state <= 4; ++state) {
+      StateRanking ranking{state, {}};
+      for (EstimatorId e : estimators) {
+        const vocabulary::GroupCell* g = summary.group(c, e, state, metric.id);
+        ranking.ranked.push_back({e, g ? g->stats.mean : std::nan(""),
+                                  g ? g->stats.ci95 : std::nan(""), g ? g->stats.n : 0});
+      }
+      const bool lower_better = metric.better == statistics::Better::Lower;
+      std::stable_sort(
+          ranking.ranked.begin(), ranking.ranked.end(),
+          [&](const RankedEstimator& a, const RankedEstimator& b) {
+            const bool a_out = std::isnan(a.mean) || diverged_in(summary, c, a.estimator);
+            const bool b_out = std::isnan(b.mean) || diverged_in(summary, c, b.estimator);
+            if (a_out != b_out) return b_out;
+            if (a_out) return false;
+            return lower_better ? a.mean < b.mean : a.mean > b.mean;
+          });
+      if (!ranking.ranked.empty() && !std::isnan(ranking.ranked.front().mean))
+        best += std::string(best.empty() ? "" : ", ") + "x" + std::to_string(state) + " " +
+                info(ranking.ranked.front().estimator).label;
+      f.ranking.push_back(std::move(ranking));
+    }
+    f.best = "lowest mean " + std::string(metric.label) + ": " + (best.empty() ? "none" : best);
+
+    // Verdicts for each compared pair.
+    for (const auto& [first, second] : summary.comparisons()) {
+      PairVerdict v{first, second, {}, {}, {}, {}, {}};
+      std::vector<int> first_better, second_better, none, undefined;
+      for (int state = 1; state <= 4; ++state) {
+        double p = 0, win = 0, diff = 0;
+        const Verdict verdict = judge(summary, c, first, second, state, p, win, diff);
+        v.states.push_back(verdict);
+        v.holm_p.push_back(p);
+        v.win_rate.push_back(win);
+        v.mean_diff.push_back(diff);
+        (verdict == Verdict::FirstBetter    ? first_better
+         : verdict == Verdict::SecondBetter ? second_better
+         : verdict == Verdict::NoDifference ? none
+                                            : undefined)
+            .push_back(state);
+      }
+      const std::string a = info(first).label, b = info(second).label;
+      std::vector<std::string> parts;
+      if (!first_better.empty()) parts.push_back(a + " better on " + state_list(first_better));
+      if (!second_better.empty()) parts.push_back(b + " better on " + state_list(second_better));
+      if (!none.empty()) parts.push_back("no significant difference on " + state_list(none));
+      if (!undefined.empty()) parts.push_back("undefined on " + state_list(undefined));
+      std::string sentence = a + " vs " + b + ": ";
+      for (std::size_t i = 0; i < parts.size(); ++i) sentence += (i ? "; " : "") + parts[i];
+      v.sentence = sentence + ".";
+      f.verdicts.push_back(std::move(v));
+    }
+
+    // The baseline check, by the same rule.
+    if (findings.baseline_runs) {
+      std::vector<EstimatorId> fine;
+      std::vector<std::string> losers;
+      for (EstimatorId e : estimators) {
+        if (e == baseline) continue;
+        std::vector<int> lost;
+        for (int state = 1; state <= 4; ++state) {
+          double p = 0, win = 0, diff = 0;
+          if (judge(summary, c, e, baseline, state, p, win, diff) == Verdict::SecondBetter)
+            lost.push_back(state);
+        }
+        if (lost.empty())
+          fine.push_back(e);
+        else
+          losers.push_back(std::string(info(e).label) + " (" + state_list(lost) + ")");
+        f.loses_to_baseline.emplace_back(e, lost);
+      }
+      std::string text;
+      for (std::size_t i = 0; i < losers.size(); ++i)
+        text += std::string(i == 0 ? "" : i + 1 == losers.size() ? " and " : ", ") + losers[i];
+      f.baseline = losers.empty() ? "no estimator loses to " + std::string(info(baseline).label)
+                                  : text + " lose" + (losers.size() == 1 ? "s" : "") + " to " +
+                                        info(baseline).label;
+      if (!losers.empty() && !fine.empty())
+        f.baseline += "; " + names(fine) + (fine.size() == 1 ? " does" : " do") + " not";
+    }
+    findings.cases.push_back(std::move(f));
+  }
+  return findings;
+}
+
+std::string coverage_sentence(const CaseFindings& c) {
+  if (c.where.plant == "multibody")
+    return "0 of " + std::to_string(c.trials) +
+           " trials inside the certified set: the multibody arm is not the model the LMI "
+           "certifies (no Φ = a·sin x, nonlinear dynamics between and beyond the vertices).";
+  if (c.trials == 0) return "no trial ran.";
+  const double share = 100.0 * static_cast<double>(c.covered) / static_cast<double>(c.trials);
+  return std::to_string(c.covered) + " of " + std::to_string(c.trials) + " trials (" +
+         short_number(share) +
+         " %) inside the certified set (max_i ‖A_i(trial) − A_i‖₂ + ‖ΔA‖₂ ≤ L_φ = " +
+         short_number(c.L_phi) + ").";
+}
+
+std::string findings_text(const Findings& findings) {
+  const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
+  std::string out = "Findings (" + std::string(metric.label) +
+                    ", mean ± 95 % CI; verdicts by Holm-corrected Wilcoxon, alpha = 0.05)\n";
+  for (const CaseFindings& c : findings.cases) {
+    out += "\n" + c.where.label() + ": " + c.best + "\n";
+    for (const StateRanking& r : c.ranking) {
+      out += "  x" + std::to_string(r.state) + ":";
+      for (std::size_t i = 0; i < r.ranked.size(); ++i)
+        out += std::string(i ? " <" : "") + " " + info(r.ranked[i].estimator).label + " " +
+               short_number(r.ranked[i].mean) + " ±" +
+               (std::isnan(r.ranked[i].ci95) ? std::string("n/a") : short_number(r.ranked[i].ci95));
+      out += "\n";
+    }
+    for (const PairVerdict& v : c.verdicts) out += "  " + v.sentence + "\n";
+    if (findings.baseline_runs) out += "  baseline: " + c.baseline + ".\n";
+    out += "  coverage: " + coverage_sentence(c) + "\n";
+  }
+  return out;
+}
+
+}  // namespace hinfmc::reports

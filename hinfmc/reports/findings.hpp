@@ -1,0 +1,77 @@
+#pragma once
+// The findings of a campaign: what a reader needs first, derived from the typed summary only
+// (one rule, shared by report.md/.html and `hinfmc run`'s stdout).
+//
+// Per plant × scenario × measurement case, on the headline metric (steady-state RMSE):
+//   ranking   per state, the estimators by mean (with the 95 % CI), best first;
+//   verdicts  per compared pair and state: "a better", "b better" or "no significant
+//             difference", by the sign of the mean paired difference when the Holm-adjusted
+//             Wilcoxon p is below kAlpha (the family: every pair × state of the case) and the
+//             win rate agrees with that sign (else no direction is stated); an
+//             estimator that diverged in any trial of the case loses on every state;
+//   baseline  which estimators lose to `direct` (x̂ = y, finite-difference rates) by the
+//             same rule, and on which states;
+//   coverage  how many trials lie inside the set the design certified.
+//
+// Thread safety: pure functions of their arguments.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hinfmc/vocabulary/campaign_summary.hpp"
+
+namespace hinfmc::reports {
+
+/// The family-wise significance level of every verdict.
+inline constexpr double kAlpha = 0.05;
+
+struct RankedEstimator {
+  vocabulary::EstimatorId estimator;
+  double mean = 0, ci95 = 0;
+  std::int64_t n = 0;
+};
+
+struct StateRanking {
+  int state = 1;
+  std::vector<RankedEstimator> ranked;  ///< best first; estimators without a value last
+};
+
+enum class Verdict { FirstBetter, SecondBetter, NoDifference, Undefined };
+
+struct PairVerdict {
+  vocabulary::EstimatorId first, second;
+  /// Per state x1..x4.
+  std::vector<Verdict> states;
+  std::vector<double> holm_p, win_rate, mean_diff;  ///< per state; first − second
+  std::string sentence;  ///< "EKF better than H∞ on x2, x4; H∞ better on x1; no significant …"
+};
+
+struct CaseFindings {
+  vocabulary::Case where;
+  std::vector<StateRanking> ranking;
+  std::vector<PairVerdict> verdicts;
+  /// Per estimator other than the baseline: the states on which it loses to it (1-based).
+  std::vector<std::pair<vocabulary::EstimatorId, std::vector<int>>> loses_to_baseline;
+  std::int64_t trials = 0, covered = 0;
+  double L_phi = 0;      ///< what this case's trials were judged against
+  std::string best;      ///< "best by steady RMSE: x1 EKF, x2 UKF, x3 EKF, x4 UKF"
+  std::string baseline;  ///< "H∞ loses to direct on x1, x3; EKF and UKF do not"
+};
+
+struct Findings {
+  std::vector<CaseFindings> cases;
+  bool baseline_runs = false;
+};
+
+Findings find_findings(const vocabulary::CampaignSummary& summary);
+
+/// "x1, x3" for states {1, 3}.
+std::string state_list(const std::vector<int>& states);
+
+/// The findings as plain text for a terminal: one block per case.
+std::string findings_text(const Findings& findings);
+
+/// The coverage of one case in words ("37 of 100 trials (37 %) inside …", or why none is).
+std::string coverage_sentence(const CaseFindings& c);
+
+}  // namespace hinfmc::reports

@@ -1,0 +1,313 @@
+#include "hinfmc/sim/estimators.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
+
+namespace hinfmc::sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// ‖C x − e_j‖ = 0 for some j per row: C selects measured states (what output_matrix() builds
+/// and what the filters' conditioning argument below relies on).
+void require_selector(const OutputMatrix& C, const char* who) {
+  if (C.rows() < 1) throw std::invalid_argument(std::string(who) + " needs a measured output");
+  for (Eigen::Index i = 0; i < C.rows(); ++i) {
+    Eigen::Index column = 0;
+    const double largest = C.row(i).cwiseAbs().maxCoeff(&column);
+    if (largest != 1.0 || C(i, column) != 1.0 || C.row(i).cwiseAbs().sum() != 1.0)
+      throw std::invalid_argument(std::string(who) + ": C must select measured states");
+  }
+}
+
+/// K = P⁻Cᵀ S⁻¹ with S = C P⁻ Cᵀ + rI, for a C that selects states, in fixed-size types — the
+/// paper EKF's gain. S⁻¹ is Eigen's closed-form inverse of the p×p S (p <= 4). For a positive
+/// semidefinite P⁻, S has eigenvalues in [r, λmax(P⁻) + r] and the cofactor inverse loses
+/// about log10(1 + λmax(P⁻)/r) digits; but the paper's Euler covariance step can make P⁻
+/// indefinite, and then S can be singular or indefinite and the gain explode — which is the
+/// paper's filter as printed, and what its reproduction shows (gap 9).
+template <int P>
+Eigen::Matrix<double, kStates, P> fixed_size_gain(const StateMatrix& P_pred,
+                                                  const Eigen::Matrix<double, P, kStates>& Cp,
+                                                  double r) {
+  const Eigen::Matrix<double, kStates, P> PCt = P_pred * Cp.transpose();
+  Eigen::Matrix<double, P, P> S = Cp * PCt;
+  S.diagonal().array() += r;
+  return PCt * S.inverse();
+}
+
+/// Calls f(std::integral_constant<int, p>) for the p = C.rows() measured outputs (1..4), so
+/// the Kalman algebra runs in fixed-size types.
+template <typename Function>
+decltype(auto) with_output_count(const OutputMatrix& C, Function&& f) {
+  static_assert(kMaxOutputs == 4, "with_output_count dispatches on p = 1..4");
+  switch (C.rows()) {
+    case 1:
+      return f(std::integral_constant<int, 1>{});
+    case 2:
+      return f(std::integral_constant<int, 2>{});
+    case 3:
+      return f(std::integral_constant<int, 3>{});
+    default:
+      return f(std::integral_constant<int, 4>{});
+  }
+}
+
+GainMatrix kalman_gain(const StateMatrix& P_pred, const OutputMatrix& C, double r) {
+  return with_output_count(C, [&](auto p) {
+    return GainMatrix(fixed_size_gain<p()>(P_pred, Eigen::Matrix<double, p(), kStates>(C), r));
+  });
+}
+
+/// θ into (−π, π].
+double wrapped(double angle) {
+  const double turned = angle - 2 * kPi * std::floor((angle + kPi) / (2 * kPi));
+  return turned == -kPi ? kPi : turned;
+}
+
+void wrap_angles(State& x) {
+  x[0] = wrapped(x[0]);
+  x[2] = wrapped(x[2]);
+}
+
+void validate(const DiscreteFilterOptions& o, const char* who) {
+  if (!(o.noise.q_d >= 0 && o.noise.r > 0 && o.p0 > 0 && std::isfinite(o.noise.q_d) &&
+        std::isfinite(o.noise.r) && std::isfinite(o.p0) && o.noise.shape.allFinite() &&
+        o.noise.shape.isApprox(o.noise.shape.transpose())))
+    throw std::invalid_argument(std::string(who) +
+                                ": q_d >= 0, a finite symmetric shape, r > 0 and p0 > 0 required");
+}
+
+}  // namespace
+
+StateMatrix propagate_covariance(const StateMatrix& P, const StateMatrix& Phi,
+                                 const StateMatrix& Q_d) {
+  return Phi * P * Phi.transpose() + Q_d;
+}
+
+void joseph_update(State& x, StateMatrix& P, const OutputMatrix& C, double r, const Output& y) {
+  with_output_count(C, [&](auto p) {
+    const Eigen::Matrix<double, p(), kStates> Cp = C;
+    const Eigen::Matrix<double, kStates, p()> K = fixed_size_gain<p()>(P, Cp, r);
+    const Eigen::Matrix<double, p(), 1> innovation = Eigen::Matrix<double, p(), 1>(y) - Cp * x;
+    x += K * innovation;
+    const StateMatrix I_KC = StateMatrix::Identity() - K * Cp;
+    P = I_KC * P * I_KC.transpose() + r * (K * K.transpose());
+    // The products are symmetric only to rounding, which an update with a small r (P shrinks
+    // by up to λmax(P⁻)/r) would let grow relative to P: symmetrize.
+    P = 0.5 * (P + P.transpose()).eval();
+  });
+}
+
+// --- H∞ observer ----------------------------------------------------------------------
+
+HinfObserver::HinfObserver(NlpvModel model, OutputMatrix C, GainMatrix L1, GainMatrix L2, double dt)
+    : model_(std::move(model)), C_(std::move(C)), L1_(std::move(L1)), L2_(std::move(L2)), dt_(dt) {
+  if (L1_.cols() != C_.rows() || L2_.cols() != C_.rows())
+    throw std::invalid_argument("observer gains must be 4 x p with p = rows of C");
+}
+
+void HinfObserver::step(double rho, const Input& u, const Output& y_next) {
+  const State predicted = x_hat_ + dt_ * model_.derivative(x_hat_, rho, u);
+  const Output innovation = y_next - C_ * predicted;
+  x_hat_ = predicted + dt_ * (((1.0 - rho) * L1_ + rho * L2_) * innovation);
+}
+
+// --- the paper's EKF ------------------------------------------------------------------
+
+PaperExtendedKalmanFilter::PaperExtendedKalmanFilter(NlpvModel model, OutputMatrix C, double dt,
+                                                     PaperEkfOptions options)
+    : model_(std::move(model)), C_(std::move(C)), dt_(dt), options_(options) {
+  if (!(options_.q > 0 && options_.r > 0 && options_.p0 > 0 && options_.p_max > 0 &&
+        options_.clip > 0))
+    throw std::invalid_argument("EKF q, r, p0, p_max and clip must be > 0");
+  require_selector(C_, "the paper's EKF");
+}
+
+void PaperExtendedKalmanFilter::reset(const State& x_hat0, const Output& /*y0*/) {
+  x_hat_ = x_hat0;
+  P_ = options_.p0 * StateMatrix::Identity();
+}
+
+StateMatrix PaperExtendedKalmanFilter::jacobian(const State& x_hat, double rho) const {
+  return model_.A(rho) + StateMatrix((0.1 * x_hat.array().cos()).matrix().asDiagonal());
+}
+
+State PaperExtendedKalmanFilter::predict(const State& x_hat, double rho) const {
+  return x_hat + dt_ * (model_.A(rho) * x_hat + model_.phi(x_hat));
+}
+
+void PaperExtendedKalmanFilter::step(double rho, const Input& /*u: eq. 31 has no Bu*/,
+                                     const Output& y_next) {
+  const StateMatrix F = jacobian(x_hat_, rho);
+  x_hat_ = predict(x_hat_, rho);
+  P_ = P_ + dt_ * (F * P_ + P_ * F.transpose() + options_.q * StateMatrix::Identity());
+
+  // Eq. (34): the plain update (I − KC)P⁻, not Joseph's, as printed.
+  const GainMatrix K = kalman_gain(P_, C_, options_.r);
+  x_hat_ += K * (y_next - C_ * x_hat_);
+  P_ = (StateMatrix::Identity() - K * C_) * P_;
+
+  x_hat_ = x_hat_.cwiseMax(-options_.clip).cwiseMin(options_.clip);
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  const double largest = P_.diagonal().maxCoeff();
+  if (largest > options_.p_max) P_ *= options_.p_max / largest;
+}
+
+// --- discrete EKF ---------------------------------------------------------------------
+
+DiscreteExtendedKalmanFilter::DiscreteExtendedKalmanFilter(NlpvModel model, OutputMatrix C,
+                                                           double dt, DiscreteFilterOptions options)
+    : model_(std::move(model)),
+      C_(std::move(C)),
+      dt_(dt),
+      options_(options),
+      Q_d_(options_.noise.Q_d()) {
+  validate(options_, "the discrete EKF");
+  require_selector(C_, "the discrete EKF");
+}
+
+void DiscreteExtendedKalmanFilter::reset(const State& x_hat0, const Output& /*y0*/) {
+  x_hat_ = x_hat0;
+  P_ = options_.p0 * StateMatrix::Identity();
+}
+
+StateMatrix DiscreteExtendedKalmanFilter::transition(const State& x_hat, double rho) const {
+  return StateMatrix::Identity() + dt_ * (model_.A(rho) + model_.phi_jacobian(x_hat));
+}
+
+void DiscreteExtendedKalmanFilter::step(double rho, const Input& u, const Output& y_next) {
+  // transition() and the model's derivative, sharing one sine–cosine per state.
+  State sin_x, cos_x;
+  for (int j = 0; j < kStates; ++j) ::sincos(x_hat_[j], &sin_x[j], &cos_x[j]);
+  const StateMatrix A = model_.A(rho);
+  const State a = model_.phi_weights();
+  StateMatrix Phi = dt_ * A;
+  Phi.diagonal() += State::Ones() + dt_ * a.cwiseProduct(cos_x);
+  x_hat_ += dt_ * (A * x_hat_ + model_.B * u + a.cwiseProduct(sin_x));
+  P_ = propagate_covariance(P_, Phi, Q_d_);
+  joseph_update(x_hat_, P_, C_, options_.noise.r, y_next);
+  if (options_.wrap_angles) wrap_angles(x_hat_);
+}
+
+// --- UKF ------------------------------------------------------------------------------
+
+SigmaPointWeights::SigmaPointWeights(const UnscentedOptions& o) {
+  const double n = kStates;
+  const double lambda = o.alpha * o.alpha * (n + o.kappa) - n;
+  spread = std::sqrt(n + lambda);
+  mean0 = lambda / (n + lambda);
+  covariance0 = mean0 + 1 - o.alpha * o.alpha + o.beta;
+  other = 1 / (2 * (n + lambda));
+}
+
+UnscentedKalmanFilter::UnscentedKalmanFilter(NlpvModel model, OutputMatrix C, double dt,
+                                             UnscentedOptions options)
+    : model_(std::move(model)),
+      C_(std::move(C)),
+      dt_(dt),
+      options_(options),
+      weights_(options_),
+      Q_d_(options_.filter.noise.Q_d()) {
+  validate(options_.filter, "the UKF");
+  require_selector(C_, "the UKF");
+  if (!(options_.alpha > 0 && options_.alpha <= 1 && options_.beta >= 0 &&
+        kStates + options_.kappa > 0))
+    throw std::invalid_argument("the UKF needs 0 < alpha <= 1, beta >= 0 and n + kappa > 0");
+}
+
+void UnscentedKalmanFilter::reset(const State& x_hat0, const Output& /*y0*/) {
+  x_hat_ = x_hat0;
+  P_ = options_.filter.p0 * StateMatrix::Identity();
+}
+
+bool UnscentedKalmanFilter::predict(double rho, const Input& u, State& mean,
+                                    StateMatrix& covariance) const {
+  // The sigma points χ_{±i} = x̂ ± s_i through the Euler map F(χ) = χ + Δt(Aχ + Bu + a sin χ),
+  // taken apart: F(χ_{±i}) − F(x̂) = ±o_i + e_i with
+  //   o_i = s_i + Δt(A s_i + a cos x̂ ∘ sin s_i)   (odd in s_i)
+  //   e_i = Δt a sin x̂ ∘ (cos s_i − 1)             (even in s_i; cos s − 1 = −2 sin²(s/2))
+  // by sin(x ± s) = sin x cos s ± cos x sin s. This is unscented_transform() of F exactly
+  // (tested), with 4 + 10 sine–cosine pairs instead of 36 sines (s_i is a column of a
+  // lower-triangular factor) and no cancellation in the deviations.
+  const Eigen::LLT<StateMatrix> cholesky(P_);
+  if (cholesky.info() != Eigen::Success) return false;
+  const SigmaPointWeights& w = weights_;
+  const StateMatrix S = w.spread * StateMatrix(cholesky.matrixL());
+  const StateMatrix A = model_.A(rho);
+  const StateMatrix AS = A * S;
+  const State a = model_.phi_weights();
+  State sin_x, cos_x;
+  for (int j = 0; j < kStates; ++j) ::sincos(x_hat_[j], &sin_x[j], &cos_x[j]);
+  StateMatrix odd, even;
+  for (int i = 0; i < kStates; ++i)
+    for (int j = 0; j < kStates; ++j) {
+      const double s = S(j, i);
+      double sin_s = 0, half_sin = 0, half_cos = 1;
+      if (s != 0) {
+        ::sincos(0.5 * s, &half_sin, &half_cos);
+        sin_s = 2 * half_sin * half_cos;
+      }
+      odd(j, i) = s + dt_ * (AS(j, i) + a[j] * cos_x[j] * sin_s);
+      even(j, i) = -2 * dt_ * a[j] * sin_x[j] * half_sin * half_sin;
+    }
+  const State center = x_hat_ + dt_ * (A * x_hat_ + model_.B * u + a.cwiseProduct(sin_x));
+  const State shift = (2 * w.other) * even.rowwise().sum();  // x̄ − F(x̂)
+  const StateMatrix centred_even = even.colwise() - shift;
+  mean = center + shift;
+  covariance = w.covariance0 * shift * shift.transpose() +
+               (2 * w.other) * (odd * odd.transpose() + centred_even * centred_even.transpose());
+  return true;
+}
+
+void UnscentedKalmanFilter::step(double rho, const Input& u, const Output& y_next) {
+  State predicted;
+  StateMatrix P_pred;
+  if (!predict(rho, u, predicted, P_pred)) {
+    x_hat_.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  P_pred += Q_d_;
+  x_hat_ = predicted;
+  P_ = P_pred;
+  joseph_update(x_hat_, P_, C_, options_.filter.noise.r, y_next);
+  if (options_.filter.wrap_angles) wrap_angles(x_hat_);
+}
+
+// --- direct ---------------------------------------------------------------------------
+
+DirectEstimator::DirectEstimator(OutputMatrix C, double dt) : C_(std::move(C)), dt_(dt) {
+  require_selector(C_, "the direct estimator");
+  measured_by_.setConstant(-1);
+  rate_of_.setConstant(-1);
+  for (Eigen::Index row = 0; row < C_.rows(); ++row) {
+    Eigen::Index state = 0;
+    C_.row(row).maxCoeff(&state);
+    measured_by_[state] = static_cast<int>(row);
+  }
+  // State layout [θ1, θ̇1, θ2, θ̇2]: the rate of angle j is state j + 1.
+  for (int angle : {0, 2})
+    if (measured_by_[angle] >= 0 && measured_by_[angle + 1] < 0)
+      rate_of_[angle + 1] = measured_by_[angle];
+}
+
+void DirectEstimator::reset(const State& x_hat0, const Output& y0) {
+  x_hat_ = x_hat0;
+  y_previous_ = y0;
+}
+
+void DirectEstimator::step(double /*rho*/, const Input& /*u*/, const Output& y_next) {
+  for (int j = 0; j < kStates; ++j) {
+    if (measured_by_[j] >= 0)
+      x_hat_[j] = y_next[measured_by_[j]];
+    else if (rate_of_[j] >= 0)
+      x_hat_[j] = (y_next[rate_of_[j]] - y_previous_[rate_of_[j]]) / dt_;
+  }
+  y_previous_ = y_next;
+}
+
+}  // namespace hinfmc::sim

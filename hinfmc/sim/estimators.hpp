@@ -1,0 +1,255 @@
+#pragma once
+// State estimators behind one small interface, all built on the nominal NLPV model.
+//
+// Information pattern (DESIGN.md §11), the same for every estimator: x̂₀ is the scenario's
+// prior; for k >= 1, x̂_k is a function of the prior, u_0..u_{k−1}, ρ_0..ρ_{k−1} and the
+// measurements y_0..y_k — the "filtered" pattern, in which x̂ = y is a legitimate
+// estimate. The interface enforces it: reset() receives y_0, and step() takes x̂_k to
+// x̂_{k+1} given the measurement y_{k+1} at the end of the interval [t_k, t_{k+1}] and
+// nothing later; an estimator that needs earlier measurements keeps them itself.
+//
+// Every model-based estimator predicts over the interval with the nominal model by forward
+// Euler, x̄ = x̂ + Δt f(x̂, ρ_k, u_k) with f(x) = A(ρ)x + Bu + Φ(x) (the discretization the
+// disk LMI certifies), and then corrects with y_{k+1}.
+//
+// Estimators have no names here: sim/ knows nothing of campaigns; the results vocabulary
+// (vocabulary/estimator_table.hpp) names them, and model/trial.cpp builds them.
+//
+// Thread safety: an estimator holds its own mutable state; use one per thread.
+#include <Eigen/Cholesky>
+
+#include "hinfmc/sim/nlpv_model.hpp"
+
+namespace hinfmc::sim {
+
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  /// Starts from the prior x̂₀ with the first measurement y₀ available.
+  virtual void reset(const State& x_hat0, const Output& y0) = 0;
+  /// x̂_k → x̂_{k+1}: ρ and u are the values held over the interval, y_next = y_{k+1}.
+  virtual void step(double rho, const Input& u, const Output& y_next) = 0;
+  virtual const State& estimate() const = 0;
+};
+
+/// Polytopic H∞ observer (paper eq. 4, 30): x̂̇ = A(ρ)x̂ + Φ(x̂) + Bu + L(ρ)(y − Cx̂) with
+/// L(ρ) = (1 − ρ)L₁ + ρL₂, in the "current observer" form of the filtered pattern:
+///   x̄ = x̂_k + Δt f(x̂_k, ρ_k, u_k),   x̂_{k+1} = x̄ + Δt L(ρ_k)(y_{k+1} − C x̄).
+/// Both steps are forward Euler steps of the continuous observer (model flow, then output
+/// injection). Its linear error map is (I − ΔtL(ρ)C)(I + ΔtA(ρ)) = I + Δt(A − LC) − Δt²LCA;
+/// the disk LMI certifies ‖I + Δt(A − LC)‖_P <= r·Δt, and model/design.cpp certifies the
+/// remainder on top of it (DiscreteErrorBound). Gains must come from a certified synthesis.
+class HinfObserver final : public Estimator {
+ public:
+  HinfObserver(NlpvModel model, OutputMatrix C, GainMatrix L1, GainMatrix L2, double dt);
+  void reset(const State& x_hat0, const Output& /*y0*/) override { x_hat_ = x_hat0; }
+  void step(double rho, const Input& u, const Output& y_next) override;
+  const State& estimate() const override { return x_hat_; }
+
+ private:
+  NlpvModel model_;
+  OutputMatrix C_;
+  GainMatrix L1_, L2_;
+  double dt_;
+  State x_hat_ = State::Zero();
+};
+
+/// The EKF of the paper's §3.5 exactly as printed — for the reproduction only.
+struct PaperEkfOptions {
+  double q = 0.005;      ///< Q = q I in the Euler covariance step (paper)
+  double r = 0.005;      ///< R = r I (paper)
+  double p0 = 1.0;       ///< P₀ = p0 I; not given in the paper: x̂₀ − x₀ = 1 per state
+  double p_max = 100.0;  ///< covariance bound: max diagonal entry of P (see step())
+  double clip = 3.14159265358979323846;  ///< x̂ clipped to [−clip, clip] (paper: π)
+};
+
+/// Extended Kalman filter of §3.5, continuous-discrete with Euler steps, as printed:
+///   predict  x̂⁻ = x̂ + Δt(A(ρ)x̂ + Φ(x̂))  (eq. 31: no Bu),  F = A(ρ) + 0.1·diag(cos x̂)
+///            (eq. 32: 0.1 whatever Φ's gain),  P⁻ = P + Δt(F P + P Fᵀ + qI)   (eq. 33)
+///   correct  K = P⁻Cᵀ(CP⁻Cᵀ + rI)⁻¹,  x̂ = x̂⁻ + K(y_{k+1} − Cx̂⁻),  P = (I − KC)P⁻ (eq. 34)
+///   guard    x̂ clipped elementwise to [−clip, clip] — rates included, so a clipped
+///            estimate can never reach the divergence threshold; P symmetrized, and scaled
+///            by p_max / max diag(P) when its largest variance exceeds p_max.
+/// The Euler covariance step does not preserve positive semidefiniteness (DESIGN.md §11):
+/// with angles-only measurement and a small q, P⁻ turns indefinite within a few steps.
+class PaperExtendedKalmanFilter final : public Estimator {
+ public:
+  PaperExtendedKalmanFilter(NlpvModel model, OutputMatrix C, double dt,
+                            PaperEkfOptions options = {});
+  void reset(const State& x_hat0, const Output& y0) override;
+  void step(double rho, const Input& u, const Output& y_next) override;
+  const State& estimate() const override { return x_hat_; }
+  const StateMatrix& covariance() const { return P_; }
+  /// The linearization F of eq. (32) at x̂ and ρ.
+  StateMatrix jacobian(const State& x_hat, double rho) const;
+  /// The predicted state x̂⁻ of eq. (31).
+  State predict(const State& x_hat, double rho) const;
+
+ private:
+  NlpvModel model_;
+  OutputMatrix C_;
+  double dt_;
+  PaperEkfOptions options_;
+  State x_hat_ = State::Zero();
+  StateMatrix P_ = StateMatrix::Identity();
+};
+
+/// Per-step noise covariances of the discrete filters: x_{k+1} = F(x_k) + w_k with
+/// w_k ~ N(0, Q_d), Q_d = q_d·shape, and y_k = Cx_k + v_k with v_k ~ N(0, r I). The study
+/// resolves them from its noise model ("matched", "paper", "tuned"; README, "Noise models").
+struct KalmanNoise {
+  double q_d = 2.5e-9;  ///< Δt²σ_ω² for the paper's σ_ω = 5·10⁻³ and Δt = 0.01
+  /// Q_d / q_d, symmetric positive semidefinite: I, or the structure of a noise that enters
+  /// the acceleration rows only (the multibody plant's matched noise).
+  StateMatrix shape = StateMatrix::Identity();
+  double r = 9e-6;  ///< σ_v² for the paper's σ_v = 3·10⁻³
+  StateMatrix Q_d() const { return q_d * shape; }
+};
+
+/// The discrete covariance prediction P⁻ = Φ P Φᵀ + Q_d: a congruence plus a PSD term, so a
+/// symmetric positive semidefinite P stays so (up to rounding).
+StateMatrix propagate_covariance(const StateMatrix& P, const StateMatrix& Phi,
+                                 const StateMatrix& Q_d);
+/// The same with Q_d = q_d I.
+inline StateMatrix propagate_covariance(const StateMatrix& P, const StateMatrix& Phi, double q_d) {
+  return propagate_covariance(P, Phi, StateMatrix(q_d * StateMatrix::Identity()));
+}
+
+/// The Kalman update for a C that selects states, in Joseph form:
+///   S = CP⁻Cᵀ + rI,  K = P⁻CᵀS⁻¹,  x = x̄ + K(y − Cx̄),  P = (I − KC)P⁻(I − KC)ᵀ + r KKᵀ.
+/// x and P enter as the prediction (x̄, P⁻) and leave as the update.
+void joseph_update(State& x, StateMatrix& P, const OutputMatrix& C, double r, const Output& y);
+
+struct DiscreteFilterOptions {
+  KalmanNoise noise;
+  double p0 = 1.0;  ///< P₀ = p0 I: x̂₀ − x₀ = 1 per state in the paper's scenarios
+  bool wrap_angles = false;  ///< wrap θ̂1, θ̂2 into (−π, π] after each update
+};
+
+/// The EKF of the model it runs (the default EKF of the study):
+///   predict  x̄ = x̂ + Δt f(x̂, ρ, u),  F = A(ρ) + ∂Φ/∂x(x̂),  Φ_d = I + ΔtF (the exact
+///            Jacobian of the Euler map),  P⁻ = Φ_d P Φ_dᵀ + Q_d
+///   correct  S = CP⁻Cᵀ + rI,  K = P⁻CᵀS⁻¹,  x̂ = x̄ + K(y_{k+1} − Cx̄),
+///            P = (I − KC)P⁻(I − KC)ᵀ + r KKᵀ  (Joseph form)
+/// Both covariance steps map symmetric positive semidefinite P to symmetric positive
+/// semidefinite P (a congruence plus PSD terms); nothing is clipped or bounded, so a filter
+/// that diverges is seen to diverge.
+class DiscreteExtendedKalmanFilter final : public Estimator {
+ public:
+  DiscreteExtendedKalmanFilter(NlpvModel model, OutputMatrix C, double dt,
+                               DiscreteFilterOptions options = {});
+  void reset(const State& x_hat0, const Output& y0) override;
+  void step(double rho, const Input& u, const Output& y_next) override;
+  const State& estimate() const override { return x_hat_; }
+  const StateMatrix& covariance() const { return P_; }
+  /// Φ_d = I + Δt(A(ρ) + ∂Φ/∂x(x̂)).
+  StateMatrix transition(const State& x_hat, double rho) const;
+
+ private:
+  NlpvModel model_;
+  OutputMatrix C_;
+  double dt_;
+  DiscreteFilterOptions options_;
+  StateMatrix Q_d_;
+  State x_hat_ = State::Zero();
+  StateMatrix P_ = StateMatrix::Identity();
+};
+
+/// Wan & van der Merwe's scaled sigma-point set (n = 4 states):
+///   λ = α²(n + κ) − n,  χ₀ = x̂,  χ_{±i} = x̂ ± √(n + λ)·(column i of chol P),
+///   W₀ᵐ = λ/(n + λ),  W₀ᶜ = W₀ᵐ + 1 − α² + β,  W_{±i} = 1/(2(n + λ)).
+/// The defaults α = 10⁻³, β = 2 (Gaussian prior), κ = 0 are their usual choice.
+struct UnscentedOptions {
+  DiscreteFilterOptions filter;
+  double alpha = 1e-3;
+  double beta = 2.0;
+  double kappa = 0.0;
+};
+
+struct SigmaPointWeights {
+  double spread;  ///< √(n + λ)
+  double mean0, covariance0, other;
+  explicit SigmaPointWeights(const UnscentedOptions& options);
+};
+
+/// The scaled unscented transform of g through N(mean, covariance): the sigma-point mean and
+/// covariance of g(x). Sums are taken as deviations from g(χ₀), which keeps the large
+/// weights of a small α from cancelling digits. Returns false (outputs untouched) when
+/// `covariance` has no Cholesky factor.
+template <typename Function>
+bool unscented_transform(const State& mean, const StateMatrix& covariance,
+                         const SigmaPointWeights& w, const Function& g, State& g_mean,
+                         StateMatrix& g_covariance) {
+  const Eigen::LLT<StateMatrix> cholesky(covariance);
+  if (cholesky.info() != Eigen::Success) return false;
+  const StateMatrix offsets = w.spread * StateMatrix(cholesky.matrixL());
+  const State g0 = g(mean);
+  State deviations[2 * kStates];
+  State sum = State::Zero();
+  for (int i = 0; i < kStates; ++i) {
+    deviations[2 * i] = g(State(mean + offsets.col(i))) - g0;
+    deviations[2 * i + 1] = g(State(mean - offsets.col(i))) - g0;
+    sum += deviations[2 * i] + deviations[2 * i + 1];
+  }
+  const State shift = w.other * sum;  // x̄ − g(χ₀), since the weights sum to 1
+  StateMatrix spread_sum = StateMatrix::Zero();
+  for (const State& d : deviations) spread_sum.noalias() += (d - shift) * (d - shift).transpose();
+  g_mean = g0 + shift;
+  g_covariance = w.covariance0 * shift * shift.transpose() + w.other * spread_sum;
+  return true;
+}
+
+/// Unscented Kalman filter on the same Euler model and noise as the discrete EKF:
+///   predict  the 2n + 1 sigma points of (x̂, P) through F(χ) = χ + Δt f(χ, ρ, u):
+///            x̄ = Σ Wᵐ F(χ),  P⁻ = Σ Wᶜ (F(χ) − x̄)(F(χ) − x̄)ᵀ + Q_d
+///   correct  the measurement y = Cx + v is linear, for which the unscented transform is
+///            exact, so the update is the discrete EKF's Joseph-form update with C.
+/// On a linear model it equals the discrete EKF (tested to 1e-10). A covariance that is
+/// not positive definite (no Cholesky factor) makes the estimate NaN, which the trial
+/// reports as divergence.
+class UnscentedKalmanFilter final : public Estimator {
+ public:
+  UnscentedKalmanFilter(NlpvModel model, OutputMatrix C, double dt, UnscentedOptions options = {});
+  void reset(const State& x_hat0, const Output& y0) override;
+  void step(double rho, const Input& u, const Output& y_next) override;
+  const State& estimate() const override { return x_hat_; }
+  const StateMatrix& covariance() const { return P_; }
+  /// The sigma-point prediction (x̄, P⁻ without Q_d) from the current (x̂, P) — equal to
+  /// unscented_transform() of the Euler map, computed in closed form (see estimators.cpp).
+  /// False when P has no Cholesky factor.
+  bool predict(double rho, const Input& u, State& mean, StateMatrix& covariance) const;
+
+ private:
+  NlpvModel model_;
+  OutputMatrix C_;
+  double dt_;
+  UnscentedOptions options_;
+  SigmaPointWeights weights_;
+  StateMatrix Q_d_;
+  State x_hat_ = State::Zero();
+  StateMatrix P_ = StateMatrix::Identity();
+};
+
+/// The trivial baseline: no model at all. Each measured state is read from y_k; the rate
+/// of a measured angle that is not itself measured (state 1 of angle 0, state 3 of angle 2)
+/// is the backward difference (y_k − y_{k−1})/Δt of that angle's measurement (first order,
+/// noise std √2·σ_v/Δt); any other unmeasured state keeps the prior. x̂₀ is the prior.
+class DirectEstimator final : public Estimator {
+ public:
+  DirectEstimator(OutputMatrix C, double dt);
+  void reset(const State& x_hat0, const Output& y0) override;
+  void step(double rho, const Input& u, const Output& y_next) override;
+  const State& estimate() const override { return x_hat_; }
+
+ private:
+  OutputMatrix C_;
+  double dt_;
+  /// For each state: the measurement row that reads it, or −1.
+  Eigen::Matrix<int, kStates, 1> measured_by_;
+  /// For each state: the measurement row of the angle it is the rate of, or −1.
+  Eigen::Matrix<int, kStates, 1> rate_of_;
+  Output y_previous_;
+  State x_hat_ = State::Zero();
+};
+
+}  // namespace hinfmc::sim

@@ -1,0 +1,148 @@
+#include "hinfmc/store/result_store.hpp"
+
+#include <limits>
+
+#include "hinfmc/vocabulary/estimator_table.hpp"
+#include "hinfmc/vocabulary/metric_table.hpp"
+
+namespace hinfmc::study {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// "INSERT INTO table VALUES (?, ?, ...)" with `columns` placeholders.
+std::string insert_sql(const std::string& table, std::size_t columns) {
+  std::string sql = "INSERT INTO " + table + " VALUES (";
+  for (std::size_t i = 0; i < columns; ++i) sql += i ? ", ?" : "?";
+  return sql + ")";
+}
+
+}  // namespace
+
+ResultStore::ResultStore(std::unique_ptr<Database> db) : db_(std::move(db)) {}
+
+ResultStore ResultStore::create(const std::string& path, const CampaignRecord& c) {
+  auto db = create_results_database(path);
+  Statement insert(*db,
+                   "INSERT INTO campaign (id, name, seed, trials, shard_index, shard_count, "
+                   "first_trial, end_trial, config_json, config_source, config_text, version, "
+                   "started_at, design_json) VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  insert.bind(1, c.name);
+  insert.bind(2, static_cast<std::int64_t>(c.seed));
+  insert.bind(3, c.trials);
+  insert.bind(4, c.shard_index);
+  insert.bind(5, c.shard_count);
+  insert.bind(6, c.first_trial);
+  insert.bind(7, c.end_trial);
+  insert.bind(8, c.config_json);
+  insert.bind(9, c.config_source);
+  insert.bind(10, c.config_text);
+  insert.bind(11, c.version);
+  insert.bind(12, c.started_at);
+  insert.bind(13, c.design_json);
+  insert.step();
+  return ResultStore(std::move(db));
+}
+
+ResultStore ResultStore::open_existing(const std::string& path) {
+  return ResultStore(open_results_writable(path));
+}
+
+void ResultStore::write_block(const std::vector<TrialRecord>& records) {
+  db_->exec("BEGIN IMMEDIATE");
+  try {
+    Statement trial(*db_, insert_sql("trials", 13).c_str());
+    Statement metric(*db_, insert_sql("metrics", 9 + vocabulary::kMetricCount).c_str());
+    Statement series(*db_, insert_sql("series", 6 + vocabulary::kSeriesWidth).c_str());
+    for (const TrialRecord& r : records) {
+      for (std::size_t k = 0; k < r.series.size(); ++k) {
+        series.bind(1, r.plant);
+        series.bind(2, r.scenario);
+        series.bind(3, r.measurement);
+        series.bind(4, r.sweep_point);
+        series.bind(5, r.trial);
+        series.bind(6, static_cast<std::int64_t>(k));
+        for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
+          series.bind(static_cast<int>(7 + c), r.series[k][c]);
+        series.step();
+        series.reset();
+      }
+      int column = 1;
+      trial.bind(column++, r.trial);
+      trial.bind(column++, r.plant);
+      trial.bind(column++, r.scenario);
+      trial.bind(column++, r.measurement);
+      trial.bind(column++, r.sweep_point);
+      trial.bind(column++, r.failed ? kNaN : r.result.payload);
+      trial.bind(column++, r.failed ? kNaN : r.result.delta_a_norm);
+      trial.bind(column++, r.failed ? kNaN : r.result.uncertainty_norm);
+      if (r.failed)
+        trial.bind_null(column++);
+      else
+        trial.bind(column++, static_cast<std::int64_t>(r.result.covered));
+      trial.bind(column++, std::string(r.failed ? "failed" : "ok"));
+      trial.bind(column++, r.reason);
+      trial.bind(column++, r.wall_seconds);
+      trial.bind(column++, r.failed ? kNaN : r.result.l2_gain);
+      trial.step();
+      trial.reset();
+      if (r.failed) continue;
+      for (const EstimatorOutcome& outcome : r.result.outcomes) {
+        for (int state = 0; state < sim::kStates; ++state) {
+          int at = 1;
+          metric.bind(at++, r.trial);
+          metric.bind(at++, r.plant);
+          metric.bind(at++, r.scenario);
+          metric.bind(at++, r.measurement);
+          metric.bind(at++, r.sweep_point);
+          metric.bind(at++, std::string(vocabulary::info(outcome.estimator).name));
+          metric.bind(at++, static_cast<std::int64_t>(state + 1));
+          for (const vocabulary::MetricInfo& m : vocabulary::kMetrics)
+            metric.bind(at++, outcome.metrics[m.id][static_cast<std::size_t>(state)]);
+          metric.bind(at++, static_cast<std::int64_t>(outcome.diverged));
+          metric.bind(at++, outcome.diverged ? outcome.diverged_at : kNaN);
+          metric.step();
+          metric.reset();
+        }
+      }
+    }
+    db_->exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_->handle(), "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+void ResultStore::append_from(const std::string& path) {
+  Statement attach(*db_, "ATTACH DATABASE ? AS shard");
+  attach.bind(1, path);
+  attach.step();
+  db_->exec(
+      "BEGIN; INSERT INTO trials SELECT * FROM shard.trials; "
+      "INSERT INTO metrics SELECT * FROM shard.metrics; "
+      "INSERT INTO series SELECT * FROM shard.series; COMMIT;");
+  db_->exec("DETACH DATABASE shard");
+}
+
+void ResultStore::set_finished(const std::string& finished_at) {
+  // The summary and the report read per cell (plant, scenario, measurement, sweep point,
+  // estimator, state): without these indexes every such query scans the whole table, which
+  // is quadratic in the cases (a 900-point sweep's report took 108 s instead of 5 s). Built
+  // once at the end, so the inserts of the run do not maintain them.
+  db_->exec(
+      "CREATE INDEX IF NOT EXISTS metrics_by_cell ON metrics (plant, scenario, measurement, "
+      "sweep_point, estimator, state); CREATE INDEX IF NOT EXISTS trials_by_case ON trials "
+      "(plant, scenario, measurement, sweep_point);");
+  Statement s(*db_, "UPDATE campaign SET finished_at = ? WHERE id = 1");
+  s.bind(1, finished_at);
+  s.step();
+}
+
+void ResultStore::set_design(const std::string& design_json) {
+  Statement s(*db_, "UPDATE campaign SET design_json = ? WHERE id = 1");
+  s.bind(1, design_json);
+  s.step();
+}
+
+}  // namespace hinfmc::study

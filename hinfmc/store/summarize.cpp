@@ -1,0 +1,212 @@
+#include "hinfmc/store/summarize.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "hinfmc/base/output.hpp"
+#include "hinfmc/statistics/statistics.hpp"
+#include "hinfmc/vocabulary/name_rule.hpp"
+
+namespace hinfmc::study {
+
+namespace {
+
+/// The sweep's axes and points from the stored configuration, and the crossovers of every
+/// compared pair along a 1-D sweep (on the headline metric's paired differences).
+void summarize_sweep(const vocabulary::OrderedJson& config,
+                     const std::map<std::int64_t, std::string>& infeasible,
+                     vocabulary::CampaignSummary& summary) {
+  if (!config.contains("sweep")) return;
+  vocabulary::SweepInfo& sweep = summary.sweep;
+  std::vector<std::vector<double>> axis_values;
+  for (const auto& axis : config["sweep"]) {
+    sweep.axes.push_back({axis.value("key", ""), axis.value("scale", "linear")});
+    const vocabulary::SweepAxis& read = sweep.axes.back();
+    if (!vocabulary::is_valid_name(read.key) || (read.scale != "linear" && read.scale != "log"))
+      throw InputError("the stored sweep axis '" + vocabulary::printable(read.key) + "' (scale '" +
+                       vocabulary::printable(read.scale) +
+                       "') is not one hinfmc writes: a key of " + vocabulary::name_rule() +
+                       ", scale linear or log");
+    axis_values.push_back(axis.at("values").get<std::vector<double>>());
+  }
+  std::int64_t points = 1;
+  for (const auto& values : axis_values) points *= static_cast<std::int64_t>(values.size());
+  for (std::int64_t point = 0; point < points; ++point) {
+    vocabulary::SweepPoint p;
+    p.index = point;
+    p.values.resize(axis_values.size());
+    std::int64_t rest = point;
+    for (std::size_t a = axis_values.size(); a-- > 0;) {
+      const auto n = static_cast<std::int64_t>(axis_values[a].size());
+      p.values[a] = axis_values[a][static_cast<std::size_t>(rest % n)];
+      rest /= n;
+    }
+    const auto reason = infeasible.find(point);
+    if (reason != infeasible.end()) p.infeasible = reason->second;
+    sweep.points.push_back(p);
+  }
+  if (axis_values.size() != 1) return;  // a 2-D sweep is read from its maps
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const vocabulary::SummaryIndex index(summary);
+  for (const vocabulary::Case& curve : summary.sweep_curves())
+    for (const auto& [a, b] : vocabulary::comparisons_of(summary.campaign.estimators))
+      for (int state = 1; state <= sim::kStates; ++state) {
+        std::vector<double> d, h;
+        for (const vocabulary::SweepPoint& p : sweep.points) {
+          const vocabulary::PairedCell* cell =
+              index.pair(curve.at_point(p.index), a, b, state, vocabulary::kHeadlineMetric);
+          d.push_back(cell ? cell->comparison.mean_diff : nan);
+          h.push_back(cell ? cell->comparison.ci95 : nan);
+        }
+        const bool lower_better =
+            vocabulary::info(vocabulary::kHeadlineMetric).better == statistics::Better::Lower;
+        for (const statistics::Crossing& crossing :
+             statistics::find_crossings(axis_values[0], d, h, sweep.axes[0].scale == "log")) {
+          const bool a_below = crossing.negative_below == lower_better;
+          sweep.crossovers.push_back({curve, a, b, state, crossing.at, crossing.lo, crossing.hi,
+                                      crossing.lo_open, crossing.hi_open, a_below ? a : b,
+                                      a_below ? b : a});
+        }
+      }
+}
+
+}  // namespace
+
+vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
+  const CampaignRecord c = results.campaign();
+  vocabulary::CampaignSummary summary;
+  vocabulary::CampaignInfo& info = summary.campaign;
+  info.name = c.name;
+  info.seed = c.seed;
+  info.trials = c.trials;
+  info.shard_index = c.shard_index;
+  info.shard_count = c.shard_count;
+  info.first_trial = c.first_trial;
+  info.end_trial = c.end_trial;
+  info.trials_stored = results.trials_stored();
+  info.version = c.version;
+  info.started_at = c.started_at;
+  info.finished_at = c.finished_at;
+  info.config_source = c.config_source;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  constexpr std::int64_t kNoSweep = vocabulary::Case::kNoSweep;
+  std::map<std::int64_t, double> covered_L_phi;  // per sweep point
+  std::map<std::int64_t, std::string> infeasible;
+  // The stored JSON is hinfmc's; a damaged or edited database is named, not an internal
+  // error.
+  try {
+    info.config = vocabulary::OrderedJson::parse(c.config_json);
+    info.estimators = results.estimators();
+
+    // One pass over the stored design list: the designs, and what coverage is judged against.
+    if (!c.design_json.empty()) {
+      for (const auto& d : vocabulary::OrderedJson::parse(c.design_json)) {
+        const std::int64_t point = d.value("sweep_point", kNoSweep);
+        if (d.contains("coverage")) {
+          covered_L_phi[point] = d["coverage"].value("L_phi", nan);
+        } else if (d.contains("infeasible")) {
+          infeasible[point] = d.value("infeasible", "");
+        } else if (!d.contains("calibration")) {
+          for (const char* field : {"plant", "scenario", "measurement", "formulation"})
+            if (const std::string value = d.value(field, "");
+                !value.empty() && !vocabulary::is_valid_name(value))
+              throw InputError(results.path() + ": campaign.design_json holds the " + field + " '" +
+                               vocabulary::printable(value) +
+                               "', not a name hinfmc writes; a damaged or edited database");
+          summary.design.push_back(
+              {d.value("phi_gain", 0.0), d.value("formulation", ""),
+               d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
+               d.value("certified", false), d.value("plant", ""), d.value("scenario", ""),
+               d.value("measurement", "full"),
+               d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan,
+               point});
+        }
+      }
+    }
+  } catch (const nlohmann::json::exception& error) {
+    throw InputError(results.path() +
+                     ": its stored campaign JSON does not have the fields "
+                     "hinfmc writes (" +
+                     error.what() + "); a damaged or edited database");
+  }
+
+  const auto comparisons = vocabulary::comparisons_of(info.estimators);
+  const std::vector<vocabulary::Case> cases = results.cases();
+  for (const vocabulary::Case& where : cases) {
+    for (vocabulary::EstimatorId estimator : info.estimators)
+      for (int state = 1; state <= sim::kStates; ++state)
+        for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+          // A convergence time "never" (+∞) is counted beside the statistics of the others.
+          std::vector<double> values = results.metric_values(where, estimator, state, m.id);
+          const auto finite_end = std::stable_partition(values.begin(), values.end(),
+                                                        [](double v) { return std::isfinite(v); });
+          const auto infinite = static_cast<std::int64_t>(values.end() - finite_end);
+          values.erase(finite_end, values.end());
+          summary.groups.push_back(
+              {where, estimator, state, m.id, statistics::summarize(values), infinite});
+        }
+    // Holm's family: every comparison × state of this case on the headline metric.
+    const std::size_t family_start = summary.paired.size();
+    for (const auto& [estimator, reference] : comparisons)
+      for (int state = 1; state <= sim::kStates; ++state)
+        for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+          const auto [a, b] = results.paired_values(where, estimator, reference, state, m.id);
+          summary.paired.push_back({where, estimator, reference, state, m.id,
+                                    statistics::compare_paired(a, b, m.better)});
+        }
+    std::vector<std::size_t> family;
+    std::vector<double> p_values;
+    for (std::size_t i = family_start; i < summary.paired.size(); ++i)
+      if (summary.paired[i].metric == vocabulary::kHeadlineMetric) {
+        family.push_back(i);
+        p_values.push_back(summary.paired[i].comparison.wilcoxon_p);
+      }
+    const std::vector<double> adjusted = statistics::holm_adjust(p_values);
+    for (std::size_t k = 0; k < family.size(); ++k) summary.paired[family[k]].holm_p = adjusted[k];
+  }
+  summary.failed_trials = results.failed_trials();
+  summary.failure_reasons = results.failure_reasons();
+  summary.diverged = results.divergence_counts(cases, info.estimators);
+  summary.coverage = results.coverage(cases);
+  for (vocabulary::CoverageCount& count : summary.coverage) {
+    // Each trial is judged against its own design's L_φ (TrialSetup::certified_L_phi): the
+    // design of the case's measurement (of the case itself when calibrated); without an H∞
+    // design, the campaign's declared L_φ.
+    const auto declared = covered_L_phi.find(count.where.sweep_point);
+    count.L_phi = declared == covered_L_phi.end() ? nan : declared->second;
+    for (const vocabulary::DesignInfo& d : summary.design)
+      if (d.measurement == count.where.measurement && d.sweep_point == count.where.sweep_point &&
+          (d.scenario.empty() ||
+           (d.plant == count.where.plant && d.scenario == count.where.scenario)))
+        count.L_phi = d.L_phi;
+    if (count.covered == 0 || count.covered == count.trials) continue;  // nothing to split
+    for (vocabulary::EstimatorId estimator : info.estimators)
+      for (int state = 1; state <= sim::kStates; ++state) {
+        auto side = [&](bool covered) {
+          std::vector<double> v = results.metric_values_by_coverage(
+              count.where, estimator, state, vocabulary::kHeadlineMetric, covered);
+          return statistics::summarize(std::move(v));
+        };
+        summary.coverage_split.push_back({count.where, estimator, state, side(true), side(false)});
+      }
+  }
+  try {
+    summarize_sweep(info.config, infeasible, summary);
+  } catch (const InputError& error) {
+    throw InputError(results.path() + ": " + error.what() + "; a damaged or edited database");
+  }
+  return summary;
+}
+
+vocabulary::CampaignSummary write_summary(const std::string& dir) {
+  const ResultReader results = ResultReader::open_directory(dir);
+  vocabulary::CampaignSummary summary = summarize_campaign(results);
+  write_file_atomically(dir + "/summary.json", vocabulary::to_json(summary).dump(2) + "\n",
+                        "summary");
+  return summary;
+}
+
+}  // namespace hinfmc::study
