@@ -2,7 +2,7 @@
 // byte for byte what a fresh gnuplot process, given only that terminal, draws. Every string
 // and path written into a script reaches gnuplot as data: gnuplot itself reads hostile
 // strings back unchanged, and the commands they carry never run.
-#include "reports/gnuplot.hpp"
+#include "hinfmc/reports/gnuplot.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "reports/figure_support.hpp"
+#include "hinfmc/reports/figure_support.hpp"
 #include "tests/support/hostile_strings.hpp"
 
 namespace {
