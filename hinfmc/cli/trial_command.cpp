@@ -105,7 +105,8 @@ void run_trial_command(const TrialOptions& options) {
     throw InputError("--out " + options.out_dir + ": cannot create the directory" +
                      (error ? ": " + error.message() : ""));
   const std::string dir = fs::path(options.out_dir).string();
-  for (const char* name : {"/trial.json", "/series.csv"})
+  // Every file this command writes, figures included: none may be the configuration it reads.
+  for (const char* name : {"/trial.json", "/series.csv", "/trial.svg", "/trial.png"})
     require_writable_file(dir + name, "--out", {options.config_path});
 
   // A calibrated observer gets its design from the calibration, not from [synthesis] as is.

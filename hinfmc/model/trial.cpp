@@ -253,231 +253,380 @@ class BatchPlant {
   std::unique_ptr<sim::MultibodyPlant> multibody_;
 };
 
-/// The trial loop of run_trial() and run_trial_batch() for any estimators, on the trials
-/// `indices` (1..kLanes; a multibody plant takes one). Lanes past the last index repeat it
-/// (their results are dropped). `ids`, when given, names the estimators (for the outcomes
-/// and the sample sink); `hinf` (or nullptr) is the one whose L2 gain is tracked. `sink`
-/// sees lane 0. Each lane's numbers depend only on its own trial (sim/batch.hpp).
-std::vector<BatchTrial> simulate(const TrialSetup& setup, std::uint64_t seed,
-                                 const std::vector<std::uint64_t>& indices,
-                                 const std::vector<const TrialOverride*>& overrides,
-                                 TrialWorkspace& workspace,
-                                 const std::vector<sim::BatchEstimator*>& estimators,
-                                 const std::vector<vocabulary::EstimatorId>* ids,
-                                 const sim::BatchEstimator* hinf, const SampleSink& sink) {
-  const int count = static_cast<int>(indices.size());
-  if (count < 1 || count > kLanes || (setup.plant == PlantKind::Multibody && count != 1))
+/// What simulate() runs: the trials of one batch, the estimators on them and who watches
+/// the samples. It is read-only; the TrialWorkspace beside it is the one thread's mutable
+/// resource (the thread-safety contract of model/trial.hpp).
+struct SimulationRequest {
+  SimulationRequest(const TrialSetup& trial_setup, std::uint64_t trial_seed)
+      : setup(trial_setup), seed(trial_seed) {}
+  const TrialSetup& setup;  ///< the case: plant, scenario, uncertainty, metric settings
+  std::uint64_t seed;       ///< the campaign's seed; with an index it names a trial's streams
+  /// The trials, one to a lane: 1..kLanes of them (a multibody plant takes one). Lanes past
+  /// the last index repeat it (their results are dropped).
+  std::vector<std::uint64_t> indices;
+  /// Per index, the values replacing its sampled ones (nullptr: none); empty: none for all.
+  std::vector<const TrialOverride*> overrides;
+  /// The kernels stepped on every lane (not owned); outcome i of a trial is estimators[i]'s.
+  std::vector<sim::BatchEstimator*> estimators;
+  /// Names estimators[i] for the outcomes and the sample sink; nullptr: unnamed (the
+  /// outcomes' `estimator` field is meaningless and a sink sees no estimate).
+  const std::vector<vocabulary::EstimatorId>* ids = nullptr;
+  /// The one of `estimators` whose empirical L2 gain is tracked; nullptr: l2_gain is NaN.
+  const sim::BatchEstimator* hinf = nullptr;
+  /// Receives lane 0's samples k = 0..N in order; nullptr: no sink.
+  const SampleSink* sink = nullptr;
+};
+
+/// The request's trial count, 1..kLanes (one for a multibody plant); anything else is a
+/// caller's bug.
+int checked_trial_count(const SimulationRequest& request) {
+  const int count = static_cast<int>(request.indices.size());
+  if (count < 1 || count > kLanes || (request.setup.plant == PlantKind::Multibody && count != 1))
     throw std::logic_error("simulate: 1..kLaneWidth nlpv trials, or one multibody trial");
-  const Scenario& scenario = setup.scenario;
-  std::vector<BatchTrial> trials(static_cast<std::size_t>(count));
-  std::array<std::uint64_t, kLanes> lane_index;
-  std::array<LaneDraws, kLanes> draws;
-  std::array<TrialResult, kLanes> results;
+  if (!request.overrides.empty() && request.overrides.size() != request.indices.size())
+    throw std::logic_error("simulate: one override (or nullptr) per trial index, or none");
+  return count;
+}
+
+/// What every lane of a batch samples before it runs; a padding lane copies the last trial.
+struct BatchDraws {
+  std::array<std::uint64_t, kLanes> index;  ///< each lane's trial index (its streams')
+  std::array<LaneDraws, kLanes> lanes;      ///< each lane's arm, vertices, ΔA and prior
+  std::array<TrialResult, kLanes> results;  ///< the sampled values filled in, no outcome yet
+};
+
+BatchDraws draw_batch(const SimulationRequest& request, int count) {
+  BatchDraws batch;
   for (int l = 0; l < kLanes; ++l) {
     const auto lane = static_cast<std::size_t>(l);
     if (l >= count) {  // a padding lane repeats the last trial: copy its draws
-      lane_index[lane] = lane_index[lane - 1];
-      draws[lane] = draws[lane - 1];
-      results[lane] = results[lane - 1];
+      batch.index[lane] = batch.index[lane - 1];
+      batch.lanes[lane] = batch.lanes[lane - 1];
+      batch.results[lane] = batch.results[lane - 1];
       continue;
     }
-    lane_index[lane] = indices[lane];
-    draws[lane] = draw_lane(setup, seed, indices[lane], overrides[lane], results[lane]);
+    const TrialOverride* override = request.overrides.empty() ? nullptr : request.overrides[lane];
+    batch.index[lane] = request.indices[lane];
+    batch.lanes[lane] = draw_lane(request.setup, request.seed, request.indices[lane], override,
+                                  batch.results[lane]);
   }
-  NormalLanes process_noise(seed, lane_index, Stream::ProcessNoise);
-  NormalLanes measurement_noise(seed, lane_index, Stream::MeasurementNoise);
-  BatchPlant plant(setup, draws, workspace);
+  return batch;
+}
 
-  const sim::NlpvModel nominal = setup.nominal_model();
-  const sim::OutputMatrix C = output_matrix(scenario.measurement);
-  const Eigen::Index p = C.rows();
-  const std::size_t E = estimators.size();
-  // One metrics accumulator per (lane, estimator); each estimator is measured until it
-  // diverges (the true state's statistics, shared by a lane's estimators, once per lane). The
-  // estimators are independent, so their order changes no number.
-  std::vector<MetricsAccumulator> metrics;
-  std::array<TruthAccumulator, kLanes> truth;  // the true state's statistics, per lane
-  std::vector<std::uint8_t> diverged(kLanes * E, 0);
-  std::vector<sim::State> shown(kLanes * E, sim::State::Zero());
-  for (int l = 0; l < kLanes; ++l) {
-    auto& outcomes = results[static_cast<std::size_t>(l)].outcomes;
-    for (std::size_t i = 0; i < E; ++i) {
-      metrics.emplace_back(setup.metrics, scenario.dt, scenario.duration);
-      EstimatorOutcome outcome;
-      if (ids) outcome.estimator = (*ids)[i];
-      outcomes.push_back(outcome);
-    }
-  }
-  auto at = [E](int lane, std::size_t i) { return static_cast<std::size_t>(lane) * E + i; };
-  plant.reset(scenario.x0);
-
-  sim::BatchOutput y{}, v{};
-  auto measure = [&](const sim::BatchState& x) {
-    for (Eigen::Index i = 0; i < p; ++i) {
-      const sim::Lanes z = measurement_noise.next();
-      auto& vi = v[static_cast<std::size_t>(i)];
-      for (int l = 0; l < kLanes; ++l) vi[l] = scenario.measurement_noise * z[l];
-    }
+/// The state of one batch's trial loop: the lanes' true state and measurements, the
+/// estimators' divergence and running metrics, the plant failures and the L2 energies.
+/// simulate() drives it one sample at a time. Each lane's numbers depend only on its own
+/// trial (sim/batch.hpp).
+class TrialLoop {
+ public:
+  /// Draws every lane, builds the plant and the accumulators, and resets the plant to x₀.
+  TrialLoop(const SimulationRequest& request, TrialWorkspace& workspace)
+      : request_(request),
+        setup_(request.setup),
+        scenario_(request.setup.scenario),
+        estimators_(request.estimators),
+        count_(checked_trial_count(request)),
+        estimator_count_(request.estimators.size()),
+        drawn_(draw_batch(request, count_)),
+        process_noise_(request.seed, drawn_.index, Stream::ProcessNoise),
+        measurement_noise_(request.seed, drawn_.index, Stream::MeasurementNoise),
+        plant_(setup_, drawn_.lanes, workspace),
+        nominal_(setup_.nominal_model()),
+        C_(output_matrix(scenario_.measurement)),
+        p_(C_.rows()),
+        diverged_(kLanes * estimator_count_, 0),
+        shown_(kLanes * estimator_count_, sim::State::Zero()),
+        live_(count_),
+        sample_x_(scenario_.x0),
+        sample_{0, 0, sample_x_, {}, sample_y_} {
+    // One metrics accumulator per (lane, estimator); each estimator is measured until it
+    // diverges (the true state's statistics, shared by a lane's estimators, once per lane).
+    // The estimators are independent, so their order changes no number.
     for (int l = 0; l < kLanes; ++l) {
-      const sim::State x_l = sim::lane_state(x, l);
-      for (Eigen::Index i = 0; i < p; ++i)
-        y[static_cast<std::size_t>(i)][l] = C.row(i).dot(x_l) + v[static_cast<std::size_t>(i)][l];
+      auto& outcomes = drawn_.results[static_cast<std::size_t>(l)].outcomes;
+      for (std::size_t i = 0; i < estimator_count_; ++i) {
+        metrics_.emplace_back(setup_.metrics, scenario_.dt, scenario_.duration);
+        EstimatorOutcome outcome;
+        if (request_.ids) outcome.estimator = (*request_.ids)[i];
+        outcomes.push_back(outcome);
+      }
     }
-  };
-  auto lane_output = [p](const sim::BatchOutput& batch, int lane) {
-    sim::Output out(p);
-    for (Eigen::Index i = 0; i < p; ++i) out[i] = batch[static_cast<std::size_t>(i)][lane];
-    return out;
-  };
+    plant_.reset(scenario_.x0);
+  }
+  TrialLoop(const TrialLoop&) = delete;
+  TrialLoop& operator=(const TrialLoop&) = delete;
 
-  // The plant's failure ends its lane's trial; `live` counts the lanes of real trials left.
-  std::array<std::string, kLanes> failure;
-  int live = count;
-  if (exploded(scenario.x0, setup.divergence_threshold)) {
+  /// x₀ itself lies outside |x_j| <= divergence_threshold: no trial of the batch runs.
+  bool starts_outside_envelope() const {
+    return exploded(scenario_.x0, setup_.divergence_threshold);
+  }
+  /// Every trial of the batch, failed for its x₀.
+  std::vector<BatchTrial> failed_at_start() const {
+    std::vector<BatchTrial> trials(static_cast<std::size_t>(count_));
     for (BatchTrial& trial : trials)
-      trial.plant_failure = plant_left_envelope(scenario.x0, 0.0, setup.divergence_threshold);
+      trial.plant_failure = plant_left_envelope(scenario_.x0, 0.0, setup_.divergence_threshold);
     return trials;
   }
-  std::array<bool, kLanes> track_l2;
-  std::array<double, kLanes> error_energy{}, disturbance_energy{};
-  std::size_t hinf_slot = E;
-  for (std::size_t i = 0; i < E; ++i)
-    if (estimators[i] == hinf) hinf_slot = i;
-  bool any_track_l2 = false;
+
+  /// Sample 0: x₀ and x̂₀ on every lane, y₀ measured, the estimators reset on it.
+  void start();
+  /// ρ_k of every lane at t = kΔt: the scenario's schedule, or from the measured angles.
+  sim::Lanes schedule(double t) const;
+  /// Measures sample k (t, ρ_k) of every live lane and hands lane 0's to the sink.
+  void record_sample(double t, const sim::Lanes& rho);
+  /// ω_k = σ_ω N(0, I) on every lane.
+  sim::BatchState draw_process_noise();
+  /// Adds step k to the tracked lanes' ‖e‖² and ‖w̃‖² + ‖v/w‖² sums (none tracked: nothing).
+  void accumulate_l2_energy(const sim::Lanes& rho, const sim::Input& u,
+                            const sim::BatchState& omega);
+  /// x_{k+1} = plant.step(u_k, ω_k); fails every lane whose true state left the envelope at
+  /// t_next. False when no lane of a real trial is left.
+  bool step_plant(const sim::Input& u, const sim::BatchState& omega, double t_next);
+  /// y_{k+1} measured and every estimator stepped to x̂_{k+1}; an estimate that explodes
+  /// marks its estimator diverged at t_next.
+  void step_estimators(const sim::Lanes& rho, const sim::Input& u, double t_next);
+  /// Each trial's result: its outcomes' metrics and its L2 gain, or its plant failure.
+  std::vector<BatchTrial> finish();
+
+ private:
+  std::size_t at(int lane, std::size_t i) const {
+    return static_cast<std::size_t>(lane) * estimator_count_ + i;
+  }
+  /// v = σ_v N(0, I) and y = C x + v on every lane.
+  void measure();
+  sim::Output lane_output(const sim::BatchOutput& batch, int lane) const {
+    sim::Output out(p_);
+    for (Eigen::Index i = 0; i < p_; ++i) out[i] = batch[static_cast<std::size_t>(i)][lane];
+    return out;
+  }
+
+  const SimulationRequest& request_;
+  const TrialSetup& setup_;
+  const Scenario& scenario_;
+  const std::vector<sim::BatchEstimator*>& estimators_;
+  const int count_;  ///< lanes of real trials
+  const std::size_t estimator_count_;
+  BatchDraws drawn_;  ///< its results receive the outcomes
+  NormalLanes process_noise_;
+  NormalLanes measurement_noise_;
+  BatchPlant plant_;
+  const sim::NlpvModel nominal_;
+  const sim::OutputMatrix C_;
+  const Eigen::Index p_;
+  std::vector<MetricsAccumulator> metrics_;     ///< at(lane, estimator)
+  std::array<TruthAccumulator, kLanes> truth_;  ///< the true state's statistics, per lane
+  std::vector<std::uint8_t> diverged_;          ///< at(lane, estimator)
+  std::vector<sim::State> shown_;               ///< at(lane, estimator): NaN once diverged
+  std::array<std::string, kLanes> failure_;     ///< a lane's plant failure, or empty
+  int live_;                                    ///< lanes of real trials not failed
+  std::array<bool, kLanes> track_l2_{};         ///< H∞ runs and x̂₀ = x₀ on the lane
+  bool any_track_l2_ = false;
+  std::array<double, kLanes> error_energy_{}, disturbance_energy_{};
+  sim::BatchState x_{};
+  sim::BatchOutput y_{}, v_{};
+  sim::State sample_x_;  ///< lane 0's x and y, as the sink's sample refers to them
+  sim::Output sample_y_;
+  Sample sample_;
+};
+
+void TrialLoop::measure() {
+  for (Eigen::Index i = 0; i < p_; ++i) {
+    const sim::Lanes z = measurement_noise_.next();
+    auto& vi = v_[static_cast<std::size_t>(i)];
+    for (int l = 0; l < kLanes; ++l) vi[l] = scenario_.measurement_noise * z[l];
+  }
+  for (int l = 0; l < kLanes; ++l) {
+    const sim::State x_l = sim::lane_state(x_, l);
+    for (Eigen::Index i = 0; i < p_; ++i)
+      y_[static_cast<std::size_t>(i)][l] = C_.row(i).dot(x_l) + v_[static_cast<std::size_t>(i)][l];
+  }
+}
+
+void TrialLoop::start() {
   for (int l = 0; l < kLanes; ++l) {
     const auto lane = static_cast<std::size_t>(l);
-    track_l2[lane] = hinf && draws[lane].x_hat0 == scenario.x0;
-    any_track_l2 = any_track_l2 || track_l2[lane];
+    track_l2_[lane] = request_.hinf && drawn_.lanes[lane].x_hat0 == scenario_.x0;
+    any_track_l2_ = any_track_l2_ || track_l2_[lane];
   }
-
-  sim::BatchState x{}, x_hat0{};
+  sim::BatchState x_hat0{};
   for (int l = 0; l < kLanes; ++l) {
-    sim::set_lane(x, l, scenario.x0);
-    sim::set_lane(x_hat0, l, draws[static_cast<std::size_t>(l)].x_hat0);
+    sim::set_lane(x_, l, scenario_.x0);
+    sim::set_lane(x_hat0, l, drawn_.lanes[static_cast<std::size_t>(l)].x_hat0);
   }
-  measure(x);
-  for (std::size_t i = 0; i < E; ++i) {
-    estimators[i]->reset(x_hat0, y);
+  measure();
+  for (std::size_t i = 0; i < estimator_count_; ++i) {
+    estimators_[i]->reset(x_hat0, y_);
     for (int l = 0; l < kLanes; ++l)
-      shown[at(l, i)] = sim::lane_state(estimators[i]->estimate(), l);
+      shown_[at(l, i)] = sim::lane_state(estimators_[i]->estimate(), l);
   }
-  const int steps = scenario.steps();
-  sim::State sample_x = scenario.x0;
-  sim::Output sample_y = lane_output(y, 0);
-  Sample sample{0, 0, sample_x, {}, sample_y};
-  if (ids)
-    for (std::size_t i = 0; i < E; ++i)
-      sample.estimates[vocabulary::index_of((*ids)[i])] = &shown[at(0, i)];
+  sample_y_ = lane_output(y_, 0);
+  if (request_.ids)
+    for (std::size_t i = 0; i < estimator_count_; ++i)
+      sample_.estimates[vocabulary::index_of((*request_.ids)[i])] = &shown_[at(0, i)];
+}
 
-  const double weight_squared = setup.noise_weight * setup.noise_weight;
-  for (int k = 0;; ++k) {
-    const double t = k * scenario.dt;
-    sim::Lanes rho;
-    if (scenario.schedule == ScheduleKind::Measured)
-      for (int l = 0; l < kLanes; ++l) rho[l] = measured_rho(setup, lane_output(y, l));
-    else
-      rho = sim::Lanes::all(scenario.rho(t));
-    for (int l = 0; l < count; ++l) {
-      if (!failure[static_cast<std::size_t>(l)].empty()) continue;
-      ++results[static_cast<std::size_t>(l)].samples;
-      const sim::State x_l = sim::lane_state(x, l);
-      truth[static_cast<std::size_t>(l)].add(x_l);
-      for (std::size_t i = 0; i < E; ++i)
-        if (!diverged[at(l, i)])
-          metrics[at(l, i)].add_error(t, x_l, sim::lane_state(estimators[i]->estimate(), l));
-    }
-    if (sink) {
-      sample.t = t;
-      sample.rho = rho[0];
-      sample_x = sim::lane_state(x, 0);
-      sample_y = lane_output(y, 0);
-      sink(sample);
-    }
-    if (k == steps) break;
+sim::Lanes TrialLoop::schedule(double t) const {
+  sim::Lanes rho;
+  if (scenario_.schedule == ScheduleKind::Measured)
+    for (int l = 0; l < kLanes; ++l) rho[l] = measured_rho(setup_, lane_output(y_, l));
+  else
+    rho = sim::Lanes::all(scenario_.rho(t));
+  return rho;
+}
 
-    const sim::Input u = scenario.input(t);
-    sim::BatchState omega;
-    for (int j = 0; j < sim::kStates; ++j) {
-      const sim::Lanes z = process_noise.next();
-      for (int l = 0; l < kLanes; ++l)
-        omega[static_cast<std::size_t>(j)][l] = scenario.process_noise * z[l];
-    }
-    if (any_track_l2) {
-      const sim::BatchState w = plant.disturbance(nominal, rho, u, omega);
-      for (int l = 0; l < kLanes; ++l) {
-        const auto lane = static_cast<std::size_t>(l);
-        if (!track_l2[lane]) continue;
-        error_energy[lane] +=
-            (sim::lane_state(x, l) - sim::lane_state(hinf->estimate(), l)).squaredNorm();
-        disturbance_energy[lane] +=
-            sim::lane_state(w, l).squaredNorm() + lane_output(v, l).squaredNorm() / weight_squared;
-      }
-    }
-    x = plant.step(u, omega);
-    const double t_next = (k + 1) * scenario.dt;
-    // The true state leaving the envelope is the plant's failure, not an estimator's: the
-    // lane's trial fails with the reason before any estimator is judged on that sample.
-    for (int l = 0; l < count; ++l) {
-      auto& reason = failure[static_cast<std::size_t>(l)];
-      if (!reason.empty()) continue;
-      const sim::State x_l = sim::lane_state(x, l);
-      if (exploded(x_l, setup.divergence_threshold)) {
-        reason = plant_left_envelope(x_l, t_next, setup.divergence_threshold);
-        --live;
-      }
-    }
-    if (live == 0) break;
-    measure(x);
-    for (std::size_t i = 0; i < E; ++i) {
-      // Every lane is stepped (a diverged lane's numbers stay in its lane, unused); the
-      // lanes past `count` repeat a trial and are never judged.
-      estimators[i]->step(rho, u, y);
-      for (int l = 0; l < count; ++l) {
-        std::uint8_t& gone = diverged[at(l, i)];
-        const sim::State estimate = sim::lane_state(estimators[i]->estimate(), l);
-        if (!gone && exploded(estimate, setup.divergence_threshold)) {
-          gone = 1;
-          results[static_cast<std::size_t>(l)].outcomes[i].diverged = true;
-          results[static_cast<std::size_t>(l)].outcomes[i].diverged_at = t_next;
-        }
-        shown[at(l, i)] = gone ? sim::State::Constant(kNaN) : estimate;
-      }
+void TrialLoop::record_sample(double t, const sim::Lanes& rho) {
+  for (int l = 0; l < count_; ++l) {
+    if (!failure_[static_cast<std::size_t>(l)].empty()) continue;
+    ++drawn_.results[static_cast<std::size_t>(l)].samples;
+    const sim::State x_l = sim::lane_state(x_, l);
+    truth_[static_cast<std::size_t>(l)].add(x_l);
+    for (std::size_t i = 0; i < estimator_count_; ++i)
+      if (!diverged_[at(l, i)])
+        metrics_[at(l, i)].add_error(t, x_l, sim::lane_state(estimators_[i]->estimate(), l));
+  }
+  if (request_.sink) {
+    sample_.t = t;
+    sample_.rho = rho[0];
+    sample_x_ = sim::lane_state(x_, 0);
+    sample_y_ = lane_output(y_, 0);
+    (*request_.sink)(sample_);
+  }
+}
+
+sim::BatchState TrialLoop::draw_process_noise() {
+  sim::BatchState omega;
+  for (int j = 0; j < sim::kStates; ++j) {
+    const sim::Lanes z = process_noise_.next();
+    for (int l = 0; l < kLanes; ++l)
+      omega[static_cast<std::size_t>(j)][l] = scenario_.process_noise * z[l];
+  }
+  return omega;
+}
+
+void TrialLoop::accumulate_l2_energy(const sim::Lanes& rho, const sim::Input& u,
+                                     const sim::BatchState& omega) {
+  if (!any_track_l2_) return;  // no lane tracks it: the disturbance is not even computed
+  const double weight_squared = setup_.noise_weight * setup_.noise_weight;
+  const sim::BatchState w = plant_.disturbance(nominal_, rho, u, omega);
+  for (int l = 0; l < kLanes; ++l) {
+    const auto lane = static_cast<std::size_t>(l);
+    if (!track_l2_[lane]) continue;
+    error_energy_[lane] +=
+        (sim::lane_state(x_, l) - sim::lane_state(request_.hinf->estimate(), l)).squaredNorm();
+    disturbance_energy_[lane] +=
+        sim::lane_state(w, l).squaredNorm() + lane_output(v_, l).squaredNorm() / weight_squared;
+  }
+}
+
+bool TrialLoop::step_plant(const sim::Input& u, const sim::BatchState& omega, double t_next) {
+  x_ = plant_.step(u, omega);
+  // The true state leaving the envelope is the plant's failure, not an estimator's: the
+  // lane's trial fails with the reason before any estimator is judged on that sample.
+  for (int l = 0; l < count_; ++l) {
+    auto& reason = failure_[static_cast<std::size_t>(l)];
+    if (!reason.empty()) continue;
+    const sim::State x_l = sim::lane_state(x_, l);
+    if (exploded(x_l, setup_.divergence_threshold)) {
+      reason = plant_left_envelope(x_l, t_next, setup_.divergence_threshold);
+      --live_;
     }
   }
+  return live_ > 0;
+}
 
-  for (int l = 0; l < count; ++l) {
+void TrialLoop::step_estimators(const sim::Lanes& rho, const sim::Input& u, double t_next) {
+  measure();
+  for (std::size_t i = 0; i < estimator_count_; ++i) {
+    // Every lane is stepped (a diverged lane's numbers stay in its lane, unused); the
+    // lanes past `count_` repeat a trial and are never judged.
+    estimators_[i]->step(rho, u, y_);
+    for (int l = 0; l < count_; ++l) {
+      std::uint8_t& gone = diverged_[at(l, i)];
+      const sim::State estimate = sim::lane_state(estimators_[i]->estimate(), l);
+      if (!gone && exploded(estimate, setup_.divergence_threshold)) {
+        gone = 1;
+        EstimatorOutcome& outcome = drawn_.results[static_cast<std::size_t>(l)].outcomes[i];
+        outcome.diverged = true;
+        outcome.diverged_at = t_next;
+      }
+      shown_[at(l, i)] = gone ? sim::State::Constant(kNaN) : estimate;
+    }
+  }
+}
+
+std::vector<BatchTrial> TrialLoop::finish() {
+  std::size_t hinf_slot = estimator_count_;
+  for (std::size_t i = 0; i < estimator_count_; ++i)
+    if (estimators_[i] == request_.hinf) hinf_slot = i;
+  std::vector<BatchTrial> trials(static_cast<std::size_t>(count_));
+  for (int l = 0; l < count_; ++l) {
     const auto lane = static_cast<std::size_t>(l);
     BatchTrial& trial = trials[lane];
-    trial.plant_failure = failure[lane];
+    trial.plant_failure = failure_[lane];
     if (trial.failed()) continue;
-    TrialResult& result = results[lane];
-    for (std::size_t i = 0; i < E; ++i) {
+    TrialResult& result = drawn_.results[lane];
+    for (std::size_t i = 0; i < estimator_count_; ++i) {
       EstimatorOutcome& outcome = result.outcomes[i];
       if (outcome.diverged)
         outcome.metrics.invalidate();
       else
-        outcome.metrics = metrics[at(l, i)].result(truth[lane]);
+        outcome.metrics = metrics_[at(l, i)].result(truth_[lane]);
     }
-    const bool hinf_diverged = hinf_slot < E && diverged[at(l, hinf_slot)];
-    result.l2_gain = track_l2[lane] && disturbance_energy[lane] > 0 && !hinf_diverged
-                         ? std::sqrt(error_energy[lane] / disturbance_energy[lane])
+    const bool hinf_diverged = hinf_slot < estimator_count_ && diverged_[at(l, hinf_slot)];
+    result.l2_gain = track_l2_[lane] && disturbance_energy_[lane] > 0 && !hinf_diverged
+                         ? std::sqrt(error_energy_[lane] / disturbance_energy_[lane])
                          : kNaN;
     trial.result = std::move(result);
   }
   return trials;
 }
 
+/// The trial loop of run_trial(), run_trial_batch() and run_trials_with(), for any
+/// estimators, on the request's 1..kLanes trials (the algorithm of model/trial.hpp).
+std::vector<BatchTrial> simulate(const SimulationRequest& request, TrialWorkspace& workspace) {
+  TrialLoop loop(request, workspace);
+  // The plant's failure ends its lane's trial; an x₀ outside the envelope ends them all.
+  if (loop.starts_outside_envelope()) return loop.failed_at_start();
+  loop.start();
+  const Scenario& scenario = request.setup.scenario;
+  const int steps = scenario.steps();
+  for (int k = 0;; ++k) {
+    const double t = k * scenario.dt;
+    const sim::Lanes rho = loop.schedule(t);
+    loop.record_sample(t, rho);
+    if (k == steps) break;
+    const sim::Input u = scenario.input(t);
+    const sim::BatchState omega = loop.draw_process_noise();
+    loop.accumulate_l2_energy(rho, u, omega);
+    const double t_next = (k + 1) * scenario.dt;
+    if (!loop.step_plant(u, omega, t_next)) break;
+    loop.step_estimators(rho, u, t_next);
+  }
+  return loop.finish();
+}
+
 /// The setup's estimators, built for one batch, and the H∞ observer among them (or nullptr).
 struct SetupEstimators {
+  const TrialSetup& setup;
   std::vector<std::unique_ptr<sim::BatchEstimator>> owned;
   std::vector<sim::BatchEstimator*> all;
   const sim::BatchEstimator* hinf = nullptr;
-  explicit SetupEstimators(const TrialSetup& setup) {
+  explicit SetupEstimators(const TrialSetup& trial_setup) : setup(trial_setup) {
     for (vocabulary::EstimatorId id : setup.estimators) {
       owned.push_back(make_estimator(setup, id));
       all.push_back(owned.back().get());
       if (id == vocabulary::EstimatorId::Hinf) hinf = owned.back().get();
     }
+  }
+  /// The trials `indices` with these estimators, named by the setup (sampled values, no
+  /// sink); valid while this lives.
+  SimulationRequest request_for(std::uint64_t seed, std::vector<std::uint64_t> indices) const {
+    SimulationRequest request(setup, seed);
+    request.indices = std::move(indices);
+    request.estimators = all;
+    request.ids = &setup.estimators;
+    request.hinf = hinf;
+    return request;
   }
 };
 
@@ -501,9 +650,10 @@ TrialResult run_trial(const TrialSetup& setup, std::uint64_t seed, std::uint64_t
                       TrialWorkspace& workspace, const SampleSink& sink,
                       const TrialOverride* override) {
   const SetupEstimators estimators(setup);
-  return lone_result(std::move(simulate(setup, seed, {index}, {override}, workspace, estimators.all,
-                                        &setup.estimators, estimators.hinf, sink)
-                                   .front()));
+  SimulationRequest request = estimators.request_for(seed, {index});
+  request.overrides = {override};
+  if (sink) request.sink = &sink;
+  return lone_result(std::move(simulate(request, workspace).front()));
 }
 
 std::vector<BatchTrial> run_trial_batch(const TrialSetup& setup, std::uint64_t seed,
@@ -514,21 +664,17 @@ std::vector<BatchTrial> run_trial_batch(const TrialSetup& setup, std::uint64_t s
     for (std::uint64_t index : indices) {
       const SetupEstimators estimators(setup);
       trials.push_back(
-          std::move(simulate(setup, seed, {index}, {nullptr}, workspace, estimators.all,
-                             &setup.estimators, estimators.hinf, nullptr)
-                        .front()));
+          std::move(simulate(estimators.request_for(seed, {index}), workspace).front()));
     }
     return trials;
   }
   std::vector<BatchTrial> trials;
   for (std::size_t first = 0; first < indices.size(); first += kLanes) {
     const std::size_t end = std::min(indices.size(), first + kLanes);
-    const std::vector<std::uint64_t> batch(indices.begin() + static_cast<std::ptrdiff_t>(first),
-                                           indices.begin() + static_cast<std::ptrdiff_t>(end));
+    std::vector<std::uint64_t> batch(indices.begin() + static_cast<std::ptrdiff_t>(first),
+                                     indices.begin() + static_cast<std::ptrdiff_t>(end));
     const SetupEstimators estimators(setup);
-    for (BatchTrial& trial :
-         simulate(setup, seed, batch, std::vector<const TrialOverride*>(batch.size(), nullptr),
-                  workspace, estimators.all, &setup.estimators, estimators.hinf, nullptr))
+    for (BatchTrial& trial : simulate(estimators.request_for(seed, std::move(batch)), workspace))
       trials.push_back(std::move(trial));
   }
   return trials;
@@ -538,10 +684,10 @@ std::vector<BatchTrial> run_trials_with(
     const TrialSetup& setup, std::uint64_t seed, const std::vector<std::uint64_t>& indices,
     TrialWorkspace& workspace,
     const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators) {
-  std::vector<sim::BatchEstimator*> all;
-  for (const auto& e : estimators) all.push_back(e.get());
-  return simulate(setup, seed, indices, std::vector<const TrialOverride*>(indices.size(), nullptr),
-                  workspace, all, nullptr, nullptr, nullptr);
+  SimulationRequest request(setup, seed);
+  request.indices = indices;
+  for (const auto& e : estimators) request.estimators.push_back(e.get());
+  return simulate(request, workspace);
 }
 
 }  // namespace hinfmc::study

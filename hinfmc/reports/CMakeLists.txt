@@ -10,6 +10,7 @@ add_library(hinfmc_reports STATIC
   sweep_figures.cpp
   text_file.cpp
   trial_figure.cpp
+  worst_case_report.cpp
 )
 hinfmc_library(hinfmc_reports reports)
 find_package(Threads REQUIRED)

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -46,10 +47,21 @@ CampaignLock::CampaignLock(const std::string& dir, const std::string& option) {
     return;
   }
   errno = 0;
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // Never through a symbolic link, and only a file of its own: the lock is written (the
+  // holder's pid), so a link planted as .hinfmc.lock would have hinfmc overwrite its target.
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (fd < 0)
     throw InputError(option + " " + dir + ": cannot create the lock file " + path + ": " +
-                     std::strerror(errno));
+                     (errno == ELOOP ? std::string("it is a symbolic link; expected a regular "
+                                                   "file or none")
+                                     : std::string(std::strerror(errno))));
+  struct stat status {};
+  if (::fstat(fd, &status) != 0 || !S_ISREG(status.st_mode) || status.st_nlink != 1) {
+    ::close(fd);
+    throw InputError(option + " " + dir + ": the lock file " + path +
+                     " is not a regular file of its own (a hard link or a device); expected a "
+                     "regular file or none");
+  }
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     char holder[32] = {};
     const ssize_t read = ::pread(fd, holder, sizeof holder - 1, 0);

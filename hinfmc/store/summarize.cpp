@@ -5,6 +5,9 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "hinfmc/base/output.hpp"
 #include "hinfmc/statistics/statistics.hpp"
@@ -73,12 +76,16 @@ void summarize_sweep(const vocabulary::OrderedJson& config,
       }
 }
 
-}  // namespace
+/// What the stored design list says besides the designs, per sweep point: the L_φ that
+/// coverage is judged against, and why a point has no design.
+struct DesignContext {
+  std::map<std::int64_t, double> covered_L_phi;
+  std::map<std::int64_t, std::string> infeasible;
+};
 
-vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
-  const CampaignRecord c = results.campaign();
-  vocabulary::CampaignSummary summary;
-  vocabulary::CampaignInfo& info = summary.campaign;
+/// The campaign's record as stored, except its configuration and estimators (parsed JSON).
+vocabulary::CampaignInfo campaign_info(const CampaignRecord& c, const ResultReader& results) {
+  vocabulary::CampaignInfo info;
   info.name = c.name;
   info.seed = c.seed;
   info.trials = c.trials;
@@ -91,85 +98,105 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   info.started_at = c.started_at;
   info.finished_at = c.finished_at;
   info.config_source = c.config_source;
+  return info;
+}
+
+/// One pass over the stored design list: the designs, and what coverage is judged against.
+DesignContext read_designs(const std::string& design_json, const ResultReader& results,
+                           std::vector<vocabulary::DesignInfo>& designs) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   constexpr std::int64_t kNoSweep = vocabulary::Case::kNoSweep;
-  std::map<std::int64_t, double> covered_L_phi;  // per sweep point
-  std::map<std::int64_t, std::string> infeasible;
+  DesignContext context;
+  if (design_json.empty()) return context;
+  for (const auto& d : vocabulary::OrderedJson::parse(design_json)) {
+    const std::int64_t point = d.value("sweep_point", kNoSweep);
+    if (d.contains("coverage")) {
+      context.covered_L_phi[point] = d["coverage"].value("L_phi", nan);
+    } else if (d.contains("infeasible")) {
+      context.infeasible[point] = d.value("infeasible", "");
+    } else if (!d.contains("calibration")) {
+      for (const char* field : {"plant", "scenario", "measurement", "formulation"})
+        if (const std::string value = d.value(field, "");
+            !value.empty() && !vocabulary::is_valid_name(value))
+          throw InputError(results.path() + ": campaign.design_json holds the " + field + " '" +
+                           vocabulary::printable(value) +
+                           "', not a name hinfmc writes; a damaged or edited database");
+      designs.push_back(
+          {d.value("phi_gain", 0.0), d.value("formulation", ""),
+           d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
+           d.value("certified", false), d.value("plant", ""), d.value("scenario", ""),
+           d.value("measurement", "full"),
+           d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan, point});
+    }
+  }
+  return context;
+}
+
+/// The configuration, estimators and designs, parsed from the stored JSON.
+DesignContext read_stored_json(const CampaignRecord& c, const ResultReader& results,
+                               vocabulary::CampaignSummary& summary) {
   // The stored JSON is hinfmc's; a damaged or edited database is named, not an internal
   // error.
   try {
-    info.config = vocabulary::OrderedJson::parse(c.config_json);
-    info.estimators = results.estimators();
-
-    // One pass over the stored design list: the designs, and what coverage is judged against.
-    if (!c.design_json.empty()) {
-      for (const auto& d : vocabulary::OrderedJson::parse(c.design_json)) {
-        const std::int64_t point = d.value("sweep_point", kNoSweep);
-        if (d.contains("coverage")) {
-          covered_L_phi[point] = d["coverage"].value("L_phi", nan);
-        } else if (d.contains("infeasible")) {
-          infeasible[point] = d.value("infeasible", "");
-        } else if (!d.contains("calibration")) {
-          for (const char* field : {"plant", "scenario", "measurement", "formulation"})
-            if (const std::string value = d.value(field, "");
-                !value.empty() && !vocabulary::is_valid_name(value))
-              throw InputError(results.path() + ": campaign.design_json holds the " + field + " '" +
-                               vocabulary::printable(value) +
-                               "', not a name hinfmc writes; a damaged or edited database");
-          summary.design.push_back(
-              {d.value("phi_gain", 0.0), d.value("formulation", ""),
-               d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
-               d.value("certified", false), d.value("plant", ""), d.value("scenario", ""),
-               d.value("measurement", "full"),
-               d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan,
-               point});
-        }
-      }
-    }
+    summary.campaign.config = vocabulary::OrderedJson::parse(c.config_json);
+    summary.campaign.estimators = results.estimators();
+    return read_designs(c.design_json, results, summary.design);
   } catch (const nlohmann::json::exception& error) {
     throw InputError(results.path() +
                      ": its stored campaign JSON does not have the fields "
                      "hinfmc writes (" +
                      error.what() + "); a damaged or edited database");
   }
+}
 
-  const auto comparisons = vocabulary::comparisons_of(info.estimators);
-  const std::vector<vocabulary::Case> cases = results.cases();
-  for (const vocabulary::Case& where : cases) {
-    for (vocabulary::EstimatorId estimator : info.estimators)
-      for (int state = 1; state <= sim::kStates; ++state)
-        for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
-          // A convergence time "never" (+∞) is counted beside the statistics of the others.
-          std::vector<double> values = results.metric_values(where, estimator, state, m.id);
-          const auto finite_end = std::stable_partition(values.begin(), values.end(),
-                                                        [](double v) { return std::isfinite(v); });
-          const auto infinite = static_cast<std::int64_t>(values.end() - finite_end);
-          values.erase(finite_end, values.end());
-          summary.groups.push_back(
-              {where, estimator, state, m.id, statistics::summarize(values), infinite});
-        }
-    // Holm's family: every comparison × state of this case on the headline metric.
-    const std::size_t family_start = summary.paired.size();
-    for (const auto& [estimator, reference] : comparisons)
-      for (int state = 1; state <= sim::kStates; ++state)
-        for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
-          const auto [a, b] = results.paired_values(where, estimator, reference, state, m.id);
-          summary.paired.push_back({where, estimator, reference, state, m.id,
-                                    statistics::compare_paired(a, b, m.better)});
-        }
-    std::vector<std::size_t> family;
-    std::vector<double> p_values;
-    for (std::size_t i = family_start; i < summary.paired.size(); ++i)
-      if (summary.paired[i].metric == vocabulary::kHeadlineMetric) {
-        family.push_back(i);
-        p_values.push_back(summary.paired[i].comparison.wilcoxon_p);
+/// The statistics of every estimator × state × metric of one case.
+void summarize_groups(const ResultReader& results, const vocabulary::Case& where,
+                      vocabulary::CampaignSummary& summary) {
+  for (vocabulary::EstimatorId estimator : summary.campaign.estimators)
+    for (int state = 1; state <= sim::kStates; ++state)
+      for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+        // A convergence time "never" (+∞) is counted beside the statistics of the others.
+        std::vector<double> values = results.metric_values(where, estimator, state, m.id);
+        const auto finite_end = std::stable_partition(values.begin(), values.end(),
+                                                      [](double v) { return std::isfinite(v); });
+        const auto infinite = static_cast<std::int64_t>(values.end() - finite_end);
+        values.erase(finite_end, values.end());
+        summary.groups.push_back(
+            {where, estimator, state, m.id, statistics::summarize(values), infinite});
       }
-    const std::vector<double> adjusted = statistics::holm_adjust(p_values);
-    for (std::size_t k = 0; k < family.size(); ++k) summary.paired[family[k]].holm_p = adjusted[k];
-  }
-  summary.failed_trials = results.failed_trials();
-  summary.failure_reasons = results.failure_reasons();
-  summary.diverged = results.divergence_counts(cases, info.estimators);
+}
+
+/// The paired comparisons of one case, with Holm's adjustment over its family.
+void summarize_paired(
+    const ResultReader& results, const vocabulary::Case& where,
+    const std::vector<std::pair<vocabulary::EstimatorId, vocabulary::EstimatorId>>& comparisons,
+    vocabulary::CampaignSummary& summary) {
+  // Holm's family: every comparison × state of this case on the headline metric.
+  const std::size_t family_start = summary.paired.size();
+  for (const auto& [estimator, reference] : comparisons)
+    for (int state = 1; state <= sim::kStates; ++state)
+      for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
+        const auto [a, b] = results.paired_values(where, estimator, reference, state, m.id);
+        summary.paired.push_back(
+            {where, estimator, reference, state, m.id, statistics::compare_paired(a, b, m.better)});
+      }
+  std::vector<std::size_t> family;
+  std::vector<double> p_values;
+  for (std::size_t i = family_start; i < summary.paired.size(); ++i)
+    if (summary.paired[i].metric == vocabulary::kHeadlineMetric) {
+      family.push_back(i);
+      p_values.push_back(summary.paired[i].comparison.wilcoxon_p);
+    }
+  const std::vector<double> adjusted = statistics::holm_adjust(p_values);
+  for (std::size_t k = 0; k < family.size(); ++k) summary.paired[family[k]].holm_p = adjusted[k];
+}
+
+/// Each case's coverage count, the L_φ it is judged against, and the headline metric split
+/// by coverage where a case has trials on both sides.
+void summarize_coverage(const ResultReader& results, const std::vector<vocabulary::Case>& cases,
+                        const std::map<std::int64_t, double>& covered_L_phi,
+                        vocabulary::CampaignSummary& summary) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   summary.coverage = results.coverage(cases);
   for (vocabulary::CoverageCount& count : summary.coverage) {
     // Each trial is judged against its own design's L_φ (TrialSetup::certified_L_phi): the
@@ -183,7 +210,7 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
            (d.plant == count.where.plant && d.scenario == count.where.scenario)))
         count.L_phi = d.L_phi;
     if (count.covered == 0 || count.covered == count.trials) continue;  // nothing to split
-    for (vocabulary::EstimatorId estimator : info.estimators)
+    for (vocabulary::EstimatorId estimator : summary.campaign.estimators)
       for (int state = 1; state <= sim::kStates; ++state) {
         auto side = [&](bool covered) {
           std::vector<double> v = results.metric_values_by_coverage(
@@ -193,8 +220,28 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
         summary.coverage_split.push_back({count.where, estimator, state, side(true), side(false)});
       }
   }
+}
+
+}  // namespace
+
+vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
+  const CampaignRecord c = results.campaign();
+  vocabulary::CampaignSummary summary;
+  summary.campaign = campaign_info(c, results);
+  const DesignContext designs = read_stored_json(c, results, summary);
+
+  const auto comparisons = vocabulary::comparisons_of(summary.campaign.estimators);
+  const std::vector<vocabulary::Case> cases = results.cases();
+  for (const vocabulary::Case& where : cases) {
+    summarize_groups(results, where, summary);
+    summarize_paired(results, where, comparisons, summary);
+  }
+  summary.failed_trials = results.failed_trials();
+  summary.failure_reasons = results.failure_reasons();
+  summary.diverged = results.divergence_counts(cases, summary.campaign.estimators);
+  summarize_coverage(results, cases, designs.covered_L_phi, summary);
   try {
-    summarize_sweep(info.config, infeasible, summary);
+    summarize_sweep(summary.campaign.config, designs.infeasible, summary);
   } catch (const InputError& error) {
     throw InputError(results.path() + ": " + error.what() + "; a damaged or edited database");
   }

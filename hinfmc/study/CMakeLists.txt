@@ -7,6 +7,7 @@ add_library(hinfmc_study STATIC
   regression.cpp
   reproduction_study.cpp
   worst_case.cpp
+  worst_case_study.cpp
 )
 hinfmc_library(hinfmc_study study)
 # The generated hinfmc/study/version.hpp: found in the build tree, installed beside the others.

@@ -262,17 +262,15 @@ void RunOptions::validate() const {
                          "i/N with 0 <= i < N");
 }
 
-CampaignRunSummary run_campaign(const Config& config, const RunOptions& options) {
-  const MpiContext& mpi = MpiContext::instance();
-  const CampaignSettings& campaign = config.campaign;
-  const std::string db_path = results_database_path(options.out_dir);
-  const bool root = mpi.rank() == 0;
+namespace {
 
-  // --- Validate everything before any work or any write -------------------------------
+/// Validates `options` and `config` for trials, and returns every sweep point's
+/// configuration, each validated for trials too (an error names its point): a sweep point
+/// may move what trials need (a scenario's dt, the operating points).
+std::vector<Config> validated_point_configs(const Config& config, const RunOptions& options) {
   options.validate();
   config.validate();
   config.validate_for_trials();
-  // A sweep point may move what trials need (a scenario's dt, the operating points).
   std::vector<Config> point_configs;
   for (std::int64_t point = 0; point < config.sweep.points(); ++point) {
     point_configs.push_back(sweep_point_config(config, point));
@@ -283,98 +281,122 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
                            e.expected);
     }
   }
+  return point_configs;
+}
+
+/// The campaign row of this shard (started now).
+CampaignRecord campaign_record(const Config& config, const Shard& shard) {
+  const CampaignSettings& campaign = config.campaign;
   CampaignRecord record;
   record.name = campaign.name;
   record.seed = campaign.seed;
   record.trials = campaign.trials;
-  record.shard_index = options.shard.index;
-  record.shard_count = options.shard.count;
-  std::tie(record.first_trial, record.end_trial) = shard_range(campaign.trials, options.shard);
+  record.shard_index = shard.index;
+  record.shard_count = shard.count;
+  std::tie(record.first_trial, record.end_trial) = shard_range(campaign.trials, shard);
   record.config_json = to_json(config).dump();
   record.config_source = config.source;
   record.config_text = config.text;
   record.version = kVersion;
   record.started_at = utc_now();
+  return record;
+}
 
-  std::unique_ptr<ResultStore> store;
-  TrialRanges done;
-  bool finished = false;
+/// What rank 0 finds in (on --resume) or makes of the output directory before any work.
+/// Other ranks hold nothing.
+struct OutputDirectory {
+  std::unique_ptr<ResultStore> store;  ///< a resumed campaign's; a new one's comes later
+  TrialRanges done;                    ///< trial indices already stored (resume)
+  bool finished = false;               ///< the resumed campaign was marked finished
+  std::shared_ptr<CampaignLock> lock;  ///< rank 0 is the one writer of the directory
+  bool created = false;                ///< this run created the directory
+};
+
+/// Rank 0 reopens the store (--resume) or prepares a new directory, and takes its lock.
+/// When rank 0 rejects the input, every rank throws (no rank left waiting).
+OutputDirectory open_output_directory(const RunOptions& options, const CampaignRecord& record,
+                                      const MpiContext& mpi) {
+  OutputDirectory directory;
   std::exception_ptr rejected;
-  std::shared_ptr<CampaignLock> lock;  // rank 0 is the one writer of the directory
-  bool created_directory = false;
-  if (root) {
+  if (mpi.rank() == 0) {
     try {
       if (options.resume) {
         // Locked only where a campaign is (a refused resume writes nothing, no lock file).
         std::error_code error;
         if (std::filesystem::exists(results_database_path(options.out_dir), error))
-          lock = std::make_shared<CampaignLock>(options.out_dir, "--out");
+          directory.lock = std::make_shared<CampaignLock>(options.out_dir, "--out");
         ResumedStore resumed = resume_campaign_store(options.out_dir, record);
-        store = std::move(resumed.store);
-        done = std::move(resumed.done);
-        finished = resumed.finished;
+        directory.store = std::move(resumed.store);
+        directory.done = std::move(resumed.done);
+        directory.finished = resumed.finished;
       } else {
         std::error_code error;
-        created_directory = !std::filesystem::exists(options.out_dir, error) && !error;
+        directory.created = !std::filesystem::exists(options.out_dir, error) && !error;
         prepare_output_directory(options.out_dir);
-        lock = std::make_shared<CampaignLock>(options.out_dir, "--out");
+        directory.lock = std::make_shared<CampaignLock>(options.out_dir, "--out");
       }
     } catch (...) {
       rejected = std::current_exception();
     }
   }
-  // Every rank stops together when rank 0 rejects the input (no rank left waiting).
   if (!mpi.all(rejected == nullptr)) {
     if (rejected) std::rethrow_exception(rejected);
     throw InputError("rank " + std::to_string(mpi.rank()) + ": rank 0 rejected the input");
   }
-  // Resuming a finished campaign has nothing to run: no design, no write, finished_at kept.
-  if (!mpi.all(!finished)) {
-    CampaignRunSummary summary;
-    summary.trials_committed = done.count();
-    summary.lock = lock;
-    return summary;
-  }
+  return directory;
+}
 
-  // --- The cases: one configuration, or every sweep point's --------------------------
+/// The campaign's cases in the engine's order: one configuration's, or every sweep point's.
+struct CampaignCases {
   std::vector<TrialSetup> setups;
-  std::vector<CaseLabel> cases;
-  std::vector<std::string> case_infeasible;  // per case: why its sweep point has no design
-  nlohmann::json design = nlohmann::json::array();
-  DesignCache design_cache;  // the sweep points' designs, by what they depend on
-  auto add = [&](PreparedCases prepared) {
+  std::vector<CaseLabel> labels;                    ///< labels[i] names setups[i]
+  std::vector<std::string> infeasible;              ///< per case: why its sweep point has no design
+  nlohmann::json design = nlohmann::json::array();  ///< the stored design list
+
+  void add(PreparedCases prepared) {
     for (std::size_t i = 0; i < prepared.setups.size(); ++i) {
       // nlpv trials run kLaneWidth to a call, in SIMD lanes (sim/batch.hpp).
       CaseLabel label = prepared.labels[i];
       if (prepared.setups[i].plant == PlantKind::Nlpv) label.batch_width = sim::kLaneWidth;
       setups.push_back(std::move(prepared.setups[i]));
-      cases.push_back(std::move(label));
-      case_infeasible.push_back(prepared.infeasible);
+      labels.push_back(std::move(label));
+      infeasible.push_back(prepared.infeasible);
     }
     for (nlohmann::json& entry : prepared.design) design.push_back(std::move(entry));
-  };
+  }
+};
+
+/// Designs, calibrates and sets up every case. A design that fails (exit 3) leaves no
+/// empty output directory behind: the one this run created is removed with its lock.
+CampaignCases prepare_campaign_cases(const Config& config, const std::vector<Config>& point_configs,
+                                     const RunOptions& options, bool root,
+                                     OutputDirectory& directory) {
+  CampaignCases cases;
+  DesignCache design_cache;  // the sweep points' designs, by what they depend on
   try {
     if (config.sweep.active())
       for (std::int64_t point = 0; point < config.sweep.points(); ++point)
-        add(prepare_cases(point_configs[static_cast<std::size_t>(point)], point, &design_cache));
+        cases.add(
+            prepare_cases(point_configs[static_cast<std::size_t>(point)], point, &design_cache));
     else
-      add(prepare_cases(config, CaseLabel{}.sweep_point));
+      cases.add(prepare_cases(config, CaseLabel{}.sweep_point));
   } catch (...) {
-    // A design that fails (exit 3) leaves no empty output directory behind.
-    if (root && created_directory) {
-      lock.reset();
+    if (root && directory.created) {
+      directory.lock.reset();
       std::error_code error;
       std::filesystem::remove(std::filesystem::path(options.out_dir) / kCampaignLockFile, error);
       std::filesystem::remove(options.out_dir, error);  // only if empty
     }
     throw;
   }
+  return cases;
+}
 
-  if (root && !store) store = create_campaign_store(options.out_dir, record);
-  if (root) store->set_design(design.dump());
-
-  // --- The blocks of this shard that are still to run ----------------------------------
-  // Every rank needs the same plan: rank 0, which alone read what is done, sends it.
+/// The blocks of this shard that are still to run. Every rank needs the same plan: rank 0,
+/// which alone read what is done, sends it.
+BlockPlan plan_pending_blocks(const CampaignRecord& record, const TrialRanges& done,
+                              std::int64_t block_size, const MpiContext& mpi) {
+  const bool root = mpi.rank() == 0;
   TrialRanges todo = pending_trials(record.first_trial, record.end_trial, done);
   if (mpi.active()) {
     std::vector<std::uint8_t> bytes;
@@ -389,97 +411,118 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
         todo.append(first, end);
     }
   }
-  const BlockPlan plan(std::move(todo), campaign.block_size);
+  return BlockPlan(std::move(todo), block_size);
+}
 
-  // --- The trial function and the engine ----------------------------------------------
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  std::vector<std::unique_ptr<TrialWorkspace>> workspaces(static_cast<std::size_t>(threads));
-  const BatchTrialFunction trial = [&](const std::vector<TrialItem>& items, int thread,
-                                       const std::vector<TrialRecord*>& records) {
-    const std::size_t case_index = items.front().case_index;
-    if (!case_infeasible[case_index].empty()) {
-      for (TrialRecord* r : records) {
-        r->failed = true;
-        r->reason = "no certified design at this sweep point: " + case_infeasible[case_index];
-      }
-      return;
-    }
-    auto& workspace = workspaces[static_cast<std::size_t>(thread)];
-    if (!workspace)
-      workspace = std::make_unique<TrialWorkspace>(TrialWorkspace{sim::Arm(config.arm)});
-    const TrialSetup& setup = setups[case_index];
-    // Trial 0 is the campaign's representative trial: its series is stored for reports, at
-    // most kMaxStoredSeriesSamples of it (every k-th sample and the last), so a long
-    // scenario's record stays small (10⁶ samples held 320 MB). It runs alone, with its
-    // sink; alone or in a batch, its numbers are the same bits.
-    std::vector<std::uint64_t> batch;
-    std::vector<TrialRecord*> batch_records;
-    for (std::size_t i = 0; i < items.size(); ++i) {
-      TrialRecord& r = *records[i];
-      if (r.trial != 0) {
-        batch.push_back(static_cast<std::uint64_t>(items[i].trial));
-        batch_records.push_back(&r);
-        continue;
-      }
-      const std::int64_t steps = setup.scenario.steps();
-      // ⌊steps/stride⌋ + 1 kept, plus the last when stride does not divide steps: at most
-      // kMaxStoredSeriesSamples with stride = ⌈steps / (kMax − 1)⌉.
-      const std::int64_t stride = std::max<std::int64_t>(
-          1, (steps + kMaxStoredSeriesSamples - 2) / (kMaxStoredSeriesSamples - 1));
-      const SampleSink sink = [&r, stride, steps, k = std::int64_t{0}](const Sample& s) mutable {
-        if (k % stride == 0 || k == steps) r.series.push_back(series_row(s));
-        ++k;
-      };
-      try {
-        r.result = run_trial(setup, campaign.seed, 0, *workspace, sink);
-      } catch (const PlantLeftEnvelope& error) {
-        r.failed = true;
-        r.reason = error.what();
-        r.series.clear();
-      }
-    }
-    // A failed multibody trial may leave Simbody mid-step: the thread rebuilds its arm, as
-    // after any failure (the engine's on_trial_failure).
-    const auto after = [&] {
-      for (TrialRecord* r : records)
-        if (r->failed && setup.plant == PlantKind::Multibody) workspace.reset();
-    };
-    if (batch.empty()) return after();
-    std::vector<BatchTrial> trials = run_trial_batch(setup, campaign.seed, batch, *workspace);
-    for (std::size_t i = 0; i < trials.size(); ++i) {
-      TrialRecord& r = *batch_records[i];
-      if (trials[i].failed()) {
-        r.failed = true;
-        r.reason = trials[i].plant_failure;
-      } else {
-        r.result = std::move(trials[i].result);
-      }
-    }
-    after();
+/// Trial 0 is the campaign's representative trial: its series is stored for reports, at
+/// most kMaxStoredSeriesSamples of it (every k-th sample and the last), so a long
+/// scenario's record stays small (10⁶ samples held 320 MB). It runs alone, with its sink;
+/// alone or in a batch, its numbers are the same bits.
+void run_representative_trial(const TrialSetup& setup, std::uint64_t seed,
+                              TrialWorkspace& workspace, TrialRecord& r) {
+  const std::int64_t steps = setup.scenario.steps();
+  // ⌊steps/stride⌋ + 1 kept, plus the last when stride does not divide steps: at most
+  // kMaxStoredSeriesSamples with stride = ⌈steps / (kMax − 1)⌉.
+  const std::int64_t stride = std::max<std::int64_t>(
+      1, (steps + kMaxStoredSeriesSamples - 2) / (kMaxStoredSeriesSamples - 1));
+  const SampleSink sink = [&r, stride, steps, k = std::int64_t{0}](const Sample& s) mutable {
+    if (k % stride == 0 || k == steps) r.series.push_back(series_row(s));
+    ++k;
   };
-  const std::int64_t total = record.end_trial - record.first_trial;
-  const auto started = std::chrono::steady_clock::now();
-  std::int64_t committed = done.count();
-  EngineOptions engine_options;
-  engine_options.threads = threads;
-  // A failed trial may leave Simbody mid-step: that thread rebuilds its arm.
-  engine_options.on_trial_failure = [&](int thread) {
-    workspaces[static_cast<std::size_t>(thread)].reset();
-  };
-  engine_options.on_block_committed = [&](const std::vector<TrialRecord>& block) {
-    committed += static_cast<std::int64_t>(block.size() / std::max<std::size_t>(1, cases.size()));
-    if (options.on_progress)
-      options.on_progress(
-          {committed, total, done.count(),
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()});
-  };
-  engine_options.stop_requested = [] { return g_interrupted.load() != 0; };
+  try {
+    r.result = run_trial(setup, seed, 0, workspace, sink);
+  } catch (const PlantLeftEnvelope& error) {
+    r.failed = true;
+    r.reason = error.what();
+    r.series.clear();
+  }
+}
 
-  InterruptGuard interrupt_guard;
-  StoreSink sink(store.get());
+/// The engine's trial function: the items (one case's) into their records, on the thread's
+/// workspace (built on first use, dropped after a multibody failure).
+void run_case_trials(const CampaignCases& cases, const Config& config,
+                     std::unique_ptr<TrialWorkspace>& workspace,
+                     const std::vector<TrialItem>& items,
+                     const std::vector<TrialRecord*>& records) {
+  const std::size_t case_index = items.front().case_index;
+  if (!cases.infeasible[case_index].empty()) {
+    for (TrialRecord* r : records) {
+      r->failed = true;
+      r->reason = "no certified design at this sweep point: " + cases.infeasible[case_index];
+    }
+    return;
+  }
+  if (!workspace)
+    workspace = std::make_unique<TrialWorkspace>(TrialWorkspace{sim::Arm(config.arm)});
+  const TrialSetup& setup = cases.setups[case_index];
+  const std::uint64_t seed = config.campaign.seed;
+  std::vector<std::uint64_t> batch;
+  std::vector<TrialRecord*> batch_records;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    TrialRecord& r = *records[i];
+    if (r.trial != 0) {
+      batch.push_back(static_cast<std::uint64_t>(items[i].trial));
+      batch_records.push_back(&r);
+      continue;
+    }
+    run_representative_trial(setup, seed, *workspace, r);
+  }
+  // A failed multibody trial may leave Simbody mid-step: the thread rebuilds its arm, as
+  // after any failure (the engine's on_trial_failure).
+  const auto after = [&] {
+    for (TrialRecord* r : records)
+      if (r->failed && setup.plant == PlantKind::Multibody) workspace.reset();
+  };
+  if (batch.empty()) return after();
+  std::vector<BatchTrial> trials = run_trial_batch(setup, seed, batch, *workspace);
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    TrialRecord& r = *batch_records[i];
+    if (trials[i].failed()) {
+      r.failed = true;
+      r.reason = trials[i].plant_failure;
+    } else {
+      r.result = std::move(trials[i].result);
+    }
+  }
+  after();
+}
+
+/// Counts the trial indices committed (each block holds every case's records of its
+/// indices) and reports them to options.on_progress; called on the engine's writer thread.
+class ProgressCounter {
+ public:
+  ProgressCounter(const RunOptions& options, std::int64_t total, std::int64_t done_at_start,
+                  std::size_t case_count)
+      : on_progress_(options.on_progress),
+        total_(total),
+        done_at_start_(done_at_start),
+        case_count_(std::max<std::size_t>(1, case_count)),
+        committed_(done_at_start) {}
+  void block_committed(const std::vector<TrialRecord>& block) {
+    committed_ += static_cast<std::int64_t>(block.size() / case_count_);
+    if (on_progress_)
+      on_progress_(
+          {committed_, total_, done_at_start_,
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()});
+  }
+  std::int64_t committed() const { return committed_; }
+
+ private:
+  const std::function<void(const CampaignProgress&)>& on_progress_;
+  const std::int64_t total_, done_at_start_;
+  const std::size_t case_count_;
+  const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  std::int64_t committed_;
+};
+
+/// The run's summary from the engine's; a storage error is a StorageFailure, and rank 0
+/// marks a campaign that ran to its end finished.
+CampaignRunSummary summarize_run(EngineSummary engine, std::int64_t committed,
+                                 std::shared_ptr<CampaignLock> lock, ResultStore* store,
+                                 const std::string& db_path) {
   CampaignRunSummary summary;
-  summary.lock = lock;
-  summary.engine = run_trials(plan, cases, trial, sink, engine_options, mpi);
+  summary.lock = std::move(lock);
+  summary.engine = std::move(engine);
   summary.trials_committed = committed;
   if (!summary.engine.storage_error.empty())
     throw StorageFailure(db_path + ": cannot commit trials (" + summary.engine.storage_error +
@@ -487,7 +530,7 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
                          " trials committed before are intact; fix the cause and resume the "
                          "campaign");
   summary.outcome = summary.engine.interrupted ? RunOutcome::Interrupted : RunOutcome::Completed;
-  if (root && !summary.engine.interrupted) {
+  if (store && !summary.engine.interrupted) {
     try {
       store->set_finished(utc_now());
     } catch (const std::exception& error) {
@@ -496,6 +539,60 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
     }
   }
   return summary;
+}
+
+}  // namespace
+
+CampaignRunSummary run_campaign(const Config& config, const RunOptions& options) {
+  const MpiContext& mpi = MpiContext::instance();
+  const bool root = mpi.rank() == 0;
+
+  // Validate everything before any work or any write.
+  const std::vector<Config> point_configs = validated_point_configs(config, options);
+  const CampaignRecord record = campaign_record(config, options.shard);
+  OutputDirectory directory = open_output_directory(options, record, mpi);
+  // Resuming a finished campaign has nothing to run: no design, no write, finished_at kept.
+  if (!mpi.all(!directory.finished)) {
+    CampaignRunSummary summary;
+    summary.trials_committed = directory.done.count();
+    summary.lock = directory.lock;
+    return summary;
+  }
+
+  // A new campaign's database is created only once its cases are designed: bad input or an
+  // infeasible design leaves nothing behind.
+  const CampaignCases cases =
+      prepare_campaign_cases(config, point_configs, options, root, directory);
+  if (root && !directory.store) directory.store = create_campaign_store(options.out_dir, record);
+  if (root) directory.store->set_design(cases.design.dump());
+  const BlockPlan plan =
+      plan_pending_blocks(record, directory.done, config.campaign.block_size, mpi);
+
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  std::vector<std::unique_ptr<TrialWorkspace>> workspaces(static_cast<std::size_t>(threads));
+  const BatchTrialFunction trial = [&](const std::vector<TrialItem>& items, int thread,
+                                       const std::vector<TrialRecord*>& records) {
+    run_case_trials(cases, config, workspaces[static_cast<std::size_t>(thread)], items, records);
+  };
+  ProgressCounter progress(options, record.end_trial - record.first_trial, directory.done.count(),
+                           cases.labels.size());
+  EngineOptions engine_options;
+  engine_options.threads = threads;
+  // A failed trial may leave Simbody mid-step: that thread rebuilds its arm.
+  engine_options.on_trial_failure = [&](int thread) {
+    workspaces[static_cast<std::size_t>(thread)].reset();
+  };
+  engine_options.on_block_committed = [&](const std::vector<TrialRecord>& block) {
+    progress.block_committed(block);
+  };
+  engine_options.stop_requested = [] { return g_interrupted.load() != 0; };
+
+  InterruptGuard interrupt_guard;
+  StoreSink sink(directory.store.get());
+  EngineSummary engine = run_trials(plan, cases.labels, trial, sink, engine_options, mpi);
+  return summarize_run(std::move(engine), progress.committed(), directory.lock,
+                       root ? directory.store.get() : nullptr,
+                       results_database_path(options.out_dir));
 }
 
 }  // namespace hinfmc::study

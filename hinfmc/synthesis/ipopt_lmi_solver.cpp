@@ -11,6 +11,8 @@
 #include <limits>
 #include <mutex>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "hinfmc/synthesis/log_det_barrier.hpp"
 
@@ -247,190 +249,276 @@ struct EarlyStop {
   std::function<bool(const Eigen::VectorXd&, double)> stop;
 };
 
-// Follows the central path of `lmi` from the strictly feasible point x until the relative gap
-// bound reaches the tolerance, or until `early` says so.
-PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem& lmi,
-                                const SolverOptions& options, Eigen::VectorXd x, Budget& budget,
-                                const char* phase, const EarlyStop& early) {
-  PathOutcome outcome;
-  LogDetBarrier barrier(lmi, options.margin);
-  // One TNLP per path: Ipopt re-solves it (ReOptimizeTNLP) with its structures kept.
-  Ipopt::SmartPtr<CenteringNlp> nlp = new CenteringNlp(barrier, early.index, early.threshold);
-  const int first_centering = budget.centerings;
-  const Eigen::VectorXd& c = barrier.objective();
-  const double degree = barrier.barrier_degree();
-  if (!barrier.SetPoint(x)) {
-    outcome.reason = std::string(phase) + ": start point is not strictly feasible";
-    return outcome;
+// Follows the central path of one LMI problem from a strictly feasible point (see
+// follow_central_path): owns the barrier and Ipopt's centering problem of the path, and the
+// point x, barrier weight τ and last reduction factor β reached so far.
+class CentralPathFollower {
+ public:
+  CentralPathFollower(Ipopt::IpoptApplication& ipopt, const LmiProblem& lmi,
+                      const SolverOptions& options, Budget& budget, const char* phase,
+                      const EarlyStop& early)
+      : ipopt_(ipopt),
+        options_(options),
+        budget_(budget),
+        phase_(phase),
+        early_(early),
+        barrier_(lmi, options.margin),
+        // One TNLP per path: Ipopt re-solves it (ReOptimizeTNLP) with its structures kept.
+        nlp_(new CenteringNlp(barrier_, early.index, early.threshold)),
+        first_centering_(budget.centerings) {}
+
+  PathOutcome Follow(Eigen::VectorXd x) {
+    if (!barrier_.SetPoint(x)) {
+      outcome_.reason = std::string(phase_) + ": start point is not strictly feasible";
+      return outcome_;
+    }
+    x_ = std::move(x);
+    tau_ = InitialWeight();
+    start_objective_ = std::abs(barrier_.objective().dot(x_));
+    beta_ = options_.barrier_reduction;
+    for (;;) {
+      if (early_.index >= 0 && x_(early_.index) < early_.threshold) return StoppedByPredictor();
+      if (BudgetSpent()) return outcome_;
+      const Ipopt::SolverReturn status = Center();
+      const CenteredPoint point = Measure();
+      Print(status, point);
+      if (Ends(status, point)) return outcome_;
+      last_good_ = outcome_;
+      Predict();
+    }
   }
-  double tau = std::max(1.0, std::abs(c.dot(x))) / degree;
-  if (budget.centerings == 0) {
-    // The very first path starts from the caller's hint, which can be far from its central
-    // path: take the weight that minimizes ∇φ_τᵀ∇²φ_τ⁻¹∇φ_τ (= τδ², the Newton step's length
-    // in the metric of ∇²φ_τ) at x. With g = ∇B and H = ∇²B that is cᵀH⁻¹c/τ + 2cᵀH⁻¹g + τgᵀH⁻¹g,
-    // least at τ = √(cᵀH⁻¹c / gᵀH⁻¹g), kept within 10^±4 of the default weight above. Measured
-    // over the CSDP agreement instances: this saves 3 of the arm's 29 iterations; the minimizer
-    // of δ itself (−cᵀH⁻¹c / cᵀH⁻¹g when that is positive) costs 5 % more iterations in all,
-    // and this rule on every path (later paths start from a central point of the one before)
-    // costs 28 % more.
-    Eigen::VectorXd gradient = barrier.Gradient(1.0) - c;
-    Eigen::VectorXd h_c = c;
-    Eigen::VectorXd h_g = gradient;
-    if (barrier.SolveHessian(1.0, h_c) && barrier.SolveHessian(1.0, h_g)) {
-      const double shortest_step_tau = std::sqrt(c.dot(h_c) / gradient.dot(h_g));
-      if (std::isfinite(shortest_step_tau) && shortest_step_tau > 0.0) {
-        tau = std::clamp(shortest_step_tau, 1e-4 * tau, 1e4 * tau);
+
+ private:
+  // What a centering reached besides the outcome's fields.
+  struct CenteredPoint {
+    double delta;      // Newton decrement at x for τ.
+    double objective;  // cᵀx.
+  };
+
+  // The barrier weight of the first centering, at the start point (loaded in the barrier).
+  double InitialWeight() {
+    const Eigen::VectorXd& c = barrier_.objective();
+    const double degree = barrier_.barrier_degree();
+    double tau = std::max(1.0, std::abs(c.dot(x_))) / degree;
+    if (budget_.centerings == 0) {
+      // The very first path starts from the caller's hint, which can be far from its central
+      // path: take the weight that minimizes ∇φ_τᵀ∇²φ_τ⁻¹∇φ_τ (= τδ², the Newton step's length
+      // in the metric of ∇²φ_τ) at x. With g = ∇B and H = ∇²B that is cᵀH⁻¹c/τ + 2cᵀH⁻¹g + τgᵀH⁻¹g,
+      // least at τ = √(cᵀH⁻¹c / gᵀH⁻¹g), kept within 10^±4 of the default weight above. Measured
+      // over the CSDP agreement instances: this saves 3 of the arm's 29 iterations; the minimizer
+      // of δ itself (−cᵀH⁻¹c / cᵀH⁻¹g when that is positive) costs 5 % more iterations in all,
+      // and this rule on every path (later paths start from a central point of the one before)
+      // costs 28 % more.
+      Eigen::VectorXd gradient = barrier_.Gradient(1.0) - c;
+      Eigen::VectorXd h_c = c;
+      Eigen::VectorXd h_g = gradient;
+      if (barrier_.SolveHessian(1.0, h_c) && barrier_.SolveHessian(1.0, h_g)) {
+        const double shortest_step_tau = std::sqrt(c.dot(h_c) / gradient.dot(h_g));
+        if (std::isfinite(shortest_step_tau) && shortest_step_tau > 0.0) {
+          tau = std::clamp(shortest_step_tau, 1e-4 * tau, 1e4 * tau);
+        }
       }
     }
+    return tau;
   }
-  const double start_objective = std::abs(c.dot(x));
-  PathOutcome last_good;                    // The last well-centered point.
-  double beta = options.barrier_reduction;  // The last reduction factor of τ.
 
-  for (;;) {
-    if (early.index >= 0 && x(early.index) < early.threshold) {
-      // The predictor already reached the early-stop region (phase 1: a strictly feasible
-      // point with room); a centering would stop at its start point.
-      outcome.x = x;
-      outcome.tau = tau;
-      outcome.gap = std::numeric_limits<double>::infinity();
-      barrier.SetPoint(x);
-      outcome.residual = barrier.Gradient(tau).lpNorm<Eigen::Infinity>();
-      outcome.status = SolverStatus::Optimal;
-      outcome.reason = std::string(phase) + ": stop condition met by the predictor";
-      break;
+  // The predictor already reached the early-stop region (phase 1: a strictly feasible point
+  // with room); a centering would stop at its start point.
+  PathOutcome StoppedByPredictor() {
+    outcome_.x = x_;
+    outcome_.tau = tau_;
+    outcome_.gap = std::numeric_limits<double>::infinity();
+    barrier_.SetPoint(x_);
+    outcome_.residual = barrier_.Gradient(tau_).lpNorm<Eigen::Infinity>();
+    outcome_.status = SolverStatus::Optimal;
+    outcome_.reason = std::string(phase_) + ": stop condition met by the predictor";
+    return outcome_;
+  }
+
+  // Whether the iterations or the time of the budget are spent (the outcome then says which).
+  bool BudgetSpent() {
+    if (budget_.iterations_left() <= 0) {
+      outcome_.status = SolverStatus::IterationLimit;
+      outcome_.reason = std::string(phase_) + ": " + std::to_string(options_.max_iterations) +
+                        " Ipopt iterations used before the tolerance was reached";
+      return true;
     }
-    if (budget.iterations_left() <= 0) {
-      outcome.status = SolverStatus::IterationLimit;
-      outcome.reason = std::string(phase) + ": " + std::to_string(options.max_iterations) +
-                       " Ipopt iterations used before the tolerance was reached";
-      break;
+    if (budget_.seconds_left() <= 0.0) {
+      outcome_.status = SolverStatus::TimeLimit;
+      outcome_.reason = std::string(phase_) + ": time limit of " +
+                        std::to_string(options_.max_seconds) + " s reached";
+      return true;
     }
-    if (budget.seconds_left() <= 0.0) {
-      outcome.status = SolverStatus::TimeLimit;
-      outcome.reason = std::string(phase) + ": time limit of " +
-                       std::to_string(options.max_seconds) + " s reached";
-      break;
-    }
-    ipopt.Options()->SetIntegerValue("max_iter", budget.iterations_left());
-    ipopt.Options()->SetNumericValue("max_cpu_time", std::max(1e-3, budget.seconds_left()));
-    nlp->Reset(x, tau);
-    if (budget.centerings == first_centering) {
-      ipopt.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+    return false;
+  }
+
+  // One centering by Ipopt at τ from x, counted in the budget; x becomes the point it reached
+  // when that is inside the domain. Returns Ipopt's status.
+  Ipopt::SolverReturn Center() {
+    ipopt_.Options()->SetIntegerValue("max_iter", budget_.iterations_left());
+    ipopt_.Options()->SetNumericValue("max_cpu_time", std::max(1e-3, budget_.seconds_left()));
+    nlp_->Reset(x_, tau_);
+    if (budget_.centerings == first_centering_) {
+      ipopt_.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp_)));
     } else {
-      ipopt.ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+      ipopt_.ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp_)));
     }
-    budget.iterations += nlp->iterations();
-    budget.centerings += 1;
+    budget_.iterations += nlp_->iterations();
+    budget_.centerings += 1;
 
-    const Ipopt::SolverReturn status = nlp->status();
-    if (nlp->watched().size() == x.size()) {
-      x = nlp->watched();
-    } else if (nlp->x().size() == x.size() && nlp->x().allFinite() && barrier.SetPoint(nlp->x())) {
-      x = nlp->x();
+    const Ipopt::SolverReturn status = nlp_->status();
+    if (nlp_->watched().size() == x_.size()) {
+      x_ = nlp_->watched();
+    } else if (nlp_->x().size() == x_.size() && nlp_->x().allFinite() &&
+               barrier_.SetPoint(nlp_->x())) {
+      x_ = nlp_->x();
     }
-    barrier.SetPoint(x);
-    const Eigen::VectorXd g = barrier.Gradient(tau);
-    const double delta = barrier.NewtonDecrement(tau);
+    return status;
+  }
+
+  // The outcome at the centered x: its gap bound and dual residual.
+  CenteredPoint Measure() {
+    const double degree = barrier_.barrier_degree();
+    barrier_.SetPoint(x_);
+    const Eigen::VectorXd g = barrier_.Gradient(tau_);
+    const double delta = barrier_.NewtonDecrement(tau_);
     // Gap bound at an approximate central point (Nesterov–Nemirovski): for δ < 1,
     // cᵀx − p* <= τ(ν + (δ + √ν)δ/(1 − δ)) with ν = Σ size_k.
     const double gap = delta < 1.0
-                           ? tau * (degree + (delta + std::sqrt(degree)) * delta / (1.0 - delta))
+                           ? tau_ * (degree + (delta + std::sqrt(degree)) * delta / (1.0 - delta))
                            : std::numeric_limits<double>::infinity();
-    const double objective = c.dot(x);
-    outcome.x = x;
-    outcome.tau = tau;
-    outcome.gap = gap;
-    outcome.residual = g.lpNorm<Eigen::Infinity>();
-    if (options.print_level >= 1) {
+    const double objective = barrier_.objective().dot(x_);
+    outcome_.x = x_;
+    outcome_.tau = tau_;
+    outcome_.gap = gap;
+    outcome_.residual = g.lpNorm<Eigen::Infinity>();
+    return {delta, objective};
+  }
+
+  void Print(Ipopt::SolverReturn status, const CenteredPoint& point) const {
+    if (options_.print_level >= 1) {
       std::printf(
           "%s centering %d: tau %.3e objective %.15e gap %.2e decrement %.2e ipopt %s "
           "(%d it)\n",
-          phase, budget.centerings, tau, objective, gap, delta,
-          nlp->centered() ? "centered" : ipopt_status_name(status).c_str(), nlp->iterations());
+          phase_, budget_.centerings, tau_, point.objective, outcome_.gap, point.delta,
+          nlp_->centered() ? "centered" : ipopt_status_name(status).c_str(), nlp_->iterations());
     }
-    if (nlp->watched().size() == x.size() || (early.stop && early.stop(x, gap))) {
-      outcome.status = SolverStatus::Optimal;
-      outcome.reason = std::string(phase) + ": stop condition met";
-      break;
-    }
-    if (status == Ipopt::DIVERGING_ITERATES || objective < -1e12 * std::max(1.0, start_objective)) {
-      outcome.status = SolverStatus::Unbounded;
-      outcome.reason = std::string(phase) + ": objective decreased to " +
-                       std::to_string(objective) +
-                       " along the central path (Ipopt: " + ipopt_status_name(status) +
-                       "): the objective is unbounded below on the feasible set";
-      break;
-    }
-    if (!(delta <= 0.5)) {
-      if (last_good.x.size() == x.size() &&
-          last_good.gap <=
-              options.acceptable_tolerance * std::max(std::abs(c.dot(last_good.x)), 1e-9)) {
-        outcome = last_good;
-        outcome.status = SolverStatus::Optimal;
-        outcome.reason = std::string(phase) + ": duality-gap bound " +
-                         std::to_string(last_good.gap) +
-                         " within acceptable_tolerance; centering at the next barrier weight "
-                         "failed numerically (Newton decrement " +
-                         std::to_string(delta) + ")";
-        break;
-      }
-      outcome.status = status == Ipopt::MAXITER_EXCEEDED   ? SolverStatus::IterationLimit
-                       : status == Ipopt::CPUTIME_EXCEEDED ? SolverStatus::TimeLimit
-                                                           : SolverStatus::NumericalFailure;
-      outcome.reason = std::string(phase) +
-                       ": Ipopt could not center at tau = " + std::to_string(tau) +
-                       " (Newton decrement " + std::to_string(delta) +
-                       ", Ipopt: " + ipopt_status_name(status) + ")";
-      break;
-    }
-    if (gap <= options.tolerance * std::max(std::abs(objective), 1e-9)) {
-      outcome.status = SolverStatus::Optimal;
-      outcome.reason =
-          std::string(phase) + ": duality-gap bound " + std::to_string(gap) + " within tolerance";
-      break;
-    }
+  }
 
-    last_good = outcome;
+  // Whether the path ends at the centered point (the outcome then says why).
+  bool Ends(Ipopt::SolverReturn status, const CenteredPoint& point) {
+    if (nlp_->watched().size() == x_.size() || (early_.stop && early_.stop(x_, outcome_.gap))) {
+      outcome_.status = SolverStatus::Optimal;
+      outcome_.reason = std::string(phase_) + ": stop condition met";
+      return true;
+    }
+    if (status == Ipopt::DIVERGING_ITERATES ||
+        point.objective < -1e12 * std::max(1.0, start_objective_)) {
+      outcome_.status = SolverStatus::Unbounded;
+      outcome_.reason = std::string(phase_) + ": objective decreased to " +
+                        std::to_string(point.objective) +
+                        " along the central path (Ipopt: " + ipopt_status_name(status) +
+                        "): the objective is unbounded below on the feasible set";
+      return true;
+    }
+    if (!(point.delta <= 0.5)) {
+      CenteringFailed(status, point.delta);
+      return true;
+    }
+    if (outcome_.gap <= options_.tolerance * std::max(std::abs(point.objective), 1e-9)) {
+      outcome_.status = SolverStatus::Optimal;
+      outcome_.reason = std::string(phase_) + ": duality-gap bound " +
+                        std::to_string(outcome_.gap) + " within tolerance";
+      return true;
+    }
+    return false;
+  }
 
-    // Predictor: the second-order Taylor expansion of the central path x(τ), defined by
-    // c + τ∇B(x(τ)) = 0 with B = −Σ log det G_k. Differentiating once and twice,
-    //   x' = ∇²B⁻¹c / τ²,   x'' = −2x'/τ − ∇²B⁻¹ D³B[x', x'],
-    // and x(τ/β) ≈ x + Δx' + ½Δ²x'' with Δ = −τ(1 − 1/β). The longest step β (tried from 3× the
-    // last one down by 2× per try, within [1.2, 10⁴]) whose predicted point is strictly feasible
-    // and has Newton decrement <= kPredictedDecrement for τ/β is taken, so that Ipopt re-centers
-    // in a few Newton steps. Without an acceptable β: τ/2, no predictor. The accepted point
-    // stays loaded in the barrier, so Ipopt's first Hessian is the one computed here.
-    // The second-order term costs one third-derivative evaluation and one more solve with the
-    // factor at hand. It matters where the path bends: with the tangent alone, β was 1.5–4
-    // mid-path; with it, the arm's phase 2 takes 10 centerings instead of 16, and the 22 CSDP
-    // agreement instances need 23 % fewer Ipopt iterations in all. kPredictedDecrement was
-    // swept over 0.9–3 on those instances: 2–3 give the arm's fewest iterations, and the total
-    // varies by ±3 % over 1.5–3.
+  // Ipopt could not center: the last well-centered point when its gap bound is acceptable,
+  // else a failure named after Ipopt's status.
+  void CenteringFailed(Ipopt::SolverReturn status, double delta) {
+    if (last_good_.x.size() == x_.size() &&
+        last_good_.gap <= options_.acceptable_tolerance *
+                              std::max(std::abs(barrier_.objective().dot(last_good_.x)), 1e-9)) {
+      outcome_ = last_good_;
+      outcome_.status = SolverStatus::Optimal;
+      outcome_.reason = std::string(phase_) + ": duality-gap bound " +
+                        std::to_string(last_good_.gap) +
+                        " within acceptable_tolerance; centering at the next barrier weight "
+                        "failed numerically (Newton decrement " +
+                        std::to_string(delta) + ")";
+      return;
+    }
+    outcome_.status = status == Ipopt::MAXITER_EXCEEDED   ? SolverStatus::IterationLimit
+                      : status == Ipopt::CPUTIME_EXCEEDED ? SolverStatus::TimeLimit
+                                                          : SolverStatus::NumericalFailure;
+    outcome_.reason = std::string(phase_) +
+                      ": Ipopt could not center at tau = " + std::to_string(tau_) +
+                      " (Newton decrement " + std::to_string(delta) +
+                      ", Ipopt: " + ipopt_status_name(status) + ")";
+  }
+
+  // Predictor: the second-order Taylor expansion of the central path x(τ), defined by
+  // c + τ∇B(x(τ)) = 0 with B = −Σ log det G_k. Differentiating once and twice,
+  //   x' = ∇²B⁻¹c / τ²,   x'' = −2x'/τ − ∇²B⁻¹ D³B[x', x'],
+  // and x(τ/β) ≈ x + Δx' + ½Δ²x'' with Δ = −τ(1 − 1/β). The longest step β (tried from 3× the
+  // last one down by 2× per try, within [1.2, 10⁴]) whose predicted point is strictly feasible
+  // and has Newton decrement <= kPredictedDecrement for τ/β is taken, so that Ipopt re-centers
+  // in a few Newton steps. Without an acceptable β: τ/2, no predictor. The accepted point
+  // stays loaded in the barrier, so Ipopt's first Hessian is the one computed here.
+  // The second-order term costs one third-derivative evaluation and one more solve with the
+  // factor at hand. It matters where the path bends: with the tangent alone, β was 1.5–4
+  // mid-path; with it, the arm's phase 2 takes 10 centerings instead of 16, and the 22 CSDP
+  // agreement instances need 23 % fewer Ipopt iterations in all. kPredictedDecrement was
+  // swept over 0.9–3 on those instances: 2–3 give the arm's fewest iterations, and the total
+  // varies by ±3 % over 1.5–3.
+  void Predict() {
     constexpr double kPredictedDecrement = 2.0;
     bool predicted = false;
     Eigen::VectorXd velocity;
     Eigen::VectorXd acceleration;
-    if (barrier.CentralPathDerivatives(tau, velocity, acceleration)) {
-      for (double b = std::min(1e4, 3.0 * beta); b >= 1.2 && !predicted; b /= 2.0) {
-        const double step = -tau * (1.0 - 1.0 / b);
-        const Eigen::VectorXd candidate = x + step * velocity + (0.5 * step * step) * acceleration;
-        if (!barrier.SetPoint(candidate)) continue;
-        const double candidate_tau = tau / b;
-        if (barrier.NewtonDecrement(candidate_tau) <= kPredictedDecrement) {
-          x = candidate;
-          tau = candidate_tau;
-          beta = b;
+    if (barrier_.CentralPathDerivatives(tau_, velocity, acceleration)) {
+      for (double b = std::min(1e4, 3.0 * beta_); b >= 1.2 && !predicted; b /= 2.0) {
+        const double step = -tau_ * (1.0 - 1.0 / b);
+        const Eigen::VectorXd candidate = x_ + step * velocity + (0.5 * step * step) * acceleration;
+        if (!barrier_.SetPoint(candidate)) continue;
+        const double candidate_tau = tau_ / b;
+        if (barrier_.NewtonDecrement(candidate_tau) <= kPredictedDecrement) {
+          x_ = candidate;
+          tau_ = candidate_tau;
+          beta_ = b;
           predicted = true;
         }
       }
     }
     if (!predicted) {
-      tau /= 2.0;
-      beta = 2.0;
+      tau_ /= 2.0;
+      beta_ = 2.0;
     }
   }
-  return outcome;
+
+  Ipopt::IpoptApplication& ipopt_;
+  const SolverOptions& options_;
+  Budget& budget_;
+  const char* phase_;
+  const EarlyStop& early_;
+  LogDetBarrier barrier_;
+  Ipopt::SmartPtr<CenteringNlp> nlp_;
+  const int first_centering_;
+  Eigen::VectorXd x_;
+  double tau_ = 0.0;
+  double beta_ = 0.0;  // The last reduction factor of τ.
+  double start_objective_ = 0.0;
+  PathOutcome outcome_;
+  PathOutcome last_good_;  // The last well-centered point.
+};
+
+// Follows the central path of `lmi` from the strictly feasible point x until the relative gap
+// bound reaches the tolerance, or until `early` says so.
+PathOutcome follow_central_path(Ipopt::IpoptApplication& ipopt, const LmiProblem& lmi,
+                                const SolverOptions& options, Eigen::VectorXd x, Budget& budget,
+                                const char* phase, const EarlyStop& early) {
+  return CentralPathFollower(ipopt, lmi, options, budget, phase, early).Follow(std::move(x));
 }
 
 // The phase-1 problem: variables (x, s), blocks F_k(x) − s I (same strictness), the bound
@@ -466,6 +554,140 @@ LmiProblem phase1_problem(const LmiProblem& lmi, double objective_bound) {
   if (!bound.terms.empty()) phase1.AddBlock(std::move(bound));
   phase1.SetObjective("phase1_shift");
   return phase1;
+}
+
+// Why `lmi` and `options` cannot be solved, or empty when they can.
+std::string invalid_input(const LmiProblem& lmi, const SolverOptions& options) {
+  if (lmi.num_variables() == 0 || lmi.blocks().empty()) {
+    return "the LMI problem has no variables or no blocks";
+  }
+  if (!(options.margin >= 0.0) || !(options.tolerance > 0.0) ||
+      !(options.barrier_reduction > 1.0) || options.max_iterations < 1) {
+    return "SolverOptions: need margin >= 0, tolerance > 0, barrier_reduction > 1, "
+           "max_iterations >= 1";
+  }
+  return "";
+}
+
+// An initialized Ipopt set up for centering, or null when its initialization fails.
+Ipopt::SmartPtr<Ipopt::IpoptApplication> centering_ipopt(const SolverOptions& options) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> ipopt =
+      new Ipopt::IpoptApplication(options.print_level >= 2, false);
+  Ipopt::SmartPtr<Ipopt::OptionsList> ipopt_options = ipopt->Options();
+  ipopt_options->SetIntegerValue(
+      "print_level", options.print_level >= 2 ? std::min(12, options.print_level + 1) : 0);
+  ipopt_options->SetStringValue("sb", "yes");
+  ipopt_options->SetStringValue("hessian_approximation", "exact");
+  ipopt_options->SetStringValue("nlp_scaling_method", "none");
+  ipopt_options->SetStringValue("linear_solver", "mumps");
+  // One linear solve per Newton step unless the residual asks for refinement: each MUMPS call
+  // has a fixed overhead comparable to factoring a small Hessian.
+  ipopt_options->SetIntegerValue("min_refinement_steps", 0);
+  ipopt_options->SetStringValue("fast_step_computation", "yes");
+  // Second-order corrections repair constraint violation; centering has no constraints, and a
+  // rejected trial point is one outside the domain, for which a shorter step is the remedy.
+  ipopt_options->SetIntegerValue("max_soc", 0);
+  // Ipopt's default (1000 %) makes MUMPS allocate and touch ten times the workspace it
+  // estimates on every factorization; on small Hessians that costs more than the Newton steps
+  // (30 % of the 2-vertex arm solve). With 5 %, a factorization that needs more is retried by
+  // Ipopt with the percentage doubled (MUMPS INFO(1) = -8/-9), so nothing fails for it.
+  ipopt_options->SetIntegerValue("mumps_mem_percent", 5);
+  // Centering ends on the Newton decrement (CenteringNlp); Ipopt's own test is a backstop.
+  ipopt_options->SetNumericValue("tol", 1e-14);
+  ipopt_options->SetNumericValue("acceptable_tol", 1e-14);
+  ipopt_options->SetNumericValue("dual_inf_tol", 1e10);
+  // Initialize("") skips ./ipopt.opt: results must not depend on the working directory.
+  if (ipopt->Initialize("") != Ipopt::Solve_Succeeded) {
+    return Ipopt::SmartPtr<Ipopt::IpoptApplication>();
+  }
+  return ipopt;
+}
+
+// The shift s₀ that makes x₀ strictly feasible for phase 1: one more than the largest
+// eigenvalue of any block F_k(x₀) (with the margin on the strict ones).
+double phase1_start_shift(const LmiProblem& lmi, const Eigen::VectorXd& x0, double margin) {
+  double s0 = 0.0;
+  for (const LmiBlock& block : lmi.blocks()) {
+    Eigen::MatrixXd F = block.Evaluate(x0);
+    if (block.strict) F.diagonal().array() += margin;
+    s0 = std::max(s0, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(F).eigenvalues().maxCoeff());
+  }
+  return s0 + 1.0;
+}
+
+// Why phase 1 proves (or nearly proves) `lmi` infeasible, from its last central point.
+std::string infeasibility_reason(const PathOutcome& first, int s_index, double bound,
+                                 double margin) {
+  const double lower = first.x(s_index) - first.gap;
+  std::ostringstream reason;
+  reason.precision(6);
+  reason << "no x satisfies every block with margin " << margin << " (and objective <= " << bound
+         << "): the smallest shift s with F_k(x) <= (s - "
+         << "margin) I is " << first.x(s_index);
+  if (lower > 0.0) {
+    reason << ", and the barrier dual certificate proves s >= " << lower << " > 0";
+  } else {
+    reason << " >= 0 within the solver tolerance (not strictly feasible)";
+  }
+  return reason.str();
+}
+
+// The end of phase 1: a strictly feasible point of the LMI, or (x empty) the status and
+// reason why none was found.
+struct FeasiblePoint {
+  Eigen::VectorXd x;
+  SolverStatus status = SolverStatus::NumericalFailure;
+  std::string reason;
+};
+
+// Phase 1 from the initial point hint with a shift that makes it strictly feasible; records
+// the phase-1 iterations and the shift reached in `summary`.
+FeasiblePoint find_feasible_point(Ipopt::IpoptApplication& ipopt, const LmiProblem& lmi,
+                                  const SolverOptions& options, Budget& budget,
+                                  SolverSummary& summary) {
+  const Eigen::VectorXd x0 = lmi.initial_point();
+  const double s0 = phase1_start_shift(lmi, x0, options.margin);
+  const double c0 = lmi.objective().dot(x0);
+  const int s_index = lmi.num_variables();
+  Eigen::VectorXd z(lmi.num_variables() + 1);
+  z << x0, s0;
+  // Stop at the first point that is strictly feasible with some room (s < −10⁻³·s0), or at a
+  // central point that is feasible or proves infeasibility.
+  EarlyStop early;
+  early.index = s_index;
+  early.threshold = -1e-3 * s0;
+  early.stop = [&](const Eigen::VectorXd& point, double gap) {
+    return point(s_index) < 0.0 || point(s_index) - gap > 0.0;
+  };
+  // The objective bound starts small (a far bound makes the centering walk the objective out
+  // along its recession direction, one Newton step per doubling) and grows by 10×, 100×, 1000×, ...
+  // while it is what keeps phase 1 from finding a feasible point.
+  const double start_bound =
+      std::max({10.0, 10.0 * std::abs(c0), c0 + std::max(1.0, std::abs(c0))});
+  double bound = std::min(start_bound, std::max(options.objective_bound, c0 + 1.0));
+  double growth = 1.0;  // 10, 100, 1000, ... : few restarts near the optimum, few to the limit
+  for (;;) {
+    const LmiProblem phase1 = phase1_problem(lmi, bound);
+    const PathOutcome first =
+        follow_central_path(ipopt, phase1, options, z, budget, "phase 1", early);
+    summary.phase1_iterations = budget.iterations;
+    if (first.x.size() == 0) return {Eigen::VectorXd(), first.status, first.reason};
+    summary.phase1_shift = first.x(s_index);
+    if (first.x(s_index) < 0.0) return {first.x.head(lmi.num_variables()), first.status, ""};
+    if (first.status != SolverStatus::Optimal && first.status != SolverStatus::Unbounded) {
+      return {Eigen::VectorXd(), first.status,
+              "phase 1 (feasibility) did not finish: " + first.reason};
+    }
+    const double objective = lmi.objective().dot(first.x.head(lmi.num_variables()));
+    if (bound < options.objective_bound && objective > 0.1 * bound) {
+      growth *= 10.0;
+      bound = std::min(options.objective_bound, growth * bound);
+      z = first.x;
+      continue;
+    }
+    return {Eigen::VectorXd(), SolverStatus::Infeasible,
+            infeasibility_reason(first, s_index, bound, options.margin)};
+  }
 }
 
 }  // namespace
@@ -534,108 +756,18 @@ LmiSolution solve_lmi(const LmiProblem& lmi, const SolverOptions& options) {
     return solution;
   };
 
-  if (lmi.num_variables() == 0 || lmi.blocks().empty()) {
-    return finish(SolverStatus::InvalidProblem, "the LMI problem has no variables or no blocks");
+  if (std::string invalid = invalid_input(lmi, options); !invalid.empty()) {
+    return finish(SolverStatus::InvalidProblem, std::move(invalid));
   }
-  if (!(options.margin >= 0.0) || !(options.tolerance > 0.0) ||
-      !(options.barrier_reduction > 1.0) || options.max_iterations < 1) {
-    return finish(SolverStatus::InvalidProblem,
-                  "SolverOptions: need margin >= 0, tolerance > 0, barrier_reduction > 1, "
-                  "max_iterations >= 1");
-  }
-
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> ipopt =
-      new Ipopt::IpoptApplication(options.print_level >= 2, false);
-  Ipopt::SmartPtr<Ipopt::OptionsList> ipopt_options = ipopt->Options();
-  ipopt_options->SetIntegerValue(
-      "print_level", options.print_level >= 2 ? std::min(12, options.print_level + 1) : 0);
-  ipopt_options->SetStringValue("sb", "yes");
-  ipopt_options->SetStringValue("hessian_approximation", "exact");
-  ipopt_options->SetStringValue("nlp_scaling_method", "none");
-  ipopt_options->SetStringValue("linear_solver", "mumps");
-  // One linear solve per Newton step unless the residual asks for refinement: each MUMPS call
-  // has a fixed overhead comparable to factoring a small Hessian.
-  ipopt_options->SetIntegerValue("min_refinement_steps", 0);
-  ipopt_options->SetStringValue("fast_step_computation", "yes");
-  // Second-order corrections repair constraint violation; centering has no constraints, and a
-  // rejected trial point is one outside the domain, for which a shorter step is the remedy.
-  ipopt_options->SetIntegerValue("max_soc", 0);
-  // Ipopt's default (1000 %) makes MUMPS allocate and touch ten times the workspace it
-  // estimates on every factorization; on small Hessians that costs more than the Newton steps
-  // (30 % of the 2-vertex arm solve). With 5 %, a factorization that needs more is retried by
-  // Ipopt with the percentage doubled (MUMPS INFO(1) = -8/-9), so nothing fails for it.
-  ipopt_options->SetIntegerValue("mumps_mem_percent", 5);
-  // Centering ends on the Newton decrement (CenteringNlp); Ipopt's own test is a backstop.
-  ipopt_options->SetNumericValue("tol", 1e-14);
-  ipopt_options->SetNumericValue("acceptable_tol", 1e-14);
-  ipopt_options->SetNumericValue("dual_inf_tol", 1e10);
-  // Initialize("") skips ./ipopt.opt: results must not depend on the working directory.
-  if (ipopt->Initialize("") != Ipopt::Solve_Succeeded) {
+  const Ipopt::SmartPtr<Ipopt::IpoptApplication> ipopt = centering_ipopt(options);
+  if (Ipopt::IsNull(ipopt)) {
     return finish(SolverStatus::NumericalFailure, "Ipopt initialization failed");
   }
+  const FeasiblePoint feasible = find_feasible_point(*ipopt, lmi, options, budget, summary);
+  if (feasible.x.size() == 0) return finish(feasible.status, feasible.reason);
 
-  // Phase 1 from the initial point hint with a shift that makes it strictly feasible.
-  const Eigen::VectorXd x0 = lmi.initial_point();
-  double s0 = 0.0;
-  for (const LmiBlock& block : lmi.blocks()) {
-    Eigen::MatrixXd F = block.Evaluate(x0);
-    if (block.strict) F.diagonal().array() += options.margin;
-    s0 = std::max(s0, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(F).eigenvalues().maxCoeff());
-  }
-  s0 += 1.0;
-  const double c0 = lmi.objective().dot(x0);
-  const int s_index = lmi.num_variables();
-  Eigen::VectorXd z(lmi.num_variables() + 1);
-  z << x0, s0;
-  // Stop at the first point that is strictly feasible with some room (s < −10⁻³·s0), or at a
-  // central point that is feasible or proves infeasibility.
-  EarlyStop early;
-  early.index = s_index;
-  early.threshold = -1e-3 * s0;
-  early.stop = [&](const Eigen::VectorXd& point, double gap) {
-    return point(s_index) < 0.0 || point(s_index) - gap > 0.0;
-  };
-  // The objective bound starts small (a far bound makes the centering walk the objective out
-  // along its recession direction, one Newton step per doubling) and grows by 10×, 100×, 1000×, ...
-  // while it is what keeps phase 1 from finding a feasible point.
-  const double start_bound =
-      std::max({10.0, 10.0 * std::abs(c0), c0 + std::max(1.0, std::abs(c0))});
-  double bound = std::min(start_bound, std::max(options.objective_bound, c0 + 1.0));
-  PathOutcome first;
-  double growth = 1.0;  // 10, 100, 1000, ... : few restarts near the optimum, few to the limit
-  for (;;) {
-    const LmiProblem phase1 = phase1_problem(lmi, bound);
-    first = follow_central_path(*ipopt, phase1, options, z, budget, "phase 1", early);
-    summary.phase1_iterations = budget.iterations;
-    if (first.x.size() == 0) return finish(first.status, first.reason);
-    summary.phase1_shift = first.x(s_index);
-    if (first.x(s_index) < 0.0) break;
-    if (first.status != SolverStatus::Optimal && first.status != SolverStatus::Unbounded) {
-      return finish(first.status, "phase 1 (feasibility) did not finish: " + first.reason);
-    }
-    const double objective = lmi.objective().dot(first.x.head(lmi.num_variables()));
-    if (bound < options.objective_bound && objective > 0.1 * bound) {
-      growth *= 10.0;
-      bound = std::min(options.objective_bound, growth * bound);
-      z = first.x;
-      continue;
-    }
-    const double lower = first.x(s_index) - first.gap;
-    std::ostringstream reason;
-    reason.precision(6);
-    reason << "no x satisfies every block with margin " << options.margin
-           << " (and objective <= " << bound << "): the smallest shift s with F_k(x) <= (s - "
-           << "margin) I is " << first.x(s_index);
-    if (lower > 0.0) {
-      reason << ", and the barrier dual certificate proves s >= " << lower << " > 0";
-    } else {
-      reason << " >= 0 within the solver tolerance (not strictly feasible)";
-    }
-    return finish(SolverStatus::Infeasible, reason.str());
-  }
-
-  PathOutcome second = follow_central_path(*ipopt, lmi, options, first.x.head(lmi.num_variables()),
-                                           budget, "phase 2", EarlyStop{});
+  PathOutcome second =
+      follow_central_path(*ipopt, lmi, options, feasible.x, budget, "phase 2", EarlyStop{});
   solution.x = second.x;
   summary.objective = lmi.objective().dot(second.x);
   summary.gap_bound = second.gap;

@@ -205,11 +205,11 @@ std::vector<std::pair<EstimatorId, EstimatorId>> CampaignSummary::comparisons() 
   return comparisons_of(campaign.estimators);
 }
 
-OrderedJson to_json(const CampaignSummary& s) {
-  const CampaignInfo& c = s.campaign;
+namespace {
+
+OrderedJson campaign_json(const CampaignInfo& c) {
   const OrderedJson estimators = names_of(c.estimators);
-  OrderedJson summary;
-  summary["campaign"] = {
+  return {
       {"name", c.name},
       {"seed", c.seed},
       {"trials", c.trials},
@@ -222,8 +222,11 @@ OrderedJson to_json(const CampaignSummary& s) {
       {"config_source", c.config_source},
       {"estimators", estimators},
       {"config", c.config}};
+}
+
+OrderedJson design_json(const std::vector<DesignInfo>& designs) {
   OrderedJson design = OrderedJson::array();
-  for (const DesignInfo& d : s.design) {
+  for (const DesignInfo& d : designs) {
     OrderedJson entry = {{"phi_gain", d.phi_gain},        {"formulation", d.formulation},
                          {"gamma", json_number(d.gamma)}, {"certified", d.certified},
                          {"measurement", d.measurement},  {"L_phi", json_number(d.L_phi)}};
@@ -234,9 +237,12 @@ OrderedJson to_json(const CampaignSummary& s) {
     if (d.sweep_point != Case::kNoSweep) entry["sweep_point"] = d.sweep_point;
     design.push_back(entry);
   }
-  summary["design"] = design;
+  return design;
+}
+
+OrderedJson groups_json(const std::vector<GroupCell>& cells) {
   OrderedJson groups = OrderedJson::array();
-  for (const GroupCell& g : s.groups) {
+  for (const GroupCell& g : cells) {
     const statistics::Summary& st = g.stats;
     groups.push_back(with_point({{"plant", g.where.plant},
                                  {"scenario", g.where.scenario},
@@ -256,9 +262,12 @@ OrderedJson to_json(const CampaignSummary& s) {
                                  {"max", json_number(st.max)}},
                                 g.where));
   }
-  summary["groups"] = groups;
+  return groups;
+}
+
+OrderedJson paired_json(const std::vector<PairedCell>& cells) {
   OrderedJson paired = OrderedJson::array();
-  for (const PairedCell& p : s.paired) {
+  for (const PairedCell& p : cells) {
     const statistics::PairedComparison& cmp = p.comparison;
     paired.push_back(with_point({{"plant", p.where.plant},
                                  {"scenario", p.where.scenario},
@@ -276,7 +285,10 @@ OrderedJson to_json(const CampaignSummary& s) {
                                  {"holm_p", json_number(p.holm_p)}},
                                 p.where));
   }
-  summary["paired"] = paired;
+  return paired;
+}
+
+OrderedJson failures_json(const CampaignSummary& s) {
   OrderedJson reasons = OrderedJson::array();
   for (const FailureReason& r : s.failure_reasons)
     reasons.push_back(with_point({{"plant", r.where.plant},
@@ -294,10 +306,12 @@ OrderedJson to_json(const CampaignSummary& s) {
                                    {"estimator", info(d.estimator).name},
                                    {"diverged_trials", d.trials}},
                                   d.where));
-  summary["failures"] = {
-      {"failed_trials", s.failed_trials}, {"reasons", reasons}, {"diverged", diverged}};
+  return {{"failed_trials", s.failed_trials}, {"reasons", reasons}, {"diverged", diverged}};
+}
+
+OrderedJson coverage_json(const std::vector<CoverageCount>& counts) {
   OrderedJson coverage = OrderedJson::array();
-  for (const CoverageCount& count : s.coverage)
+  for (const CoverageCount& count : counts)
     coverage.push_back(with_point({{"plant", count.where.plant},
                                    {"scenario", count.where.scenario},
                                    {"measurement", count.where.measurement},
@@ -306,51 +320,71 @@ OrderedJson to_json(const CampaignSummary& s) {
                                    {"L_phi", json_number(count.L_phi)},
                                    {"max_uncertainty", json_number(count.max_uncertainty)}},
                                   count.where));
-  summary["coverage"] = coverage;
-  auto stats = [](const statistics::Summary& st) {
-    return OrderedJson{{"n", st.n},
-                       {"mean", json_number(st.mean)},
-                       {"ci95", json_number(st.ci95)},
-                       {"median", json_number(st.median)}};
-  };
+  return coverage;
+}
+
+/// The short form of a summary that the coverage split prints for each side.
+OrderedJson brief_stats_json(const statistics::Summary& st) {
+  return OrderedJson{{"n", st.n},
+                     {"mean", json_number(st.mean)},
+                     {"ci95", json_number(st.ci95)},
+                     {"median", json_number(st.median)}};
+}
+
+OrderedJson coverage_split_json(const std::vector<CoverageSplit>& cells) {
   OrderedJson split = OrderedJson::array();
-  for (const CoverageSplit& cell : s.coverage_split)
+  for (const CoverageSplit& cell : cells)
     split.push_back(with_point({{"plant", cell.where.plant},
                                 {"scenario", cell.where.scenario},
                                 {"measurement", cell.where.measurement},
                                 {"estimator", info(cell.estimator).name},
                                 {"state", cell.state},
                                 {"metric", info(kHeadlineMetric).name},
-                                {"covered", stats(cell.covered)},
-                                {"not_covered", stats(cell.not_covered)}},
+                                {"covered", brief_stats_json(cell.covered)},
+                                {"not_covered", brief_stats_json(cell.not_covered)}},
                                cell.where));
-  summary["coverage_split"] = split;
-  if (s.sweep.active()) {
-    OrderedJson axes = OrderedJson::array();
-    for (const SweepAxis& axis : s.sweep.axes)
-      axes.push_back({{"key", axis.key}, {"scale", axis.scale}});
-    OrderedJson points = OrderedJson::array();
-    for (const SweepPoint& p : s.sweep.points)
-      points.push_back({{"sweep_point", p.index},
-                        {"values", p.values},
-                        {"infeasible",
-                         p.infeasible.empty() ? OrderedJson(nullptr) : OrderedJson(p.infeasible)}});
-    OrderedJson crossovers = OrderedJson::array();
-    for (const Crossover& crossover : s.sweep.crossovers)
-      crossovers.push_back({{"plant", crossover.where.plant},
-                            {"scenario", crossover.where.scenario},
-                            {"measurement", crossover.where.measurement},
-                            {"estimator", info(crossover.estimator).name},
-                            {"reference", info(crossover.reference).name},
-                            {"state", crossover.state},
-                            {"metric", info(kHeadlineMetric).name},
-                            {"at", crossover.at},
-                            {"interval", {crossover.lo, crossover.hi}},
-                            {"open", {crossover.lo_open, crossover.hi_open}},
-                            {"better_below", info(crossover.better_below).name},
-                            {"better_above", info(crossover.better_above).name}});
-    summary["sweep"] = {{"axes", axes}, {"points", points}, {"crossovers", crossovers}};
-  }
+  return split;
+}
+
+OrderedJson sweep_json(const SweepInfo& sweep) {
+  OrderedJson axes = OrderedJson::array();
+  for (const SweepAxis& axis : sweep.axes)
+    axes.push_back({{"key", axis.key}, {"scale", axis.scale}});
+  OrderedJson points = OrderedJson::array();
+  for (const SweepPoint& p : sweep.points)
+    points.push_back(
+        {{"sweep_point", p.index},
+         {"values", p.values},
+         {"infeasible", p.infeasible.empty() ? OrderedJson(nullptr) : OrderedJson(p.infeasible)}});
+  OrderedJson crossovers = OrderedJson::array();
+  for (const Crossover& crossover : sweep.crossovers)
+    crossovers.push_back({{"plant", crossover.where.plant},
+                          {"scenario", crossover.where.scenario},
+                          {"measurement", crossover.where.measurement},
+                          {"estimator", info(crossover.estimator).name},
+                          {"reference", info(crossover.reference).name},
+                          {"state", crossover.state},
+                          {"metric", info(kHeadlineMetric).name},
+                          {"at", crossover.at},
+                          {"interval", {crossover.lo, crossover.hi}},
+                          {"open", {crossover.lo_open, crossover.hi_open}},
+                          {"better_below", info(crossover.better_below).name},
+                          {"better_above", info(crossover.better_above).name}});
+  return {{"axes", axes}, {"points", points}, {"crossovers", crossovers}};
+}
+
+}  // namespace
+
+OrderedJson to_json(const CampaignSummary& s) {
+  OrderedJson summary;
+  summary["campaign"] = campaign_json(s.campaign);
+  summary["design"] = design_json(s.design);
+  summary["groups"] = groups_json(s.groups);
+  summary["paired"] = paired_json(s.paired);
+  summary["failures"] = failures_json(s);
+  summary["coverage"] = coverage_json(s.coverage);
+  summary["coverage_split"] = coverage_split_json(s.coverage_split);
+  if (s.sweep.active()) summary["sweep"] = sweep_json(s.sweep);
   return summary;
 }
 

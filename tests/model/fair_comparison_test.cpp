@@ -18,10 +18,13 @@
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/model/trial.hpp"
 #include "hinfmc/statistics/statistics.hpp"
+#include "tests/support/riccati.hpp"
 
 namespace hinfmc::study {
 namespace {
 
+using hinfmc::testing::a_posteriori;
+using hinfmc::testing::a_priori_dare;
 using hinfmc::vocabulary::EstimatorId;
 using hinfmc::vocabulary::MetricId;
 
@@ -124,32 +127,6 @@ TEST(FairComparison, DiscreteEkfWithAnglesOnlyNeverDivergesWhereThePapersEkfDoes
       tracked.mean_rate_rmse, tracked.worst_rate_rmse);
 }
 
-/// The stabilizing solution of the filter's a priori DARE
-///   X = ΦXΦᵀ − ΦXCᵀ(CXCᵀ + R)⁻¹CXΦᵀ + Q
-/// by the structure-preserving doubling algorithm (Chu, Fan, Lin & Wang 2004) on the dual
-/// control DARE with A = Φᵀ, B = Cᵀ (the same helper as tests/sim/kalman_filters_test.cpp):
-///   A₀ = A, G₀ = BR⁻¹Bᵀ, H₀ = Q;  W = (I + GₖHₖ)⁻¹
-///   Aₖ₊₁ = AₖWAₖ,  Gₖ₊₁ = Gₖ + AₖWGₖAₖᵀ,  Hₖ₊₁ = Hₖ + AₖᵀHₖWAₖ  →  Hₖ → X quadratically.
-Eigen::MatrixXd a_priori_dare(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& C,
-                              const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R) {
-  const Eigen::Index n = Phi.rows();
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  Eigen::MatrixXd A = Phi.transpose();
-  Eigen::MatrixXd G = C.transpose() * R.llt().solve(C);
-  Eigen::MatrixXd H = Q;
-  for (int k = 0; k < 200; ++k) {
-    const Eigen::PartialPivLU<Eigen::MatrixXd> W(I + G * H);
-    const Eigen::MatrixXd WA = W.solve(A);
-    const Eigen::MatrixXd H_next = H + A.transpose() * H * WA;
-    G = G + A * W.solve(G) * A.transpose();
-    A = A * WA;
-    const double change = (H_next - H).norm();
-    H = 0.5 * (H_next + H_next.transpose());
-    if (change <= 1e-16 * H.norm()) break;
-  }
-  return H;
-}
-
 TEST(FairComparison, LinearGaussianCampaignErrorMatchesTheRiccatiSolution) {
   // A campaign case in which the nlpv plant is exactly the filter's model: Φ(x) = 0, ρ ≡ 0
   // (A(ρ) = A1), the nominal payload and no ΔA or link perturbation (true vertices = nominal,
@@ -230,8 +207,7 @@ TEST(FairComparison, LinearGaussianCampaignErrorMatchesTheRiccatiSolution) {
   const Eigen::MatrixXd R = setup.ekf.noise.r * Eigen::MatrixXd::Identity(2, 2);
   const Eigen::MatrixXd Cd = C;
   const Eigen::MatrixXd X = a_priori_dare(Phi, Cd, Q, R);
-  const Eigen::MatrixXd P_inf =
-      X - X * Cd.transpose() * (Cd * X * Cd.transpose() + R).llt().solve(Cd * X);
+  const Eigen::MatrixXd P_inf = a_posteriori(X, Cd, R);
   ASSERT_LE((Eigen::MatrixXd(Phi) * P_inf * Phi.transpose() + Q - X).norm(), 1e-13 * X.norm());
 
   const int trials = 200;

@@ -17,9 +17,13 @@
 #include <vector>
 
 #include "hinfmc/sim/estimators.hpp"
+#include "tests/support/riccati.hpp"
 
 namespace hinfmc::sim {
 namespace {
+
+using hinfmc::testing::a_posteriori;
+using hinfmc::testing::a_priori_dare;
 
 constexpr double kDt = 0.01;
 
@@ -160,40 +164,6 @@ TEST(CovarianceSteps, DiscretePropagationAndJosephUpdateKeepPSymmetricPositiveSe
       "went indefinite in %d draws (worst -lambda_min / |P| = %.2e)\n",
       draws, worst_asymmetry, worst_own_asymmetry, worst_negative, worst_own_negative,
       euler_indefinite, worst_euler);
-}
-
-/// The stabilizing solution of the filter's a priori DARE
-///   X = ΦXΦᵀ − ΦXCᵀ(CXCᵀ + R)⁻¹CXΦᵀ + Q
-/// by the structure-preserving doubling algorithm (Chu, Fan, Lin & Wang 2004) applied to the
-/// dual control DARE with A = Φᵀ, B = Cᵀ:
-///   A₀ = A, G₀ = BR⁻¹Bᵀ, H₀ = Q;  W = (I + GₖHₖ)⁻¹
-///   Aₖ₊₁ = AₖWAₖ,  Gₖ₊₁ = Gₖ + AₖWGₖAₖᵀ,  Hₖ₊₁ = Hₖ + AₖᵀHₖWAₖ  →  Hₖ → X quadratically.
-/// No Kalman recursion is iterated, so it is independent of the filters under test.
-Eigen::MatrixXd a_priori_dare(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& C,
-                              const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R) {
-  const Eigen::Index n = Phi.rows();
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  Eigen::MatrixXd A = Phi.transpose();
-  Eigen::MatrixXd G = C.transpose() * R.llt().solve(C);
-  Eigen::MatrixXd H = Q;
-  for (int k = 0; k < 200; ++k) {
-    const Eigen::PartialPivLU<Eigen::MatrixXd> W(I + G * H);
-    const Eigen::MatrixXd WA = W.solve(A);
-    const Eigen::MatrixXd H_next = H + A.transpose() * H * WA;
-    G = G + A * W.solve(G) * A.transpose();
-    A = A * WA;
-    const double change = (H_next - H).norm();
-    H = 0.5 * (H_next + H_next.transpose());
-    if (change <= 1e-16 * H.norm()) break;
-  }
-  return H;
-}
-
-/// P = X − XCᵀ(CXCᵀ + R)⁻¹CX: the a posteriori covariance of the a priori X.
-Eigen::MatrixXd a_posteriori(const Eigen::MatrixXd& X, const Eigen::MatrixXd& C,
-                             const Eigen::MatrixXd& R) {
-  const Eigen::MatrixXd S = C * X * C.transpose() + R;
-  return X - X * C.transpose() * S.llt().solve(C * X);
 }
 
 TEST(EkfDiscrete, LinearGaussianCovarianceConvergesToTheRiccatiSolution) {

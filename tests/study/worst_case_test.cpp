@@ -1,21 +1,28 @@
 // The worst-case search (issue: robustness curves and the worst case): a known boundary
 // maximum found against a grid, Monte Carlo trials replayed bit for bit as starts, the search
-// reproducible from its seed, the certificate compared with γ, and the certified region.
+// reproducible from its seed, the certificate compared with γ, and the certified region; the
+// study around it: the Monte Carlo ranking and the certificate's verdict.
 #include "hinfmc/study/worst_case.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hinfmc/base/errors.hpp"
 #include "hinfmc/config/config.hpp"
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/study/campaign_runner.hpp"
+#include "hinfmc/study/worst_case_study.hpp"
 #include "tests/support/cli_runner.hpp"
 
 namespace hinfmc::study {
@@ -107,6 +114,156 @@ TEST(WorstCase, StartsReplayTheMonteCarloMaximumAndTheSearchIsReproducible) {
     ASSERT_EQ(a.history[i].value, b.history[i].value) << "evaluation " << i;
   EXPECT_EQ(a.value, b.value);
   EXPECT_EQ(*a.worst.delta_a, *b.worst.delta_a);
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Four rows (one per state) of one trial and estimator, with these steady RMSEs.
+void add_rows(std::vector<vocabulary::TrialRow>& rows, std::int64_t trial,
+              const vocabulary::Case& where, vocabulary::EstimatorId estimator,
+              const std::array<double, 4>& rmse, bool diverged = false) {
+  for (int j = 0; j < 4; ++j) {
+    vocabulary::TrialRow row;
+    row.trial = trial;
+    row.plant = where.plant;
+    row.scenario = where.scenario;
+    row.measurement = where.measurement;
+    row.status = "ok";
+    row.l2_gain = std::numeric_limits<double>::quiet_NaN();
+    row.estimator = estimator;
+    row.state = j + 1;
+    row.values.fill(0.0);
+    row.values[vocabulary::index_of(vocabulary::MetricId::SteadyRmse)] =
+        diverged ? std::numeric_limits<double>::quiet_NaN() : rmse[static_cast<std::size_t>(j)];
+    row.diverged = diverged ? 1 : 0;
+    rows.push_back(row);
+  }
+}
+
+// The ranking of a campaign's stored trials is their objective sorted worst first (ties in
+// trial order), recomputed here independently of worst_case_objective(): √Σ_j rmse_j² of the
+// EKF, and the EKF's x2 RMSE over the H∞ observer's; a diverged EKF ranks first; rows of
+// another case and a failed trial take no part.
+TEST(WorstCaseStudy, RankTrialsIsTheStoredObjectiveSortedWorstFirst) {
+  using vocabulary::EstimatorId;
+  const vocabulary::Case where{"nlpv", "short", "full"}, other{"nlpv", "short", "angles"};
+  std::mt19937_64 random(17);
+  std::uniform_real_distribution<double> uniform(0.01, 1.0);
+  std::vector<vocabulary::TrialRow> rows;
+  std::vector<std::array<double, 4>> ekf(10), hinf(10);
+  for (std::int64_t trial = 0; trial < 10; ++trial) {
+    const auto i = static_cast<std::size_t>(trial);
+    for (auto& v : ekf[i]) v = uniform(random);
+    for (auto& v : hinf[i]) v = uniform(random);
+    if (trial == 7) ekf[i] = ekf[3];  // a tie
+    add_rows(rows, trial, where, EstimatorId::Hinf, hinf[i]);
+    add_rows(rows, trial, where, EstimatorId::Ekf, ekf[i], trial == 5);
+    add_rows(rows, trial, other, EstimatorId::Ekf, {9, 9, 9, 9});
+  }
+  vocabulary::TrialRow failed;
+  failed.trial = 10;
+  failed.plant = where.plant;
+  failed.scenario = where.scenario;
+  failed.status = "failed";
+  rows.push_back(failed);
+
+  WorstCaseSettings norm, ratio;
+  norm.estimator = ratio.estimator = EstimatorId::Ekf;
+  ratio.objective = WorstCaseObjective::RmseRatio;
+  ratio.versus = EstimatorId::Hinf;
+  ratio.state = 2;
+  for (const WorstCaseSettings& settings : {norm, ratio}) {
+    std::vector<std::pair<double, std::int64_t>> expected;  // (value, trial)
+    for (std::int64_t trial = 0; trial < 10; ++trial) {
+      const auto i = static_cast<std::size_t>(trial);
+      double value = std::hypot(std::hypot(ekf[i][0], ekf[i][1]), std::hypot(ekf[i][2], ekf[i][3]));
+      if (settings.objective == WorstCaseObjective::RmseRatio) value = ekf[i][1] / hinf[i][1];
+      expected.push_back({trial == 5 ? kInf : value, trial});
+    }
+    std::sort(expected.begin(), expected.end(), [](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first > b.first : a.second < b.second;
+    });
+    const MonteCarloRanking mc = rank_trials(rows, where, settings);
+    EXPECT_EQ(mc.trials, 10);
+    ASSERT_EQ(mc.ranked.size(), expected.size());
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      EXPECT_EQ(mc.ranked[k].trial, expected[k].second) << "rank " << k;
+      if (std::isinf(expected[k].first))
+        EXPECT_EQ(mc.ranked[k].value, expected[k].first) << "rank " << k;
+      else
+        EXPECT_NEAR(mc.ranked[k].value, expected[k].first, 1e-14 * expected[k].first)
+            << "rank " << k;
+    }
+    EXPECT_EQ(mc.worst()->trial, 5);
+  }
+}
+
+// γ bounds the L2 gain on covered trials only, and only a finite gain above it is a violation.
+TEST(WorstCaseStudy, TheCertificateVerdictAppliesToTheCoveredL2GainOnly) {
+  auto verdict = [](WorstCaseObjective objective, bool covered, double l2_gain) {
+    TrialResult replay;
+    replay.covered = covered;
+    replay.l2_gain = l2_gain;
+    return certificate_verdict(objective, replay, 1.5);
+  };
+  const auto gain = WorstCaseObjective::L2Gain;
+  EXPECT_TRUE(verdict(gain, true, 1.6).violation);
+  EXPECT_TRUE(verdict(gain, true, 1.6).applies);
+  EXPECT_FALSE(verdict(gain, true, 1.5).violation);  // γ itself is within the bound
+  EXPECT_FALSE(verdict(gain, true, kInf).violation);
+  EXPECT_FALSE(verdict(gain, true, std::numeric_limits<double>::quiet_NaN()).violation);
+  EXPECT_FALSE(verdict(gain, false, 1.6).applies);
+  EXPECT_FALSE(verdict(gain, false, 1.6).violation);
+  EXPECT_FALSE(verdict(WorstCaseObjective::SteadyRmse, true, 1.6).applies);
+  EXPECT_FALSE(verdict(WorstCaseObjective::SteadyRmse, true, 1.6).violation);
+}
+
+// The study against a campaign it ran itself: the ranking of the stored trials is the ranking
+// of the same trials run again (bit for bit), the search runs on the worst one's noise from the
+// three worst, and worst_case.json reports that maximum.
+TEST(WorstCaseStudy, RanksTheCampaignAsItsTrialsReplayAndStartsFromTheWorst) {
+  const fs::path dir = testing::scratch_directory("worst_study");
+  const Config config = parse_config(kCase, "w.toml");
+  RunOptions run;
+  run.out_dir = (dir / "mc").string();
+  run.threads = 2;
+  ASSERT_EQ(run_campaign(config, run).outcome, RunOutcome::Completed);
+
+  WorstCaseRequest request;
+  request.config = config;
+  request.settings.estimator = vocabulary::EstimatorId::Ekf;
+  request.settings.evaluations = 30;
+  request.where = {"nlpv", "short", "full"};
+  request.case_config =
+      worst_case_config(config, PlantKind::Nlpv, "short", Measurement::Full, request.settings);
+  request.campaign_dir = run.out_dir;
+  const WorstCaseSummary s = run_worst_case_study(request);
+
+  const TrialSetup setup = case_setup(config);
+  TrialWorkspace workspace{sim::Arm(config.arm)};
+  std::vector<std::pair<double, std::int64_t>> replayed;
+  for (std::int64_t i = 0; i < 12; ++i)
+    replayed.push_back({worst_case_objective(run_trial(setup, config.campaign.seed,
+                                                       static_cast<std::uint64_t>(i), workspace),
+                                             s.settings),
+                        i});
+  std::stable_sort(replayed.begin(), replayed.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  EXPECT_EQ(s.monte_carlo.trials, 12);
+  ASSERT_EQ(s.monte_carlo.ranked.size(), replayed.size());
+  for (std::size_t k = 0; k < replayed.size(); ++k) {
+    EXPECT_EQ(s.monte_carlo.ranked[k].trial, replayed[k].second) << "rank " << k;
+    EXPECT_EQ(s.monte_carlo.ranked[k].value, replayed[k].first) << "rank " << k;
+  }
+  EXPECT_EQ(s.settings.noise_trial, static_cast<std::uint64_t>(replayed[0].second));
+  EXPECT_EQ(s.settings.starts.size(), 3u);
+  EXPECT_TRUE(s.replayed_monte_carlo_max);
+  EXPECT_EQ(s.json["monte_carlo"]["max"].get<double>(), replayed[0].first);
+  EXPECT_EQ(s.json["monte_carlo"]["max_trial"].get<std::int64_t>(), replayed[0].second);
+  EXPECT_GE(s.found.value, replayed[0].first);
+  EXPECT_EQ(s.replayed_value, s.found.value);
+  EXPECT_FALSE(s.certificate.applies);  // a steady-RMSE search makes no claim about γ
+  fs::remove_all(dir);
 }
 
 class WorstCaseCli : public ::testing::Test {
