@@ -1,5 +1,7 @@
 #include "hinfmc/base/output.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -75,10 +77,9 @@ fs::path resolved(const fs::path& path) {
   return error ? path : canonical;
 }
 
-/// Whether the path names an open descriptor (/dev/stdout, /dev/fd/N, /proc/PID/fd/N):
-/// renaming a file over its target would detach the output from the descriptor the shell
-/// redirected, so it is written through even when it leads to a regular file.
-bool names_a_descriptor(const std::string& path) {
+/// Whether the path itself (no link followed) names an open descriptor (/dev/stdout,
+/// /dev/fd/N, /proc/PID/fd/N).
+bool is_descriptor_name(const std::string& path) {
   std::error_code error;
   const std::string absolute = fs::absolute(fs::path(path), error).lexically_normal().string();
   if (absolute == "/dev/stdout" || absolute == "/dev/stderr" || absolute.rfind("/dev/fd/", 0) == 0)
@@ -86,6 +87,81 @@ bool names_a_descriptor(const std::string& path) {
   if (absolute.rfind("/proc/", 0) != 0) return false;
   const std::size_t fd = absolute.find("/fd/");
   return fd != std::string::npos && absolute.find('/', fd + 4) == std::string::npos;
+}
+
+/// The descriptor name the path is or leads to through symbolic links (a link to /dev/stdout
+/// included), or "" when it leads to none.
+std::string descriptor_name(const std::string& path) {
+  std::error_code error;
+  fs::path current = fs::absolute(path, error);
+  if (error) return "";
+  for (int hops = 0; hops < 40; ++hops) {
+    if (is_descriptor_name(current.string())) return current.lexically_normal().string();
+    if (!fs::is_symlink(fs::symlink_status(current, error))) return "";
+    const fs::path target = fs::read_symlink(current, error);
+    if (error) return "";
+    current = target.is_absolute() ? target : current.parent_path() / target;
+  }
+  return "";
+}
+
+/// Whether the path names an open descriptor, itself or through links: renaming a file over
+/// its target would detach the output from the descriptor the shell redirected, so it is
+/// written through even when it leads to a regular file.
+bool names_a_descriptor(const std::string& path) {
+  return !descriptor_name(path).empty();
+}
+
+/// This process's descriptor number that `name` (a descriptor name) denotes, or -1 when it
+/// is another process's (/proc/PID/fd/N): that one can only be opened.
+int own_descriptor(const std::string& name) {
+  if (name == "/dev/stdout") return 1;
+  if (name == "/dev/stderr") return 2;
+  std::string number;
+  const std::string own = "/proc/" + std::to_string(::getpid()) + "/fd/";
+  for (const std::string& prefix : {std::string("/dev/fd/"), std::string("/proc/self/fd/"), own})
+    if (name.rfind(prefix, 0) == 0) number = name.substr(prefix.size());
+  if (number.empty() || number.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::stoi(number);
+}
+
+/// A stream buffer writing to a descriptor it does not own, buffered, at the descriptor's
+/// own offset (what a shell's redirection set up).
+class DescriptorBuffer : public std::streambuf {
+ public:
+  explicit DescriptorBuffer(int fd) : fd_(fd) { setp(buffer_, buffer_ + sizeof buffer_); }
+  ~DescriptorBuffer() override { sync(); }
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (sync() != 0) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(c);
+      pbump(1);
+    }
+    return traits_type::not_eof(c);
+  }
+  int sync() override {
+    const char* next = pbase();
+    while (next < pptr()) {
+      const ssize_t written = ::write(fd_, next, static_cast<std::size_t>(pptr() - next));
+      if (written < 0 && errno == EINTR) continue;
+      if (written <= 0) return -1;
+      next += written;
+    }
+    setp(buffer_, buffer_ + sizeof buffer_);
+    return 0;
+  }
+
+ private:
+  int fd_;
+  char buffer_[1 << 16];
+};
+
+/// Whether `fd` is open for writing.
+bool writable_descriptor(int fd) {
+  const int flags = ::fcntl(fd, F_GETFL);
+  return flags >= 0 && ((flags & O_ACCMODE) == O_WRONLY || (flags & O_ACCMODE) == O_RDWR);
 }
 
 /// Whether the followed target is a device, FIFO or socket (not a file a command reads).
@@ -105,6 +181,10 @@ bool writes_through(const std::string& path) {
 /// The directory a write to `path` needs (that of a symlink's target).
 void require_writable_directory(const std::string& path, const std::string& option) {
   if (path.empty()) throw InputError(option + ": expected a file path, got an empty string");
+  struct stat status {};
+  if (::stat(path.c_str(), &status) != 0 && errno == ELOOP)
+    throw InputError(option + " " + path +
+                     ": is a loop of symbolic links; expected a file path (remove the links)");
   std::error_code error;
   if (fs::is_directory(path, error))
     throw InputError(option + " " + path + ": is a directory, expected a file path");
@@ -173,8 +253,18 @@ void write_file_atomically(const std::string& path, const std::string& content,
 AtomicFile::AtomicFile(const std::string& path, const std::string& option)
     : path_(path), option_(option) {
   require_writable_directory(path, option);
+  if (const int fd = own_descriptor(descriptor_name(path)); fd >= 0) {
+    // One of this process's descriptors: written through it, never reopened.
+    if (!writable_descriptor(fd))
+      throw InputError(option + " " + path + ": descriptor " + std::to_string(fd) +
+                       " is not open for writing");
+    descriptor_ = std::make_unique<DescriptorBuffer>(fd);
+    through_.rdbuf(descriptor_.get());
+    stream_ = &through_;
+    return;
+  }
   if (writes_through(path)) {
-    // A device or descriptor: written into directly.
+    // A device, FIFO or another process's descriptor: written into directly.
     out_.open(path, std::ios::binary);
   } else {
     // A symlink stays a symlink: its target is what gets replaced.
@@ -194,6 +284,13 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::commit() {
+  if (descriptor_) {
+    through_.flush();
+    if (!through_)
+      throw InputError(option_ + " " + path_ + ": cannot write: " + std::strerror(errno));
+    committed_ = true;
+    return;
+  }
   out_.flush();
   const bool written = static_cast<bool>(out_);
   out_.close();

@@ -6,7 +6,10 @@
 // /dev or /proc is written through, and a symlink's target is replaced, never the link.
 #include <Eigen/Core>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <ostream>
+#include <streambuf>
 #include <string>
 #include <vector>
 
@@ -38,7 +41,7 @@ class AtomicFile {
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
-  std::ostream& stream() { return out_; }
+  std::ostream& stream() { return *stream_; }
   /// Flushes and renames over `path`; InputError naming the option on a failed write.
   void commit();
 
@@ -47,6 +50,12 @@ class AtomicFile {
   std::string target_;     ///< what is replaced (a symlink's target)
   std::string temporary_;  ///< empty when written through
   std::ofstream out_;
+  /// An open descriptor the path names (/dev/stdout, /dev/fd/N, or a link to one): written
+  /// through it at its offset, never reopened, which would truncate what the caller wrote
+  /// before and let the caller's later output overwrite this.
+  std::unique_ptr<std::streambuf> descriptor_;
+  std::ostream through_{nullptr};
+  std::ostream* stream_ = &out_;
   bool committed_ = false;
 };
 

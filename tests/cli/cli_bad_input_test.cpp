@@ -227,6 +227,75 @@ TEST_F(BadInputSuite, SymlinkAndFifoOutputsAreWrittenThroughNotReplaced) {
   EXPECT_EQ(run.out, slurp(path("target.csv")));
 }
 
+// An output given as a loop of symbolic links is refused (the links stay links); standard
+// output, named or reached through a link, is written at its offset: what the caller wrote
+// before and after stays around the CSV.
+TEST_F(BadInputSuite, ALinkLoopIsRefusedAndStandardOutputIsWrittenInPlace) {
+  const std::string campaign = path("existing");
+  for (const char* name : {"loop_a", "loop_b"}) fs::remove(path(name));
+  fs::create_symlink(path("loop_b"), path("loop_a"));
+  fs::create_symlink(path("loop_a"), path("loop_b"));
+  expect_refused("export " + campaign + " --csv " + path("loop_a"), "loop of symbolic links");
+  EXPECT_TRUE(fs::is_symlink(path("loop_a")) && fs::is_symlink(path("loop_b")));
+
+  ASSERT_EQ(run_hinfmc("export " + campaign + " --csv " + path("plain.csv")).exit_code, 0);
+  const std::string csv = slurp(path("plain.csv"));
+  ASSERT_GT(csv.size(), 100u);
+  fs::remove(path("to_stdout"));
+  fs::create_symlink("/dev/stdout", path("to_stdout"));
+  for (const std::string& target : {std::string("/dev/stdout"), path("to_stdout")}) {
+    const std::string captured = path("captured.txt");
+    const std::string command = "{ echo before; " + std::string(HINFMC_EXECUTABLE) + " export " +
+                                campaign + " --csv " + target + "; echo after; } > " + captured;
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    EXPECT_EQ(slurp(captured), "before\n" + csv + "after\n") << target;
+  }
+}
+
+// A configuration named like one of the command's own outputs, figures included, is an input
+// the command would overwrite: refused before anything is written, the file unchanged.
+TEST_F(BadInputSuite, AConfigurationNamedLikeAnOutputFigureIsRefused) {
+  const std::string config = "[campaign]\ntrials = 2\nplants = [\"nlpv\"]\n";
+  for (const char* name : {"trial.svg", "trial.png", "trial.json", "series.csv"}) {
+    fs::remove_all(path("as_output"));
+    fs::create_directories(path("as_output"));
+    const std::string input = file(std::string("as_output/") + name, config);
+    expect_refused("trial --config " + input + " --out " + path("as_output"), "--out");
+    EXPECT_EQ(slurp(input), config) << name;
+  }
+  for (const char* name : {"fig/history.svg", "fig/worst_trial.png", "worst_case.json"}) {
+    fs::remove_all(path("as_output"));
+    fs::create_directories(path("as_output/fig"));
+    const std::string input = file(std::string("as_output/") + name, config);
+    expect_refused("worst-case " + input + " --out " + path("as_output") + " --evaluations 20",
+                   "--out");
+    EXPECT_EQ(slurp(input), config) << name;
+  }
+}
+
+// A lock file planted as a symbolic or hard link to another file: every command that takes
+// the lock (report, run --resume, a fresh run into the directory) refuses with exit 2, and
+// the other file keeps its bytes (the lock would be written with a pid).
+TEST_F(BadInputSuite, ALockFileThatIsALinkIsRefusedAndItsTargetKept) {
+  const std::string precious = file("precious.txt", "precious bytes\n");
+  for (const bool symbolic : {true, false}) {
+    const std::string copy = path(symbolic ? "linked_sym" : "linked_hard");
+    fs::remove_all(copy);
+    fs::create_directories(copy);
+    fs::copy_file(path("existing/results.sqlite"), copy + "/results.sqlite");
+    if (symbolic)
+      fs::create_symlink(precious, copy + "/.hinfmc.lock");
+    else
+      fs::create_hard_link(precious, copy + "/.hinfmc.lock");
+    expect_refused("report " + copy, "lock file");
+    expect_refused("run " + path("good.toml") + " --resume --out " + copy, "lock file");
+    fs::remove(copy + "/results.sqlite");
+    expect_refused("run " + path("good.toml") + " --out " + copy + " --quiet", "lock file");
+    EXPECT_EQ(slurp(precious), "precious bytes\n") << (symbolic ? "symbolic" : "hard");
+    EXPECT_EQ(symbolic, fs::is_symlink(copy + "/.hinfmc.lock"));
+  }
+}
+
 TEST_F(BadInputSuite, WhatWasExitOneInternalErrorIsExitTwoNamingTheInput) {
   const std::string good = path("good.toml");
   // An --out longer than PATH_MAX (it was "internal error").
