@@ -3,6 +3,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include "hinfmc/base/errors.hpp"
 #include "hinfmc/base/output.hpp"
@@ -52,6 +53,11 @@ void run_linearize(const LinearizeOptions& options) {
   Config config = options.config_path.empty() ? default_config() : load_config(options.config_path);
   if (!options.payload_text.empty()) {
     config.arm.payload = parse_real(options.payload_text, "--payload", 0.0);
+    try {
+      config.arm.validate();  // the range the arm model is built for, as in [arm] payload
+    } catch (const std::invalid_argument& error) {
+      throw InputError("--payload '" + options.payload_text + "': " + error.what());
+    }
   }
   std::vector<Eigen::Vector2d> points = config.operating_points;
   if (!options.points.empty()) {

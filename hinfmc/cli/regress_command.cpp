@@ -8,6 +8,7 @@
 #include "hinfmc/cli/argument_parsing.hpp"
 #include "hinfmc/cli/commands.hpp"
 #include "hinfmc/store/result_database.hpp"
+#include "hinfmc/store/result_reader.hpp"
 #include "hinfmc/study/regression.hpp"
 
 namespace hinfmc::cli {
@@ -28,8 +29,17 @@ void run_regress(const RegressOptions& o) {
     if (!o.baseline.empty())
       throw InputError("--write-baseline and --baseline: expected one of them, not both");
     require_writable_file(o.write_baseline, "--write-baseline", {results_database_path(o.dir)});
+    // A running or stopped campaign holds only some rows: its baseline would pin a fragment.
+    // A finished shard records finished_at as a whole campaign does, and may be recorded.
+    if (ResultReader::open_directory(o.dir).campaign().finished_at.empty())
+      throw InputError(o.dir + ": unfinished campaign (no finished_at): run --resume first");
     const vocabulary::OrderedJson baseline = build_baseline(o.dir);
-    write_file_atomically(o.write_baseline, baseline.dump(1) + "\n", "--write-baseline");
+    const std::string text = baseline.dump(1) + "\n";
+    if (text.size() > kMaxBaselineBytes)
+      throw InputError(o.dir + ": its baseline would be " + std::to_string(text.size()) +
+                       " bytes, over the " + kMaxBaselineText +
+                       " limit of a baseline file; expected a smaller campaign");
+    write_file_atomically(o.write_baseline, text, "--write-baseline");
     std::cout << "wrote baseline " << o.write_baseline << " (" << baseline["rows"].size()
               << " rows)\n";
     return;

@@ -107,7 +107,10 @@ void run_export(const ExportOptions& o) {
   const ResultReader results = ResultReader::open_directory(o.dir);
   // The campaign row is read (and checked) even though the CSV does not show it: an export
   // of a database whose campaign row is damaged or edited would pass it on as valid.
-  (void)results.campaign();
+  // An unfinished campaign (running, or stopped before its end) is refused: its rows are a
+  // fragment that would pass for the campaign. A finished shard records finished_at too.
+  if (results.campaign().finished_at.empty())
+    throw InputError(o.dir + ": unfinished campaign (no finished_at): run --resume first");
   require_writable_file(o.csv_path, "--csv", {results_database_path(o.dir)});
   write_file_atomically(o.csv_path, vocabulary::to_csv(results.export_rows()), "--csv");
 }

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 #include "hinfmc/base/errors.hpp"
 #include "hinfmc/base/output.hpp"
@@ -122,6 +123,16 @@ void run_synth(const SynthOptions& options) {
   }
   if (!options.alpha.empty()) s.alpha = parse_real(options.alpha, "--alpha", 0.0);
   if (options.normalize) s.P_at_least_identity = true;
+  // The flags' values are checked by the same rules as the file's, named as the flags.
+  try {
+    s.validate();
+  } catch (const InvalidSetting& error) {
+    static const std::pair<const char*, const char*> kFlags[] = {
+        {"L_f", "--lf"}, {"alpha", "--alpha"}, {"kappa", "--kappa"}};
+    for (const auto& [field, flag] : kFlags)
+      if (error.field == field) throw InputError(error.for_origin(flag));
+    throw;
+  }
   require_writable_file(options.json_path, "--json", {options.config_path});
   if (!options.sdpa_path.empty()) {
     require_writable_file(options.sdpa_path, "--export-sdpa", {options.config_path});

@@ -32,13 +32,13 @@ struct WorstCaseOptions {
   std::string estimator = "hinf";
   std::string versus;
   std::string objective = "steady-rmse";
-  std::string state = "all";
+  std::string state;  ///< empty: not given (all)
   std::string plant, scenario, measurement;
   std::string evaluations_text = "500";
   std::string campaign_dir;
-  std::string starts_text = "3";
+  std::string starts_text;  ///< empty: not given (3)
   std::string trial_text;
-  std::string initial_error_text = "0";
+  std::string initial_error_text;  ///< empty: not given (0)
   bool certified_set = false;
 };
 
@@ -47,6 +47,25 @@ vocabulary::EstimatorId estimator_option(const std::string& text, const std::str
   if (!id)
     throw InputError(option + " '" + text + "': expected one of " + vocabulary::estimator_names());
   return *id;
+}
+
+/// A flag that would be silently ignored by the other flags is refused, naming both.
+void refuse_inapplicable_flags(const WorstCaseOptions& o) {
+  if (!o.versus.empty() && o.objective != "ratio")
+    throw InputError("--versus " + o.versus + " with --objective " + o.objective +
+                     ": expected --objective ratio (--versus names the ratio's denominator)");
+  if (!o.starts_text.empty() && o.campaign_dir.empty())
+    throw InputError("--starts " + o.starts_text +
+                     " without --campaign: expected --campaign DIR (the starts are its worst "
+                     "trials)");
+  if (!o.state.empty() && o.objective == "l2-gain")
+    throw InputError("--state " + o.state +
+                     " with --objective l2-gain: expected no --state (the L2 gain is over the "
+                     "whole state)");
+  if (!o.initial_error_text.empty() && o.objective == "l2-gain")
+    throw InputError("--initial-error " + o.initial_error_text +
+                     " with --objective l2-gain: expected no --initial-error (the L2 gain is "
+                     "measured from x̂₀ = x₀)");
 }
 
 /// The search's settings from the flags (its box, starts and noise are the study's).
@@ -62,14 +81,15 @@ WorstCaseSettings parse_settings(const WorstCaseOptions& o) {
     settings.objective = WorstCaseObjective::RmseRatio;
   else
     throw InputError("--objective '" + o.objective + "': expected steady-rmse, l2-gain or ratio");
-  if (o.state == "all")
+  if (o.state.empty() || o.state == "all")
     settings.state = 0;
   else if (o.state.size() == 2 && o.state[0] == 'x' && o.state[1] >= '1' && o.state[1] <= '4')
     settings.state = o.state[1] - '0';
   else
     throw InputError("--state '" + o.state + "': expected x1, x2, x3, x4 or all");
   settings.evaluations = parse_integer(o.evaluations_text, "--evaluations", 20, 10000000);
-  settings.initial_error = parse_real(o.initial_error_text, "--initial-error", 0.0);
+  if (!o.initial_error_text.empty())
+    settings.initial_error = parse_real(o.initial_error_text, "--initial-error", 0.0);
   return settings;
 }
 
@@ -131,7 +151,8 @@ WorstCaseRequest parse_request(const WorstCaseOptions& o) {
                      ": a sweep campaign file; the worst-case search runs one "
                      "configuration (remove [sweep] or pick a point's values)");
   request.settings = parse_settings(o);
-  request.starts = parse_integer(o.starts_text, "--starts", 0, 100);
+  refuse_inapplicable_flags(o);
+  if (!o.starts_text.empty()) request.starts = parse_integer(o.starts_text, "--starts", 0, 100);
   if (o.out_dir.empty()) throw InputError("--out: expected a directory path");
   set_case(request, o);
   request.certified_set = o.certified_set;

@@ -88,6 +88,11 @@ void validate_operating_points(const std::vector<Eigen::Vector2d>& points) {
             "distinct operating points (the polytope's vertices)");
 }
 
+/// The Lipschitz constants the bounded-real LMI resolves: its S-procedure multiplier ε grows
+/// like 1/L_f (at L_f = 1e-9 Ipopt no longer centres), and L_f² must stay far inside double.
+constexpr double kMinLipschitz = 1e-6;
+constexpr double kMaxLipschitz = 1e6;
+
 /// The largest h·|λ| the fixed-step rk4 is let run at, λ the fastest eigenvalue of the
 /// nominal arm linearized at rest at the operating points and at the hanging rest. At the
 /// default arm h·|λ| = 0.11 (10 ms, |λ| = 10.6 /s), where the metrics agree with RK-Merson at
@@ -140,6 +145,65 @@ void validate_simulation(const Config& config) {
   if (!(config.divergence_threshold > 0))
     throw InvalidSetting("divergence_threshold", setting_text(config.divergence_threshold),
                          "a value > 0");
+}
+
+/// Every arm a trial can sample (the payload range, the link perturbations' extremes) must be
+/// one the arm model accepts, or the trials would fail one by one instead of the file.
+void validate_sampled_arms(const Config& config) {
+  const UncertaintyModel& u = config.uncertainty;
+  auto check = [&](const std::string& field, double value, const sim::ArmParameters& arm) {
+    try {
+      arm.validate();
+    } catch (const std::invalid_argument& error) {
+      throw InvalidSetting(
+          "uncertainty." + field, setting_text(value),
+          std::string("a value keeping every sampled arm valid (at its extreme, ") + error.what() +
+              ")");
+    }
+  };
+  sim::ArmParameters arm = config.arm;
+  arm.payload = u.payload == UncertaintyModel::Payload::Fixed ? u.payload_mean : u.payload_max;
+  check(u.payload == UncertaintyModel::Payload::Fixed ? "payload_mean" : "payload_max", arm.payload,
+        arm);
+  // The perturbations scale each link's mass by 1 ± p_m and its lengths by 1 ± p_l, its
+  // inertia by both: the four extremes bound every draw. Masses alone first, to name the key.
+  for (const double length_percent : {0.0, u.link_length_percent})
+    for (const double mass_sign : {-1.0, 1.0})
+      for (const double length_sign : {-1.0, 1.0}) {
+        arm = config.arm;
+        const double mass_scale = 1.0 + mass_sign * u.link_mass_percent / 100.0;
+        const double length_scale = 1.0 + length_sign * length_percent / 100.0;
+        for (int i = 0; i < 2; ++i) {
+          arm.link_mass[i] *= mass_scale;
+          arm.inertia_about_com[i] *= mass_scale * length_scale * length_scale;
+          arm.link_length[i] *= length_scale;
+          arm.com[i] *= length_scale;
+        }
+        if (length_percent == 0)
+          check("link_mass_percent", u.link_mass_percent, arm);
+        else
+          check("link_length_percent", u.link_length_percent, arm);
+      }
+}
+
+/// What a scenario needs of the estimators that run on it: the EKF's and UKF's matched or
+/// tuned R = σ_v² I must be invertible, and an estimated L_f = |phi_gain| one the LMI resolves.
+void validate_scenario_for_estimators(const Config& config, const Scenario& s) {
+  using vocabulary::EstimatorId;
+  const auto inverts_sigma_v = [&](EstimatorId id, const FilterSettings& filter) {
+    return config.campaign.runs(id) && filter.noise != NoiseModel::Paper;
+  };
+  if (s.measurement_noise == 0 && (inverts_sigma_v(EstimatorId::Ekf, config.ekf.filter) ||
+                                   inverts_sigma_v(EstimatorId::Ukf, config.ukf.filter)))
+    throw InvalidSetting("scenario." + s.name + ".measurement_noise", "0",
+                         "a std > 0 while the EKF or UKF runs with noise = \"matched\" or "
+                         "\"tuned\" (their R = σ_v² I must be invertible)");
+  const double a = std::abs(s.phi_gain);
+  if (!config.synthesis.L_f && config.campaign.runs(EstimatorId::Hinf) &&
+      !(a == 0 || (a >= kMinLipschitz && a <= kMaxLipschitz)))
+    throw InvalidSetting("scenario." + s.name + ".phi_gain", setting_text(s.phi_gain),
+                         "0 or |phi_gain| within [1e-6, 1e6] with [synthesis] L_f = \"estimate\" "
+                         "(L_f = |phi_gain|; below 1e-6 the LMI solver cannot resolve it)");
 }
 
 void read_polytope(TomlReader& reader, std::vector<Eigen::Vector2d>& points,
@@ -517,7 +581,11 @@ void SynthesisSettings::validate() const {
   if (!(disk_radius > 0 && disk_radius < 1)) fail("disk_radius", disk_radius, "0 < r·dt < 1");
   if (!(dt > 0 && dt <= 1)) fail("dt", dt, "0 < dt <= 1 s");
   if (!(alpha >= 0)) fail("alpha", alpha, "a decay rate >= 0");
-  if (L_f && !(*L_f >= 0)) fail("L_f", *L_f, "a Lipschitz constant >= 0 or 'estimate'");
+  if (L_f && !(*L_f == 0 || (*L_f >= kMinLipschitz && *L_f <= kMaxLipschitz)))
+    fail("L_f", *L_f,
+         "0 (a linear system), a Lipschitz constant within [1e-6, 1e6] or 'estimate' (below "
+         "1e-6 the S-procedure multiplier grows like 1/L_f and the LMI solver cannot resolve it; "
+         "0 is the exact limit)");
   if (!(L_phi >= 0)) fail("L_phi", L_phi, "a bound >= 0");
   if (kappa && !(*kappa > 0)) fail("kappa", *kappa, "a gain bound > 0");
   if (!(noise_weight > 0 && noise_weight <= 1e6))
@@ -586,8 +654,12 @@ void Config::validate() const {
                              "only 1 with [synthesis] formulation = \"paper\" (it has no noise "
                              "channel to weigh)");
   validate_part("uncertainty", [&] { uncertainty.validate(); });
+  validate_sampled_arms(*this);
   validate_part("simulation", [&] { validate_simulation(*this); });
-  for (const Scenario& s : scenarios) validate_part("scenario." + s.name, [&] { s.validate(); });
+  for (const Scenario& s : scenarios) {
+    validate_part("scenario." + s.name, [&] { s.validate(); });
+    validate_scenario_for_estimators(*this, s);
+  }
   for (const std::string& scenario : campaign.scenarios) {
     Scenario found;
     try {

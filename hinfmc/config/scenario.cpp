@@ -46,10 +46,37 @@ void Scenario::validate() const {
   // N = round(T/Δt) is an int and every sample is simulated: bound it before it wraps.
   if (!(duration / dt <= kMaxSteps))
     fail("dt", dt, "a step giving at most 1e8 samples over T = " + setting_text(duration) + " s");
-  if (!(process_noise >= 0 && std::isfinite(process_noise)))
-    fail("process_noise", process_noise, "a finite std >= 0");
-  if (!(measurement_noise >= 0 && std::isfinite(measurement_noise)))
-    fail("measurement_noise", measurement_noise, "a finite std >= 0");
+  // The filters' matched noise is (Δt σ_w)² and σ_v²: beyond 1e6 the square and its products
+  // with the covariance leave double's range long before a trial could mean anything.
+  if (!(process_noise >= 0 && process_noise <= kMaxNoise))
+    fail("process_noise", process_noise, "a std within [0, 1e6]");
+  // σ_v = 0 is a noise-free study, refused by Config::validate() where a filter inverts
+  // R = σ_v² I; below 1e-12 (R < 1e-24) R is lost in the rounding of CPCᵀ, and at 1e-162
+  // σ_v² underflows to 0 itself. The boundary runs (tests/config/config_test.cpp).
+  if (!(measurement_noise == 0 ||
+        (measurement_noise >= kMinMeasurementNoise && measurement_noise <= kMaxNoise)))
+    fail("measurement_noise", measurement_noise,
+         "0 or a std within [1e-12, 1e6] (R = σ_v² I must stay invertible in double)");
+  // ρ weighs the two vertices as (1 − ρ, ρ): outside [0, 1] that is no point of the polytope
+  // the observer is certified on.
+  if (schedule == ScheduleKind::Constant && !(rho_offset >= 0 && rho_offset <= 1))
+    fail("rho_offset", rho_offset,
+         "0 <= ρ <= 1 with rho = \"constant\" (ρ outside [0, 1] leaves "
+         "the polytope the observer is certified on)");
+  if (schedule == ScheduleKind::Sine) {
+    if (!(rho_offset >= 0 && rho_offset <= 1))
+      fail("rho_offset", rho_offset,
+           "0 <= rho_offset <= 1 (ρ outside [0, 1] leaves the polytope the observer is "
+           "certified on)");
+    if (!(rho_offset - std::abs(rho_amplitude) >= 0 && rho_offset + std::abs(rho_amplitude) <= 1))
+      fail("rho_amplitude", rho_amplitude,
+           "|rho_amplitude| <= min(rho_offset, 1 - rho_offset) = " +
+               setting_text(std::min(rho_offset, 1 - rho_offset)) +
+               " (ρ = offset ± amplitude outside [0, 1] leaves the polytope the observer is "
+               "certified on)");
+    if (!std::isfinite(rho_frequency)) fail("rho_frequency", rho_frequency, "a finite frequency");
+  }
+  if (!std::isfinite(phi_gain)) fail("phi_gain", phi_gain, "a finite gain");
   if (!B.allFinite() || B.cols() < 1 || B.cols() > sim::kMaxInputs)
     throw InvalidSetting("B", "a " + std::to_string(B.cols()) + "-column matrix",
                          "a finite 4 x m matrix, 1 <= m <= 4");

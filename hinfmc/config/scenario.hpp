@@ -36,6 +36,12 @@ enum class ScheduleKind {
 /// of one trial is ~1 h of computing).
 constexpr double kMaxSteps = 1e8;
 
+/// The noise stds a scenario may have: σ_v = 0 or within [kMinMeasurementNoise, kMaxNoise]
+/// (R = σ_v² I stays invertible next to CPCᵀ's rounding), σ_w within [0, kMaxNoise] (the
+/// squares and their products with a covariance stay within double's range).
+constexpr double kMinMeasurementNoise = 1e-12;
+constexpr double kMaxNoise = 1e6;
+
 /// Whether a scenario's step is the one the observer was designed for (relative 1e-12).
 inline bool same_step(double dt, double design_dt) {
   return std::abs(design_dt - dt) <= 1e-12 * std::max(std::abs(dt), std::abs(design_dt));

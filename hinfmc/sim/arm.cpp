@@ -46,23 +46,27 @@ bool same_bits(double a, double b) {
 
 }  // namespace
 
+// The physical range the arm model is validated for: a bench-top to an industrial arm. Beyond
+// it Simbody's inertia shifts lose every digit (a 1e16 kg payload on a 1e-2 kg m^2 link leaves
+// a negative principal moment) and the dynamics span more decades than a double resolves.
 void ArmParameters::validate() const {
   for (int i = 0; i < 2; ++i) {
     const std::string link = "[" + std::to_string(i) + "]";
-    require(std::isfinite(link_mass[i]) && link_mass[i] > 0, "arm.link_mass" + link, link_mass[i],
-            "must be a finite mass > 0 kg");
-    require(std::isfinite(link_length[i]) && link_length[i] > 0, "arm.link_length" + link,
-            link_length[i], "must be a finite length > 0 m");
+    require(link_mass[i] >= 1e-3 && link_mass[i] <= 1e3, "arm.link_mass" + link, link_mass[i],
+            "must be a link mass within [1e-3, 1e3] kg (the range the arm model is built for)");
+    require(link_length[i] >= 1e-3 && link_length[i] <= 100, "arm.link_length" + link,
+            link_length[i],
+            "must be a link length within [1e-3, 100] m (the range the arm model is built for)");
     require(std::isfinite(com[i]) && com[i] >= 0 && com[i] <= link_length[i], "arm.com" + link,
             com[i], "must lie on the link, 0 <= com <= link_length");
-    require(std::isfinite(inertia_about_com[i]) && inertia_about_com[i] > 0,
+    require(inertia_about_com[i] >= 1e-9 && inertia_about_com[i] <= 1e6,
             "arm.inertia_about_com" + link, inertia_about_com[i],
-            "must be a finite inertia > 0 kg m^2");
+            "must be an inertia within [1e-9, 1e6] kg m^2 (the range the arm model is built for)");
     require(std::isfinite(friction[i]) && friction[i] >= 0, "arm.friction" + link, friction[i],
             "must be a finite viscous coefficient >= 0 N m s/rad");
   }
-  require(std::isfinite(payload) && payload >= 0, "arm.payload", payload,
-          "must be a finite mass >= 0 kg");
+  require(payload >= 0 && payload <= 100, "arm.payload", payload,
+          "must be a mass within [0, 100] kg (the range the arm model is built for)");
   require(std::isfinite(gravity) && gravity >= 0, "arm.gravity", gravity,
           "must be a finite acceleration >= 0 m/s^2");
 }

@@ -1,6 +1,8 @@
 #include "hinfmc/study/regression.hpp"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -110,10 +112,17 @@ class DriftReport {
   std::vector<std::string> messages_;
 };
 
-/// Names a row; nlohmann::json::exception when it is not a row of row_columns().
+/// A baseline that is JSON of the right format but not of the right shape: its message says
+/// what is wrong; compare_with_baseline() adds the file.
+struct MalformedBaseline : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Names a row; nlohmann::json::exception or MalformedBaseline when it is not a row of
+/// row_columns().
 std::string row_key(const OrderedJson& row) {
   if (!row.is_array() || (row.size() != kRowWidth && row.size() != kRowWidth + 1))
-    throw std::out_of_range("a row of " + std::to_string(kRowWidth) + " values (" +
+    throw MalformedBaseline("a row of " + std::to_string(kRowWidth) + " values (" +
                             std::to_string(kRowWidth + 1) + " in a sweep) was expected, got " +
                             row.dump().substr(0, 80));
   return "trial " + row.at(0).dump() + " " + row.at(1).get<std::string>() + "/" +
@@ -149,7 +158,9 @@ void compare_lists(DriftReport& report, const OrderedJson& now, const OrderedJso
                    const std::string& what, const std::vector<const char*>& fields) {
   const bool paired = what == "paired";
   std::map<std::string, const OrderedJson*> index;
-  for (const auto& g : then) index[group_key(g, paired)] = &g;
+  for (const auto& g : then)
+    if (!index.emplace(group_key(g, paired), &g).second)
+      throw MalformedBaseline(what + " " + group_key(g, paired) + " appears twice");
   for (const auto& g : now) {
     const std::string key = group_key(g, paired);
     const auto found = index.find(key);
@@ -175,7 +186,10 @@ std::vector<std::string> compare_checked(const OrderedJson& now, const OrderedJs
     report.add("configuration: differs from the baseline's (the campaign is not the same): " +
                difference);
   std::map<std::string, const OrderedJson*> rows;
-  for (const auto& row : then.at("rows")) rows[row_key(row)] = &row;
+  // A duplicated row would be compared once and its copy dropped unseen: it is refused.
+  for (const auto& row : then.at("rows"))
+    if (!rows.emplace(row_key(row), &row).second)
+      throw MalformedBaseline("row " + row_key(row) + " appears twice");
   const OrderedJson columns = row_columns(false);  // the named columns (a point comes last)
   for (const auto& row : now["rows"]) {
     const std::string key = row_key(row);
@@ -202,8 +216,41 @@ std::vector<std::string> compare_checked(const OrderedJson& now, const OrderedJs
 
 }  // namespace
 
+namespace {
+
+/// The file's bytes, at most kMaxBaselineBytes of them: a regular file is sized before it is
+/// read, anything else (a pipe, /dev/zero) is read in chunks until the limit.
+std::string read_bounded(const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string too_large = path + ": larger than " + kMaxBaselineText + " (" +
+                                std::to_string(kMaxBaselineBytes) +
+                                " bytes), the limit of a baseline file";
+  std::error_code error;
+  const fs::file_status status = fs::status(path, error);
+  if (fs::is_directory(status))
+    throw InputError(path + ": is a directory, expected the baseline file");
+  if (fs::is_regular_file(status)) {
+    const std::uintmax_t size = fs::file_size(path, error);
+    if (!error && size > kMaxBaselineBytes) throw InputError(too_large);
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the baseline file");
+  std::string text;
+  std::string chunk(std::size_t{1} << 16, '\0');
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    const auto n = static_cast<std::size_t>(in.gcount());
+    if (n > kMaxBaselineBytes - text.size()) throw InputError(too_large);
+    text.append(chunk, 0, n);
+  }
+  if (in.bad()) throw InputError(path + ": cannot read the baseline file");
+  return text;
+}
+
+}  // namespace
+
 OrderedJson read_baseline(const std::string& path) {
-  return parse_baseline(read_text_file(path, "baseline file"), path);
+  return parse_baseline(read_bounded(path), path);
 }
 
 OrderedJson parse_baseline(const std::string& text, const std::string& path) {
@@ -213,13 +260,22 @@ OrderedJson parse_baseline(const std::string& text, const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not a JSON baseline (" + std::string(e.what()) + ")");
   }
-  if (!then.is_object() || then.value("format", "") != kBaselineFormat || !then.contains("rows") ||
-      !then["rows"].is_array() || !then.contains("summary") || !then["summary"].is_object() ||
-      !then["summary"].contains("groups") || !then["summary"]["groups"].is_array() ||
-      !then["summary"].contains("paired") || !then["summary"]["paired"].is_array() ||
-      !then.contains("config"))
+  // The format is checked before anything is read as a string: "format": 2 is bad input.
+  const OrderedJson format =
+      then.is_object() && then.contains("format") ? then["format"] : OrderedJson();
+  if (!format.is_string() || format.get<std::string>() != kBaselineFormat)
     throw InputError(path + ": not an hinfmc baseline (expected \"format\": \"" + kBaselineFormat +
-                     "\")");
+                     "\", got " +
+                     (then.is_object() && then.contains("format") ? format.dump().substr(0, 80)
+                                                                  : std::string("none")) +
+                     ")");
+  if (!then.contains("rows") || !then["rows"].is_array() || !then.contains("summary") ||
+      !then["summary"].is_object() || !then["summary"].contains("groups") ||
+      !then["summary"]["groups"].is_array() || !then["summary"].contains("paired") ||
+      !then["summary"]["paired"].is_array() || !then.contains("config"))
+    throw InputError(path +
+                     ": malformed baseline (expected rows[], summary.groups[], summary.paired[] "
+                     "and config)");
   return then;
 }
 
@@ -231,7 +287,7 @@ std::vector<std::string> compare_with_baseline(const OrderedJson& now, const Ord
     return compare_checked(now, then, tolerance);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(baseline_name + ": malformed baseline (" + std::string(e.what()) + ")");
-  } catch (const std::out_of_range& e) {
+  } catch (const MalformedBaseline& e) {
     throw InputError(baseline_name + ": malformed baseline (" + std::string(e.what()) + ")");
   }
 }

@@ -3,6 +3,7 @@ hinfmc_test(cli_tests LIBRARY hinfmc_study SOURCES
   cli_bad_input_test.cpp
   cli_campaign_test.cpp
   cli_fault_test.cpp
+  cli_flags_test.cpp
   cli_hostile_names_test.cpp
   cli_linearize_test.cpp
   cli_regress_test.cpp

@@ -138,6 +138,9 @@ TEST_F(BadInputSuite, BadArgumentsAndPaths) {
       {"run " + good + " --out " + path("out.json"), "--out"},
       {"run " + good + " --out /proc/version/x", "--out"},
       {"synth --lf -1 --json " + path("out.json"), "--lf"},
+      // Below the threshold the LMI solver resolves (was exit 3 or an uncertified design).
+      {"synth --lf 1e-9 --json " + path("out.json"), "--lf"},
+      {"synth --lf 1e-300 --json " + path("out.json"), "--lf"},
       {"synth --formulation lmi --json " + path("out.json"), "--formulation"},
       {"synth --disk maybe --json " + path("out.json"), "--disk"},
       {"synth --kappa 0 --json " + path("out.json"), "--kappa"},

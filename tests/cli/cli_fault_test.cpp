@@ -54,7 +54,17 @@ class StorageFault : public ::testing::Test {
     return {text, last + 1};
   }
   void expect_prefix_of_undisturbed_run(const std::string& out) {
-    const auto [rows, trials] = exported(out);
+    // export refuses an unfinished campaign, which a failed run is: a copy of its database,
+    // marked finished, gives its committed rows (the original stays as the fault left it).
+    const fs::path copy = dir_ / "committed";
+    fs::remove_all(copy);
+    fs::create_directories(copy);
+    for (const char* file : {"results.sqlite", "results.sqlite-wal"})  // committed, uncheckpointed
+      if (fs::exists(fs::path(out) / file)) fs::copy_file(fs::path(out) / file, copy / file);
+    const std::string mark = "sqlite3 " + (copy / "results.sqlite").string() +
+                             " \"UPDATE campaign SET finished_at = 'marked by the test'\"";
+    ASSERT_EQ(std::system(mark.c_str()), 0) << mark;
+    const auto [rows, trials] = exported(copy.string());
     ASSERT_GT(trials, 0) << "no trial was committed before the fault";
     const std::string reference = (dir_ / "reference").string();
     ASSERT_EQ(run_hinfmc("run " + campaign(trials) + " --out " + reference + " --quiet").exit_code,

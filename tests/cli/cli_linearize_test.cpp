@@ -117,6 +117,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"linearize --payload heavy --json {dir}/lin.json", "--payload"},
         BadInput{"linearize --payload -3 --json {dir}/lin.json", "--payload"},
         BadInput{"linearize --payload nan --json {dir}/lin.json", "--payload"},
+        // Beyond the range the arm model is built for (was an internal error from Simbody).
+        BadInput{"linearize --payload 1e16 --json {dir}/lin.json", "--payload"},
+        BadInput{"linearize --payload 100.5 --json {dir}/lin.json", "--payload"},
         BadInput{"linearize --at 1 --json {dir}/lin.json", "--at"},
         BadInput{"linearize --at 1,x --json {dir}/lin.json", "--at"},
         BadInput{"linearize --config {dir}/missing.toml --json {dir}/lin.json", "missing.toml"},

@@ -7,7 +7,10 @@
 #include <cstdio>
 
 #include "hinfmc/base/errors.hpp"
+#include "hinfmc/sim/arm.hpp"
 #include "hinfmc/sim/arm_closed_form.hpp"
+#include "hinfmc/sim/estimators.hpp"
+#include "hinfmc/synthesis/synthesize.hpp"
 
 namespace hinfmc::study {
 namespace {
@@ -98,7 +101,8 @@ TEST(Config, ReadsValuesAndKeepsDefaultsForAbsentKeys) {
 
 TEST(Config, MessagesNameFileTableKeyAndExpectation) {
   EXPECT_EQ(message_of("[arm]\npayload = -1\n"),
-            "test.toml: [arm] payload = -1: must be a finite mass >= 0 kg");
+            "test.toml: [arm] payload = -1: must be a mass within [0, 100] kg (the range the arm "
+            "model is built for)");
   EXPECT_EQ(message_of("[arm]\npayloda = 1\n"), "test.toml: [arm] payloda: unknown key");
   EXPECT_EQ(message_of("[arms]\n"), "test.toml: arms: unknown key");
   EXPECT_EQ(message_of("[arm]\npayload = 'heavy'\n"),
@@ -240,6 +244,210 @@ TEST(Config, SettingsBuiltInCodeValidateThemselvesNamingTheField) {
   // Through the reader the same check names the file, the table and the key.
   EXPECT_EQ(message_of("[synthesis]\ndt = 0\n"),
             "test.toml: [synthesis] dt = 0: expected 0 < dt <= 1 s");
+}
+
+/// A value at a range's edge: `outside` is refused naming `key` (with the range's reason),
+/// `inside` parses.
+struct RangeEdge {
+  const char* outside;
+  const char* inside;
+  const char* key;     ///< "[table] key" as the message names it
+  const char* reason;  ///< a part of the message saying why
+};
+
+std::ostream& operator<<(std::ostream& out, const RangeEdge& edge) {
+  return out << edge.outside;
+}
+
+class ConfigRangeEdge : public ::testing::TestWithParam<RangeEdge> {};
+
+TEST_P(ConfigRangeEdge, JustOutsideIsRefusedNamingTheKeyAndJustInsideParses) {
+  const RangeEdge& edge = GetParam();
+  const std::string refused = message_of(edge.outside);
+  EXPECT_EQ(refused.find(std::string("test.toml: ") + edge.key + " = "), 0u) << refused;
+  EXPECT_NE(refused.find(edge.reason), std::string::npos) << refused;
+  EXPECT_EQ(message_of(edge.inside), "") << edge.inside;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Arm, ConfigRangeEdge,
+    ::testing::Values(
+        RangeEdge{"[arm]\nlink_mass = [1e308, 1.5]\n", "[arm]\nlink_mass = [1e3, 1.5]\n",
+                  "[arm] link_mass[0]", "within [1e-3, 1e3] kg"},
+        RangeEdge{"[arm]\nlink_mass = [2, 9.99e-4]\n", "[arm]\nlink_mass = [2, 1e-3]\n",
+                  "[arm] link_mass[1]", "within [1e-3, 1e3] kg"},
+        RangeEdge{"[arm]\nlink_length = [100.01, 0.4]\n", "[arm]\nlink_length = [100, 0.4]\n",
+                  "[arm] link_length[0]", "within [1e-3, 100] m"},
+        RangeEdge{"[arm]\nlink_length = [0.5, 9e-4]\ncom = [0.25, 0]\n",
+                  "[arm]\nlink_length = [0.5, 1e-3]\ncom = [0.25, 0]\n", "[arm] link_length[1]",
+                  "within [1e-3, 100] m"},
+        RangeEdge{"[arm]\ninertia_about_com = [9e-10, 0.02]\n",
+                  "[arm]\ninertia_about_com = [1e-9, 0.02]\n", "[arm] inertia_about_com[0]",
+                  "within [1e-9, 1e6] kg m^2"},
+        RangeEdge{"[arm]\npayload = 1e16\n", "[arm]\npayload = 100\n", "[arm] payload",
+                  "within [0, 100] kg"},
+        RangeEdge{"[arm]\npayload = 100.001\n", "[arm]\npayload = 0\n", "[arm] payload",
+                  "within [0, 100] kg"}));
+
+INSTANTIATE_TEST_SUITE_P(
+    Uncertainty, ConfigRangeEdge,
+    ::testing::Values(
+        RangeEdge{"[uncertainty]\npayload_max = 1e16\n", "[uncertainty]\npayload_max = 100\n",
+                  "[uncertainty] payload_max", "arm.payload = 1e+16"},
+        RangeEdge{"[uncertainty]\npayload = 'fixed'\npayload_mean = 101\n",
+                  "[uncertainty]\npayload = 'fixed'\npayload_mean = 100\n",
+                  "[uncertainty] payload_mean", "within [0, 100] kg"},
+        RangeEdge{"[arm]\nlink_mass = [1e-3, 1.5]\n[uncertainty]\nlink_mass_percent = 1\n",
+                  "[arm]\nlink_mass = [1.0102e-3, 1.5]\n[uncertainty]\nlink_mass_percent = 1\n",
+                  "[uncertainty] link_mass_percent", "arm.link_mass[0]"},
+        RangeEdge{"[arm]\nlink_length = [100, 0.4]\n[uncertainty]\nlink_length_percent = 1\n",
+                  "[arm]\nlink_length = [99, 0.4]\n[uncertainty]\nlink_length_percent = 1\n",
+                  "[uncertainty] link_length_percent", "arm.link_length[0]"}));
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenario, ConfigRangeEdge,
+    ::testing::Values(
+        RangeEdge{"[campaign]\nscenarios = ['s']\n[scenario.s]\nmeasurement_noise = 0\n",
+                  "[campaign]\nscenarios = ['s']\nestimators = ['hinf', 'direct']\n"
+                  "[scenario.s]\nmeasurement_noise = 0\n",
+                  "[scenario.s] measurement_noise", "R = σ_v² I must be invertible"},
+        RangeEdge{"[campaign]\nscenarios = ['s']\n[ukf]\nnoise = 'tuned'\n[ekf]\nnoise = 'paper'\n"
+                  "[scenario.s]\nmeasurement_noise = 0\n",
+                  "[campaign]\nscenarios = ['s']\n[ukf]\nnoise = 'paper'\n[ekf]\nnoise = 'paper'\n"
+                  "[scenario.s]\nmeasurement_noise = 0\n",
+                  "[scenario.s] measurement_noise", "R = σ_v² I must be invertible"},
+        RangeEdge{"[scenario.s]\nmeasurement_noise = 9.9e-13\n",
+                  "[scenario.s]\nmeasurement_noise = 1e-12\n", "[scenario.s] measurement_noise",
+                  "within [1e-12, 1e6]"},
+        RangeEdge{"[scenario.s]\nmeasurement_noise = 1.01e6\n",
+                  "[scenario.s]\nmeasurement_noise = 1e6\n", "[scenario.s] measurement_noise",
+                  "within [1e-12, 1e6]"},
+        RangeEdge{"[scenario.s]\nprocess_noise = 1e300\n", "[scenario.s]\nprocess_noise = 1e6\n",
+                  "[scenario.s] process_noise", "within [0, 1e6]"},
+        RangeEdge{"[scenario.s]\nrho_offset = 2\nrho_amplitude = 3\n",
+                  "[scenario.s]\nrho_offset = 1\nrho_amplitude = 0\n", "[scenario.s] rho_offset",
+                  "leaves the polytope"},
+        RangeEdge{"[scenario.s]\nrho_offset = 0.3\nrho_amplitude = -0.3000001\n",
+                  "[scenario.s]\nrho_offset = 0.3\nrho_amplitude = -0.3\n",
+                  "[scenario.s] rho_amplitude", "leaves the polytope"},
+        RangeEdge{"[scenario.s]\nrho_offset = 0.75\nrho_amplitude = 0.26\n",
+                  "[scenario.s]\nrho_offset = 0.75\nrho_amplitude = 0.25\n",
+                  "[scenario.s] rho_amplitude", "leaves the polytope"},
+        RangeEdge{"[scenario.s]\nrho = 'constant'\nrho_offset = -0.01\n",
+                  "[scenario.s]\nrho = 'constant'\nrho_offset = 0\n", "[scenario.s] rho_offset",
+                  "leaves the polytope"},
+        // "measured" ignores offset and amplitude: ρ is the clamped measured position.
+        RangeEdge{"[scenario.s]\nrho_offset = 5\n",
+                  "[scenario.s]\nrho = 'measured'\nrho_offset = 5\n", "[scenario.s] rho_offset",
+                  "leaves the polytope"},
+        RangeEdge{"[scenario.s]\nphi_gain = 9.99e-7\n", "[scenario.s]\nphi_gain = -1e-6\n",
+                  "[scenario.s] phi_gain", "L_f = |phi_gain|"},
+        RangeEdge{"[scenario.s]\nphi_gain = 1e-300\n",
+                  "[synthesis]\nL_f = 0.5\n[scenario.s]\nphi_gain = 1e-300\n",
+                  "[scenario.s] phi_gain", "L_f = |phi_gain|"}));
+
+INSTANTIATE_TEST_SUITE_P(
+    SynthesisAndCalibration, ConfigRangeEdge,
+    ::testing::Values(RangeEdge{"[synthesis]\nL_f = 9.99e-7\n", "[synthesis]\nL_f = 1e-6\n",
+                                "[synthesis] L_f", "S-procedure multiplier"},
+                      RangeEdge{"[synthesis]\nL_f = 1e-308\n", "[synthesis]\nL_f = 0\n",
+                                "[synthesis] L_f", "S-procedure multiplier"},
+                      RangeEdge{"[synthesis]\nL_f = 1.01e6\n", "[synthesis]\nL_f = 1e6\n",
+                                "[synthesis] L_f", "within [1e-6, 1e6]"},
+                      RangeEdge{"[calibration]\nq_min = 5e-324\n", "[calibration]\nq_min = 1e-30\n",
+                                "[calibration] q_min", "grid must stay finite"},
+                      RangeEdge{"[calibration]\nq_min = 9.9e-31\n",
+                                "[calibration]\nq_min = 1e-30\n", "[calibration] q_min",
+                                "within [1e-30, 1e10]"},
+                      RangeEdge{"[calibration]\nq_max = 1.01e10\n", "[calibration]\nq_max = 1e10\n",
+                                "[calibration] q_max", "q_min <= q_max <= 1e10"}));
+
+TEST(Config, ExtremeArmsTheRangesAcceptAreModelledFinitely) {
+  // The corners of the arm's ranges: Simbody builds each (no inertia loses its digits) and
+  // its linearization at every operating point is finite, with gravity pulling each link
+  // back (A(1,0) < 0 at the hanging rest).
+  for (const char* arm : {"payload = 100\nlink_mass = [1e-3, 1e-3]\n",
+                          "payload = 100\nlink_length = [100, 100]\ncom = [100, 100]\n"
+                          "inertia_about_com = [1e-9, 1e-9]\n",
+                          "payload = 100\nlink_mass = [1e-3, 1e-3]\nlink_length = [1e-3, 1e-3]\n"
+                          "com = [5e-4, 5e-4]\ninertia_about_com = [1e-9, 1e-9]\n",
+                          "link_mass = [1e3, 1e3]\nlink_length = [100, 100]\ncom = [50, 50]\n"
+                          "inertia_about_com = [1e6, 1e6]\n",
+                          "payload = 0\nlink_mass = [1e3, 1e-3]\nlink_length = [1e-3, 100]\n"
+                          "com = [0, 100]\n"}) {
+    const Config config = parse_config(std::string("[arm]\n") + arm, "test.toml");
+    sim::Arm model(config.arm);
+    for (const Eigen::Vector2d& q : config.operating_points)
+      EXPECT_TRUE(model.linearize(q).A.allFinite()) << arm;
+    EXPECT_LT(model.linearize(Eigen::Vector2d::Zero()).A(1, 0), 0) << arm;
+  }
+}
+
+TEST(Config, TheSmallestAcceptedNoiseKeepsTheKalmanCovarianceFinite) {
+  // σ_v = 1e-12 and no process noise, the filters' hardest case: R = 1e-24 I against a
+  // covariance that shrinks toward it. 10 s of the Joseph update on the first vertex keep P
+  // finite and symmetric positive semidefinite (to rounding), and the estimate finite.
+  const Config config =
+      parse_config("[scenario.s]\nmeasurement_noise = 1e-12\nprocess_noise = 0\n", "test.toml");
+  const Scenario& s = config.scenarios.front();
+  const sim::KalmanNoise noise =
+      resolve_noise(config.ekf.filter, s, ProcessNoiseEntry::EveryState, 0.0);
+  EXPECT_EQ(noise.r, 1e-24);
+  sim::Arm arm(config.arm);
+  const sim::StateMatrix Phi =
+      sim::StateMatrix::Identity() + s.dt * arm.linearize(config.operating_points[0]).A;
+  for (const Measurement measurement : {Measurement::Full, Measurement::Angles}) {
+    const sim::OutputMatrix C = output_matrix(measurement);
+    sim::StateMatrix P = sim::StateMatrix::Identity();
+    sim::State x = sim::State::Constant(1);
+    for (int k = 0; k < s.steps(); ++k) {
+      P = sim::propagate_covariance(P, Phi, noise.Q_d());
+      x = Phi * x;
+      const sim::Output y = sim::Output::Zero(C.rows());
+      sim::joseph_update(x, P, C, noise.r, y);
+    }
+    EXPECT_TRUE(P.allFinite() && x.allFinite()) << to_string(measurement);
+    EXPECT_LE((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-12 * P.cwiseAbs().maxCoeff());
+    EXPECT_GE(Eigen::SelfAdjointEigenSolver<sim::StateMatrix>(P).eigenvalues().minCoeff(),
+              -1e-12 * P.cwiseAbs().maxCoeff());
+  }
+}
+
+TEST(Config, TheEdgesOfTheTunedQGridAreFiniteAndIncreasing) {
+  const Config config =
+      parse_config("[calibration]\nq_min = 1e-30\nq_max = 1e10\nq_points = 200\n", "test.toml");
+  const std::vector<double> grid = config.calibration.q_grid();
+  ASSERT_EQ(grid.size(), 200u);
+  EXPECT_DOUBLE_EQ(grid.front(), 1e-30);
+  EXPECT_NEAR(grid.back(), 1e10, 1e-4);
+  for (std::size_t i = 1; i < grid.size(); ++i) EXPECT_GT(grid[i], grid[i - 1]) << i;
+}
+
+TEST(Config, TheSmallestAcceptedLipschitzConstantIsCertifiedAsZeroIs) {
+  // L_f = 1e-6, the range's lower edge, and 0 (the linear limit it tends to) both certify
+  // with full and angle measurements, and γ agrees to 1e-4: the refused (0, 1e-6) is the
+  // solver's blind spot (its multiplier ε ~ 1/L_f), not a different design.
+  for (const Measurement measurement : {Measurement::Full, Measurement::Angles}) {
+    double gamma[2];
+    for (int k = 0; k < 2; ++k) {
+      const Config config =
+          parse_config(std::string("[synthesis]\nL_f = ") + (k ? "1e-6" : "0") + "\n", "t.toml");
+      sim::Arm arm(config.arm);
+      synthesis::SynthesisProblem problem;
+      for (const Eigen::Vector2d& q : config.operating_points)
+        problem.A.push_back(arm.linearize(q).A);
+      problem.C = output_matrix(measurement);
+      problem.L_f = *config.synthesis.L_f;
+      synthesis::DiskRegion disk;
+      disk.dt = config.synthesis.dt;
+      disk.r = config.synthesis.disk_radius / config.synthesis.dt;
+      problem.disk = disk;
+      const synthesis::SynthesisResult result = synthesis::synthesize(problem);
+      ASSERT_TRUE(result.certified()) << to_string(measurement) << " L_f = " << problem.L_f;
+      gamma[k] = result.gamma;
+    }
+    EXPECT_NEAR(gamma[1], gamma[0], 1e-4 * gamma[0]) << to_string(measurement);
+  }
 }
 
 TEST(Config, MissingFileIsAnInputError) {
