@@ -305,16 +305,36 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
-std::string read_text_file(const std::string& path, const std::string& what) {
+std::string read_text_file(const std::string& path, const std::string& what,
+                           std::uintmax_t max_bytes) {
+  const auto too_large = [&] {
+    const std::string limit = max_bytes % (std::uintmax_t{1} << 20) == 0
+                                  ? std::to_string(max_bytes >> 20) + " MiB"
+                                  : std::to_string(max_bytes) + " bytes";
+    return InputError(path + ": larger than " + limit + " (" + std::to_string(max_bytes) +
+                      " bytes), the limit of a " + what);
+  };
   std::error_code error;
-  if (std::filesystem::is_directory(path, error))
-    throw InputError(path + ": is a directory, expected the " + what);
+  const fs::file_status status = fs::status(path, error);
+  if (fs::is_directory(status)) throw InputError(path + ": is a directory, expected the " + what);
+  // A regular file is sized before it is read; anything else (a pipe, /dev/zero) is read in
+  // chunks up to the limit.
+  if (fs::is_regular_file(status)) {
+    const std::uintmax_t size = fs::file_size(path, error);
+    if (!error && size > max_bytes) throw too_large();
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the " + what);
-  std::ostringstream content;
-  content << in.rdbuf();
+  std::string text;
+  std::string chunk(std::size_t{1} << 16, '\0');
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    const auto n = static_cast<std::uintmax_t>(in.gcount());
+    if (n > max_bytes - text.size()) throw too_large();
+    text.append(chunk, 0, static_cast<std::size_t>(n));
+  }
   if (in.bad()) throw InputError(path + ": cannot read the " + what);
-  return content.str();
+  return text;
 }
 
 }  // namespace hinfmc::study

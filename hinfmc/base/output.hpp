@@ -5,6 +5,7 @@
 // the command reads or a file a campaign directory owns; a device, FIFO or anything under
 // /dev or /proc is written through, and a symlink's target is replaced, never the link.
 #include <Eigen/Core>
+#include <cstdint>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -59,9 +60,11 @@ class AtomicFile {
   bool committed_ = false;
 };
 
-/// Reads a whole file; InputError naming the path (and `what` it is) when it is missing or
-/// unreadable.
-std::string read_text_file(const std::string& path, const std::string& what);
+/// Reads a whole file; InputError naming the path (and `what` it is) when it is missing,
+/// unreadable, or larger than `max_bytes` (a regular file is sized before it is read, a pipe
+/// or device read up to the limit, so /dev/zero cannot exhaust memory).
+std::string read_text_file(const std::string& path, const std::string& what,
+                           std::uintmax_t max_bytes = UINTMAX_MAX);
 
 /// Checks up front that the user-named output `path` could be written (its directory exists
 /// and is writable), so a long computation is not wasted on an unwritable target, and that

@@ -39,6 +39,11 @@ std::string ResultReader::stored_name(const std::string& value, const char* colu
   return value;
 }
 
+vocabulary::Case ResultReader::stored_case(const Statement& s) const {
+  return {stored_name(s.text(0), "trials.plant"), stored_name(s.text(1), "trials.scenario"),
+          stored_name(s.text(2), "trials.measurement"), s.integer(3)};
+}
+
 ResultReader ResultReader::open_directory(const std::string& dir) {
   return ResultReader(open_results_read_only(results_database_path(dir)));
 }
@@ -99,10 +104,7 @@ std::vector<vocabulary::Case> ResultReader::cases() const {
               "SELECT DISTINCT plant, scenario, measurement, sweep_point FROM trials ORDER BY "
               "plant, scenario, measurement = 'angles', measurement, sweep_point");  // C = I first
   std::vector<vocabulary::Case> list;
-  while (s.step())
-    list.push_back({stored_name(s.text(0), "trials.plant"),
-                    stored_name(s.text(1), "trials.scenario"),
-                    stored_name(s.text(2), "trials.measurement"), s.integer(3)});
+  while (s.step()) list.push_back(stored_case(s));
   return list;
 }
 
@@ -133,13 +135,7 @@ std::vector<vocabulary::FailureReason> ResultReader::failure_reasons() const {
               "trials WHERE status = 'failed' GROUP BY plant, scenario, measurement, sweep_point, "
               "reason ORDER BY plant, scenario, measurement, sweep_point, reason");
   std::vector<vocabulary::FailureReason> list;
-  while (s.step())
-    list.push_back(
-        {{stored_name(s.text(0), "trials.plant"), stored_name(s.text(1), "trials.scenario"),
-          stored_name(s.text(2), "trials.measurement"), s.integer(3)},
-         s.text(4),
-         s.integer(5),
-         s.integer(6)});
+  while (s.step()) list.push_back({stored_case(s), s.text(4), s.integer(5), s.integer(6)});
   return list;
 }
 
@@ -322,13 +318,11 @@ std::vector<vocabulary::RepresentativeTrial> ResultReader::representative_series
   std::vector<vocabulary::RepresentativeTrial> list;
   while (s.step()) {
     if (list.empty() || list.back().plant != s.text(0) || list.back().scenario != s.text(1) ||
-        list.back().measurement != s.text(2) || list.back().sweep_point != s.integer(3))
-      list.push_back({stored_name(s.text(0), "trials.plant"),
-                      stored_name(s.text(1), "trials.scenario"),
-                      stored_name(s.text(2), "trials.measurement"),
-                      s.integer(4),
-                      {},
-                      s.integer(3)});
+        list.back().measurement != s.text(2) || list.back().sweep_point != s.integer(3)) {
+      const vocabulary::Case where = stored_case(s);
+      list.push_back(
+          {where.plant, where.scenario, where.measurement, s.integer(4), {}, where.sweep_point});
+    }
     vocabulary::SeriesRow row{};
     for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
       row[c] = s.real(static_cast<int>(5 + c));

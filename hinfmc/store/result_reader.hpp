@@ -76,6 +76,9 @@ class ResultReader {
   /// database and `column`: a name is checked where it is read, before any figure script,
   /// file name or HTML page sees it.
   std::string stored_name(const std::string& value, const char* column) const;
+  /// The case in columns 0..3 of `s` (plant, scenario, measurement, sweep_point), its names
+  /// checked by stored_name.
+  vocabulary::Case stored_case(const Statement& s) const;
   std::vector<vocabulary::TrialRow> rows(const std::string& where, bool with_failed,
                                          std::int64_t bound) const;
   std::shared_ptr<Database> owned_;

@@ -1,8 +1,6 @@
 #include "hinfmc/study/regression.hpp"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -216,41 +214,8 @@ std::vector<std::string> compare_checked(const OrderedJson& now, const OrderedJs
 
 }  // namespace
 
-namespace {
-
-/// The file's bytes, at most kMaxBaselineBytes of them: a regular file is sized before it is
-/// read, anything else (a pipe, /dev/zero) is read in chunks until the limit.
-std::string read_bounded(const std::string& path) {
-  namespace fs = std::filesystem;
-  const std::string too_large = path + ": larger than " + kMaxBaselineText + " (" +
-                                std::to_string(kMaxBaselineBytes) +
-                                " bytes), the limit of a baseline file";
-  std::error_code error;
-  const fs::file_status status = fs::status(path, error);
-  if (fs::is_directory(status))
-    throw InputError(path + ": is a directory, expected the baseline file");
-  if (fs::is_regular_file(status)) {
-    const std::uintmax_t size = fs::file_size(path, error);
-    if (!error && size > kMaxBaselineBytes) throw InputError(too_large);
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the baseline file");
-  std::string text;
-  std::string chunk(std::size_t{1} << 16, '\0');
-  while (in) {
-    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
-    const auto n = static_cast<std::size_t>(in.gcount());
-    if (n > kMaxBaselineBytes - text.size()) throw InputError(too_large);
-    text.append(chunk, 0, n);
-  }
-  if (in.bad()) throw InputError(path + ": cannot read the baseline file");
-  return text;
-}
-
-}  // namespace
-
 OrderedJson read_baseline(const std::string& path) {
-  return parse_baseline(read_bounded(path), path);
+  return parse_baseline(read_text_file(path, "baseline file", kMaxBaselineBytes), path);
 }
 
 OrderedJson parse_baseline(const std::string& text, const std::string& path) {
