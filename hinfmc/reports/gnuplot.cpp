@@ -21,10 +21,16 @@ std::string gnuplot_string(const std::string& text) {
     if (verbatim) {
       out += c;
     } else {
-      const char octal[] = {'\\', static_cast<char>('0' + (byte >> 6)),
-                            static_cast<char>('0' + ((byte >> 3) & 7)),
-                            static_cast<char>('0' + (byte & 7))};
-      out.append(octal, sizeof octal);
+      // gnuplot reads an escape that starts with 0 as up to four octal digits, any other as
+      // up to three: a byte below 0100 gets a leading 0, so that no escape can swallow a
+      // digit written after it ("\001" then "0" would read as "\0010", a backspace).
+      if (byte < 0100)
+        out += "\\0";
+      else
+        out += '\\';
+      out += static_cast<char>('0' + (byte >> 6));
+      out += static_cast<char>('0' + ((byte >> 3) & 7));
+      out += static_cast<char>('0' + (byte & 7));
     }
   }
   return out + "\"";

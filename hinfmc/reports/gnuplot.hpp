@@ -18,8 +18,9 @@ void plot(const std::string& script, const std::string& stem, int width, int hei
 /// `system`, `!` and backquotes, expands `@macros` and continues a line ending in a
 /// backslash, so a raw newline, quote, backquote or backslash in a name would let a hostile
 /// campaign file or database run commands. The literal is double-quoted and every byte
-/// outside letters, digits, space and `.,:_+-=()/%[]{}^~` is written as a three-digit
-/// octal escape — UTF-8 too, byte by byte: gnuplot's scanner may step over what it takes for
+/// outside letters, digits, space and `.,:_+-=()/%[]{}^~` is written as an octal escape of
+/// exactly the length gnuplot reads (four digits below 0100, three above), so a digit after
+/// it stays a digit — UTF-8 too, byte by byte: gnuplot's scanner may step over what it takes for
 /// a multi-byte character, closing quote included — so no byte of the script outside the
 /// quotes comes from `text` (tests/reports/gnuplot_test.cpp reads hostile
 /// strings back through gnuplot).

@@ -45,12 +45,17 @@ inline std::vector<std::string> hostile_strings(const std::string& canary) {
 /// backslash (joins the next line), control bytes, UTF-8 and bytes that are not UTF-8,
 /// macros, shell syntax, gnuplot's enhanced-text markup, a long one.
 inline std::vector<std::string> awkward_strings() {
-  return {"'",           "\"",           "\\",
-          "x\\",         "''",           "\\'",
-          "\\\"",        "a\tb",         "\x01\x02\x7f",
-          "H∞ θ₁ ‖ΔA‖",  "\xff\xfe\xfd", "\xe2\x88",
-          "x_1^{2} @&~", "@CMD",         "$(touch x); y",
-          "50 % {}[]",   "#comment",     std::string(600, 'x') + "'"};
+  return {"'", "\"", "\\", "x\\", "''", "\\'", "\\\"", "a\tb", "\x01\x02\x7f", "H∞ θ₁ ‖ΔA‖",
+          "\xff\xfe\xfd", "\xe2\x88", "x_1^{2} @&~", "@CMD", "$(touch x); y", "50 % {}[]",
+          "#comment", std::string(600, 'x') + "'",
+          // an escaped byte followed by digits: each escape must end where gnuplot ends it
+          "\x01"
+          "0\x02\x7f\x1b\x01\x02\x87",
+          "a\t4711",
+          "\x1b"
+          "0123",
+          "\xe2\x88\x9e"
+          "1"};
 }
 
 /// A file's bytes ("" when it does not exist).
