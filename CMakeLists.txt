@@ -86,9 +86,9 @@ endfunction()
 
 # Layers, lowest first (a folder includes only its own and lower layers; scripts/check-layers
 # keeps it so in ctest, with no include cycle between components):
-#   statistics → vocabulary, sim, synthesis → base → config, reports → model → engine → store
-#   → study → cli (the executable). README.md ("Where things live") says each folder's job.
-foreach(layer statistics vocabulary sim synthesis base config reports model engine store study cli)
+#   statistics → vocabulary, sim, synthesis → base → estimators, reports → config → model →
+#   engine → store → study → cli (the executable). README.md ("Where things live") says each folder's job.
+foreach(layer statistics vocabulary sim synthesis base estimators config reports model engine store study cli)
   add_subdirectory(hinfmc/${layer})
 endforeach()
 

@@ -8,6 +8,9 @@
 #include <vector>
 
 #include "hinfmc/config/config.hpp"
+#include "hinfmc/estimators/ekf.hpp"
+#include "hinfmc/estimators/hinf_observer.hpp"
+#include "hinfmc/estimators/ukf.hpp"
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/model/trial.hpp"
 #include "hinfmc/sim/batch.hpp"
@@ -212,7 +215,7 @@ void BM_NlpvTrialBatch(benchmark::State& state) {
   study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
   if (state.range(0) == 1) {
     setup.estimators = {vocabulary::EstimatorId::Hinf, vocabulary::EstimatorId::Ekf};
-    setup.ekf_variant = study::EkfVariant::Paper;
+    setup.plan<study::EkfPlan>().variant = study::EkfVariant::Paper;
   }
   study::TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
   std::uint64_t index = 0;
@@ -235,7 +238,7 @@ BENCHMARK(BM_NlpvTrialBatch)->Arg(1)->Unit(benchmark::kMillisecond);
 void BM_NlpvTrialHinfPaperEkf(benchmark::State& state) {
   study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
   setup.estimators = {vocabulary::EstimatorId::Hinf, vocabulary::EstimatorId::Ekf};
-  setup.ekf_variant = study::EkfVariant::Paper;
+  setup.plan<study::EkfPlan>().variant = study::EkfVariant::Paper;
   study::TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
   std::uint64_t index = 0;
   for (auto _ : state) benchmark::DoNotOptimize(study::run_trial(setup, 1, index++, workspace));

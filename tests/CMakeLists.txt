@@ -18,7 +18,7 @@ function(hinfmc_test name)
 endfunction()
 
 # One test folder per layer, mirroring hinfmc/.
-foreach(layer statistics sim synthesis config model engine store study reports cli)
+foreach(layer statistics sim synthesis estimators config model engine store study reports cli)
   add_subdirectory(${layer})
 endforeach()
 # The installed package, used from a separate project (find_package(hinfmc)).

@@ -110,7 +110,8 @@ void run_trial_command(const TrialOptions& options) {
     require_writable_file(dir + name, "--out", {options.config_path});
 
   // A calibrated observer gets its design from the calibration, not from [synthesis] as is.
-  const bool fixed_design = runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed;
+  const bool fixed_design =
+      runs_hinf(config) && config.settings<HinfSettings>().tuning_mode == HinfTuning::Fixed;
   const DesignedObserver observer =
       fixed_design ? design_observer(config, config.synthesis.measurement, scenario.phi_gain)
                    : vertices_only(config);
@@ -171,7 +172,7 @@ void run_trial_command(const TrialOptions& options) {
   out["gamma"] = runs_hinf(config) ? Json(setup.gamma) : Json(nullptr);
   out["L_f"] = L_f;
   out["measure"] = to_string(config.synthesis.measurement);
-  out["ekf_variant"] = kEkfVariantNames.name(config.ekf.variant);
+  out["ekf_variant"] = kEkfVariantNames.name(config.settings<EkfSettings>().variant);
   out["calibration"] = calibration;
   out["samples"] = result.samples;
   for (const EstimatorOutcome& o : result.outcomes) {

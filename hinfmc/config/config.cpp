@@ -6,8 +6,9 @@
 
 #include "hinfmc/base/errors.hpp"
 #include "hinfmc/base/output.hpp"
+#include "hinfmc/base/toml_reader.hpp"
 #include "hinfmc/config/setting_names.hpp"
-#include "hinfmc/config/toml_reader.hpp"
+#include "hinfmc/estimators/hinf_observer.hpp"
 #include "hinfmc/sim/arm_closed_form.hpp"
 #include "hinfmc/vocabulary/name_rule.hpp"
 
@@ -16,16 +17,6 @@ namespace hinfmc::study {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-/// A string key naming one value of `table` (default: `fallback`); the file's key and the
-/// table's choices in the message otherwise.
-template <typename Enum, std::size_t N>
-Enum read_choice(TomlReader& reader, const std::string& key, const NameTable<Enum, N>& table,
-                 Enum fallback) {
-  const std::string text = reader.string(key, table.name(fallback));
-  if (const auto value = table.find(text)) return *value;
-  reader.fail(key, "expected " + table.choices());
-}
 
 void read_arm(TomlReader& reader, sim::ArmParameters& arm) {
   arm.link_mass = reader.pair("link_mass", arm.link_mass);
@@ -186,18 +177,16 @@ void validate_sampled_arms(const Config& config) {
       }
 }
 
-/// What a scenario needs of the estimators that run on it: the EKF's and UKF's matched or
+/// What a scenario needs of the estimators that run on it: a Kalman-type filter's matched or
 /// tuned R = σ_v² I must be invertible, and an estimated L_f = |phi_gain| one the LMI resolves.
 void validate_scenario_for_estimators(const Config& config, const Scenario& s) {
   using vocabulary::EstimatorId;
-  const auto inverts_sigma_v = [&](EstimatorId id, const FilterSettings& filter) {
-    return config.campaign.runs(id) && filter.noise != NoiseModel::Paper;
-  };
-  if (s.measurement_noise == 0 && (inverts_sigma_v(EstimatorId::Ekf, config.ekf.filter) ||
-                                   inverts_sigma_v(EstimatorId::Ukf, config.ukf.filter)))
-    throw InvalidSetting("scenario." + s.name + ".measurement_noise", "0",
-                         "a std > 0 while the EKF or UKF runs with noise = \"matched\" or "
-                         "\"tuned\" (their R = σ_v² I must be invertible)");
+  for (EstimatorId id : config.campaign.estimators)
+    if (s.measurement_noise == 0 && config.estimator_settings.at(id).inverts_measurement_noise())
+      throw InvalidSetting("scenario." + s.name + ".measurement_noise", "0",
+                           std::string("a std > 0 while ") + vocabulary::info(id).name +
+                               " runs with noise = \"matched\" or \"tuned\" (its R = σ_v² I "
+                               "must be invertible)");
   const double a = std::abs(s.phi_gain);
   if (!config.synthesis.L_f && config.campaign.runs(EstimatorId::Hinf) &&
       !(a == 0 || (a >= kMinLipschitz && a <= kMaxLipschitz)))
@@ -258,44 +247,6 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
   }
   reader.reject_unknown_keys();
   reader.validated([&] { s.validate(); });
-}
-
-void read_filter(TomlReader& reader, FilterSettings& f, NoiseModel default_noise) {
-  f.noise = read_choice(reader, "noise", kNoiseModelNames, default_noise);
-  f.q = reader.number("q", f.q);
-  f.r = reader.number("r", f.r);
-  f.p0 = reader.number("p0", f.p0);
-  f.wrap_angles = reader.boolean("wrap_angles", f.wrap_angles);
-}
-
-void read_ekf(TomlReader& reader, EkfSettings& ekf) {
-  ekf.variant = read_choice(reader, "variant", kEkfVariantNames, ekf.variant);
-  // The paper's EKF is run as printed unless told otherwise: its q and r by default.
-  read_filter(reader, ekf.filter,
-              ekf.variant == EkfVariant::Paper ? NoiseModel::Paper : ekf.filter.noise);
-  ekf.p_max = reader.number("p_max", ekf.p_max);
-  ekf.clip = reader.number("clip", ekf.clip);
-  reader.reject_unknown_keys();
-  reader.validated([&] { ekf.validate(); });
-}
-
-void read_ukf(TomlReader& reader, UkfSettings& ukf) {
-  read_filter(reader, ukf.filter, ukf.filter.noise);
-  ukf.alpha = reader.number("alpha", ukf.alpha);
-  ukf.beta = reader.number("beta", ukf.beta);
-  ukf.kappa = reader.number("kappa", ukf.kappa);
-  reader.reject_unknown_keys();
-  reader.validated([&] { ukf.validate(); });
-}
-
-void read_hinf(TomlReader& reader, HinfSettings& hinf) {
-  hinf.tuning = read_choice(reader, "tuning", kHinfTuningNames, hinf.tuning);
-  for (auto [key, grid] :
-       {std::pair{"disk_radii", &hinf.disk_radii}, std::pair{"alphas", &hinf.alphas},
-        std::pair{"noise_weights", &hinf.noise_weights}})
-    if (reader.has(key)) *grid = reader.numbers(key);
-  reader.reject_unknown_keys();
-  reader.validated([&] { hinf.validate(); });
 }
 
 void read_calibration(TomlReader& reader, CalibrationSettings& c) {
@@ -642,11 +593,11 @@ void Config::validate() const {
   validate_part("campaign", [&] { campaign.validate(); });
   validate_part("metrics", [&] { metrics.validate(); });
   validate_part("synthesis", [&] { synthesis.validate(); });
-  validate_part("ekf", [&] { ekf.validate(); });
-  validate_part("ukf", [&] { ukf.validate(); });
-  validate_part("hinf", [&] { hinf.validate(); });
+  for (const EstimatorDescriptor& d : estimator_descriptors())
+    if (d.table) validate_part(d.table, [&] { estimator_settings.at(d.id).validate(); });
   validate_part("calibration", [&] { calibration.validate(); });
-  if (hinf.tuning == HinfTuning::Calibrated &&
+  const HinfSettings& hinf = settings<HinfSettings>();
+  if (hinf.tuning_mode == HinfTuning::Calibrated &&
       synthesis.formulation != synthesis::Formulation::BoundedReal)
     for (double weight : hinf.noise_weights)
       if (weight != 1.0)
@@ -784,18 +735,12 @@ Config parse_config_table(const toml::table& root, const std::string& text,
     TomlReader reader(*table, name + ": [synthesis]");
     read_synthesis(reader, config.synthesis);
   }
-  if (const toml::table* table = top.table("ekf")) {
-    TomlReader reader(*table, name + ": [ekf]");
-    read_ekf(reader, config.ekf);
-  }
-  if (const toml::table* table = top.table("ukf")) {
-    TomlReader reader(*table, name + ": [ukf]");
-    read_ukf(reader, config.ukf);
-  }
-  if (const toml::table* table = top.table("hinf")) {
-    TomlReader reader(*table, name + ": [hinf]");
-    read_hinf(reader, config.hinf);
-  }
+  for (const EstimatorDescriptor& d : estimator_descriptors())
+    if (d.table)
+      if (const toml::table* table = top.table(d.table)) {
+        TomlReader reader(*table, name + ": [" + d.table + "]");
+        config.estimator_settings.at(d.id).read(reader);
+      }
   if (const toml::table* table = top.table("calibration")) {
     TomlReader reader(*table, name + ": [calibration]");
     read_calibration(reader, config.calibration);
@@ -945,25 +890,8 @@ nlohmann::json to_json(const Config& config) {
       {"structured", s.structured},
       {"Q", s.Q.size() ? nlohmann::json(std::vector<double>(s.Q.data(), s.Q.data() + s.Q.size()))
                        : nlohmann::json(nullptr)}};
-  auto filter_json = [](const FilterSettings& f) {
-    return nlohmann::json{{"noise", kNoiseModelNames.name(f.noise)},
-                          {"q", f.q},
-                          {"r", f.r},
-                          {"p0", f.p0},
-                          {"wrap_angles", f.wrap_angles}};
-  };
-  j["ekf"] = filter_json(config.ekf.filter);
-  j["ekf"]["variant"] = kEkfVariantNames.name(config.ekf.variant);
-  j["ekf"]["p_max"] = config.ekf.p_max;
-  j["ekf"]["clip"] = config.ekf.clip;
-  j["ukf"] = filter_json(config.ukf.filter);
-  j["ukf"]["alpha"] = config.ukf.alpha;
-  j["ukf"]["beta"] = config.ukf.beta;
-  j["ukf"]["kappa"] = config.ukf.kappa;
-  j["hinf"] = {{"tuning", kHinfTuningNames.name(config.hinf.tuning)},
-               {"disk_radii", config.hinf.disk_radii},
-               {"alphas", config.hinf.alphas},
-               {"noise_weights", config.hinf.noise_weights}};
+  for (const EstimatorDescriptor& d : estimator_descriptors())
+    if (d.table) j[d.table] = config.estimator_settings.at(d.id).to_json();
   const CalibrationSettings& cal = config.calibration;
   j["calibration"] = {{"trials", cal.trials},
                       {"from", cal.from},
@@ -1046,10 +974,9 @@ std::string config_difference(const nlohmann::json& there, const nlohmann::json&
 }
 
 bool needs_calibration(const Config& config) {
-  using vocabulary::EstimatorId;
-  return (config.campaign.runs(EstimatorId::Ekf) && config.ekf.filter.noise == NoiseModel::Tuned) ||
-         (config.campaign.runs(EstimatorId::Ukf) && config.ukf.filter.noise == NoiseModel::Tuned) ||
-         (config.campaign.runs(EstimatorId::Hinf) && config.hinf.tuning == HinfTuning::Calibrated);
+  for (vocabulary::EstimatorId id : config.campaign.estimators)
+    if (config.estimator_settings.at(id).tuning() != Tuning::None) return true;
+  return false;
 }
 
 }  // namespace hinfmc::study

@@ -6,9 +6,8 @@
 //   [polytope]     operating_points = [[θ1, θ2], ...]  (rad) — the vertex configurations at
 //                  which the arm is linearized at rest; at least two.
 //   [synthesis]    the observer LMI problem (SynthesisSettings)
-//   [hinf]         the H∞ observer's tuning (fixed, or calibrated over grids) (HinfSettings)
-//   [ekf]          the EKF's variant, noise model, P₀ (EkfSettings)
-//   [ukf]          the UKF's noise model, P₀ and sigma-point parameters (UkfSettings)
+//   [hinf] [ekf] [ukf]  each estimator's table, read by its settings (estimators/: the
+//                  H∞ observer's tuning, the EKF's variant and noise model, the UKF's)
 //   [calibration]  the trials "tuned" and "calibrated" choose on (CalibrationSettings)
 //   [metrics]      the steady-state window and the convergence band (MetricSettings)
 //   [uncertainty]  per-trial payload, ΔA and link perturbations (UncertaintyModel)
@@ -26,10 +25,11 @@
 #include <string>
 #include <vector>
 
-#include "hinfmc/config/estimator_settings.hpp"
 #include "hinfmc/config/metric_settings.hpp"
 #include "hinfmc/config/plant_settings.hpp"
 #include "hinfmc/config/scenario.hpp"
+#include "hinfmc/estimators/calibration_settings.hpp"
+#include "hinfmc/estimators/registry.hpp"
 #include "hinfmc/sim/arm.hpp"
 #include "hinfmc/sim/estimators.hpp"
 #include "hinfmc/sim/plants.hpp"
@@ -120,9 +120,9 @@ struct Config {
   CampaignSettings campaign;
   MetricSettings metrics;  ///< [metrics]: steady-state window, convergence band
   SynthesisSettings synthesis;
-  HinfSettings hinf;
-  EkfSettings ekf;
-  UkfSettings ukf;
+  /// Every estimator's settings (estimators/registry.hpp), whether the campaign runs it or
+  /// not: settings<EkfSettings>() is [ekf].
+  EstimatorSettingsSet estimator_settings = default_estimator_settings();
   CalibrationSettings calibration;
   UncertaintyModel uncertainty;
   sim::PlantIntegrator nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
@@ -142,6 +142,14 @@ struct Config {
   /// InvalidSetting naming the field. Checked by run_campaign() before any design.
   void validate_for_trials() const;
   /// campaign.measurements, or [synthesis] measure when it is empty.
+  template <typename S>
+  S& settings() {
+    return estimator_settings.get<S>();
+  }
+  template <typename S>
+  const S& settings() const {
+    return estimator_settings.get<S>();
+  }
   std::vector<Measurement> campaign_measurements() const {
     return campaign.measurements.empty() ? std::vector<Measurement>{synthesis.measurement}
                                          : campaign.measurements;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "hinfmc/base/name_table.hpp"
+#include "hinfmc/estimators/estimator_descriptor.hpp"
 #include "hinfmc/sim/nlpv_model.hpp"
 
 namespace hinfmc::study {
@@ -87,5 +88,11 @@ inline constexpr NameTable<ScheduleKind, 3> kScheduleNames{
     {{{ScheduleKind::Sine, "sine"},
       {ScheduleKind::Constant, "constant"},
       {ScheduleKind::Measured, "measured"}}}};
+
+/// What the estimators' settings resolve against (estimators/): the scenario's step and noise
+/// levels, with ω entering as `entry` says.
+inline ScenarioNoise scenario_noise(const Scenario& scenario, ProcessNoiseEntry entry) {
+  return {scenario.dt, scenario.process_noise, scenario.measurement_noise, entry};
+}
 
 }  // namespace hinfmc::study

@@ -1,8 +1,8 @@
 #pragma once
 // The name tables of the settings' enums, in one include for the configuration reader and the
 // command line: each table sits beside its enum (config/plant_settings.hpp, scenario.hpp,
-// estimator_settings.hpp); this header adds the tables of the enums of sim/ and synthesis/.
-// The reader parses with a table, to_json and every to_string() write with it, and help
+// the estimators' files of estimators/); this header adds the tables of the enums of sim/ and
+// synthesis/. The reader parses with a table, to_json and every to_string() write with it, and help
 // texts and messages list its choices, so a spelling exists once. (The estimators' table is
 // vocabulary/estimator_table.hpp; Simbody's integrators are named by sim::parse_integrator.)
 //
@@ -15,9 +15,11 @@
 #include <vector>
 
 #include "hinfmc/base/name_table.hpp"
-#include "hinfmc/config/estimator_settings.hpp"
 #include "hinfmc/config/plant_settings.hpp"
 #include "hinfmc/config/scenario.hpp"
+#include "hinfmc/estimators/ekf.hpp"
+#include "hinfmc/estimators/hinf_observer.hpp"
+#include "hinfmc/estimators/kalman_noise.hpp"
 #include "hinfmc/sim/estimators.hpp"
 #include "hinfmc/sim/plants.hpp"
 #include "hinfmc/synthesis/formulations.hpp"

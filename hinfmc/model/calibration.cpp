@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hinfmc/base/errors.hpp"
+#include "hinfmc/estimators/hinf_observer.hpp"
 
 namespace hinfmc::study {
 
@@ -20,26 +21,13 @@ bool runs(const Config& config, EstimatorId id) {
   return config.campaign.runs(id);
 }
 
-/// The filter's Q_d = q_d·shape in `setup` (both EKF variants read q_d: the paper's as the
-/// scalar q = q_d/Δt, without a shape).
-void set_q_d(TrialSetup& setup, EstimatorId filter, double q_d, const sim::StateMatrix& shape) {
-  if (filter == EstimatorId::Ukf) {
-    setup.ukf.filter.noise.q_d = q_d;
-    setup.ukf.filter.noise.shape = shape;
-    return;
-  }
-  setup.ekf.noise.q_d = q_d;
-  setup.ekf.noise.shape = shape;
-  setup.paper_ekf.q = q_d / setup.scenario.dt;
-}
-
 /// One candidate of one estimator: its settings in words and its running score.
 struct Candidate {
-  EstimatorId estimator;
+  EstimatorId estimator = EstimatorId::Hinf;
   nlohmann::json settings;
-  double q_d = 0;  ///< tuned filters
-  sim::StateMatrix shape = sim::StateMatrix::Identity();
-  const DesignedObserver* design = nullptr;  ///< calibrated observer
+  std::unique_ptr<EstimatorPlan> plan;       ///< Tuning::Candidates
+  bool at_grid_edge = false;                 ///< Tuning::Candidates
+  const DesignedObserver* design = nullptr;  ///< Tuning::Design: the calibrated observer
   std::unique_ptr<sim::BatchEstimator> instance;
   double criterion_sum = 0;
   bool diverged = false;
@@ -47,38 +35,30 @@ struct Candidate {
 
 /// Every candidate of one calibration, and what was tried but is no candidate.
 struct CandidateGrid {
-  std::vector<Candidate> candidates;  ///< the filters' first (EKF, UKF), then the H∞ ones
+  std::vector<Candidate> candidates;  ///< the plans' candidates first, then the H∞ designs
   /// The H∞ grid points without a certified design, each its settings and "reason".
   std::vector<nlohmann::json> infeasible;
   /// No LMI-certified H∞ design is certified contracting in current form: they compete anyway.
   bool current_form_fallback = false;
 };
 
-/// The tuned filters' candidates: each q_d of the grid for each Q_d structure tried.
-std::vector<Candidate> filter_candidates(const Config& config, const TrialSetup& setup) {
+/// The candidates of every estimator the campaign runs whose plan gives them (a tuned
+/// filter: each q_d of the grid for each Q_d structure tried), in registry order.
+std::vector<Candidate> plan_candidates(const Config& config, const TrialSetup& setup) {
   std::vector<Candidate> candidates;
-  for (EstimatorId filter : {EstimatorId::Ekf, EstimatorId::Ukf}) {
-    const FilterSettings& f = filter == EstimatorId::Ekf ? config.ekf.filter : config.ukf.filter;
-    if (!runs(config, filter) || f.noise != NoiseModel::Tuned) continue;
-    // The structure of Q_d is a candidate too: the matched one (where disturbances enter as
-    // accelerations, the per-joint shape) and the identity, which also absorbs the Euler
-    // model's discretization error in the angles. One rule picks among both.
-    const sim::StateMatrix matched_shape =
-        filter == EstimatorId::Ukf ? setup.ukf.filter.noise.shape : setup.ekf.noise.shape;
-    std::vector<std::pair<std::string, sim::StateMatrix>> shapes{
-        {"identity", sim::StateMatrix::Identity()}};
-    if (!matched_shape.isIdentity(0.0) &&
-        !(filter == EstimatorId::Ekf && setup.ekf_variant == EkfVariant::Paper))
-      shapes.insert(shapes.begin(), {"accelerations", matched_shape});
-    for (const auto& [shape_name, shape] : shapes)
-      for (double q_d : config.calibration.q_grid()) {
-        TrialSetup tried = setup;
-        set_q_d(tried, filter, q_d, shape);
-        nlohmann::json described = {{"q_d", q_d}};
-        if (shapes.size() > 1) described["shape"] = shape_name;
-        Candidate c{filter, described, q_d, shape, nullptr, make_estimator(tried, filter)};
-        candidates.push_back(std::move(c));
-      }
+  const EstimatorCase estimator_case = setup.estimator_case();
+  for (const EstimatorDescriptor& d : estimator_descriptors()) {
+    if (!runs(config, d.id) || config.estimator_settings.at(d.id).tuning() != Tuning::Candidates)
+      continue;
+    for (TuningCandidate& tried : setup.plans.at(d.id).candidates(config.calibration)) {
+      Candidate c;
+      c.estimator = d.id;
+      c.settings = std::move(tried.settings);
+      c.plan = std::move(tried.plan);
+      c.at_grid_edge = tried.at_grid_edge;
+      c.instance = c.plan->make_batch(estimator_case);
+      candidates.push_back(std::move(c));
+    }
   }
   return candidates;
 }
@@ -129,12 +109,11 @@ void add_hinf_candidates(const HinfSettings& h, const TrialSetup& setup, const D
     TrialSetup with_gains = setup;
     with_gains.L1 = d.L1;
     with_gains.L2 = d.L2;
-    Candidate candidate{EstimatorId::Hinf,
-                        c.settings,
-                        0,
-                        sim::StateMatrix::Identity(),
-                        &d,
-                        make_estimator(with_gains, EstimatorId::Hinf)};
+    Candidate candidate;
+    candidate.estimator = EstimatorId::Hinf;
+    candidate.settings = c.settings;
+    candidate.design = &d;
+    candidate.instance = make_estimator(with_gains, EstimatorId::Hinf);
     candidate.settings["gamma"] = d.gamma;
     if (grid.current_form_fallback) candidate.settings["current_form_bound"] = d.current_form_bound;
     grid.candidates.push_back(std::move(candidate));
@@ -203,7 +182,9 @@ struct Choice {
   double best_criterion = std::numeric_limits<double>::infinity();
 };
 
-Choice choose(EstimatorId estimator, const CandidateGrid& grid, std::int64_t used_trials) {
+/// `by_design`: the estimator's candidates are designs (the grid's infeasible points count).
+Choice choose(EstimatorId estimator, bool by_design, const CandidateGrid& grid,
+              std::int64_t used_trials) {
   Choice choice;
   for (const Candidate& c : grid.candidates) {
     if (c.estimator != estimator) continue;
@@ -218,7 +199,7 @@ Choice choose(EstimatorId estimator, const CandidateGrid& grid, std::int64_t use
       choice.best = &c;
     }
   }
-  if (estimator == EstimatorId::Hinf)
+  if (by_design)
     for (const nlohmann::json& entry : grid.infeasible) {
       nlohmann::json e = entry;
       e["certified"] = false;
@@ -243,32 +224,32 @@ CalibrationOutcome choose_and_record(const CalibrationSettings& settings, TrialS
   if (plant_failures > 0) record["plant_failures"] = plant_failures;
   const std::int64_t used_trials = settings.trials - plant_failures;
   CalibrationOutcome outcome;
-  for (EstimatorId estimator : {EstimatorId::Ekf, EstimatorId::Ukf, EstimatorId::Hinf}) {
-    const Choice choice = choose(estimator, grid, used_trials);
+  for (const EstimatorDescriptor& d : estimator_descriptors()) {
+    const EstimatorId estimator = d.id;
+    const bool by_design = estimator == EstimatorId::Hinf;
+    const Choice choice = choose(estimator, by_design, grid, used_trials);
     if (choice.tried.empty()) continue;
     const std::string name = vocabulary::info(estimator).name;
     if (!choice.best)
-      throw SynthesisFailure(
-          "calibration of " + name + " for " + to_string(setup.plant) + " " + setup.scenario.name +
-          ": every candidate of the grid " +
-          (estimator == EstimatorId::Hinf ? "is infeasible or diverges" : "diverges") +
-          " on the calibration trials");
+      throw SynthesisFailure("calibration of " + name + " for " + to_string(setup.plant) + " " +
+                             setup.scenario.name + ": every candidate of the grid " +
+                             (by_design ? "is infeasible or diverges" : "diverges") +
+                             " on the calibration trials");
     const Candidate& best = *choice.best;
     record[name] = {{"candidates", choice.tried}, {"chosen", best.settings}};
-    if (estimator == EstimatorId::Hinf)
+    if (by_design)
       record[name]["current_form_fallback"] = grid.current_form_fallback;
-    else  // a q_d at the grid's end may be a grid too narrow, not an optimum
-      record[name]["at_grid_edge"] =
-          best.q_d == settings.q_grid().front() || best.q_d == settings.q_grid().back();
+    else  // a value at the grid's end may be a grid too narrow, not an optimum
+      record[name]["at_grid_edge"] = best.at_grid_edge;
     record[name]["chosen"]["criterion"] = choice.best_criterion;
-    if (estimator == EstimatorId::Hinf) {
+    if (by_design) {
       setup.L1 = best.design->L1;
       setup.L2 = best.design->L2;
       setup.gamma = best.design->gamma;
       setup.noise_weight = best.design->result.problem.noise_weight;
       outcome.hinf_design = *best.design;
     } else {
-      set_q_d(setup, estimator, best.q_d, best.shape);
+      setup.plans.set(estimator, best.plan->clone());
     }
   }
   outcome.record = std::move(record);
@@ -297,13 +278,14 @@ const std::optional<DesignedObserver>& Calibrator::design(const DesignKey& key) 
 
 CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   CandidateGrid grid;
-  grid.candidates = filter_candidates(config_, setup);
-  if (runs(config_, EstimatorId::Hinf) && config_.hinf.tuning == HinfTuning::Calibrated) {
+  grid.candidates = plan_candidates(config_, setup);
+  if (runs(config_, EstimatorId::Hinf) &&
+      config_.estimator_settings.at(EstimatorId::Hinf).tuning() == Tuning::Design) {
     const DesignLookup grid_design = [&](double radius, double alpha,
                                          double weight) -> const std::optional<DesignedObserver>& {
       return design({phi_gain, radius, alpha, weight, setup.scenario.measurement});
     };
-    add_hinf_candidates(config_.hinf, setup, grid_design, grid);
+    add_hinf_candidates(config_.settings<HinfSettings>(), setup, grid_design, grid);
   }
   if (grid.candidates.empty() && grid.infeasible.empty()) return {};
   const std::int64_t plant_failures = run_calibration_trials(config_, setup, grid.candidates);

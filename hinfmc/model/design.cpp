@@ -305,30 +305,14 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.L2 = observer.L2;
   setup.gamma = observer.gamma;
   setup.noise_weight = observer.result.problem.noise_weight;
-  // Noise models resolved for this scenario; a tuned q_d stays NaN until calibrate() sets
-  // it (an estimator refuses a NaN q_d, so a forgotten calibration cannot run silently).
-  const double untuned = std::numeric_limits<double>::quiet_NaN();
   // ω reaches the multibody arm, and a torque-input nlpv plant, on the acceleration rows only.
   const ProcessNoiseEntry entry =
       plant == PlantKind::Multibody || scenario.input_model == sim::InputModel::Torque
           ? ProcessNoiseEntry::Accelerations
           : ProcessNoiseEntry::EveryState;
-  setup.ekf_variant = config.ekf.variant;
-  setup.ekf.noise = resolve_noise(config.ekf.filter, scenario, entry, untuned);
-  setup.ekf.p0 = config.ekf.filter.p0;
-  setup.ekf.wrap_angles = config.ekf.filter.wrap_angles;
-  // The paper's Q is q I: its variant takes the scalar (a matched multibody shape is lost).
-  setup.paper_ekf.q = setup.ekf.noise.q_d / scenario.dt;
-  setup.paper_ekf.r = setup.ekf.noise.r;
-  setup.paper_ekf.p0 = config.ekf.filter.p0;
-  setup.paper_ekf.p_max = config.ekf.p_max;
-  setup.paper_ekf.clip = config.ekf.clip;
-  setup.ukf.filter.noise = resolve_noise(config.ukf.filter, scenario, entry, untuned);
-  setup.ukf.filter.p0 = config.ukf.filter.p0;
-  setup.ukf.filter.wrap_angles = config.ukf.filter.wrap_angles;
-  setup.ukf.alpha = config.ukf.alpha;
-  setup.ukf.beta = config.ukf.beta;
-  setup.ukf.kappa = config.ukf.kappa;
+  // Every estimator's settings resolved for this scenario; a tuned value stays NaN until
+  // calibrate() replaces the plan.
+  setup.plans = resolve_plans(config.estimator_settings, scenario_noise(scenario, entry));
   setup.estimators = config.campaign.estimators;
   setup.nlpv_integrator = config.nlpv_integrator;
   setup.multibody = config.multibody;

@@ -118,23 +118,13 @@ sim::NlpvModel TrialSetup::nominal_model() const {
   return model;
 }
 
+EstimatorCase TrialSetup::estimator_case() const {
+  return {nominal_model(), output_matrix(scenario.measurement), scenario.dt, L1, L2};
+}
+
 std::unique_ptr<sim::BatchEstimator> make_estimator(const TrialSetup& setup,
                                                     vocabulary::EstimatorId id) {
-  const Scenario& scenario = setup.scenario;
-  const sim::OutputMatrix C = output_matrix(scenario.measurement);
-  switch (id) {
-    case vocabulary::EstimatorId::Hinf:
-      return sim::make_batch_hinf(setup.nominal_model(), C, setup.L1, setup.L2, scenario.dt);
-    case vocabulary::EstimatorId::Ekf:
-      if (setup.ekf_variant == EkfVariant::Paper)
-        return sim::make_batch_paper_ekf(setup.nominal_model(), C, scenario.dt, setup.paper_ekf);
-      return sim::make_batch_discrete_ekf(setup.nominal_model(), C, scenario.dt, setup.ekf);
-    case vocabulary::EstimatorId::Ukf:
-      return sim::make_batch_ukf(setup.nominal_model(), C, scenario.dt, setup.ukf);
-    case vocabulary::EstimatorId::Direct:
-      return sim::make_batch_direct(C, scenario.dt);
-  }
-  throw std::logic_error("make_estimator: an estimator without a construction");
+  return setup.plans.at(id).make_batch(setup.estimator_case());
 }
 
 namespace {

@@ -37,9 +37,9 @@
 #include <string>
 #include <vector>
 
-#include "hinfmc/config/estimator_settings.hpp"
 #include "hinfmc/config/plant_settings.hpp"
 #include "hinfmc/config/scenario.hpp"
+#include "hinfmc/estimators/registry.hpp"
 #include "hinfmc/model/metric_accumulator.hpp"
 #include "hinfmc/sim/arm.hpp"
 #include "hinfmc/sim/batch.hpp"
@@ -74,12 +74,9 @@ struct TrialSetup {
   /// The design's noise weight w: γ bounds ‖e‖₂ / ‖(w̃, v/w)‖₂, so the empirical L2 gain
   /// weighs v by 1/w.
   double noise_weight = 1.0;
-  /// The estimators' settings, with the noise models resolved for this scenario (and the
-  /// tuned q_d of its calibration, when one ran).
-  EkfVariant ekf_variant = EkfVariant::Discrete;
-  sim::PaperEkfOptions paper_ekf;
-  sim::DiscreteFilterOptions ekf;
-  sim::UnscentedOptions ukf;
+  /// Every estimator's plan (estimators/): its settings resolved for this scenario, and
+  /// the tuned values of its calibration, when one ran. plan<EkfPlan>() is the EKF's.
+  EstimatorPlanSet plans;
   sim::PlantIntegrator nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
   sim::SimulationOptions multibody;
   UncertaintyModel uncertainty;
@@ -90,6 +87,16 @@ struct TrialSetup {
   double certified_L_phi = 0.09;
 
   sim::NlpvModel nominal_model() const;
+  /// What the plans are built into: the nominal model, the scenario's C and Δt, the gains.
+  EstimatorCase estimator_case() const;
+  template <typename P>
+  P& plan() {
+    return plans.get<P>();
+  }
+  template <typename P>
+  const P& plan() const {
+    return plans.get<P>();
+  }
 };
 
 struct EstimatorOutcome {

@@ -13,7 +13,8 @@
 // disk LMI certifies), and then corrects with y_{k+1}.
 //
 // Estimators have no names here: sim/ knows nothing of campaigns; the results vocabulary
-// (vocabulary/estimator_table.hpp) names them, and model/trial.cpp builds them.
+// (vocabulary/estimator_table.hpp) names them, and each one's plan in estimators/ builds
+// it from the campaign's settings.
 //
 // Thread safety: an estimator holds its own mutable state; use one per thread.
 #include <Eigen/Cholesky>

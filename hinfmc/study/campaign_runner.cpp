@@ -16,6 +16,7 @@
 #include "hinfmc/base/errors.hpp"
 #include "hinfmc/base/output.hpp"
 #include "hinfmc/engine/mpi_context.hpp"
+#include "hinfmc/estimators/hinf_observer.hpp"
 #include "hinfmc/model/calibration.hpp"
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/store/campaign_store.hpp"
@@ -150,7 +151,7 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
       throw;
     }
   };
-  if (runs_hinf(config) && config.hinf.tuning == HinfTuning::Fixed)
+  if (runs_hinf(config) && config.settings<HinfSettings>().tuning_mode == HinfTuning::Fixed)
     for (Measurement measurement : measurements)
       for (const Scenario& scenario : scenarios) {
         const auto key = std::make_pair(scenario.phi_gain, measurement);

@@ -48,8 +48,8 @@ Config paper_faithful_config(std::int64_t trials, std::uint64_t seed) {
   config.synthesis.L_f = 1.289;
   config.synthesis.P_at_least_identity = true;
   config.synthesis.disk = true;
-  config.ekf.variant = EkfVariant::Paper;
-  config.ekf.filter.noise = NoiseModel::Paper;
+  config.settings<EkfSettings>().variant = EkfVariant::Paper;
+  config.settings<EkfSettings>().filter.noise = NoiseModel::Paper;
   config.nlpv_integrator = sim::PlantIntegrator::Euler;
   return config;
 }
@@ -60,8 +60,8 @@ Config rigorous_config(std::int64_t trials, std::uint64_t seed) {
   config.synthesis.formulation = synthesis::Formulation::BoundedReal;
   config.synthesis.L_f = 0.5;
   config.synthesis.disk = true;
-  config.ekf.variant = EkfVariant::Discrete;
-  config.ekf.filter.noise = NoiseModel::Tuned;
+  config.settings<EkfSettings>().variant = EkfVariant::Discrete;
+  config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
   config.nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
   return config;
 }
@@ -118,7 +118,7 @@ OrderedJson clip_evidence(Config faithful) {
     run_trial(setup, faithful.campaign.seed, 0, workspace, [&](const Sample& s) {
       ++samples;
       for (int j = 0; j < 4; ++j) {
-        outside[j] += std::abs(s.x[j]) > faithful.ekf.clip;
+        outside[j] += std::abs(s.x[j]) > faithful.settings<EkfSettings>().clip;
         largest[j] = std::max(largest[j], std::abs(s.x[j]));
       }
     });
@@ -129,7 +129,7 @@ OrderedJson clip_evidence(Config faithful) {
     }
     evidence[name] = {{"share_outside", share}, {"max_abs", peak}};
   }
-  return {{"clip", faithful.ekf.clip}, {"scenarios", evidence}};
+  return {{"clip", faithful.settings<EkfSettings>().clip}, {"scenarios", evidence}};
 }
 
 /// The paper's Euler covariance step against the discrete one, on the problem where it
@@ -139,11 +139,11 @@ OrderedJson covariance_evidence(const Config& rigorous, std::int64_t trials) {
   Config angles = rigorous;
   angles.synthesis.measurement = Measurement::Angles;
   angles.campaign.estimators = {vocabulary::EstimatorId::Ekf};
-  angles.ekf.filter.noise = NoiseModel::Matched;
-  angles.ekf.clip = 1e6;
+  angles.settings<EkfSettings>().filter.noise = NoiseModel::Matched;
+  angles.settings<EkfSettings>().clip = 1e6;
   OrderedJson evidence = OrderedJson::object();
   for (EkfVariant variant : {EkfVariant::Paper, EkfVariant::Discrete}) {
-    angles.ekf.variant = variant;
+    angles.settings<EkfSettings>().variant = variant;
     const TrialSetup setup =
         make_trial_setup(angles, paper_scenario(1), PlantKind::Nlpv, vertices_only(angles));
     TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
@@ -165,7 +165,8 @@ OrderedJson covariance_evidence(const Config& rigorous, std::int64_t trials) {
          times.empty() ? OrderedJson(nullptr) : OrderedJson(times[times.size() / 2])}};
   }
   const sim::KalmanNoise matched =
-      resolve_noise(angles.ekf.filter, paper_scenario(1), ProcessNoiseEntry::EveryState, 0);
+      resolve_noise(angles.settings<EkfSettings>().filter,
+                    scenario_noise(paper_scenario(1), ProcessNoiseEntry::EveryState), 0);
   evidence["q_d"] = matched.q_d;
   evidence["r"] = matched.r;
   return evidence;
@@ -177,9 +178,11 @@ OrderedJson fairness_evidence(const Config& faithful, const Config& rigorous, st
   const Scenario scenario = paper_scenario(1);
   return {{"clip", clip_evidence(faithful)},
           {"covariance_step", covariance_evidence(rigorous, trials)},
-          {"paper_q_d",
-           resolve_noise(faithful.ekf.filter, scenario, ProcessNoiseEntry::EveryState, 0).q_d},
-          {"matched_q_d", resolve_noise(matched, scenario, ProcessNoiseEntry::EveryState, 0).q_d}};
+          {"paper_q_d", resolve_noise(faithful.settings<EkfSettings>().filter,
+                                      scenario_noise(scenario, ProcessNoiseEntry::EveryState), 0)
+                            .q_d},
+          {"matched_q_d",
+           resolve_noise(matched, scenario_noise(scenario, ProcessNoiseEntry::EveryState), 0).q_d}};
 }
 
 double max_gain_norm(const synthesis::SynthesisResult& result) {

@@ -2,8 +2,8 @@
 // The estimators a campaign can compare, declared once. Everything that names an estimator
 // (the configuration's `[campaign] estimators`, the database's `estimator` column, the
 // series columns, the export, the summary, the report's tables, legends and colours) reads
-// this table. Its settings, design and construction live in config/ and model/ today; the
-// files an added estimator touches are listed in docs/architecture.md ("Extending").
+// this table. Its settings, plan and factories are its descriptor in estimators/ (listed
+// in estimators/registry.cpp); docs/architecture.md ("Extending") says how to add one.
 //
 // Thread safety: the table is immutable; every function is pure.
 #include <array>

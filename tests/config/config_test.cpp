@@ -7,6 +7,9 @@
 #include <cstdio>
 
 #include "hinfmc/base/errors.hpp"
+#include "hinfmc/estimators/ekf.hpp"
+#include "hinfmc/estimators/hinf_observer.hpp"
+#include "hinfmc/estimators/ukf.hpp"
 #include "hinfmc/sim/arm.hpp"
 #include "hinfmc/sim/arm_closed_form.hpp"
 #include "hinfmc/sim/estimators.hpp"
@@ -133,9 +136,9 @@ TEST(Config, ExampleCampaignFileParsesWithEveryTable) {
   EXPECT_EQ(config.campaign.scenarios.size(), 3u);
   EXPECT_EQ(config.uncertainty.payload, UncertaintyModel::Payload::TruncatedNormal);
   EXPECT_TRUE(config.uncertainty.delta_a_time_varying);
-  EXPECT_EQ(config.ekf.variant, EkfVariant::Discrete);
-  EXPECT_EQ(config.ekf.filter.noise, NoiseModel::Tuned);
-  EXPECT_EQ(config.ukf.alpha, 1e-3);
+  EXPECT_EQ(config.settings<EkfSettings>().variant, EkfVariant::Discrete);
+  EXPECT_EQ(config.settings<EkfSettings>().filter.noise, NoiseModel::Tuned);
+  EXPECT_EQ(config.settings<UkfSettings>().alpha, 1e-3);
   EXPECT_EQ(config.calibration.q_grid().size(), 17u);
   EXPECT_DOUBLE_EQ(config.calibration.q_grid()[16], 1e-2);
   EXPECT_EQ(config.campaign.estimators.size(), 4u);
@@ -146,10 +149,11 @@ TEST(Config, ExampleCampaignFileParsesWithEveryTable) {
 
 TEST(Config, EstimatorTablesParseValidateAndDefaultThePaperVariantToThePapersNoise) {
   const Config paper = parse_config("[ekf]\nvariant = \"paper\"\n", "t.toml");
-  EXPECT_EQ(paper.ekf.filter.noise, NoiseModel::Paper);  // §3.5 as printed: q = r = 0.005
+  EXPECT_EQ(paper.settings<EkfSettings>().filter.noise,
+            NoiseModel::Paper);  // §3.5 as printed: q = r = 0.005
   const Config discrete = parse_config("[ekf]\nnoise = \"tuned\"\n", "t.toml");
-  EXPECT_EQ(discrete.ekf.variant, EkfVariant::Discrete);
-  EXPECT_EQ(discrete.ekf.filter.noise, NoiseModel::Tuned);
+  EXPECT_EQ(discrete.settings<EkfSettings>().variant, EkfVariant::Discrete);
+  EXPECT_EQ(discrete.settings<EkfSettings>().filter.noise, NoiseModel::Tuned);
   EXPECT_EQ(message_of("[ekf]\nnoise = \"exact\"\n"),
             "test.toml: [ekf] noise = 'exact': expected matched, paper or tuned");
   EXPECT_EQ(message_of("[ukf]\nalpha = 0\n"),
@@ -160,7 +164,7 @@ TEST(Config, EstimatorTablesParseValidateAndDefaultThePaperVariantToThePapersNoi
       "1e6]");
   // The paper formulation has no noise channel: a calibrated grid of weights is refused.
   Config c = default_config();
-  c.hinf.tuning = HinfTuning::Calibrated;
+  c.settings<HinfSettings>().tuning_mode = HinfTuning::Calibrated;
   c.synthesis.formulation = synthesis::Formulation::Paper;
   try {
     c.validate();
@@ -170,7 +174,7 @@ TEST(Config, EstimatorTablesParseValidateAndDefaultThePaperVariantToThePapersNoi
   }
   // The calibration criterion's window must lie inside every scenario it tunes.
   c = default_config();
-  c.ekf.filter.noise = NoiseModel::Tuned;
+  c.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
   c.calibration.from = 10.0;
   try {
     c.validate_for_trials();
@@ -178,7 +182,8 @@ TEST(Config, EstimatorTablesParseValidateAndDefaultThePaperVariantToThePapersNoi
   } catch (const InvalidSetting& error) {
     EXPECT_EQ(error.field, "calibration.from");
   }
-  c.ekf.filter.noise = NoiseModel::Matched;  // nothing tuned: the window does not matter
+  c.settings<EkfSettings>().filter.noise =
+      NoiseModel::Matched;  // nothing tuned: the window does not matter
   EXPECT_NO_THROW(c.validate_for_trials());
 }
 
@@ -208,13 +213,13 @@ TEST(Config, SettingsBuiltInCodeValidateThemselvesNamingTheField) {
   c.uncertainty.payload_max = -1;
   EXPECT_EQ(field_of(c), "uncertainty.payload_max");
   c = default_config();
-  c.ekf.filter.q = 0;
+  c.settings<EkfSettings>().filter.q = 0;
   EXPECT_EQ(field_of(c), "ekf.q");
   c = default_config();
-  c.ukf.alpha = 2;
+  c.settings<UkfSettings>().alpha = 2;
   EXPECT_EQ(field_of(c), "ukf.alpha");
   c = default_config();
-  c.hinf.disk_radii = {};
+  c.settings<HinfSettings>().disk_radii = {};
   EXPECT_EQ(field_of(c), "hinf.disk_radii");
   c = default_config();
   c.calibration.trials = 0;
@@ -390,8 +395,8 @@ TEST(Config, TheSmallestAcceptedNoiseKeepsTheKalmanCovarianceFinite) {
   const Config config =
       parse_config("[scenario.s]\nmeasurement_noise = 1e-12\nprocess_noise = 0\n", "test.toml");
   const Scenario& s = config.scenarios.front();
-  const sim::KalmanNoise noise =
-      resolve_noise(config.ekf.filter, s, ProcessNoiseEntry::EveryState, 0.0);
+  const sim::KalmanNoise noise = resolve_noise(
+      config.settings<EkfSettings>().filter, scenario_noise(s, ProcessNoiseEntry::EveryState), 0.0);
   EXPECT_EQ(noise.r, 1e-24);
   sim::Arm arm(config.arm);
   const sim::StateMatrix Phi =

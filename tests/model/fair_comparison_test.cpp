@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "hinfmc/config/config.hpp"
-#include "hinfmc/config/estimator_settings.hpp"
+#include "hinfmc/estimators/ekf.hpp"
 #include "hinfmc/model/calibration.hpp"
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/model/trial.hpp"
@@ -82,11 +82,11 @@ TEST(FairComparison, DiscreteEkfWithAnglesOnlyNeverDivergesWhereThePapersEkfDoes
         make_trial_setup(config, paper_scenario(c.scenario), c.plant, vertices);
     const std::string where = to_string(c.plant) + " paper-" + std::to_string(c.scenario);
     ASSERT_EQ(setup.scenario.measurement, Measurement::Angles);
-    ASSERT_EQ(setup.ekf_variant, EkfVariant::Discrete);
+    ASSERT_EQ(setup.plan<EkfPlan>().variant, EkfVariant::Discrete);
     ASSERT_EQ(setup.estimators, std::vector<EstimatorId>{EstimatorId::Ekf});
     const double q_d = std::pow(setup.scenario.dt * setup.scenario.process_noise, 2);
-    ASSERT_DOUBLE_EQ(setup.ekf.noise.q_d, q_d);  // matched noise, 2.5e-9
-    ASSERT_DOUBLE_EQ(setup.ekf.noise.r, 9e-6);
+    ASSERT_DOUBLE_EQ(setup.plan<EkfPlan>().options.noise.q_d, q_d);  // matched noise, 2.5e-9
+    ASSERT_DOUBLE_EQ(setup.plan<EkfPlan>().options.noise.r, 9e-6);
     const DivergenceCount discrete = count_ekf_divergences(setup, config.campaign.seed, trials);
     EXPECT_EQ(discrete.diverged, 0) << where;
     std::printf(
@@ -97,11 +97,12 @@ TEST(FairComparison, DiscreteEkfWithAnglesOnlyNeverDivergesWhereThePapersEkfDoes
   }
 
   TrialSetup paper = make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices);
-  paper.ekf_variant = EkfVariant::Paper;
-  paper.paper_ekf.q = 2.5e-9 / paper.scenario.dt;  // the matched Q_d as a rate
-  paper.paper_ekf.r = 9e-6;
-  paper.paper_ekf.clip = 1e6;  // above the divergence threshold 1e3: the clip hides nothing
-  ASSERT_GT(paper.paper_ekf.clip, paper.divergence_threshold);
+  paper.plan<EkfPlan>().variant = EkfVariant::Paper;
+  paper.plan<EkfPlan>().paper.q = 2.5e-9 / paper.scenario.dt;  // the matched Q_d as a rate
+  paper.plan<EkfPlan>().paper.r = 9e-6;
+  paper.plan<EkfPlan>().paper.clip =
+      1e6;  // above the divergence threshold 1e3: the clip hides nothing
+  ASSERT_GT(paper.plan<EkfPlan>().paper.clip, paper.divergence_threshold);
   const DivergenceCount euler = count_ekf_divergences(paper, config.campaign.seed, trials);
   EXPECT_GE(euler.diverged, trials / 2);
   EXPECT_LE(euler.last_at, 0.1);  // "within a few steps" (DESIGN.md §11)
@@ -113,7 +114,7 @@ TEST(FairComparison, DiscreteEkfWithAnglesOnlyNeverDivergesWhereThePapersEkfDoes
   // With the paper's own clip |x̂| <= π no estimate can pass the threshold 1e3, so the same
   // filter is never reported as diverged — yet it has failed all the same: its rate estimates
   // sit at the clip ±π, far from the truth, where the discrete EKF tracks the rates.
-  paper.paper_ekf.clip = 3.14159265358979323846;
+  paper.plan<EkfPlan>().paper.clip = 3.14159265358979323846;
   const DivergenceCount clipped = count_ekf_divergences(paper, config.campaign.seed, trials);
   const TrialSetup discrete =
       make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices);
@@ -162,9 +163,11 @@ TEST(FairComparison, LinearGaussianCampaignErrorMatchesTheRiccatiSolution) {
   ASSERT_EQ(setup.nominal_model().A(setup.scenario.rho(3.7)), setup.A1);
   ASSERT_EQ(setup.scenario.measurement, Measurement::Angles);
   ASSERT_EQ(setup.nlpv_integrator, sim::PlantIntegrator::Euler);
-  ASSERT_EQ(setup.ekf_variant, EkfVariant::Discrete);
-  ASSERT_DOUBLE_EQ(setup.ekf.noise.q_d, std::pow(dt * setup.scenario.process_noise, 2));
-  ASSERT_DOUBLE_EQ(setup.ekf.noise.r, std::pow(setup.scenario.measurement_noise, 2));
+  ASSERT_EQ(setup.plan<EkfPlan>().variant, EkfVariant::Discrete);
+  ASSERT_DOUBLE_EQ(setup.plan<EkfPlan>().options.noise.q_d,
+                   std::pow(dt * setup.scenario.process_noise, 2));
+  ASSERT_DOUBLE_EQ(setup.plan<EkfPlan>().options.noise.r,
+                   std::pow(setup.scenario.measurement_noise, 2));
   const sim::StateMatrix Phi = sim::StateMatrix::Identity() + dt * setup.A1;
   const Eigen::VectorXcd modes = Eigen::EigenSolver<sim::StateMatrix>(Phi).eigenvalues();
   std::printf("|eig(I + dt A1)| = %.6f %.6f %.6f %.6f\n", std::abs(modes[0]), std::abs(modes[1]),
@@ -194,17 +197,18 @@ TEST(FairComparison, LinearGaussianCampaignErrorMatchesTheRiccatiSolution) {
     });
     if (noisy) {
       const double variance = sum_squares / count;
-      EXPECT_NEAR(variance / setup.ekf.noise.q_d, 1.0, 0.1);
+      EXPECT_NEAR(variance / setup.plan<EkfPlan>().options.noise.q_d, 1.0, 0.1);
       std::printf("plant residual variance %.4e vs (dt sigma_w)^2 = %.4e\n", variance,
-                  setup.ekf.noise.q_d);
+                  setup.plan<EkfPlan>().options.noise.q_d);
     } else {
       EXPECT_LE(largest, 1e-14);
     }
   }
 
   const sim::OutputMatrix C = output_matrix(Measurement::Angles);
-  const Eigen::MatrixXd Q = setup.ekf.noise.q_d * Eigen::MatrixXd::Identity(4, 4);
-  const Eigen::MatrixXd R = setup.ekf.noise.r * Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::MatrixXd Q =
+      setup.plan<EkfPlan>().options.noise.q_d * Eigen::MatrixXd::Identity(4, 4);
+  const Eigen::MatrixXd R = setup.plan<EkfPlan>().options.noise.r * Eigen::MatrixXd::Identity(2, 2);
   const Eigen::MatrixXd Cd = C;
   const Eigen::MatrixXd X = a_priori_dare(Phi, Cd, Q, R);
   const Eigen::MatrixXd P_inf = a_posteriori(X, Cd, R);
@@ -287,12 +291,12 @@ TEST(FairComparison, TunedNoiseIsChosenOnItsOwnTrialsByTheDocumentedRuleReproduc
   EXPECT_GT(kCalibrationFirstIndex, static_cast<std::uint64_t>(kMaxTrials));
 
   Config config = default_config();
-  config.ekf.filter.noise = NoiseModel::Tuned;
+  config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
   config.campaign.estimators = {EstimatorId::Ekf};
   ASSERT_TRUE(needs_calibration(config));
   const DesignedObserver vertices = vertices_only(config);
   TrialSetup setup = make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices);
-  ASSERT_TRUE(std::isnan(setup.ekf.noise.q_d));  // nothing runs untuned
+  ASSERT_TRUE(std::isnan(setup.plan<EkfPlan>().options.noise.q_d));  // nothing runs untuned
 
   Calibrator calibrator(config);
   const CalibrationOutcome outcome = calibrator.calibrate(setup, 0.5);
@@ -314,8 +318,8 @@ TEST(FairComparison, TunedNoiseIsChosenOnItsOwnTrialsByTheDocumentedRuleReproduc
   }
   ASSERT_GT(survivors, 0);
   EXPECT_EQ(chosen_criterion, smallest);
-  EXPECT_EQ(setup.ekf.noise.q_d, chosen);
-  EXPECT_EQ(setup.paper_ekf.q, chosen / setup.scenario.dt);
+  EXPECT_EQ(setup.plan<EkfPlan>().options.noise.q_d, chosen);
+  EXPECT_EQ(setup.plan<EkfPlan>().paper.q, chosen / setup.scenario.dt);
 
   // The criterion is what the rule says, recomputed from ordinary trials of the calibrated
   // setup on the calibration indices: mean over trials of Σ_j RMSE²_j from t = `from`.
@@ -336,7 +340,7 @@ TEST(FairComparison, TunedNoiseIsChosenOnItsOwnTrialsByTheDocumentedRuleReproduc
   TrialSetup again = make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices);
   const CalibrationOutcome repeated = Calibrator(config).calibrate(again, 0.5);
   EXPECT_EQ(repeated.record, outcome.record);
-  EXPECT_EQ(again.ekf.noise.q_d, setup.ekf.noise.q_d);
+  EXPECT_EQ(again.plan<EkfPlan>().options.noise.q_d, setup.plan<EkfPlan>().options.noise.q_d);
   std::printf("tuned q_d = %.3e (criterion %.6e; %d of %zu grid values survived)\n", chosen,
               chosen_criterion, survivors, grid.size());
 }

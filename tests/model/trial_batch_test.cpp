@@ -9,6 +9,9 @@
 #include <vector>
 
 #include "hinfmc/config/config.hpp"
+#include "hinfmc/estimators/ekf.hpp"
+#include "hinfmc/estimators/hinf_observer.hpp"
+#include "hinfmc/estimators/ukf.hpp"
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/model/random_stream.hpp"
 #include "hinfmc/model/trial.hpp"
@@ -68,7 +71,7 @@ std::vector<Case> cases() {
   Case paper_ekf{
       "paper EKF, Euler plant, time-varying dA",
       make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, angles, Measurement::Angles)};
-  paper_ekf.setup.ekf_variant = EkfVariant::Paper;
+  paper_ekf.setup.plan<EkfPlan>().variant = EkfVariant::Paper;
   paper_ekf.setup.nlpv_integrator = sim::PlantIntegrator::Euler;
   paper_ekf.setup.uncertainty.delta_a_time_varying = true;
   paper_ekf.setup.uncertainty.link_length_percent = 5;
@@ -78,8 +81,8 @@ std::vector<Case> cases() {
       make_trial_setup(config, paper_scenario(2), PlantKind::Nlpv, full, Measurement::Full)};
   measured.setup.scenario.schedule = ScheduleKind::Measured;
   measured.setup.scenario.input_model = sim::InputModel::Torque;
-  measured.setup.ekf.wrap_angles = true;
-  measured.setup.ukf.filter.wrap_angles = true;
+  measured.setup.plan<EkfPlan>().options.wrap_angles = true;
+  measured.setup.plan<UkfPlan>().options.filter.wrap_angles = true;
   measured.setup.uncertainty.payload = UncertaintyModel::Payload::TruncatedNormal;
   out.push_back(std::move(measured));
   for (Case& c : out) c.setup.scenario.duration = 3.0;

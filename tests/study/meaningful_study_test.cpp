@@ -13,6 +13,9 @@
 #include <vector>
 
 #include "hinfmc/config/config.hpp"
+#include "hinfmc/estimators/ekf.hpp"
+#include "hinfmc/estimators/hinf_observer.hpp"
+#include "hinfmc/estimators/ukf.hpp"
 #include "hinfmc/model/calibration.hpp"
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/model/trial.hpp"
@@ -316,7 +319,7 @@ namespace {
 TEST(Calibration, TheTunedQShapeIsChosenByTheSameRuleAsItsScale) {
   Config config = default_config();
   config.campaign.estimators = {vocabulary::EstimatorId::Ekf};
-  config.ekf.filter.noise = NoiseModel::Tuned;
+  config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
   config.calibration.trials = 2;
   config.calibration.q_points = 3;
   Scenario torque = paper_scenario(1);
@@ -340,7 +343,7 @@ TEST(Calibration, TheTunedQShapeIsChosenByTheSameRuleAsItsScale) {
   EXPECT_EQ(ekf["chosen"]["criterion"].get<double>(), best);
   // The setup now runs the chosen shape.
   const bool chose_identity = ekf["chosen"]["shape"] == "identity";
-  EXPECT_EQ(setup.ekf.noise.shape.isIdentity(0.0), chose_identity);
+  EXPECT_EQ(setup.plan<EkfPlan>().options.noise.shape.isIdentity(0.0), chose_identity);
   // On the paper's input (every row driven) the only shape is the identity: no "shape" key.
   TrialSetup paper =
       make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices_only(config));

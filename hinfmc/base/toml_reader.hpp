@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hinfmc/base/errors.hpp"
+#include "hinfmc/base/name_table.hpp"
 
 namespace hinfmc::study {
 
@@ -65,5 +66,15 @@ class TomlReader {
 /// Parses TOML text; `name` (a file name) labels the InputError thrown on a syntax error,
 /// which carries the line and column.
 toml::table parse_toml(const std::string& text, const std::string& name);
+
+/// A string key naming one value of `table` (default: `fallback`); the file's key and the
+/// table's choices in the message otherwise.
+template <typename Enum, std::size_t N>
+Enum read_choice(TomlReader& reader, const std::string& key, const NameTable<Enum, N>& table,
+                 Enum fallback) {
+  const std::string text = reader.string(key, table.name(fallback));
+  if (const auto value = table.find(text)) return *value;
+  reader.fail(key, "expected " + table.choices());
+}
 
 }  // namespace hinfmc::study

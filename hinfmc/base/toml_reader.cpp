@@ -1,4 +1,4 @@
-#include "hinfmc/config/toml_reader.hpp"
+#include "hinfmc/base/toml_reader.hpp"
 
 #include <algorithm>
 #include <cmath>

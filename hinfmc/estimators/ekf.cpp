@@ -1,0 +1,90 @@
+#include "hinfmc/estimators/ekf.hpp"
+
+#include <string>
+
+#include "hinfmc/base/errors.hpp"
+#include "hinfmc/base/toml_reader.hpp"
+
+namespace hinfmc::study {
+
+std::unique_ptr<EstimatorSettings> EkfSettings::clone() const {
+  return std::make_unique<EkfSettings>(*this);
+}
+
+void EkfSettings::read(TomlReader& reader) {
+  variant = read_choice(reader, "variant", kEkfVariantNames, variant);
+  filter.read(reader, variant == EkfVariant::Paper ? NoiseModel::Paper : filter.noise);
+  p_max = reader.number("p_max", p_max);
+  clip = reader.number("clip", clip);
+  reader.reject_unknown_keys();
+  reader.validated([&] { validate(); });
+}
+
+nlohmann::json EkfSettings::to_json() const {
+  nlohmann::json j = filter.to_json();
+  j["variant"] = kEkfVariantNames.name(variant);
+  j["p_max"] = p_max;
+  j["clip"] = clip;
+  return j;
+}
+
+void EkfSettings::validate() const {
+  filter.validate();
+  if (!(p_max > 0)) throw InvalidSetting("p_max", setting_text(p_max), "a covariance bound > 0");
+  if (!(clip > 0)) throw InvalidSetting("clip", setting_text(clip), "a bound > 0");
+}
+
+Tuning EkfSettings::tuning() const {
+  return filter.noise == NoiseModel::Tuned ? Tuning::Candidates : Tuning::None;
+}
+
+std::unique_ptr<EstimatorPlan> EkfSettings::resolve(const ScenarioNoise& noise) const {
+  auto plan = std::make_unique<EkfPlan>();
+  plan->variant = variant;
+  plan->dt = noise.dt;
+  plan->options = filter.resolve(noise);
+  plan->paper.p0 = filter.p0;
+  plan->paper.p_max = p_max;
+  plan->paper.clip = clip;
+  plan->set_noise(plan->options.noise);
+  return plan;
+}
+
+std::unique_ptr<EstimatorPlan> EkfPlan::clone() const {
+  return std::make_unique<EkfPlan>(*this);
+}
+
+void EkfPlan::set_noise(const sim::KalmanNoise& noise) {
+  options.noise = noise;
+  paper.q = noise.q_d / dt;
+  paper.r = noise.r;
+}
+
+std::unique_ptr<sim::BatchEstimator> EkfPlan::make_batch(const EstimatorCase& c) const {
+  if (variant == EkfVariant::Paper) return sim::make_batch_paper_ekf(c.model, c.C, c.dt, paper);
+  return sim::make_batch_discrete_ekf(c.model, c.C, c.dt, options);
+}
+
+std::unique_ptr<sim::Estimator> EkfPlan::make_reference(const EstimatorCase& c) const {
+  if (variant == EkfVariant::Paper)
+    return std::make_unique<sim::PaperExtendedKalmanFilter>(c.model, c.C, c.dt, paper);
+  return std::make_unique<sim::DiscreteExtendedKalmanFilter>(c.model, c.C, c.dt, options);
+}
+
+std::vector<TuningCandidate> EkfPlan::candidates(const CalibrationSettings& settings) const {
+  std::vector<TuningCandidate> out;
+  for (NoiseCandidate& n :
+       noise_candidates(options.noise, settings, variant != EkfVariant::Paper)) {
+    auto tried = std::make_unique<EkfPlan>(*this);
+    tried->set_noise(n.noise);
+    out.push_back({std::move(n.settings), std::move(tried), n.at_grid_edge});
+  }
+  return out;
+}
+
+EstimatorDescriptor ekf_descriptor() {
+  return {vocabulary::EstimatorId::Ekf, "ekf",
+          [] { return std::unique_ptr<EstimatorSettings>(std::make_unique<EkfSettings>()); }};
+}
+
+}  // namespace hinfmc::study

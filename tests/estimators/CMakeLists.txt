@@ -1,0 +1,1 @@
+hinfmc_test(estimators_tests LIBRARY hinfmc_config SOURCES estimator_descriptor_test.cpp)

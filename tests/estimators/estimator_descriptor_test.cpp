@@ -1,0 +1,162 @@
+// Every registered estimator (estimators/registry.hpp), through its descriptor only: its
+// settings read back what they write, refuse an unknown key, copy as values; its plan's
+// batch kernel follows its reference class; a tuned plan's candidates span the grid. An
+// estimator added to the registry is tested here without a line of this file changing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "hinfmc/base/errors.hpp"
+#include "hinfmc/config/config.hpp"
+#include "hinfmc/estimators/ekf.hpp"
+#include "hinfmc/estimators/registry.hpp"
+#include "tests/support/batch_agreement.hpp"
+
+namespace hinfmc::study {
+namespace {
+
+using vocabulary::EstimatorId;
+
+std::string name_of(const EstimatorDescriptor& d) {
+  return vocabulary::info(d.id).name;
+}
+
+/// A TOML value for a JSON one of a settings table (numbers, strings, booleans, lists).
+std::string toml_value(const nlohmann::json& value) {
+  if (value.is_array()) {
+    std::string out = "[";
+    for (const nlohmann::json& item : value) out += (out.size() > 1 ? ", " : "") + toml_value(item);
+    return out + "]";
+  }
+  if (value.is_number_float()) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", value.get<double>());
+    std::string out = text;
+    if (out.find_first_of(".en") == std::string::npos) out += ".0";
+    return out;
+  }
+  return value.dump();
+}
+
+TEST(EstimatorRegistry, HoldsEveryVocabularyEstimatorOnceInItsOrder) {
+  const auto& descriptors = estimator_descriptors();
+  ASSERT_EQ(descriptors.size(), vocabulary::kEstimators.size());
+  for (std::size_t i = 0; i < descriptors.size(); ++i) {
+    EXPECT_EQ(descriptors[i].id, vocabulary::kEstimators[i].id);
+    EXPECT_EQ(&descriptor(descriptors[i].id), &descriptors[i]);
+    if (descriptors[i].table) {
+      EXPECT_STREQ(descriptors[i].table, vocabulary::kEstimators[i].name);
+    }
+  }
+}
+
+// Each table written from non-default settings reads back as the same settings: the file
+// of a stored campaign means what it said.
+TEST(EstimatorRegistry, EverySettingsTableReadsBackWhatItWrites) {
+  for (const EstimatorDescriptor& d : estimator_descriptors()) {
+    if (!d.table) continue;
+    nlohmann::json written = d.defaults()->to_json();
+    // Every number moved off its default, within what validate() accepts.
+    for (auto& [key, value] : written.items())
+      if (value.is_number_float()) value = value.get<double>() * 0.75;
+    std::string text = std::string("[") + d.table + "]\n";
+    for (const auto& [key, value] : written.items()) text += key + " = " + toml_value(value) + "\n";
+    const Config config = parse_config(text, "t.toml");
+    EXPECT_EQ(to_json(config)[d.table], written) << text;
+  }
+}
+
+TEST(EstimatorRegistry, EverySettingsTableRefusesAnUnknownKeyByName) {
+  for (const EstimatorDescriptor& d : estimator_descriptors()) {
+    if (!d.table) continue;
+    const std::string text = std::string("[") + d.table + "]\nno_such_key = 1\n";
+    try {
+      parse_config(text, "t.toml");
+      ADD_FAILURE() << d.table << " accepted an unknown key";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("[") + d.table + "]"), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("no_such_key"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(EstimatorRegistry, SettingsAndPlansCopyAsValues) {
+  EstimatorSettingsSet settings = default_estimator_settings();
+  EstimatorSettingsSet copy = settings;
+  copy.get<EkfSettings>().filter.p0 = 7;
+  EXPECT_EQ(settings.get<EkfSettings>().filter.p0, 1.0);
+  for (const EstimatorDescriptor& d : estimator_descriptors())
+    EXPECT_NE(&settings.at(d.id), &copy.at(d.id)) << name_of(d);
+  EstimatorPlanSet plans = resolve_plans(settings, ScenarioNoise{0.01, 5e-3, 3e-3});
+  EstimatorPlanSet plans_copy = plans;
+  plans_copy.get<EkfPlan>().options.p0 = 7;
+  EXPECT_EQ(plans.get<EkfPlan>().options.p0, 1.0);
+}
+
+// The plan's two factories build the same estimator: the batch kernel that campaigns run
+// and the reference class written from the equations (Eigen, libm) agree on four lanes of
+// 1000 steps, for both output patterns. A tuned plan runs its first candidate.
+TEST(EstimatorRegistry, EveryPlansBatchKernelFollowsItsReferenceClass) {
+  const ScenarioNoise noise{0.01, 5e-3, 3e-3, ProcessNoiseEntry::EveryState};
+  for (const sim::OutputMatrix& C : {testing::full(), testing::angles()})
+    for (const EstimatorDescriptor& d : estimator_descriptors()) {
+      const EstimatorCase c{testing::test_model(), C, noise.dt, testing::gains(C, 20),
+                            testing::gains(C, 30)};
+      for (Tuning tuned : {Tuning::None, Tuning::Candidates}) {
+        std::unique_ptr<EstimatorSettings> settings = d.defaults();
+        if (tuned == Tuning::Candidates) {
+          // Tuned noise, where the estimator has it (every Kalman-type filter does).
+          if (!settings->to_json().contains("noise")) continue;
+          const std::string text = std::string("[") + d.table + "]\nnoise = \"tuned\"\n";
+          settings = parse_config(text, "t.toml").estimator_settings.at(d.id).clone();
+          ASSERT_EQ(settings->tuning(), Tuning::Candidates) << name_of(d);
+        }
+        std::unique_ptr<EstimatorPlan> plan = settings->resolve(noise);
+        if (settings->tuning() == Tuning::Candidates) {
+          std::vector<TuningCandidate> candidates = plan->candidates(CalibrationSettings{});
+          ASSERT_FALSE(candidates.empty()) << name_of(d);
+          plan = std::move(candidates[candidates.size() / 2].plan);
+        }
+        const std::string label = name_of(d) + (C.rows() == 4 ? " (full)" : " (angles)") +
+                                  (tuned == Tuning::Candidates ? " tuned" : "");
+        testing::expect_agreement(
+            label.c_str(),
+            testing::compare([&] { return plan->make_batch(c); },
+                             [&] { return plan->make_reference(c); }, C, 1000),
+            1e-12);
+      }
+    }
+}
+
+// A tuned filter's candidates: every q_d of the log grid, for the matched shape where it is
+// not the identity and for the identity; only the grid's ends are marked as its edge.
+TEST(EstimatorRegistry, ATunedPlansCandidatesSpanTheGridForEachShape) {
+  CalibrationSettings calibration;
+  calibration.q_points = 5;
+  const std::vector<double> grid = calibration.q_grid();
+  for (ProcessNoiseEntry entry :
+       {ProcessNoiseEntry::EveryState, ProcessNoiseEntry::Accelerations}) {
+    const Config config = parse_config("[ekf]\nnoise = \"tuned\"\n", "t.toml");
+    const auto plan = config.estimator_settings.at(EstimatorId::Ekf)
+                          .resolve(ScenarioNoise{0.01, 5e-3, 3e-3, entry});
+    EXPECT_TRUE(std::isnan(dynamic_cast<const EkfPlan&>(*plan).options.noise.q_d));
+    const std::vector<TuningCandidate> candidates = plan->candidates(calibration);
+    const std::size_t shapes = entry == ProcessNoiseEntry::Accelerations ? 2 : 1;
+    ASSERT_EQ(candidates.size(), shapes * grid.size());
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const auto& tried = dynamic_cast<const EkfPlan&>(*candidates[i].plan);
+      const std::size_t g = i % grid.size();
+      EXPECT_EQ(tried.options.noise.q_d, grid[g]);
+      EXPECT_EQ(tried.paper.q, grid[g] / 0.01);
+      EXPECT_EQ(tried.options.noise.r, 9e-6);
+      EXPECT_EQ(candidates[i].at_grid_edge, g == 0 || g + 1 == grid.size());
+      EXPECT_EQ(tried.options.noise.shape.isIdentity(0.0), shapes == 1 || i >= grid.size());
+      EXPECT_EQ(candidates[i].settings.contains("shape"), shapes == 2);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hinfmc::study
