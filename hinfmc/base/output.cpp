@@ -235,6 +235,67 @@ void require_foreign_output_directory(const std::string& dir, const std::string&
                      ": holds a campaign; expected a directory of its own for this output");
 }
 
+namespace {
+
+/// What `dir` holds, in words ("the campaign"), or nullptr when it holds no hinfmc output.
+const char* owner_of(const fs::path& dir) {
+  std::error_code error;
+  if (holds_campaign(dir)) return "the campaign";
+  if (holds_reproduction(dir)) return "the reproduction";
+  if (fs::exists(dir / "worst_case.json", error)) return "the worst-case search";
+  if (fs::exists(dir / "trial.json", error)) return "the trial";
+  return nullptr;
+}
+
+constexpr std::size_t kMaxOwnershipEntries = 100000;
+
+}  // namespace
+
+void require_own_output_directory(const std::string& dir, const std::string& option,
+                                  OwnedOutput kind) {
+  std::error_code error;
+  const fs::path self = fs::weakly_canonical(fs::absolute(dir, error), error);
+  const std::string expected = "; expected a directory of its own for this output";
+  for (fs::path above = self.parent_path(); !above.empty(); above = above.parent_path()) {
+    if (const char* owner = owner_of(above))
+      throw InputError(option + " " + dir + ": lies inside " + owner + " in " + above.string() +
+                       expected);
+    if (above == above.root_path()) break;
+  }
+  if (!fs::is_directory(self, error)) return;
+  std::size_t entries = 0;
+  fs::recursive_directory_iterator walk(self, fs::directory_options::skip_permission_denied, error);
+  for (; !error && walk != fs::recursive_directory_iterator(); walk.increment(error)) {
+    if (++entries > kMaxOwnershipEntries)
+      throw InputError(option + " " + dir + ": holds more than " +
+                       std::to_string(kMaxOwnershipEntries) +
+                       " files to check for other outputs; expected a new or empty directory");
+    const fs::directory_entry& entry = *walk;
+    if (entry.is_symlink(error) || !entry.is_directory(error)) continue;
+    const fs::path& below = entry.path();
+    // A reproduction's own two campaigns are its parts, not another output.
+    const bool own_part = kind == OwnedOutput::Reproduction && below.parent_path() == self &&
+                          (below.filename() == kFaithfulDir || below.filename() == kRigorousDir);
+    if (own_part) {
+      walk.disable_recursion_pending();
+      continue;
+    }
+    if (const char* owner = owner_of(below))
+      throw InputError(option + " " + dir + ": holds " + owner + " in " + below.string() +
+                       expected);
+  }
+}
+
+std::string shell_word(const std::string& word) {
+  const bool plain = !word.empty() && word.find_first_not_of(
+                                          "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                          "0123456789/._+-=,:@%") == std::string::npos;
+  if (plain) return word;
+  std::string quoted = "'";
+  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
 void require_figure_directory(const std::string& dir, const std::string& option) {
   const fs::path figures = fs::path(dir) / "fig";
   std::error_code error;

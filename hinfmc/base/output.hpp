@@ -82,9 +82,28 @@ bool same_file(const std::string& a, const std::string& b);
 /// reproduction: a command writing its own report there would replace the campaign's.
 void require_foreign_output_directory(const std::string& dir, const std::string& option);
 
+/// What an output directory holds for hinfmc, told by its files: a campaign
+/// (results.sqlite), a reproduction (a campaign in paper-faithful/ or rigorous/), a worst-case
+/// search (worst_case.json) or a trial (trial.json).
+enum class OwnedOutput { Campaign, Reproduction, WorstCase, Trial };
+
+/// Directory ownership: refuses (InputError naming `option` and `dir`) an output directory
+/// that lies inside a directory another hinfmc output owns (a campaign's, its fig/ included,
+/// a reproduction's, a worst-case search's, a trial's), or that holds one in a sub-directory.
+/// `kind` is what the command writes there; its own parts are not another's (a
+/// reproduction's two campaigns). An existing `dir` is searched without following symlinks,
+/// up to 100000 entries (beyond that it is refused: a new or empty directory is expected).
+void require_own_output_directory(const std::string& dir, const std::string& option,
+                                  OwnedOutput kind);
+
 /// Refuses (InputError naming `option` and `dir`) a DIR/fig that exists and is not a
 /// directory: the campaign report writes its figures there.
 void require_figure_directory(const std::string& dir, const std::string& option);
+
+/// `word` as one word of a POSIX shell command line, for the commands hinfmc prints to be
+/// pasted: unchanged when it holds only letters, digits and `/._+-=,:@%`, else in single
+/// quotes (a quote inside as '\'').
+std::string shell_word(const std::string& word);
 
 /// The advisory-lock file of a campaign directory (see campaign_store.hpp).
 inline constexpr const char* kCampaignLockFile = ".hinfmc.lock";

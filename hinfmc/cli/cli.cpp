@@ -42,6 +42,19 @@ std::string subcommand_names(CLI::App& app) {
   return names;
 }
 
+/// `code`, or 1 when what the command printed did not reach standard output: what a command
+/// prints (tables, help, its version) is part of its result, and a failed write (a full
+/// disk, a closed pipe) is a failure, not a success with the output lost.
+int with_output_written(int code) {
+  std::cout.flush();
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::cerr << "hinfmc: cannot write to standard output"
+              << (errno ? std::string(": ") + std::strerror(errno) : std::string()) << '\n';
+    return 1;
+  }
+  return code;
+}
+
 }  // namespace
 
 int run_cli(int argc, char** argv) {
@@ -72,11 +85,11 @@ int run_cli(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return with_output_written(app.exit(e));
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return with_output_written(app.exit(e));
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
+    return with_output_written(app.exit(e));
   } catch (const CLI::ParseError& e) {
     std::cerr << "hinfmc: " << one_line(e.what()) << " (see hinfmc --help)\n";
     return 2;
@@ -105,15 +118,7 @@ int run_cli(int argc, char** argv) {
     std::cerr << "hinfmc: internal error: " << one_line(e.what()) << '\n';
     return 1;
   }
-  // What a command printed is part of its result: a failed write (a full disk, a closed
-  // pipe) is a failure, not a success with the tables lost.
-  std::cout.flush();
-  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
-    std::cerr << "hinfmc: cannot write to standard output"
-              << (errno ? std::string(": ") + std::strerror(errno) : std::string()) << '\n';
-    return 1;
-  }
-  return 0;
+  return with_output_written(0);
 }
 
 }  // namespace hinfmc::cli

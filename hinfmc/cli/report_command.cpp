@@ -33,7 +33,10 @@ struct ReportOptions {
 
 void write_campaign_report(const std::string& dir, const vocabulary::CampaignSummary* summary,
                            int threads) {
-  const study::ResultReader results = study::ResultReader::open_directory(dir);
+  // A summary handed in was computed from this database by the process that wrote it.
+  const study::ResultReader results =
+      study::ResultReader::open_directory(dir, summary ? study::ResultReader::Integrity::WrittenHere
+                                                       : study::ResultReader::Integrity::Verify);
   if (::access(dir.c_str(), W_OK) != 0)
     throw study::InputError(dir + ": the directory is not writable; cannot write the report");
   // One writer: a campaign still running here, or another report, would race this one.

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "hinfmc/base/errors.hpp"
+#include "hinfmc/base/output.hpp"
 #include "hinfmc/cli/argument_parsing.hpp"
 #include "hinfmc/cli/commands.hpp"
 #include "hinfmc/reports/reproduction_report.hpp"
@@ -35,6 +36,7 @@ void run_reproduce(const ReproduceOptions& o) {
   if (!o.threads_text.empty())
     options.threads = static_cast<int>(parse_integer(o.threads_text, "--threads", 1, 1024));
   if (o.out_dir.empty()) throw study::InputError("--out: expected a directory path");
+  study::require_own_output_directory(o.out_dir, "--out", study::OwnedOutput::Reproduction);
   vocabulary::ReproductionInput input = naming_flags(
       {"out", "trials", "threads", "resume"}, [&] { return study::run_reproduction(options); });
   const fs::path out(o.out_dir);

@@ -64,6 +64,7 @@ void run_run(const RunCommandOptions& o) {
     }
   }
 
+  require_own_output_directory(o.out_dir, "--out", OwnedOutput::Campaign);
   // The report needs DIR/fig as a directory: refused now rather than after the trials ran.
   require_figure_directory(o.out_dir, "--out");
   const CampaignRunSummary run = [&] {
@@ -82,15 +83,18 @@ void run_run(const RunCommandOptions& o) {
     if (mpi.rank() == 0) {
       std::cerr << "hinfmc: interrupted; " << run.trials_committed << " trials are committed in "
                 << o.out_dir << "/results.sqlite; continue with: hinfmc run "
-                << (o.campaign_path.empty() ? "" : o.campaign_path + " ") << "--out " << o.out_dir
-                << (o.trials_text.empty() ? "" : " --trials " + o.trials_text)
-                << (o.shard_text.empty() ? "" : " --shard " + o.shard_text) << " --resume\n";
-      write_summary(o.out_dir);
+                << (o.campaign_path.empty() ? "" : shell_word(o.campaign_path) + " ") << "--out "
+                << shell_word(o.out_dir)
+                << (o.trials_text.empty() ? "" : " --trials " + shell_word(o.trials_text))
+                << (o.shard_text.empty() ? "" : " --shard " + shell_word(o.shard_text))
+                << " --resume\n";
+      write_summary(o.out_dir, ResultReader::Integrity::WrittenHere);
     }
     throw Interrupted();
   }
   if (mpi.rank() != 0) return;
-  const vocabulary::CampaignSummary summary = write_summary(o.out_dir);
+  const vocabulary::CampaignSummary summary =
+      write_summary(o.out_dir, ResultReader::Integrity::WrittenHere);
   write_campaign_report(o.out_dir, &summary, options.threads);
   if (!o.quiet) std::cout << format_tables(summary) << "engine: " << run.BriefReport() << "\n";
   std::cout << "campaign " << config.campaign.name << ": " << summary.campaign.trials_stored
@@ -121,9 +125,12 @@ struct MergeOptions {
 };
 
 void run_merge(const MergeOptions& o) {
-  const MergeSummary merged =
-      naming_flags({"out"}, [&] { return merge_shards(o.inputs, o.out_dir); });
-  const vocabulary::CampaignSummary summary = write_summary(o.out_dir);
+  const MergeSummary merged = naming_flags({"out"}, [&] {
+    require_own_output_directory(o.out_dir, "--out", OwnedOutput::Campaign);
+    return merge_shards(o.inputs, o.out_dir);
+  });
+  const vocabulary::CampaignSummary summary =
+      write_summary(o.out_dir, ResultReader::Integrity::WrittenHere);
   write_campaign_report(o.out_dir, &summary);
   std::cout << "merged " << merged.shards << " shards (trials " << merged.first_trial << ".."
             << merged.end_trial - 1 << ") into " << merged.database << '\n';

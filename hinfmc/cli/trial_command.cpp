@@ -98,6 +98,7 @@ void run_trial_command(const TrialOptions& options) {
   }
   const std::uint64_t seed = parse_seed(options.seed_text, "--seed");
   if (options.out_dir.empty()) throw InputError("--out: expected a directory path");
+  require_own_output_directory(options.out_dir, "--out", OwnedOutput::Trial);
   require_foreign_output_directory(options.out_dir, "--out");
   std::error_code error;
   fs::create_directories(options.out_dir, error);

@@ -15,6 +15,7 @@
 #include "hinfmc/config/config.hpp"
 #include "hinfmc/config/setting_names.hpp"
 #include "hinfmc/reports/worst_case_report.hpp"
+#include "hinfmc/store/result_reader.hpp"
 #include "hinfmc/study/worst_case_study.hpp"
 
 namespace hinfmc::cli {
@@ -130,6 +131,7 @@ void set_case(WorstCaseRequest& request, const WorstCaseOptions& o) {
 
 /// --out: not a campaign's directory, created with fig/, its files writable.
 void prepare_output_directory(const WorstCaseOptions& o) {
+  require_own_output_directory(o.out_dir, "--out", OwnedOutput::WorstCase);
   require_foreign_output_directory(o.out_dir, "--out");
   std::error_code error;
   fs::create_directories(fs::path(o.out_dir) / "fig", error);
@@ -193,6 +195,9 @@ reports::WorstCaseReportInput report_input(const WorstCaseRequest& request,
 
 void run_worst_case(const WorstCaseOptions& o) {
   WorstCaseRequest request = parse_request(o);
+  // The campaign is read (and its integrity checked) before --out exists: a refused
+  // campaign leaves no directory behind.
+  if (!request.campaign_dir.empty()) study::ResultReader::open_directory(request.campaign_dir);
   prepare_output_directory(o);
   if (!o.trial_text.empty())
     request.noise_trial =

@@ -38,10 +38,30 @@ double exact_signed_rank_p(std::int64_t n, std::int64_t v) {
 
 }  // namespace
 
+namespace {
+
+/// Student's t 0.975 quantile for `n` values (n − 1 degrees of freedom). A summary asks for
+/// the same few n in every one of its cells (a sweep's 10⁵ of them), and the quantile is a
+/// long-double incomplete-beta inversion: the first 4096 n are remembered, per thread (the
+/// same value Boost computes each time; nothing is shared between threads).
+double t_quantile_975(std::int64_t n) {
+  const auto compute = [](std::int64_t count) {
+    const boost::math::students_t_distribution<double> t(static_cast<double>(count - 1));
+    return boost::math::quantile(t, 0.975);
+  };
+  constexpr std::int64_t kRemembered = 4096;
+  if (n >= kRemembered) return compute(n);
+  thread_local std::vector<double> remembered(kRemembered, kNaN);
+  double& q = remembered[static_cast<std::size_t>(n)];
+  if (std::isnan(q)) q = compute(n);
+  return q;
+}
+
+}  // namespace
+
 double ci95_half_width(const RunningMoments& moments) {
   if (moments.n() < 2) return kNaN;
-  const boost::math::students_t_distribution<double> t(static_cast<double>(moments.n() - 1));
-  return boost::math::quantile(t, 0.975) * moments.stddev() /
+  return t_quantile_975(static_cast<std::int64_t>(moments.n())) * moments.stddev() /
          std::sqrt(static_cast<double>(moments.n()));
 }
 

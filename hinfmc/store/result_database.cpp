@@ -15,7 +15,7 @@ namespace hinfmc::study {
 namespace {
 
 constexpr int kApplicationId = 0x48494e46;  // "HINF"
-constexpr int kSchemaVersion = 3;           // 3: sweep_point
+constexpr int kSchemaVersion = 4;           // 3: sweep_point; 4: checksums
 
 /// The result columns this build's vocabulary gives the metrics and series tables.
 std::vector<std::string> expected_columns(const std::string& table) {
@@ -100,7 +100,9 @@ void validate_database(Database& db) {
 }  // namespace
 
 Database::Database(const std::string& path, int flags) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+  // One thread at a time per connection (the class's contract): no per-call mutex, which
+  // otherwise costs a lock and an unlock for every column read.
+  if (sqlite3_open_v2(path.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -143,7 +145,8 @@ std::string results_schema_sql() {
          "  shard_index INTEGER NOT NULL, shard_count INTEGER NOT NULL,\n"
          "  first_trial INTEGER NOT NULL, end_trial INTEGER NOT NULL,\n"
          "  config_json TEXT NOT NULL, config_source TEXT NOT NULL, config_text TEXT NOT NULL,\n"
-         "  version TEXT NOT NULL, started_at TEXT NOT NULL, finished_at TEXT, design_json TEXT);\n"
+         "  version TEXT NOT NULL, started_at TEXT NOT NULL, finished_at TEXT, design_json TEXT,\n"
+         "  checksum INTEGER);\n"
          "CREATE TABLE trials (\n"
          "  trial INTEGER NOT NULL, plant TEXT NOT NULL, scenario TEXT NOT NULL,\n"
          "  measurement TEXT NOT NULL, sweep_point INTEGER NOT NULL,\n"
@@ -165,7 +168,12 @@ std::string results_schema_sql() {
          "  sweep_point INTEGER NOT NULL, trial INTEGER NOT NULL, k INTEGER NOT NULL" +
          series +
          ",\n"
-         "  PRIMARY KEY (plant, scenario, measurement, sweep_point, k)) WITHOUT ROWID;\n";
+         "  PRIMARY KEY (plant, scenario, measurement, sweep_point, k)) WITHOUT ROWID;\n"
+         "CREATE TABLE trial_checksums (\n"
+         "  trial INTEGER PRIMARY KEY, trials_rows INTEGER NOT NULL,\n"
+         "  trials_checksum INTEGER NOT NULL, metrics_rows INTEGER NOT NULL,\n"
+         "  metrics_checksum INTEGER NOT NULL, series_rows INTEGER NOT NULL,\n"
+         "  series_checksum INTEGER NOT NULL) WITHOUT ROWID;\n";
 }
 
 std::unique_ptr<Database> create_results_database(const std::string& path) {
@@ -219,6 +227,10 @@ std::unique_ptr<Database> open_results_read_only(const std::string& path) {
     db = std::make_unique<Database>(path, SQLITE_OPEN_READONLY);
     validate_database(*db);
   }
+  // A reader runs thousands of queries (one per summary case): one read transaction for all
+  // of them keeps SQLite's page cache valid between them (no lock, unlock and change check
+  // per query).
+  db->exec("BEGIN");
   return db;
 }
 

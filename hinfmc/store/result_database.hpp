@@ -2,18 +2,21 @@
 // The campaign database file, DIR/results.sqlite (SQLite): the connection, its schema and
 // the checks that a file is an intact hinfmc database. The schema's result columns come
 // from the vocabulary (vocabulary/metric_table.hpp, vocabulary/series.hpp), so a metric or an
-// estimator added there is a column here. Schema (version 1):
+// estimator added there is a column here. Schema (version 4):
 //
 //   campaign(id = 1, name, seed, trials, shard_index, shard_count, first_trial, end_trial,
 //            config_json, config_source, config_text, version, started_at, finished_at,
-//            design_json)
-//   trials(trial, plant, scenario, payload, delta_a_norm, status, reason, wall_seconds,
-//          l2_gain; PRIMARY KEY (trial, plant, scenario))
-//   metrics(trial, plant, scenario, estimator, state, <every metric>, diverged,
-//           diverged_at; PRIMARY KEY (trial, plant, scenario, estimator, state))
-//   series(plant, scenario, trial, k, <the series columns>) — the time series of the
-//          representative trial (trial index 0) of each plant and scenario, for the report's
-//          time-series figure; written with trial 0's block
+//            design_json, checksum)
+//   trials(trial, plant, scenario, measurement, sweep_point, payload, delta_a_norm,
+//          uncertainty_norm, covered, status, reason, wall_seconds, l2_gain;
+//          PRIMARY KEY (trial, plant, scenario, measurement, sweep_point))
+//   metrics(trial, plant, scenario, measurement, sweep_point, estimator, state,
+//           <every metric>, diverged, diverged_at; PRIMARY KEY (trial, ..., estimator, state))
+//   series(plant, scenario, measurement, sweep_point, trial, k, <the series columns>) — the
+//          time series of the representative trial (trial index 0) of each case, for the
+//          report's time-series figure; written with trial 0's block
+//   trial_checksums(trial, <rows and checksum per result table>) and campaign.checksum:
+//          the database's proof of its integrity (store/integrity.hpp)
 //
 // PRAGMA application_id marks the file as hinfmc's, so a foreign SQLite file is refused
 // rather than written into.
@@ -87,6 +90,16 @@ class Statement {
                                                         : sqlite3_column_double(stmt_, i);
   }
   std::int64_t integer(int i) const { return sqlite3_column_int64(stmt_, i); }
+  /// The storage class of column i of the current row (SQLITE_INTEGER, SQLITE_FLOAT, ...).
+  int type(int i) const { return sqlite3_column_type(stmt_, i); }
+  int columns() const { return sqlite3_column_count(stmt_); }
+  /// Column i's bytes as SQLite holds them (text or blob), for checksums.
+  std::string bytes(int i) const {
+    const void* data = sqlite3_column_blob(stmt_, i);
+    return data ? std::string(static_cast<const char*>(data),
+                              static_cast<std::size_t>(sqlite3_column_bytes(stmt_, i)))
+                : std::string();
+  }
   std::string text(int i) const {
     const unsigned char* t = sqlite3_column_text(stmt_, i);
     return t ? reinterpret_cast<const char*>(t) : "";

@@ -1,7 +1,9 @@
 #include "hinfmc/store/result_reader.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "hinfmc/store/integrity.hpp"
 #include "hinfmc/vocabulary/estimator_table.hpp"
 #include "hinfmc/vocabulary/metric_table.hpp"
 #include "hinfmc/vocabulary/name_rule.hpp"
@@ -44,8 +46,10 @@ vocabulary::Case ResultReader::stored_case(const Statement& s) const {
           stored_name(s.text(2), "trials.measurement"), s.integer(3)};
 }
 
-ResultReader ResultReader::open_directory(const std::string& dir) {
-  return ResultReader(open_results_read_only(results_database_path(dir)));
+ResultReader ResultReader::open_directory(const std::string& dir, Integrity integrity) {
+  auto db = open_results_read_only(results_database_path(dir));
+  if (integrity == Integrity::Verify) verify_integrity(*db);
+  return ResultReader(std::move(db));
 }
 
 CampaignRecord ResultReader::campaign() const {
@@ -253,6 +257,47 @@ std::pair<std::vector<double>, std::vector<double>> ResultReader::paired_values(
     result.second.push_back(s.real(1));
   }
   return result;
+}
+
+std::vector<ResultReader::CaseMetricRow> ResultReader::case_metrics(
+    const vocabulary::Case& where) const {
+  const auto bind_case = [&](Statement& s) {
+    s.bind(1, where.plant);
+    s.bind(2, where.scenario);
+    s.bind(3, where.measurement);
+    s.bind(4, where.sweep_point);
+  };
+  // The case's trials and their coverage first (one range of the case index), rather than
+  // a lookup in trials for every metric row.
+  Statement trials(*db_,
+                   "SELECT trial, covered FROM trials WHERE plant = ? AND scenario = ? AND "
+                   "measurement = ? AND sweep_point = ? ORDER BY trial");
+  bind_case(trials);
+  std::vector<std::pair<std::int64_t, bool>> covered;
+  while (trials.step())
+    covered.emplace_back(trials.integer(0),
+                         trials.type(1) != SQLITE_NULL && trials.integer(1) == 1);
+  Statement s(*db_, ("SELECT estimator, state, trial, " + metric_columns("metrics") + ", " +
+                     vocabulary::kDivergedColumn +
+                     " FROM metrics WHERE plant = ? AND scenario = ? AND measurement = ? AND "
+                     "sweep_point = ? ORDER BY estimator, state, trial")
+                        .c_str());
+  bind_case(s);
+  std::vector<CaseMetricRow> rows;
+  while (s.step()) {
+    CaseMetricRow row;
+    row.estimator = estimator_named(s.text(0), db_->path());
+    row.state = static_cast<int>(s.integer(1));
+    row.trial = s.integer(2);
+    const auto trial = std::lower_bound(covered.begin(), covered.end(),
+                                        std::pair<std::int64_t, bool>{row.trial, false});
+    row.covered = trial != covered.end() && trial->first == row.trial && trial->second;
+    for (std::size_t m = 0; m < vocabulary::kMetricCount; ++m)
+      row.values[m] = s.real(static_cast<int>(3 + m));
+    row.diverged = s.integer(static_cast<int>(3 + vocabulary::kMetricCount)) != 0;
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 std::vector<vocabulary::TrialRow> ResultReader::rows(const std::string& where, bool with_failed,

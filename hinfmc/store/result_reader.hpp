@@ -19,8 +19,14 @@ namespace hinfmc::study {
 
 class ResultReader {
  public:
-  /// Opens DIR/results.sqlite read-only; InputError for a missing, foreign or corrupt file.
-  static ResultReader open_directory(const std::string& dir);
+  /// Whether opening checks the database's integrity (store/integrity.hpp): always, except
+  /// in the process that has just written the campaign under its lock (run, merge and
+  /// reproduce summarizing and reporting what they wrote, or verified when they resumed).
+  enum class Integrity { Verify, WrittenHere };
+  /// Opens DIR/results.sqlite read-only; InputError for a missing, foreign or corrupt file
+  /// and for one that fails its integrity check.
+  static ResultReader open_directory(const std::string& dir,
+                                     Integrity integrity = Integrity::Verify);
   /// Reads through a connection owned elsewhere (e.g. the store being resumed).
   explicit ResultReader(Database& db) : db_(&db) {}
 
@@ -54,6 +60,19 @@ class ResultReader {
   std::vector<double> metric_values(const vocabulary::Case& where,
                                     vocabulary::EstimatorId estimator, int state,
                                     vocabulary::MetricId metric) const;
+  /// One metric row of a case with its trial's coverage (case_metrics()).
+  struct CaseMetricRow {
+    vocabulary::EstimatorId estimator;
+    int state = 1;
+    std::int64_t trial = 0;
+    bool covered = false;
+    bool diverged = false;
+    vocabulary::PerMetric<double> values;  ///< NaN: undefined (stored NULL)
+  };
+  /// Every metric row of one case, ordered by estimator name, state and trial: the summary's
+  /// one query per case. metric_values(), metric_values_by_coverage() and paired_values() are
+  /// these rows filtered.
+  std::vector<CaseMetricRow> case_metrics(const vocabulary::Case& where) const;
   /// One metric of two estimators on the same trials, in trial order (NaN where undefined).
   std::pair<std::vector<double>, std::vector<double>> paired_values(
       const vocabulary::Case& where, vocabulary::EstimatorId a, vocabulary::EstimatorId b,

@@ -1,7 +1,9 @@
 #include "hinfmc/store/result_store.hpp"
 
+#include <algorithm>
 #include <limits>
 
+#include "hinfmc/store/integrity.hpp"
 #include "hinfmc/vocabulary/estimator_table.hpp"
 #include "hinfmc/vocabulary/metric_table.hpp"
 
@@ -24,6 +26,7 @@ ResultStore::ResultStore(std::unique_ptr<Database> db) : db_(std::move(db)) {}
 
 ResultStore ResultStore::create(const std::string& path, const CampaignRecord& c) {
   auto db = create_results_database(path);
+  db->exec("BEGIN IMMEDIATE");
   Statement insert(*db,
                    "INSERT INTO campaign (id, name, seed, trials, shard_index, shard_count, "
                    "first_trial, end_trial, config_json, config_source, config_text, version, "
@@ -42,11 +45,15 @@ ResultStore ResultStore::create(const std::string& path, const CampaignRecord& c
   insert.bind(12, c.started_at);
   insert.bind(13, c.design_json);
   insert.step();
+  record_campaign_checksum(*db);
+  db->exec("COMMIT");
   return ResultStore(std::move(db));
 }
 
 ResultStore ResultStore::open_existing(const std::string& path) {
-  return ResultStore(open_results_writable(path));
+  auto db = open_results_writable(path);
+  verify_integrity(*db);
+  return ResultStore(std::move(db));
 }
 
 void ResultStore::write_block(const std::vector<TrialRecord>& records) {
@@ -107,6 +114,15 @@ void ResultStore::write_block(const std::vector<TrialRecord>& records) {
         }
       }
     }
+    // Each trial index's checksums, from its rows as they now stand (store/integrity.hpp).
+    std::vector<std::int64_t> trials, with_series;
+    for (const TrialRecord& r : records) {
+      trials.push_back(r.trial);
+      if (!r.series.empty()) with_series.push_back(r.trial);
+    }
+    std::sort(trials.begin(), trials.end());
+    trials.erase(std::unique(trials.begin(), trials.end()), trials.end());
+    record_trial_checksums(*db_, trials, with_series);
     db_->exec("COMMIT");
   } catch (...) {
     sqlite3_exec(db_->handle(), "ROLLBACK", nullptr, nullptr, nullptr);
@@ -121,28 +137,44 @@ void ResultStore::append_from(const std::string& path) {
   db_->exec(
       "BEGIN; INSERT INTO trials SELECT * FROM shard.trials; "
       "INSERT INTO metrics SELECT * FROM shard.metrics; "
-      "INSERT INTO series SELECT * FROM shard.series; COMMIT;");
+      "INSERT INTO series SELECT * FROM shard.series;");
+  copy_trial_checksums(*db_, "shard");
+  db_->exec("COMMIT");
   db_->exec("DETACH DATABASE shard");
 }
 
-void ResultStore::set_finished(const std::string& finished_at) {
+void ResultStore::build_indexes() {
   // The summary and the report read per cell (plant, scenario, measurement, sweep point,
   // estimator, state): without these indexes every such query scans the whole table, which
   // is quadratic in the cases (a 900-point sweep's report took 108 s instead of 5 s). Built
-  // once at the end, so the inserts of the run do not maintain them.
+  // once at the end (or at an interruption), so the inserts of the run do not maintain them.
   db_->exec(
       "CREATE INDEX IF NOT EXISTS metrics_by_cell ON metrics (plant, scenario, measurement, "
       "sweep_point, estimator, state); CREATE INDEX IF NOT EXISTS trials_by_case ON trials "
       "(plant, scenario, measurement, sweep_point);");
-  Statement s(*db_, "UPDATE campaign SET finished_at = ? WHERE id = 1");
-  s.bind(1, finished_at);
-  s.step();
+}
+
+void ResultStore::set_finished(const std::string& finished_at) {
+  build_indexes();
+  update_campaign("finished_at", finished_at);
 }
 
 void ResultStore::set_design(const std::string& design_json) {
-  Statement s(*db_, "UPDATE campaign SET design_json = ? WHERE id = 1");
-  s.bind(1, design_json);
-  s.step();
+  update_campaign("design_json", design_json);
+}
+
+void ResultStore::update_campaign(const char* column, const std::string& value) {
+  db_->exec("BEGIN IMMEDIATE");
+  try {
+    Statement s(*db_, ("UPDATE campaign SET " + std::string(column) + " = ? WHERE id = 1").c_str());
+    s.bind(1, value);
+    s.step();
+    record_campaign_checksum(*db_);
+    db_->exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_->handle(), "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
 }
 
 }  // namespace hinfmc::study

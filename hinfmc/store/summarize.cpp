@@ -5,7 +5,9 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -149,14 +151,102 @@ DesignContext read_stored_json(const CampaignRecord& c, const ResultReader& resu
   }
 }
 
+/// A case's metric rows held in memory at most (about 80 bytes a row): a case up to this many
+/// is read in one query, a larger one a cell at a time, so memory stays that of one case, or
+/// of one cell however many trials a case has.
+constexpr std::int64_t kCaseRowsInMemory = 250000;
+
+/// The values of one case's cells, from one query for the whole case or one query per cell
+/// (above kCaseRowsInMemory): the same values in the same trial order either way.
+class CaseCells {
+ public:
+  CaseCells(const ResultReader& results, const vocabulary::Case& where, std::int64_t rows)
+      : results_(results), where_(where), in_memory_(rows <= kCaseRowsInMemory) {
+    if (!in_memory_) return;
+    // In estimator, state, trial order: each cell's rows arrive together, in trial order.
+    for (ResultReader::CaseMetricRow& row : results.case_metrics(where))
+      cells_[{row.estimator, row.state}].push_back(std::move(row));
+  }
+
+  /// The trials in which `estimator` diverged (divergence_counts()).
+  std::int64_t diverged_trials(vocabulary::EstimatorId estimator) const {
+    if (!in_memory_) return results_.divergence_counts({where_}, {estimator}).front().trials;
+    std::set<std::int64_t> trials;
+    for (int state = 1; state <= sim::kStates; ++state)
+      for (const ResultReader::CaseMetricRow& row : cell(estimator, state))
+        if (row.diverged) trials.insert(row.trial);
+    return static_cast<std::int64_t>(trials.size());
+  }
+
+  /// The defined values of one cell, in trial order (metric_values()).
+  std::vector<double> values(vocabulary::EstimatorId estimator, int state,
+                             vocabulary::MetricId metric) const {
+    if (!in_memory_) return results_.metric_values(where_, estimator, state, metric);
+    std::vector<double> out;
+    for (const ResultReader::CaseMetricRow& row : cell(estimator, state))
+      if (const double v = row.values[vocabulary::index_of(metric)]; !std::isnan(v))
+        out.push_back(v);
+    return out;
+  }
+
+  /// The defined values of the trials inside (or outside) the certified set.
+  std::vector<double> values_by_coverage(vocabulary::EstimatorId estimator, int state,
+                                         vocabulary::MetricId metric, bool covered) const {
+    if (!in_memory_)
+      return results_.metric_values_by_coverage(where_, estimator, state, metric, covered);
+    std::vector<double> out;
+    for (const ResultReader::CaseMetricRow& row : cell(estimator, state))
+      if (const double v = row.values[vocabulary::index_of(metric)];
+          row.covered == covered && !std::isnan(v))
+        out.push_back(v);
+    return out;
+  }
+
+  /// One metric of two estimators on the trials both ran, in trial order (paired_values()).
+  std::pair<std::vector<double>, std::vector<double>> paired(vocabulary::EstimatorId a,
+                                                             vocabulary::EstimatorId b, int state,
+                                                             vocabulary::MetricId metric) const {
+    if (!in_memory_) return results_.paired_values(where_, a, b, state, metric);
+    const auto& rows_a = cell(a, state);
+    const auto& rows_b = cell(b, state);
+    const std::size_t m = vocabulary::index_of(metric);
+    std::pair<std::vector<double>, std::vector<double>> out;
+    for (std::size_t i = 0, j = 0; i < rows_a.size() && j < rows_b.size();) {
+      if (rows_a[i].trial < rows_b[j].trial) {
+        ++i;
+      } else if (rows_b[j].trial < rows_a[i].trial) {
+        ++j;
+      } else {
+        out.first.push_back(rows_a[i++].values[m]);
+        out.second.push_back(rows_b[j++].values[m]);
+      }
+    }
+    return out;
+  }
+
+ private:
+  const std::vector<ResultReader::CaseMetricRow>& cell(vocabulary::EstimatorId estimator,
+                                                       int state) const {
+    static const std::vector<ResultReader::CaseMetricRow> kNone;
+    const auto found = cells_.find({estimator, state});
+    return found == cells_.end() ? kNone : found->second;
+  }
+
+  const ResultReader& results_;
+  vocabulary::Case where_;
+  bool in_memory_;
+  std::map<std::pair<vocabulary::EstimatorId, int>, std::vector<ResultReader::CaseMetricRow>>
+      cells_;
+};
+
 /// The statistics of every estimator × state × metric of one case.
-void summarize_groups(const ResultReader& results, const vocabulary::Case& where,
+void summarize_groups(const CaseCells& cells, const vocabulary::Case& where,
                       vocabulary::CampaignSummary& summary) {
   for (vocabulary::EstimatorId estimator : summary.campaign.estimators)
     for (int state = 1; state <= sim::kStates; ++state)
       for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
         // A convergence time "never" (+∞) is counted beside the statistics of the others.
-        std::vector<double> values = results.metric_values(where, estimator, state, m.id);
+        std::vector<double> values = cells.values(estimator, state, m.id);
         const auto finite_end = std::stable_partition(values.begin(), values.end(),
                                                       [](double v) { return std::isfinite(v); });
         const auto infinite = static_cast<std::int64_t>(values.end() - finite_end);
@@ -168,7 +258,7 @@ void summarize_groups(const ResultReader& results, const vocabulary::Case& where
 
 /// The paired comparisons of one case, with Holm's adjustment over its family.
 void summarize_paired(
-    const ResultReader& results, const vocabulary::Case& where,
+    const CaseCells& cells, const vocabulary::Case& where,
     const std::vector<std::pair<vocabulary::EstimatorId, vocabulary::EstimatorId>>& comparisons,
     vocabulary::CampaignSummary& summary) {
   // Holm's family: every comparison × state of this case on the headline metric.
@@ -176,7 +266,7 @@ void summarize_paired(
   for (const auto& [estimator, reference] : comparisons)
     for (int state = 1; state <= sim::kStates; ++state)
       for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
-        const auto [a, b] = results.paired_values(where, estimator, reference, state, m.id);
+        const auto [a, b] = cells.paired(estimator, reference, state, m.id);
         summary.paired.push_back(
             {where, estimator, reference, state, m.id, statistics::compare_paired(a, b, m.better)});
       }
@@ -191,35 +281,35 @@ void summarize_paired(
   for (std::size_t k = 0; k < family.size(); ++k) summary.paired[family[k]].holm_p = adjusted[k];
 }
 
-/// Each case's coverage count, the L_φ it is judged against, and the headline metric split
-/// by coverage where a case has trials on both sides.
-void summarize_coverage(const ResultReader& results, const std::vector<vocabulary::Case>& cases,
-                        const std::map<std::int64_t, double>& covered_L_phi,
-                        vocabulary::CampaignSummary& summary) {
+/// A case's coverage count's L_φ: what its trials are judged against.
+void judge_coverage(const std::map<std::int64_t, double>& covered_L_phi,
+                    const std::vector<vocabulary::DesignInfo>& designs,
+                    vocabulary::CoverageCount& count) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  summary.coverage = results.coverage(cases);
-  for (vocabulary::CoverageCount& count : summary.coverage) {
-    // Each trial is judged against its own design's L_φ (TrialSetup::certified_L_phi): the
-    // design of the case's measurement (of the case itself when calibrated); without an H∞
-    // design, the campaign's declared L_φ.
-    const auto declared = covered_L_phi.find(count.where.sweep_point);
-    count.L_phi = declared == covered_L_phi.end() ? nan : declared->second;
-    for (const vocabulary::DesignInfo& d : summary.design)
-      if (d.measurement == count.where.measurement && d.sweep_point == count.where.sweep_point &&
-          (d.scenario.empty() ||
-           (d.plant == count.where.plant && d.scenario == count.where.scenario)))
-        count.L_phi = d.L_phi;
-    if (count.covered == 0 || count.covered == count.trials) continue;  // nothing to split
-    for (vocabulary::EstimatorId estimator : summary.campaign.estimators)
-      for (int state = 1; state <= sim::kStates; ++state) {
-        auto side = [&](bool covered) {
-          std::vector<double> v = results.metric_values_by_coverage(
-              count.where, estimator, state, vocabulary::kHeadlineMetric, covered);
-          return statistics::summarize(std::move(v));
-        };
-        summary.coverage_split.push_back({count.where, estimator, state, side(true), side(false)});
-      }
-  }
+  // Each trial is judged against its own design's L_φ (TrialSetup::certified_L_phi): the
+  // design of the case's measurement (of the case itself when calibrated); without an H∞
+  // design, the campaign's declared L_φ.
+  const auto declared = covered_L_phi.find(count.where.sweep_point);
+  count.L_phi = declared == covered_L_phi.end() ? nan : declared->second;
+  for (const vocabulary::DesignInfo& d : designs)
+    if (d.measurement == count.where.measurement && d.sweep_point == count.where.sweep_point &&
+        (d.scenario.empty() ||
+         (d.plant == count.where.plant && d.scenario == count.where.scenario)))
+      count.L_phi = d.L_phi;
+}
+
+/// The headline metric split by coverage, where a case has trials on both sides.
+void summarize_coverage_split(const CaseCells& cells, const vocabulary::CoverageCount& count,
+                              vocabulary::CampaignSummary& summary) {
+  if (count.covered == 0 || count.covered == count.trials) return;  // nothing to split
+  for (vocabulary::EstimatorId estimator : summary.campaign.estimators)
+    for (int state = 1; state <= sim::kStates; ++state) {
+      auto side = [&](bool covered) {
+        return statistics::summarize(
+            cells.values_by_coverage(estimator, state, vocabulary::kHeadlineMetric, covered));
+      };
+      summary.coverage_split.push_back({count.where, estimator, state, side(true), side(false)});
+    }
 }
 
 }  // namespace
@@ -232,14 +322,20 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
 
   const auto comparisons = vocabulary::comparisons_of(summary.campaign.estimators);
   const std::vector<vocabulary::Case> cases = results.cases();
-  for (const vocabulary::Case& where : cases) {
-    summarize_groups(results, where, summary);
-    summarize_paired(results, where, comparisons, summary);
+  summary.coverage = results.coverage(cases);  // one count per case, in the cases' order
+  const auto estimators = static_cast<std::int64_t>(summary.campaign.estimators.size());
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    vocabulary::CoverageCount& count = summary.coverage[i];
+    const CaseCells cells(results, cases[i], count.trials * estimators * sim::kStates);
+    for (vocabulary::EstimatorId e : summary.campaign.estimators)
+      summary.diverged.push_back({cases[i], e, cells.diverged_trials(e)});
+    summarize_groups(cells, cases[i], summary);
+    summarize_paired(cells, cases[i], comparisons, summary);
+    judge_coverage(designs.covered_L_phi, summary.design, count);
+    summarize_coverage_split(cells, count, summary);
   }
   summary.failed_trials = results.failed_trials();
   summary.failure_reasons = results.failure_reasons();
-  summary.diverged = results.divergence_counts(cases, summary.campaign.estimators);
-  summarize_coverage(results, cases, designs.covered_L_phi, summary);
   try {
     summarize_sweep(summary.campaign.config, designs.infeasible, summary);
   } catch (const InputError& error) {
@@ -248,8 +344,9 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   return summary;
 }
 
-vocabulary::CampaignSummary write_summary(const std::string& dir) {
-  const ResultReader results = ResultReader::open_directory(dir);
+vocabulary::CampaignSummary write_summary(const std::string& dir,
+                                          ResultReader::Integrity integrity) {
+  const ResultReader results = ResultReader::open_directory(dir, integrity);
   vocabulary::CampaignSummary summary = summarize_campaign(results);
   write_file_atomically(dir + "/summary.json", vocabulary::to_json(summary).dump(2) + "\n",
                         "summary");

@@ -1,7 +1,8 @@
 #pragma once
 // The statistical error tables of a campaign (vocabulary/campaign_summary.hpp), computed
-// exactly from the stored rows. One cell's values are in memory at a time, so memory grows
-// only with one cell's trial count, never with the time series (none are stored).
+// exactly from the stored rows: one query per case, whose rows are held in memory up to
+// 250000 of them (about 20 MB), or above that one query per cell, so memory grows at most
+// with one case's (or one cell's) rows, never with the time series (none are stored).
 #include <string>
 
 #include "hinfmc/store/result_reader.hpp"
@@ -18,6 +19,7 @@ namespace hinfmc::study {
 vocabulary::CampaignSummary summarize_campaign(const ResultReader& results);
 
 /// Reads DIR/results.sqlite, writes DIR/summary.json atomically, returns the summary.
-vocabulary::CampaignSummary write_summary(const std::string& dir);
+vocabulary::CampaignSummary write_summary(
+    const std::string& dir, ResultReader::Integrity integrity = ResultReader::Integrity::Verify);
 
 }  // namespace hinfmc::study

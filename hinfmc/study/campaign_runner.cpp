@@ -322,11 +322,22 @@ OutputDirectory open_output_directory(const RunOptions& options, const CampaignR
   if (mpi.rank() == 0) {
     try {
       if (options.resume) {
-        // Locked only where a campaign is (a refused resume writes nothing, no lock file).
+        // Locked only where a campaign is, and a lock file this refused resume created is
+        // removed again: a refused resume writes nothing.
         std::error_code error;
+        const std::filesystem::path lock_file =
+            std::filesystem::path(options.out_dir) / kCampaignLockFile;
+        const bool had_lock_file = std::filesystem::exists(lock_file, error);
         if (std::filesystem::exists(results_database_path(options.out_dir), error))
           directory.lock = std::make_shared<CampaignLock>(options.out_dir, "--out");
-        ResumedStore resumed = resume_campaign_store(options.out_dir, record);
+        ResumedStore resumed;
+        try {
+          resumed = resume_campaign_store(options.out_dir, record);
+        } catch (...) {
+          directory.lock.reset();
+          if (!had_lock_file) std::filesystem::remove(lock_file, error);
+          throw;
+        }
         directory.store = std::move(resumed.store);
         directory.done = std::move(resumed.done);
         directory.finished = resumed.finished;
@@ -391,6 +402,21 @@ CampaignCases prepare_campaign_cases(const Config& config, const std::vector<Con
     throw;
   }
   return cases;
+}
+
+/// Trial-case records one block holds at most. A block's records are in memory together
+/// (about 400 bytes each, and the block writer queues up to two blocks besides the one it
+/// writes and the one being run), so the cap is on records, not on the configured trial
+/// count, which multiplies with the sweep points, cases and estimators: a 1000-point sweep
+/// with block_size = 100000 would otherwise hold 10⁸ records (tens of GB).
+constexpr std::int64_t kMaxRecordsPerBlock = std::int64_t{1} << 16;
+
+/// The trial indices per block: the configured block_size, fewer when its records would
+/// exceed kMaxRecordsPerBlock. Only the commit granularity changes, never a result.
+std::int64_t block_trials(std::int64_t block_size, std::size_t cases) {
+  const std::int64_t by_memory =
+      std::max<std::int64_t>(1, kMaxRecordsPerBlock / std::max<std::int64_t>(1, cases));
+  return std::min(block_size, by_memory);
 }
 
 /// The blocks of this shard that are still to run. Every rank needs the same plan: rank 0,
@@ -531,6 +557,15 @@ CampaignRunSummary summarize_run(EngineSummary engine, std::int64_t committed,
                          " trials committed before are intact; fix the cause and resume the "
                          "campaign");
   summary.outcome = summary.engine.interrupted ? RunOutcome::Interrupted : RunOutcome::Completed;
+  if (store && summary.engine.interrupted) {
+    // The summary that follows an interruption reads per cell too: without the indexes
+    // every cell query would scan the table (a 1000-point sweep stopped mid-way took minutes).
+    try {
+      store->build_indexes();
+    } catch (const std::exception&) {
+      // Only slower: the summary reads the same rows without them.
+    }
+  }
   if (store && !summary.engine.interrupted) {
     try {
       store->set_finished(utc_now());
@@ -566,8 +601,8 @@ CampaignRunSummary run_campaign(const Config& config, const RunOptions& options)
       prepare_campaign_cases(config, point_configs, options, root, directory);
   if (root && !directory.store) directory.store = create_campaign_store(options.out_dir, record);
   if (root) directory.store->set_design(cases.design.dump());
-  const BlockPlan plan =
-      plan_pending_blocks(record, directory.done, config.campaign.block_size, mpi);
+  const BlockPlan plan = plan_pending_blocks(
+      record, directory.done, block_trials(config.campaign.block_size, cases.labels.size()), mpi);
 
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
   std::vector<std::unique_ptr<TrialWorkspace>> workspaces(static_cast<std::size_t>(threads));

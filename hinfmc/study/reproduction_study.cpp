@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "hinfmc/base/errors.hpp"
+#include "hinfmc/base/output.hpp"
 #include "hinfmc/config/setting_names.hpp"
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/model/trial.hpp"
@@ -78,20 +79,22 @@ vocabulary::ReproducedSettings run_settings(const Config& config, const std::str
   options.resume = reproduction.resume && fs::exists(dir / "results.sqlite");
   const CampaignRunSummary run = run_campaign(config, options);
   if (run.outcome == RunOutcome::Interrupted) {
-    write_summary(dir.string());
+    write_summary(dir.string(), ResultReader::Integrity::WrittenHere);
     throw Interrupted("interrupted; " + std::to_string(run.trials_committed) + " of " +
                       std::to_string(config.campaign.trials) + " trials of the " + label +
                       " campaign are committed in " + dir.string() +
                       "; no report was written; continue with: hinfmc reproduce --out " +
-                      reproduction.out_dir + " --trials " + std::to_string(reproduction.trials) +
-                      " --seed " + std::to_string(reproduction.seed) + " --resume");
+                      shell_word(reproduction.out_dir) + " --trials " +
+                      std::to_string(reproduction.trials) + " --seed " +
+                      std::to_string(reproduction.seed) + " --resume");
   }
   vocabulary::ReproducedSettings settings;
   settings.label = label;
   settings.description = description;
   settings.campaign_dir = dir.filename().string();
-  settings.summary = write_summary(dir.string());
-  const ResultReader results = ResultReader::open_directory(dir.string());
+  settings.summary = write_summary(dir.string(), ResultReader::Integrity::WrittenHere);
+  const ResultReader results =
+      ResultReader::open_directory(dir.string(), ResultReader::Integrity::WrittenHere);
   const OrderedJson stored = OrderedJson::parse(results.campaign().design_json);
   settings.design = stored.at(0);
   settings.calibration = OrderedJson::array();

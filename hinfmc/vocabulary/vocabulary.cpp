@@ -240,27 +240,36 @@ OrderedJson design_json(const std::vector<DesignInfo>& designs) {
   return design;
 }
 
+/// A summary entry's opening keys: its case (without the sweep point, which comes last).
+/// Entries are built key by key in place: an initializer list would copy every value once
+/// more, which a sweep's 10⁵ cells make a second of the summary's time.
+OrderedJson case_entry(const Case& where) {
+  OrderedJson entry = OrderedJson::object();
+  entry["plant"] = where.plant;
+  entry["scenario"] = where.scenario;
+  entry["measurement"] = where.measurement;
+  return entry;
+}
+
 OrderedJson groups_json(const std::vector<GroupCell>& cells) {
   OrderedJson groups = OrderedJson::array();
   for (const GroupCell& g : cells) {
     const statistics::Summary& st = g.stats;
-    groups.push_back(with_point({{"plant", g.where.plant},
-                                 {"scenario", g.where.scenario},
-                                 {"measurement", g.where.measurement},
-                                 {"estimator", info(g.estimator).name},
-                                 {"state", g.state},
-                                 {"metric", info(g.metric).name},
-                                 {"n", st.n},
-                                 {"infinite", g.infinite},
-                                 {"mean", json_number(st.mean)},
-                                 {"std", json_number(st.std)},
-                                 {"ci95", json_number(st.ci95)},
-                                 {"min", json_number(st.min)},
-                                 {"p05", json_number(st.p05)},
-                                 {"median", json_number(st.median)},
-                                 {"p95", json_number(st.p95)},
-                                 {"max", json_number(st.max)}},
-                                g.where));
+    OrderedJson entry = case_entry(g.where);
+    entry["estimator"] = info(g.estimator).name;
+    entry["state"] = g.state;
+    entry["metric"] = info(g.metric).name;
+    entry["n"] = st.n;
+    entry["infinite"] = g.infinite;
+    entry["mean"] = json_number(st.mean);
+    entry["std"] = json_number(st.std);
+    entry["ci95"] = json_number(st.ci95);
+    entry["min"] = json_number(st.min);
+    entry["p05"] = json_number(st.p05);
+    entry["median"] = json_number(st.median);
+    entry["p95"] = json_number(st.p95);
+    entry["max"] = json_number(st.max);
+    groups.push_back(with_point(std::move(entry), g.where));
   }
   return groups;
 }
@@ -269,21 +278,19 @@ OrderedJson paired_json(const std::vector<PairedCell>& cells) {
   OrderedJson paired = OrderedJson::array();
   for (const PairedCell& p : cells) {
     const statistics::PairedComparison& cmp = p.comparison;
-    paired.push_back(with_point({{"plant", p.where.plant},
-                                 {"scenario", p.where.scenario},
-                                 {"measurement", p.where.measurement},
-                                 {"estimator", info(p.estimator).name},
-                                 {"reference", info(p.reference).name},
-                                 {"state", p.state},
-                                 {"metric", info(p.metric).name},
-                                 {"n", cmp.n},
-                                 {"mean_diff", json_number(cmp.mean_diff)},
-                                 {"ci95", json_number(cmp.ci95)},
-                                 {"win_rate", json_number(cmp.win_rate)},
-                                 {"wilcoxon_p", json_number(cmp.wilcoxon_p)},
-                                 {"wilcoxon_exact", cmp.wilcoxon_exact},
-                                 {"holm_p", json_number(p.holm_p)}},
-                                p.where));
+    OrderedJson entry = case_entry(p.where);
+    entry["estimator"] = info(p.estimator).name;
+    entry["reference"] = info(p.reference).name;
+    entry["state"] = p.state;
+    entry["metric"] = info(p.metric).name;
+    entry["n"] = cmp.n;
+    entry["mean_diff"] = json_number(cmp.mean_diff);
+    entry["ci95"] = json_number(cmp.ci95);
+    entry["win_rate"] = json_number(cmp.win_rate);
+    entry["wilcoxon_p"] = json_number(cmp.wilcoxon_p);
+    entry["wilcoxon_exact"] = cmp.wilcoxon_exact;
+    entry["holm_p"] = json_number(p.holm_p);
+    paired.push_back(with_point(std::move(entry), p.where));
   }
   return paired;
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "tests/support/cli_runner.hpp"
+#include "tests/support/reseal.hpp"
 
 namespace hinfmc::testing {
 namespace {
@@ -651,6 +652,7 @@ TEST_F(CampaignCli, ACampaignOfAnEarlierVersionResumesWhereItsSettingsStillHold)
                          "trials WHERE trial >= 2; DELETE FROM metrics WHERE trial >= 2;\"")
                             .c_str()),
             0);
+  reseal(db);
   const std::string today = write("today.toml",
                                   "[campaign]\ntrials = 4\nblock_size = 2\nplants = [\"nlpv\"]\n"
                                   "scenarios = [\"paper-1\"]\n");

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "tests/support/cli_runner.hpp"
+#include "tests/support/reseal.hpp"
 
 namespace hinfmc::testing {
 namespace {
@@ -61,9 +62,14 @@ class StorageFault : public ::testing::Test {
     fs::create_directories(copy);
     for (const char* file : {"results.sqlite", "results.sqlite-wal"})  // committed, uncheckpointed
       if (fs::exists(fs::path(out) / file)) fs::copy_file(fs::path(out) / file, copy / file);
+    // A finished campaign holds all its trials (store/integrity.hpp): the copy becomes one of
+    // the committed trials, which are a prefix of the trial indices.
     const std::string mark = "sqlite3 " + (copy / "results.sqlite").string() +
-                             " \"UPDATE campaign SET finished_at = 'marked by the test'\"";
+                             " \"UPDATE campaign SET finished_at = 'marked by the test', trials = "
+                             "(SELECT MAX(trial) + 1 FROM trials), end_trial = (SELECT MAX(trial) "
+                             "+ 1 FROM trials)\"";
     ASSERT_EQ(std::system(mark.c_str()), 0) << mark;
+    reseal((copy / "results.sqlite").string());
     const auto [rows, trials] = exported(copy.string());
     ASSERT_GT(trials, 0) << "no trial was committed before the fault";
     const std::string reference = (dir_ / "reference").string();

@@ -15,6 +15,7 @@
 
 #include "hinfmc/vocabulary/name_rule.hpp"
 #include "tests/support/cli_runner.hpp"
+#include "tests/support/reseal.hpp"
 #include "tests/support/hostile_strings.hpp"
 
 namespace hinfmc::testing {
@@ -70,6 +71,7 @@ void overwrite(const fs::path& database, const std::string& table, const std::st
   ASSERT_EQ(sqlite3_step(statement), SQLITE_DONE) << sqlite3_errmsg(db);
   sqlite3_finalize(statement);
   sqlite3_close(db);
+  reseal(database.string());
 }
 
 class HostileNames : public ::testing::Test {

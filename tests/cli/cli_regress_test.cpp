@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "tests/support/cli_runner.hpp"
+#include "tests/support/reseal.hpp"
 
 namespace hinfmc::testing {
 namespace {
@@ -231,6 +232,7 @@ void set_finished_at(const std::string& dir, const std::string& value) {
   EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
       << sqlite3_errmsg(db);
   sqlite3_close(db);
+  reseal(dir + "/results.sqlite");
 }
 
 class UnfinishedCampaign : public ::testing::Test {

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -73,7 +74,41 @@ TEST(Gnuplot, AFailingScriptNamesTheFigure) {
     ADD_FAILURE() << "a broken script was accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("broken.svg"), std::string::npos) << e.what();
+    // What gnuplot said, not a status number alone.
+    EXPECT_NE(std::string(e.what()).find("invalid expression"), std::string::npos) << e.what();
   }
+  fs::remove_all(dir);
+}
+
+/// What `draw` writes to this process's standard output (descriptor 1), captured in a file.
+std::string standard_output_of(const std::function<void()>& draw) {
+  std::fflush(stdout);
+  std::FILE* capture = std::tmpfile();
+  const int saved = ::dup(STDOUT_FILENO);
+  ::dup2(::fileno(capture), STDOUT_FILENO);
+  draw();
+  std::fflush(stdout);
+  ::dup2(saved, STDOUT_FILENO);
+  ::close(saved);
+  std::rewind(capture);
+  std::string text;
+  for (int c; (c = std::fgetc(capture)) != EOF;) text += static_cast<char>(c);
+  std::fclose(capture);
+  return text;
+}
+
+// gnuplot's warnings stay out of the command's standard output (`--quiet` is quiet, and
+// tables printed there are not interleaved with them); the figure is still drawn.
+TEST(Gnuplot, WarningsDoNotReachStandardOutput) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("hinfmc_gnuplot_warn_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string out = standard_output_of([&] {
+    // A title ending in a backslash is "spurious" to the enhanced text parser: a warning.
+    hinfmc::reports::plot("set title \"a\\\\\"\nplot x", (dir / "warned").string(), 300, 200);
+  });
+  EXPECT_EQ(out, "");
+  EXPECT_TRUE(fs::exists(dir / "warned.svg"));
   fs::remove_all(dir);
 }
 

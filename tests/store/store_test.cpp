@@ -272,9 +272,11 @@ std::vector<double> defined(const std::vector<double>& values) {
   return kept;
 }
 
-/// The trial indices written, out of order and with gaps, in two blocks.
+/// The trial indices written, out of order, in three blocks; the first two leave gaps the
+/// third fills (a finished campaign holds every one of its trials: store/integrity.hpp).
 const std::vector<std::int64_t> kFirstBlock = {9, 0, 4, 1};
 const std::vector<std::int64_t> kSecondBlock = {2, 12, 5, 7, 10, 11, 3};
+const std::vector<std::int64_t> kThirdBlock = {8, 6};
 
 class StoreTest : public ::testing::Test {
  protected:
@@ -282,9 +284,11 @@ class StoreTest : public ::testing::Test {
     dir_ = hinfmc::testing::scratch_directory("store");
     first_ = make_records(kFirstBlock);
     second_ = make_records(kSecondBlock);
+    third_ = make_records(kThirdBlock);
     all_ = first_;
     all_.insert(all_.end(), second_.begin(), second_.end());
-    write_store(dir_ / "campaign", campaign_record(13, 0, 13), {first_, second_},
+    all_.insert(all_.end(), third_.begin(), third_.end());
+    write_store(dir_ / "campaign", campaign_record(13, 0, 13), {first_, second_, third_},
                 "2026-12-19T11:00:00Z");
   }
   void TearDown() override {
@@ -293,7 +297,7 @@ class StoreTest : public ::testing::Test {
   ResultReader reader() const { return ResultReader::open_directory((dir_ / "campaign").string()); }
 
   std::filesystem::path dir_;
-  std::vector<TrialRecord> first_, second_, all_;
+  std::vector<TrialRecord> first_, second_, third_, all_;
 };
 
 TEST_F(StoreTest, RecordsReadBackBitForBitInTheDocumentedOrder) {
@@ -367,15 +371,20 @@ TEST_F(StoreTest, CasesTrialsAndCampaignAreWhatWasWritten) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].label(), want[i].label()) << i;
 
-  // completed_trials(): exactly the indices written, with their gaps (6 and 8).
+  // completed_trials(): exactly the indices written, with their gaps (6 and 8) in an
+  // unfinished campaign of the first two blocks.
+  write_store(dir_ / "unfinished", campaign_record(13, 0, 13), {first_, second_}, "");
+  const ResultReader unfinished = ResultReader::open_directory((dir_ / "unfinished").string());
   std::vector<std::int64_t> indices = kFirstBlock;
   indices.insert(indices.end(), kSecondBlock.begin(), kSecondBlock.end());
-  const TrialRanges done = results.completed_trials();
+  const TrialRanges done = unfinished.completed_trials();
   EXPECT_TRUE(done == TrialRanges::of(indices));
   std::sort(indices.begin(), indices.end());
   EXPECT_EQ(done.indices(), indices);
   EXPECT_FALSE(done.contains(6));
-  EXPECT_EQ(results.trials_stored(), static_cast<std::int64_t>(indices.size()));
+  EXPECT_EQ(unfinished.trials_stored(), static_cast<std::int64_t>(indices.size()));
+  EXPECT_EQ(results.trials_stored(), 13);
+  EXPECT_EQ(results.completed_trials().indices().size(), 13u);
   const auto failed =
       std::count_if(all_.begin(), all_.end(), [](const TrialRecord& r) { return r.failed; });
   ASSERT_GT(failed, 0);
@@ -505,7 +514,7 @@ TEST_F(StoreTest, SummaryCellsAreTheStatisticsOfTheValuesWritten) {
     failed_listed += reason.count;
   }
   EXPECT_EQ(failed_listed, summary.failed_trials);
-  EXPECT_EQ(summary.campaign.trials_stored, 11);
+  EXPECT_EQ(summary.campaign.trials_stored, 13);
 }
 
 /// The records of the trials [first, end), in blocks of 4 in index order.
