@@ -242,8 +242,11 @@ const char* owner_of(const fs::path& dir) {
   std::error_code error;
   if (holds_campaign(dir)) return "the campaign";
   if (holds_reproduction(dir)) return "the reproduction";
-  if (fs::exists(dir / "worst_case.json", error)) return "the worst-case search";
-  if (fs::exists(dir / "trial.json", error)) return "the trial";
+  // Two files each, so that an unrelated file of the same name is no output of hinfmc's.
+  if (fs::exists(dir / "worst_case.json", error) && fs::exists(dir / "history.csv", error))
+    return "the worst-case search";
+  if (fs::exists(dir / "trial.json", error) && fs::exists(dir / "series.csv", error))
+    return "the trial";
   return nullptr;
 }
 
@@ -271,7 +274,8 @@ void require_own_output_directory(const std::string& dir, const std::string& opt
                        std::to_string(kMaxOwnershipEntries) +
                        " files to check for other outputs; expected a new or empty directory");
     const fs::directory_entry& entry = *walk;
-    if (entry.is_symlink(error) || !entry.is_directory(error)) continue;
+    std::error_code entry_error;  // an entry that vanished or cannot be read ends nothing
+    if (entry.is_symlink(entry_error) || !entry.is_directory(entry_error)) continue;
     const fs::path& below = entry.path();
     // A reproduction's own two campaigns are its parts, not another output.
     const bool own_part = kind == OwnedOutput::Reproduction && below.parent_path() == self &&
@@ -345,10 +349,12 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::commit() {
+  // The path was checked when the file was opened: a write that fails now (a full disk, a
+  // device that takes nothing) is the storage's failure, exit 1, not bad input.
   if (descriptor_) {
     through_.flush();
     if (!through_)
-      throw InputError(option_ + " " + path_ + ": cannot write: " + std::strerror(errno));
+      throw StorageFailure(option_ + " " + path_ + ": cannot write: " + std::strerror(errno));
     committed_ = true;
     return;
   }
@@ -356,13 +362,13 @@ void AtomicFile::commit() {
   const bool written = static_cast<bool>(out_);
   out_.close();
   if (!written || out_.fail())
-    throw InputError(option_ + " " + path_ + ": cannot write: " + std::strerror(errno));
+    throw StorageFailure(option_ + " " + path_ + ": cannot write: " + std::strerror(errno));
   if (temporary_.empty()) {  // written through
     committed_ = true;
     return;
   }
   if (std::rename(temporary_.c_str(), target_.c_str()) != 0)
-    throw InputError(option_ + " " + path_ + ": cannot replace: " + std::strerror(errno));
+    throw StorageFailure(option_ + " " + path_ + ": cannot replace: " + std::strerror(errno));
   committed_ = true;
 }
 

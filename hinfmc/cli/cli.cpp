@@ -9,6 +9,7 @@
 
 #include "hinfmc/base/errors.hpp"
 #include "hinfmc/cli/commands.hpp"
+#include "hinfmc/engine/mpi_context.hpp"
 #include "hinfmc/study/version.hpp"
 
 namespace hinfmc::cli {
@@ -80,6 +81,12 @@ int run_cli(int argc, char** argv) {
               << "' (expected one of: " << subcommand_names(app) << ")\n";
     return 2;
   }
+
+  // Under mpirun only `run` and `reproduce` are parallel; any other command runs on rank 0
+  // alone (the others would race it for the directory lock and the same outputs).
+  if (argc > 1 && std::string(argv[1]) != "run" && std::string(argv[1]) != "reproduce" &&
+      study::MpiContext::instance().rank() != 0)
+    return 0;
 
   // Subcommand callbacks run inside parse(), so one try maps every failure to its code.
   try {

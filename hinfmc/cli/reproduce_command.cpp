@@ -9,6 +9,7 @@
 #include "hinfmc/base/output.hpp"
 #include "hinfmc/cli/argument_parsing.hpp"
 #include "hinfmc/cli/commands.hpp"
+#include "hinfmc/engine/mpi_context.hpp"
 #include "hinfmc/reports/reproduction_report.hpp"
 #include "hinfmc/study/reproduction_study.hpp"
 
@@ -39,6 +40,8 @@ void run_reproduce(const ReproduceOptions& o) {
   study::require_own_output_directory(o.out_dir, "--out", study::OwnedOutput::Reproduction);
   vocabulary::ReproductionInput input = naming_flags(
       {"out", "trials", "threads", "resume"}, [&] { return study::run_reproduction(options); });
+  // Under mpirun every rank ran the campaigns; rank 0 alone writes the reports.
+  if (study::MpiContext::instance().rank() != 0) return;
   const fs::path out(o.out_dir);
   // Each campaign's summary was computed (and written) by run_reproduction.
   write_campaign_report((out / study::kFaithfulDir).string(), &input.faithful.summary,

@@ -170,7 +170,8 @@ void run_synth(const SynthOptions& options) {
             << (s.disk ? "on" : "off") << ", L_f = " << problem.L_f << ": "
             << result.solver.BriefReport() << '\n';
   if (!result.certified())
-    throw SynthesisFailure("no certified gains (" + synthesis::to_string(result.solver.status) +
+    throw SynthesisFailure(synthesis_origin(config, problem, s.measurement) +
+                           ": no certified gains (" + synthesis::to_string(result.solver.status) +
                            "): " + result.solver.reason + "; details in " + options.json_path);
   std::cout << "gamma = " << result.gamma << ", certified; wrote " << options.json_path << '\n';
 }

@@ -244,6 +244,22 @@ CurrentFormBound current_form_bound(const std::vector<Eigen::MatrixXd>& A, const
   return best;
 }
 
+std::string synthesis_origin(const Config& config, const synthesis::SynthesisProblem& problem,
+                             Measurement measurement) {
+  std::string text = config.source + ": [synthesis] " + synthesis::to_string(problem.formulation) +
+                     ", measure = " + to_string(measurement) +
+                     ", L_f = " + setting_text(problem.L_f) +
+                     ", L_phi = " + setting_text(problem.L_phi);
+  if (problem.disk)
+    text += ", disk_radius = " + setting_text(problem.disk->radius() * problem.disk->dt);
+  else
+    text += ", no disk";
+  text += ", alpha = " + setting_text(problem.alpha);
+  if (problem.formulation == synthesis::Formulation::BoundedReal)
+    text += ", noise_weight = " + setting_text(problem.noise_weight);
+  return text;
+}
+
 DesignedObserver design_observer(const Config& config, Measurement measurement, double phi_gain) {
   const synthesis::SynthesisProblem problem = make_problem(config, measurement, phi_gain);
   DesignedObserver designed;
@@ -251,11 +267,12 @@ DesignedObserver design_observer(const Config& config, Measurement measurement, 
   designed.result = synthesis::synthesize(problem);
   const synthesis::SynthesisResult& result = designed.result;
   if (result.solver.status == synthesis::SolverStatus::InvalidProblem)
-    throw InputError("synthesis problem rejected: " + result.solver.reason);
+    throw InputError(synthesis_origin(config, problem, measurement) +
+                     ": synthesis problem rejected: " + result.solver.reason);
   if (!result.certified())
-    throw SynthesisFailure("no certified observer gains (" +
-                           synthesis::to_string(result.solver.status) +
-                           "): " + result.solver.reason);
+    throw SynthesisFailure(
+        synthesis_origin(config, problem, measurement) + ": no certified observer gains (" +
+        synthesis::to_string(result.solver.status) + "): " + result.solver.reason);
   designed.L1 = result.gains()[0];
   designed.L2 = result.gains()[std::min<std::size_t>(1, result.gains().size() - 1)];
   designed.gamma = result.gamma;

@@ -71,6 +71,11 @@ synthesis::SynthesisProblem make_problem(const Config& config, Measurement measu
 /// not certified (infeasible, unbounded, iteration limit, ...), InputError when malformed.
 DesignedObserver design_observer(const Config& config, Measurement measurement, double phi_gain);
 
+/// The configuration and the settings that define `problem`, for the message of a refused
+/// synthesis: "campaign.toml: [synthesis] bounded-real, measure = full, L_f = 1e4, ...".
+std::string synthesis_origin(const Config& config, const synthesis::SynthesisProblem& problem,
+                             Measurement measurement);
+
 /// For trials that do not run the H∞ observer: no LMI is solved; the result holds only the
 /// nominal vertices (the matrices a design would certify), the gains stay empty.
 DesignedObserver vertices_only(const Config& config);

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "hinfmc/base/errors.hpp"
 #include "hinfmc/reports/document.hpp"
 #include "hinfmc/reports/findings.hpp"
 #include "hinfmc/reports/report_figures.hpp"
@@ -788,7 +789,8 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
   std::error_code error;
   fs::create_directories(dir, error);
   if (error)
-    throw std::runtime_error("cannot create the report directory " + dir + ": " + error.message());
+    throw study::StorageFailure("cannot create the report directory " + dir + ": " +
+                                error.message());
   // A killed report leaves its staging directory behind; the caller holds the campaign's
   // lock, so any staging directory here is such a leftover.
   for (const auto& entry : fs::directory_iterator(dir, error))
@@ -798,8 +800,8 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
   // only when complete: a failed gnuplot run or a full disk leaves the previous report whole.
   std::string pattern = dir + "/.report-staging-XXXXXX";
   if (!::mkdtemp(pattern.data()))
-    throw std::runtime_error("cannot create a staging directory in " + dir + ": " +
-                             std::strerror(errno));
+    throw study::StorageFailure("cannot create a staging directory in " + dir + ": " +
+                                std::strerror(errno));
   const std::string staging = pattern;
   try {
     fs::create_directory(staging + "/fig");

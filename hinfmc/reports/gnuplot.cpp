@@ -4,6 +4,7 @@
 #include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,8 +13,11 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
+
+#include "hinfmc/base/errors.hpp"
 
 extern char** environ;
 
@@ -62,28 +66,39 @@ class GnuplotProcess {
   GnuplotProcess() {
     static const bool sigpipe_ignored = (std::signal(SIGPIPE, SIG_IGN), true);
     (void)sigpipe_ignored;
+    // The messages go to an unnamed temporary file; where none can be made (a full or
+    // read-only /tmp), to /dev/null: the figure is drawn all the same, its failure unexplained.
     messages_ = std::tmpfile();
-    if (!messages_) throw std::runtime_error("cannot create a file for gnuplot's messages");
+    if (!messages_) messages_ = std::fopen("/dev/null", "w+");
+    if (!messages_) throw std::runtime_error("cannot open a file for gnuplot's messages");
     // Close-on-exec, so that a gnuplot started meanwhile by another thread holds neither end
-    // (it would keep this one's input open, and both would wait for an end of file).
-    ::fcntl(::fileno(messages_), F_SETFD, FD_CLOEXEC);
-    int commands[2];
-    if (::pipe2(commands, O_CLOEXEC) != 0) {
+    // (it would keep this one's input open, and both would wait for an end of file); and
+    // above the standard descriptors, which a process started with them closed would reuse.
+    const int messages = ::fcntl(::fileno(messages_), F_DUPFD_CLOEXEC, 3);
+    int raw[2];
+    if (messages < 0 || ::pipe2(raw, O_CLOEXEC) != 0) {
+      if (messages >= 0) ::close(messages);
       std::fclose(messages_);
       throw std::runtime_error("cannot create a pipe to gnuplot");
     }
+    const int commands[2] = {::fcntl(raw[0], F_DUPFD_CLOEXEC, 3),
+                             ::fcntl(raw[1], F_DUPFD_CLOEXEC, 3)};
+    ::close(raw[0]);
+    ::close(raw[1]);
     // Started without a shell: standard input the pipe, standard output and error the file.
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_adddup2(&actions, commands[0], STDIN_FILENO);
-    posix_spawn_file_actions_adddup2(&actions, ::fileno(messages_), STDOUT_FILENO);
-    posix_spawn_file_actions_adddup2(&actions, ::fileno(messages_), STDERR_FILENO);
-    posix_spawn_file_actions_addclose(&actions, commands[1]);
+    posix_spawn_file_actions_adddup2(&actions, messages, STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, messages, STDERR_FILENO);
     char name[] = "gnuplot";
     char* argv[] = {name, nullptr};
-    const int spawned = ::posix_spawnp(&pid_, "gnuplot", &actions, nullptr, argv, environ);
+    const int spawned = commands[0] < 0 || commands[1] < 0
+                            ? EMFILE
+                            : ::posix_spawnp(&pid_, "gnuplot", &actions, nullptr, argv, environ);
     posix_spawn_file_actions_destroy(&actions);
     ::close(commands[0]);
+    ::close(messages);
     if (spawned != 0) {
       ::close(commands[1]);
       std::fclose(messages_);
@@ -160,6 +175,31 @@ std::string figure_commands(const std::string& script, const std::string& stem, 
   return commands;
 }
 
+/// Whether the directory of `stem` takes no more data: no free block, or not writable.
+bool storage_refuses(const std::string& stem) {
+  std::string dir = std::filesystem::path(stem).parent_path().string();
+  if (dir.empty()) dir = ".";
+  struct statvfs space {};
+  return ::access(dir.c_str(), W_OK) != 0 ||
+         (::statvfs(dir.c_str(), &space) == 0 && space.f_bavail == 0);
+}
+
+/// Whether `path` holds a whole figure: an SVG ends with its closing tag, a PNG with its IEND
+/// chunk.
+bool complete_figure(const std::string& path) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) return false;
+  char tail[32] = {};
+  std::size_t n = 0;
+  if (std::fseek(file, -static_cast<long>(sizeof tail), SEEK_END) == 0 ||
+      std::fseek(file, 0, SEEK_SET) == 0)
+    n = std::fread(tail, 1, sizeof tail, file);
+  std::fclose(file);
+  const std::string end(tail, n);
+  const bool svg = path.size() >= 4 && path.compare(path.size() - 4, 4, ".svg") == 0;
+  return svg ? end.find("</svg>") != std::string::npos : end.find("IEND") != std::string::npos;
+}
+
 }  // namespace
 
 void plot(const std::string& script, const std::string& stem, int width, int height) {
@@ -169,10 +209,21 @@ void plot(const std::string& script, const std::string& stem, int width, int hei
   const int status = gnuplot.finish();
   if (status != 0) {
     const std::string said = gnuplot.last_message();
-    throw std::runtime_error("gnuplot failed (status " + std::to_string(status) +
+    const std::string what = "gnuplot failed (status " + std::to_string(status) +
                              ") while drawing " + stem + ".svg and .png" +
-                             (said.empty() ? "" : ": " + said));
+                             (said.empty() ? "" : ": " + said);
+    // A figure that could not be written (a full disk, a directory made read-only) is the
+    // storage's failure (exit 1, named as such); any other is a broken script.
+    if (storage_refuses(stem)) throw study::StorageFailure("cannot write a figure: " + what);
+    throw std::runtime_error(what);
   }
+  // gnuplot does not check its writes: a full disk shows as a file cut short.
+  for (const char* suffix : {".svg", ".png"})
+    if (!complete_figure(stem + suffix))
+      throw study::StorageFailure(
+          "cannot write a figure: " + stem + suffix + " is incomplete (" +
+          (storage_refuses(stem) ? "the disk is full or read-only" : "gnuplot stopped writing it") +
+          ")");
 }
 
 }  // namespace hinfmc::reports

@@ -1,8 +1,10 @@
 #include "hinfmc/reports/reproduction_report.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "hinfmc/base/errors.hpp"
 #include "hinfmc/reports/document.hpp"
 #include "hinfmc/reports/paper_tables_data.hpp"
 
@@ -140,7 +143,8 @@ void write_atomically(const std::string& path, const std::string& content) {
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     out << content;
-    if (!out) throw std::runtime_error("cannot write " + temporary);
+    if (!out)
+      throw study::StorageFailure("cannot write " + temporary + ": " + std::strerror(errno));
   }
   std::filesystem::rename(temporary, path);
 }

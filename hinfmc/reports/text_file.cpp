@@ -5,13 +5,16 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "hinfmc/base/errors.hpp"
+
 namespace hinfmc::reports::detail {
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << text;
   out.close();
-  if (!out) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  // The report's own file in its staging directory: a failure is the storage's (exit 1).
+  if (!out) throw study::StorageFailure("cannot write " + path + ": " + std::strerror(errno));
 }
 
 }  // namespace hinfmc::reports::detail

@@ -134,7 +134,14 @@ class TableRows {
   }
 
  private:
-  void advance() { has_row_ = s_.step(); }
+  void advance() {
+    has_row_ = s_.step();
+    // The trial is read as an integer to order the rows; a trial of another storage class
+    // is refused before (SQLite's conversion would make the type check meaningless).
+    if (has_row_ && check_ && s_.type(trial_column_) != SQLITE_INTEGER)
+      refuse(db_, table_ + ": a row's trial holds " + class_name(s_.type(trial_column_)) +
+                      ", expected INTEGER");
+  }
   std::int64_t current_trial() const { return s_.integer(trial_column_); }
 
   void check_row(std::int64_t trial) const {

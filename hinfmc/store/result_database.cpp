@@ -108,7 +108,10 @@ Database::Database(const std::string& path, int flags) : path_(path) {
     db_ = nullptr;
     throw InputError(path + ": cannot open the database (" + message + ")");
   }
-  sqlite3_busy_timeout(db_, 5000);
+  // A writer waits for readers: a reader holds the database's shared lock for one statement
+  // at a time, the longest being the integrity check's scan (seconds for millions of rows),
+  // and a campaign's commit must outwait it rather than fail.
+  sqlite3_busy_timeout(db_, (flags & SQLITE_OPEN_READWRITE) ? 600000 : 5000);
 }
 
 Database::~Database() {
@@ -227,10 +230,6 @@ std::unique_ptr<Database> open_results_read_only(const std::string& path) {
     db = std::make_unique<Database>(path, SQLITE_OPEN_READONLY);
     validate_database(*db);
   }
-  // A reader runs thousands of queries (one per summary case): one read transaction for all
-  // of them keeps SQLite's page cache valid between them (no lock, unlock and change check
-  // per query).
-  db->exec("BEGIN");
   return db;
 }
 

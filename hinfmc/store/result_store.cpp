@@ -134,12 +134,19 @@ void ResultStore::append_from(const std::string& path) {
   Statement attach(*db_, "ATTACH DATABASE ? AS shard");
   attach.bind(1, path);
   attach.step();
-  db_->exec(
-      "BEGIN; INSERT INTO trials SELECT * FROM shard.trials; "
-      "INSERT INTO metrics SELECT * FROM shard.metrics; "
-      "INSERT INTO series SELECT * FROM shard.series;");
-  copy_trial_checksums(*db_, "shard");
-  db_->exec("COMMIT");
+  db_->exec("BEGIN");
+  try {
+    db_->exec(
+        "INSERT INTO trials SELECT * FROM shard.trials; "
+        "INSERT INTO metrics SELECT * FROM shard.metrics; "
+        "INSERT INTO series SELECT * FROM shard.series;");
+    copy_trial_checksums(*db_, "shard");
+    db_->exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_->handle(), "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_exec(db_->handle(), "DETACH DATABASE shard", nullptr, nullptr, nullptr);
+    throw;
+  }
   db_->exec("DETACH DATABASE shard");
 }
 

@@ -9,6 +9,7 @@
 #include "hinfmc/base/errors.hpp"
 #include "hinfmc/base/output.hpp"
 #include "hinfmc/config/setting_names.hpp"
+#include "hinfmc/engine/mpi_context.hpp"
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/model/trial.hpp"
 #include "hinfmc/store/result_reader.hpp"
@@ -78,7 +79,10 @@ vocabulary::ReproducedSettings run_settings(const Config& config, const std::str
   options.threads = reproduction.threads;
   options.resume = reproduction.resume && fs::exists(dir / "results.sqlite");
   const CampaignRunSummary run = run_campaign(config, options);
+  // Under mpirun every rank runs the campaign; rank 0 alone reads and reports it.
+  const bool root = MpiContext::instance().rank() == 0;
   if (run.outcome == RunOutcome::Interrupted) {
+    if (!root) throw Interrupted("");
     write_summary(dir.string(), ResultReader::Integrity::WrittenHere);
     throw Interrupted("interrupted; " + std::to_string(run.trials_committed) + " of " +
                       std::to_string(config.campaign.trials) + " trials of the " + label +
@@ -92,6 +96,7 @@ vocabulary::ReproducedSettings run_settings(const Config& config, const std::str
   settings.label = label;
   settings.description = description;
   settings.campaign_dir = dir.filename().string();
+  if (!root) return settings;
   settings.summary = write_summary(dir.string(), ResultReader::Integrity::WrittenHere);
   const ResultReader results =
       ResultReader::open_directory(dir.string(), ResultReader::Integrity::WrittenHere);
@@ -244,6 +249,9 @@ vocabulary::ReproductionInput run_reproduction(const ReproductionOptions& o) {
       "Euler disk; discrete EKF (Bu, exact Jacobian, P⁻ = ΦPΦᵀ + Q_d, Joseph update, no clip) "
       "with Q_d tuned on calibration trials; RK4 nlpv plant; same noise, ΔA and seeds.",
       out / kRigorousDir, o);
+
+  // The evidence below is rank 0's alone (no campaign, nothing collective).
+  if (MpiContext::instance().rank() != 0) return input;
 
   // Evidence: LMI (21) unnormalized, and γ against the gain bound κ.
   Config unnormalized = faithful;

@@ -93,6 +93,29 @@ TEST_F(StorageFault, FullDiskMidRunFailsCleanlyWithFinishedTrialsIntact) {
   expect_prefix_of_undisturbed_run(out);
 }
 
+// A full disk while the report is written (the campaign copied onto a tmpfs with 256 kB to
+// spare) is a storage failure, exit 1 naming what could not be written, never "internal
+// error"; the campaign is intact, and its report is written once there is room.
+TEST_F(StorageFault, AFullDiskWhileTheReportIsWrittenIsAStorageFailure) {
+  const fs::path ran = dir_ / "c";
+  ASSERT_EQ(run_hinfmc("run " + campaign(4) + " --out " + ran.string() + " --quiet").exit_code, 0);
+  const auto database = fs::file_size(ran / "results.sqlite");
+  if (!mount_tmpfs(std::to_string((database + (256 << 10)) / 1024 + 1) + "k"))
+    GTEST_SKIP() << "cannot mount a tmpfs here";
+  const fs::path out = dir_ / "mnt" / "c";
+  fs::create_directories(out);
+  fs::copy_file(ran / "results.sqlite", out / "results.sqlite");
+  const CliRun report = run_hinfmc("report " + out.string());
+  EXPECT_EQ(report.exit_code, 1) << report.err;
+  EXPECT_EQ(count_lines(report.err), 1) << report.err;
+  EXPECT_EQ(report.err.find("internal error"), std::string::npos) << report.err;
+  EXPECT_NE(report.err.find("cannot write"), std::string::npos) << report.err;
+  EXPECT_FALSE(fs::exists(out / "report.html"));
+  EXPECT_EQ(run_hinfmc("export " + out.string() + " --csv " + (dir_ / "x.csv").string()).exit_code,
+            0);
+  EXPECT_EQ(run_hinfmc("report " + ran.string()).exit_code, 0);
+}
+
 TEST_F(StorageFault, OutputDirectoryMadeReadOnlyMidRunFailsCleanlyWithFinishedTrialsIntact) {
   const fs::path out = dir_ / "run";
   fs::create_directories(out);

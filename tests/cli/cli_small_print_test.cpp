@@ -88,6 +88,59 @@ TEST(SmallPrint, TheResumeCommandOfAnInterruptedRunPastesAsItIs) {
   fs::remove_all(dir);
 }
 
+TEST(SmallPrint, AnExportToAFullDeviceIsAStorageFailure) {
+  const fs::path dir = scratch_directory("small_print_full");
+  const std::string campaign = (dir / "c.toml").string();
+  std::ofstream(campaign) << "[campaign]\ntrials = 2\nplants = [\"nlpv\"]\n"
+                             "scenarios = [\"paper-1\"]\n";
+  ASSERT_EQ(run_hinfmc("run " + campaign + " --out " + (dir / "c").string() + " --quiet").exit_code,
+            0);
+  const CliRun full = run_hinfmc("export " + (dir / "c").string() + " --csv /dev/full");
+  EXPECT_EQ(full.exit_code, 1) << full.err;
+  EXPECT_EQ(count_lines(full.err), 1) << full.err;
+  EXPECT_NE(full.err.find("--csv /dev/full: cannot write"), std::string::npos) << full.err;
+  fs::remove_all(dir);
+}
+
+// Under mpirun, run and reproduce are parallel and every other command runs on rank 0 alone:
+// a two-rank reproduce and merge each finish with their reports (the second rank once met
+// the first one's directory lock, exit 2, and merge left no report).
+TEST(SmallPrint, ReproduceAndMergeUnderMpirunFinishWithTheirReports) {
+  if (!HINFMC_TESTS_WITH_MPI || std::system("command -v mpirun >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "built without MPI";
+  const fs::path dir = scratch_directory("small_print_mpi");
+  const std::string mpirun = "mpirun --allow-run-as-root --oversubscribe -n 2 ";
+  const std::string exe = HINFMC_EXECUTABLE;
+  const std::string log = (dir / "mpi.log").string();
+  const auto run = [&](const std::string& arguments) {
+    const int status =
+        std::system((mpirun + exe + " " + arguments + " > " + log + " 2>&1").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  EXPECT_EQ(run("reproduce --out " + (dir / "r").string() + " --trials 2 --threads 1"), 0)
+      << slurp(log);
+  EXPECT_TRUE(fs::exists(dir / "r" / "reproduction.html")) << slurp(log);
+  EXPECT_TRUE(fs::exists(dir / "r" / "rigorous" / "report.html")) << slurp(log);
+  const std::string campaign = (dir / "c.toml").string();
+  std::ofstream(campaign) << "[campaign]\ntrials = 4\nplants = [\"nlpv\"]\n"
+                             "scenarios = [\"paper-1\"]\n";
+  for (const char* shard : {"0/2", "1/2"}) {
+    const std::string out = (dir / ("s" + std::string(1, shard[0]))).string();
+    ASSERT_EQ(run_hinfmc("run " + campaign + " --out " + out + " --shard " + shard + " --quiet")
+                  .exit_code,
+              0);
+  }
+  EXPECT_EQ(run("merge --out " + (dir / "m").string() + " " + (dir / "s0").string() + " " +
+                (dir / "s1").string()),
+            0)
+      << slurp(log);
+  EXPECT_TRUE(fs::exists(dir / "m" / "report.html")) << slurp(log);
+  EXPECT_EQ(
+      run_hinfmc("export " + (dir / "m").string() + " --csv " + (dir / "m.csv").string()).exit_code,
+      0);
+  fs::remove_all(dir);
+}
+
 TEST(SmallPrint, HelpAndVersionThatCannotBeWrittenFail) {
   const std::string err = temporary_file();
   for (const char* flags : {"--help", "--version", "run --help"}) {
