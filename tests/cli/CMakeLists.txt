@@ -2,6 +2,7 @@
 hinfmc_test(cli_tests LIBRARY hinfmc_study SOURCES
   cli_bad_input_test.cpp
   cli_directory_ownership_test.cpp
+  cli_exit_codes_test.cpp
   cli_campaign_test.cpp
   cli_fault_test.cpp
   cli_flags_test.cpp
