@@ -20,5 +20,5 @@ add_test(NAME cli.memory_at_the_stated_limits
 set_tests_properties(cli.memory_at_the_stated_limits PROPERTIES TIMEOUT 300)
 # A signal stops a 1000-point sweep in bounded time, with its summary written.
 add_test(NAME cli.signal_stops_a_large_sweep
-         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/signal_sweep.py $<TARGET_FILE:hinfmc> 6)
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/signal_sweep.py $<TARGET_FILE:hinfmc> 4)
 set_tests_properties(cli.signal_stops_a_large_sweep PROPERTIES TIMEOUT 300)

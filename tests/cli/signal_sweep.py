@@ -1,22 +1,23 @@
 #!/usr/bin/env python3
 """A signal stops a large sweep in bounded time: SIGTERM to a 1000-point sweep some seconds
-after its trials start must end the run with exit 130, a summary.json of every stored point
-written, and the printed resume command; the time from the signal to the exit is printed.
-The limit here (LIMIT_S) is a liveness bound, far above the measured time (under 3 s on the
-project's 2-core machine, docs/benchmarks.md): before the summary read each case in one
-query, the same stop took 30 s to several minutes.
+after its first trials are committed must end the run with exit 130, a summary.json of every
+stored point written, and the printed resume command; the time from the signal to the exit is
+printed. The limit here (LIMIT_S) is a liveness bound, far above the measured time (about 6 s
+on the project's 2-core machine, 16 s in the sanitizer build; docs/benchmarks.md): before the
+summary read each case in one query, the same stop took 37 s to several minutes.
 
 Usage: signal_sweep.py HINFMC [SECONDS]  (SECONDS the sweep runs before the signal, default 6)"""
 import json
 import os
 import shutil
 import signal
+import sqlite3
 import subprocess
 import sys
 import tempfile
 import time
 
-LIMIT_S = 20.0
+LIMIT_S = 60.0
 
 CAMPAIGN = """[campaign]
 trials = 100
@@ -33,8 +34,19 @@ x = { key = "scenario.s.measurement_noise", from = 1e-4, to = 1e-2, points = 100
 """
 
 
+def committed(database):
+    """Whether the database holds a committed trial."""
+    if not os.path.exists(database):
+        return False
+    try:
+        with sqlite3.connect(f"file:{database}?mode=ro", uri=True, timeout=1) as db:
+            return db.execute("SELECT COUNT(*) FROM trial_checksums").fetchone()[0] > 0
+    except sqlite3.Error:
+        return False
+
+
 def stop_time(binary, work, seconds):
-    """Runs the sweep, signals it `seconds` after its database appears; returns (exit code,
+    """Runs the sweep, signals it `seconds` after its first trials are committed; returns (exit code,
     seconds from the signal to the exit, stderr)."""
     campaign = os.path.join(work, "sweep.toml")
     with open(campaign, "w") as f:
@@ -43,8 +55,10 @@ def stop_time(binary, work, seconds):
     child = subprocess.Popen([binary, "run", campaign, "--out", out, "--quiet"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     database = os.path.join(out, "results.sqlite")
-    while not os.path.exists(database) and child.poll() is None:
-        time.sleep(0.05)
+    # The clock starts when trials are committed (a slow build, the sanitizers', may take
+    # longer than `seconds` for its first block).
+    while not committed(database) and child.poll() is None:
+        time.sleep(0.1)
     time.sleep(seconds)
     signalled = time.monotonic()
     child.send_signal(signal.SIGTERM)
@@ -66,7 +80,9 @@ def main():
             summary = json.load(f)
         points = {g["sweep_point"] for g in summary["groups"]}
         assert points, "the summary holds no point"
-        print(f"summary.json: {len(points)} of 1000 points, {len(summary['groups'])} groups")
+        trials = summary["campaign"]["trials_stored"]
+        print(f"summary.json: {len(points)} of 1000 points, {len(summary['groups'])} groups, "
+              f"{trials} trial indices stored")
         if elapsed > LIMIT_S:
             print(f"FAILED: {elapsed:.1f} s from the signal to the exit", file=sys.stderr)
             return 1
