@@ -24,7 +24,8 @@ void add_worst_case(CLI::App& app);
 /// DIR/results.sqlite (study/ reads it, reports/ writes it up). InputError for a missing or
 /// foreign database or an unwritable directory. `summary`, when given, is the campaign's
 /// summary just computed from the same database (write_summary's) by the process that wrote
-/// it, which then is neither verified nor computed a second time. `threads`: gnuplot processes at once (0 = one per core).
+/// it, which then is neither verified nor computed a second time. `threads`: gnuplot processes at
+/// once (0 = one per core).
 void write_campaign_report(const std::string& dir,
                            const vocabulary::CampaignSummary* summary = nullptr, int threads = 0);
 

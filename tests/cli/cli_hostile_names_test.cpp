@@ -15,8 +15,8 @@
 
 #include "hinfmc/vocabulary/name_rule.hpp"
 #include "tests/support/cli_runner.hpp"
-#include "tests/support/reseal.hpp"
 #include "tests/support/hostile_strings.hpp"
+#include "tests/support/reseal.hpp"
 
 namespace hinfmc::testing {
 namespace {
