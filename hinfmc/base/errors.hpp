@@ -42,6 +42,12 @@ inline std::string setting_text(double value) {
   return buffer;
 }
 
+/// InvalidSetting for `key` unless `holds`: the one-line check of a settings validate().
+inline void require_setting(bool holds, const std::string& key, double value,
+                            const std::string& expected) {
+  if (!holds) throw InvalidSetting(key, setting_text(value), expected);
+}
+
 /// Two numbers as a message shows them side by side: six digits each, or seventeen where six
 /// would make two different numbers look alike ("dt = 0.01 differs from dt = 0.01").
 inline std::pair<std::string, std::string> setting_texts(double a, double b) {

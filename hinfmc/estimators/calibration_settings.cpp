@@ -12,10 +12,6 @@ namespace {
 constexpr double kMinTunedQ = 1e-30;
 constexpr double kMaxTunedQ = 1e10;
 
-void require(bool holds, const std::string& key, double value, const std::string& expected) {
-  if (!holds) throw InvalidSetting(key, setting_text(value), expected);
-}
-
 }  // namespace
 
 std::vector<double> CalibrationSettings::q_grid() const {
@@ -29,14 +25,14 @@ std::vector<double> CalibrationSettings::q_grid() const {
 void CalibrationSettings::validate() const {
   if (trials < 1 || trials > 10000)
     throw InvalidSetting("trials", std::to_string(trials), "1 <= trials <= 10000");
-  require(from >= 0 && std::isfinite(from), "from", from, "a time >= 0 s");
+  require_setting(from >= 0 && std::isfinite(from), "from", from, "a time >= 0 s");
   // q_d is a per-sample state variance: below 1e-30 it is nothing next to the rounding of a
   // covariance of order 1, above 1e10 a state no divergence threshold lets live; in between
   // the log grid q_min (q_max/q_min)^(i/(n-1)) stays finite.
-  require(q_min >= kMinTunedQ && q_min <= kMaxTunedQ, "q_min", q_min,
-          "a variance within [1e-30, 1e10] (the log-spaced grid must stay finite)");
-  require(q_max >= q_min && q_max <= kMaxTunedQ, "q_max", q_max,
-          "q_min <= q_max <= 1e10 (the log-spaced grid must stay finite)");
+  require_setting(q_min >= kMinTunedQ && q_min <= kMaxTunedQ, "q_min", q_min,
+                  "a variance within [1e-30, 1e10] (the log-spaced grid must stay finite)");
+  require_setting(q_max >= q_min && q_max <= kMaxTunedQ, "q_max", q_max,
+                  "q_min <= q_max <= 1e10 (the log-spaced grid must stay finite)");
   if (q_points < 1 || q_points > 200)
     throw InvalidSetting("q_points", std::to_string(q_points), "1 <= q_points <= 200");
 }

@@ -30,8 +30,8 @@ nlohmann::json EkfSettings::to_json() const {
 
 void EkfSettings::validate() const {
   filter.validate();
-  if (!(p_max > 0)) throw InvalidSetting("p_max", setting_text(p_max), "a covariance bound > 0");
-  if (!(clip > 0)) throw InvalidSetting("clip", setting_text(clip), "a bound > 0");
+  require_setting(p_max > 0, "p_max", p_max, "a covariance bound > 0");
+  require_setting(clip > 0, "clip", clip, "a bound > 0");
 }
 
 Tuning EkfSettings::tuning() const {

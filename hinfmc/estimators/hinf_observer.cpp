@@ -12,8 +12,7 @@ namespace {
 void require_grid(const std::vector<double>& grid, const std::string& key, double low, double high,
                   const std::string& expected) {
   if (grid.empty()) throw InvalidSetting(key, "[]", "a non-empty list of " + expected);
-  for (double value : grid)
-    if (!(value >= low && value <= high)) throw InvalidSetting(key, setting_text(value), expected);
+  for (double value : grid) require_setting(value >= low && value <= high, key, value, expected);
 }
 
 }  // namespace

@@ -12,10 +12,6 @@ namespace hinfmc::study {
 
 namespace {
 
-void require(bool holds, const std::string& key, double value, const std::string& expected) {
-  if (!holds) throw InvalidSetting(key, setting_text(value), expected);
-}
-
 /// Q_d / q_d for noise entering as `entry` says: I, or per joint (θ, θ̇) the covariance of
 /// Δθ = Δt²ω/2, Δθ̇ = Δt ω in units of the rate's (Δt ω)².
 sim::StateMatrix noise_shape(ProcessNoiseEntry entry, double dt) {
@@ -50,9 +46,9 @@ nlohmann::json FilterSettings::to_json() const {
 }
 
 void FilterSettings::validate() const {
-  require(q > 0 && std::isfinite(q), "q", q, "a variance rate > 0");
-  require(r > 0 && std::isfinite(r), "r", r, "a variance > 0");
-  require(p0 > 0 && std::isfinite(p0), "p0", p0, "an initial variance > 0");
+  require_setting(q > 0 && std::isfinite(q), "q", q, "a variance rate > 0");
+  require_setting(r > 0 && std::isfinite(r), "r", r, "a variance > 0");
+  require_setting(p0 > 0 && std::isfinite(p0), "p0", p0, "an initial variance > 0");
 }
 
 sim::DiscreteFilterOptions FilterSettings::resolve(const ScenarioNoise& scenario) const {

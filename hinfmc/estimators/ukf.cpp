@@ -31,12 +31,10 @@ nlohmann::json UkfSettings::to_json() const {
 
 void UkfSettings::validate() const {
   filter.validate();
-  if (!(alpha > 0 && alpha <= 1))
-    throw InvalidSetting("alpha", setting_text(alpha), "0 < alpha <= 1");
-  if (!(beta >= 0 && std::isfinite(beta)))
-    throw InvalidSetting("beta", setting_text(beta), "beta >= 0");
-  if (!(kappa > -sim::kStates && kappa <= 100))
-    throw InvalidSetting("kappa", setting_text(kappa), "-4 < kappa <= 100 (n + kappa > 0)");
+  require_setting(alpha > 0 && alpha <= 1, "alpha", alpha, "0 < alpha <= 1");
+  require_setting(beta >= 0 && std::isfinite(beta), "beta", beta, "beta >= 0");
+  require_setting(kappa > -sim::kStates && kappa <= 100, "kappa", kappa,
+                  "-4 < kappa <= 100 (n + kappa > 0)");
 }
 
 Tuning UkfSettings::tuning() const {
