@@ -136,10 +136,11 @@ void BM_BatchHinfStep(benchmark::State& state) {
   batch_step(state, [&](const sim::OutputMatrix& C) {
     const Eigen::Index p = C.rows();
     return sim::make_batch_hinf(setup.nominal_model(), C, setup.L1.leftCols(p),
-                                setup.L2.leftCols(p), 0.01);
+                                setup.L2.leftCols(p), 0.01,
+                                static_cast<sim::Prediction>(state.range(1)));
   });
 }
-BENCHMARK(BM_BatchHinfStep)->Arg(0)->Arg(1);
+BENCHMARK(BM_BatchHinfStep)->ArgsProduct({{0, 1}, {0, 1, 2}});
 
 void BM_BatchPaperEkfStep(benchmark::State& state) {
   const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
@@ -149,22 +150,36 @@ void BM_BatchPaperEkfStep(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchPaperEkfStep)->Arg(0)->Arg(1);
 
+/// The filters' options for the benchmark's second argument: 0 the Euler prediction, 1 rk4,
+/// 2 exact, each with its matched noise (held through Γ_k for rk4 and exact).
+sim::DiscreteFilterOptions filter_options(std::int64_t prediction) {
+  sim::DiscreteFilterOptions options;
+  options.prediction = static_cast<sim::Prediction>(prediction);
+  if (options.prediction != sim::Prediction::Euler) {
+    options.noise.q_d = 0;
+    options.noise.held_variance = 2.5e-5;
+  }
+  return options;
+}
+
 void BM_BatchDiscreteEkfStep(benchmark::State& state) {
   const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
   batch_step(state, [&](const sim::OutputMatrix& C) {
     return sim::make_batch_discrete_ekf(setup.nominal_model(), C, 0.01,
-                                        sim::DiscreteFilterOptions{});
+                                        filter_options(state.range(1)));
   });
 }
-BENCHMARK(BM_BatchDiscreteEkfStep)->Arg(0)->Arg(1);
+BENCHMARK(BM_BatchDiscreteEkfStep)->ArgsProduct({{0, 1}, {0, 1, 2}});
 
 void BM_BatchUkfStep(benchmark::State& state) {
   const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
   batch_step(state, [&](const sim::OutputMatrix& C) {
-    return sim::make_batch_ukf(setup.nominal_model(), C, 0.01, sim::UnscentedOptions{});
+    sim::UnscentedOptions options;
+    options.filter = filter_options(state.range(1));
+    return sim::make_batch_ukf(setup.nominal_model(), C, 0.01, options);
   });
 }
-BENCHMARK(BM_BatchUkfStep)->Arg(0)->Arg(1);
+BENCHMARK(BM_BatchUkfStep)->ArgsProduct({{0, 1}, {0, 1, 2}});
 
 void BM_BatchDirectStep(benchmark::State& state) {
   batch_step(state, [&](const sim::OutputMatrix& C) { return sim::make_batch_direct(C, 0.01); });

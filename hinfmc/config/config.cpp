@@ -930,9 +930,15 @@ nlohmann::json to_json(const Config& config) {
 }
 
 nlohmann::json comparable_config(nlohmann::json stored) {
-  if (stored.is_object() && stored.contains("simulation") && stored["simulation"].is_object() &&
+  if (!stored.is_object()) return stored;
+  if (stored.contains("simulation") && stored["simulation"].is_object() &&
       !stored["simulation"].contains("multibody_steps"))
     stored["simulation"]["multibody_steps"] = 1;
+  // Before `prediction` every model-based estimator predicted by forward Euler.
+  for (const char* table : {"hinf", "ekf", "ukf"})
+    if (stored.contains(table) && stored[table].is_object() &&
+        !stored[table].contains("prediction"))
+      stored[table]["prediction"] = "euler";
   return stored;
 }
 

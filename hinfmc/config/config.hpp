@@ -162,7 +162,8 @@ nlohmann::json to_json(const Config& config);
 
 /// A stored configuration (a campaign's config_json, a baseline's "config") with the keys
 /// an earlier hinfmc did not write filled in by the value that meant its behaviour
-/// (`simulation.multibody_steps` = 1, before rk4 existed), so that comparing it with
+/// (`simulation.multibody_steps` = 1, before rk4 existed; `prediction` = "euler" in [hinf],
+/// [ekf] and [ukf], before the estimators could predict otherwise), so that comparing it with
 /// to_json() of today's settings sees only real differences. Anything else is unchanged.
 nlohmann::json comparable_config(nlohmann::json stored);
 

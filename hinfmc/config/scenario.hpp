@@ -90,9 +90,10 @@ inline constexpr NameTable<ScheduleKind, 3> kScheduleNames{
       {ScheduleKind::Measured, "measured"}}}};
 
 /// What the estimators' settings resolve against (estimators/): the scenario's step and noise
-/// levels, with ω entering as `entry` says.
-inline ScenarioNoise scenario_noise(const Scenario& scenario, ProcessNoiseEntry entry) {
-  return {scenario.dt, scenario.process_noise, scenario.measurement_noise, entry};
+/// levels, with ω entering as `entry` says, on a plant that `plant_prediction` matches.
+inline ScenarioNoise scenario_noise(const Scenario& scenario, ProcessNoiseEntry entry,
+                                    sim::Prediction plant_prediction) {
+  return {scenario.dt, scenario.process_noise, scenario.measurement_noise, entry, plant_prediction};
 }
 
 }  // namespace hinfmc::study

@@ -1,5 +1,6 @@
 #include "hinfmc/estimators/calibration_settings.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -7,12 +8,21 @@
 
 namespace hinfmc::study {
 
-namespace {
-
-constexpr double kMinTunedQ = 1e-30;
-constexpr double kMaxTunedQ = 1e10;
-
-}  // namespace
+std::optional<double> TuningAxis::beyond(double edge, bool up) const {
+  if (up ? edge >= highest : edge <= lowest) return std::nullopt;
+  double next;
+  if (step == Step::LogDistanceToOne) {
+    next = up ? 1 - (1 - edge) / 2 : edge / 2;
+  } else {
+    const std::size_t n = values.size();
+    double ratio = 10;
+    if (n >= 2 && up && values[n - 2] > 0) ratio = values[n - 1] / values[n - 2];
+    if (n >= 2 && !up && values[0] > 0) ratio = values[1] / values[0];
+    if (!(ratio > 1)) ratio = 10;
+    next = up ? (edge > 0 ? edge * ratio : 1) : edge / ratio;
+  }
+  return std::clamp(next, lowest, highest);
+}
 
 std::vector<double> CalibrationSettings::q_grid() const {
   std::vector<double> grid;

@@ -4,6 +4,8 @@
 //
 // Thread safety: plain values and pure functions.
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace hinfmc::study {
@@ -21,6 +23,29 @@ struct CalibrationSettings {
   int q_points = 17;
   std::vector<double> q_grid() const;
   void validate() const;  ///< InvalidSetting naming the key
+};
+
+/// The hard limits of a tuned q_d: below 1e-30 it is nothing next to the rounding of a
+/// covariance of order 1, above 1e10 a state no divergence threshold lets live.
+inline constexpr double kMinTunedQ = 1e-30;
+inline constexpr double kMaxTunedQ = 1e10;
+
+/// One calibrated parameter of an estimator and how its grid extends: an optimum on the
+/// grid's edge means the grid decided, not the estimator, so calibration adds the value one
+/// step beyond that edge and repeats until the optimum is interior, the next value would pass
+/// a hard limit, or the value beyond is no candidate (diverges, or has no certified design).
+struct TuningAxis {
+  enum class Step {
+    Log,               ///< × or ÷ the grid's outer ratio (10 for a one-point grid)
+    LogDistanceToOne,  ///< a disk radius r: 1 − r halves going up, r halves going down
+  };
+  std::string name;                ///< the key in a candidate's settings ("q_d", "alpha", …)
+  std::vector<double> values;      ///< the initial grid, ascending
+  double lowest = 0, highest = 0;  ///< the hard limits, inclusive
+  Step step = Step::Log;
+  /// The value one step beyond `edge` (the smallest or largest value tried) going up or
+  /// down, or nothing when `edge` is at the hard limit on that side.
+  std::optional<double> beyond(double edge, bool up) const;
 };
 
 inline constexpr std::uint64_t kCalibrationFirstIndex = std::uint64_t{1} << 62;

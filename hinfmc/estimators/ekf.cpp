@@ -30,6 +30,10 @@ nlohmann::json EkfSettings::to_json() const {
 
 void EkfSettings::validate() const {
   filter.validate();
+  if (variant == EkfVariant::Paper && filter.prediction != PredictionChoice::Euler &&
+      filter.prediction != PredictionChoice::Plant)
+    throw InvalidSetting("prediction", kPredictionNames.name(filter.prediction),
+                         "\"euler\" with variant = \"paper\" (section 3.5 predicts by Euler)");
   require_setting(p_max > 0, "p_max", p_max, "a covariance bound > 0");
   require_setting(clip > 0, "clip", clip, "a bound > 0");
 }
@@ -42,7 +46,10 @@ std::unique_ptr<EstimatorPlan> EkfSettings::resolve(const ScenarioNoise& noise) 
   auto plan = std::make_unique<EkfPlan>();
   plan->variant = variant;
   plan->dt = noise.dt;
-  plan->options = filter.resolve(noise);
+  // §3.5 predicts by Euler: so does the paper variant's noise, whatever "plant" means here.
+  FilterSettings resolved = filter;
+  if (variant == EkfVariant::Paper) resolved.prediction = PredictionChoice::Euler;
+  plan->options = resolved.resolve(noise);
   plan->paper.p0 = filter.p0;
   plan->paper.p_max = p_max;
   plan->paper.clip = clip;
@@ -77,9 +84,19 @@ std::vector<TuningCandidate> EkfPlan::candidates(const CalibrationSettings& sett
        noise_candidates(options.noise, settings, variant != EkfVariant::Paper)) {
     auto tried = std::make_unique<EkfPlan>(*this);
     tried->set_noise(n.noise);
-    out.push_back({std::move(n.settings), std::move(tried), n.at_grid_edge});
+    out.push_back({std::move(n.settings), std::move(tried)});
   }
   return out;
+}
+
+std::vector<TuningAxis> EkfPlan::tuning_axes(const CalibrationSettings& settings) const {
+  return noise_axes(settings);
+}
+
+std::unique_ptr<EstimatorPlan> EkfPlan::candidate_at(const nlohmann::json& point) const {
+  auto tried = std::make_unique<EkfPlan>(*this);
+  tried->set_noise(noise_at(options.noise, point));
+  return tried;
 }
 
 EstimatorDescriptor ekf_descriptor() {

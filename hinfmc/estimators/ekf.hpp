@@ -51,6 +51,8 @@ struct EkfPlan final : EstimatorPlan {
   std::unique_ptr<sim::Estimator> make_reference(const EstimatorCase& c) const override;
   /// The tuned noise's grid; the paper's variant tries the identity shape only.
   std::vector<TuningCandidate> candidates(const CalibrationSettings& settings) const override;
+  std::vector<TuningAxis> tuning_axes(const CalibrationSettings& settings) const override;
+  std::unique_ptr<EstimatorPlan> candidate_at(const nlohmann::json& point) const override;
   /// Q_d = noise for both variants (the paper's as q = q_d/Δt, R = r).
   void set_noise(const sim::KalmanNoise& noise);
 };

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "hinfmc/base/name_table.hpp"
 #include "hinfmc/estimators/calibration_settings.hpp"
 #include "hinfmc/sim/batch.hpp"
 #include "hinfmc/sim/estimators.hpp"
@@ -41,13 +42,42 @@ class TomlReader;
 /// rows take no force).
 enum class ProcessNoiseEntry { EveryState, Accelerations };
 
-/// What settings are resolved against: the scenario's step and noise, and how ω enters.
+/// What settings are resolved against: the scenario's step and noise, how ω enters, and
+/// the prediction that matches the plant's step.
 struct ScenarioNoise {
   double dt = 0.01;              ///< s
   double process_noise = 0;      ///< σ_ω
   double measurement_noise = 0;  ///< σ_v
   ProcessNoiseEntry entry = ProcessNoiseEntry::EveryState;
+  /// rk4 for the RK4 nlpv plant and for the multibody arm (whose variable-step integrator
+  /// has no discrete map to copy: rk4 is the closest discretization of the nominal model),
+  /// euler for the Euler nlpv plant.
+  sim::Prediction plant_prediction = sim::Prediction::Rk4;
 };
+
+/// How a model-based estimator predicts ([ekf], [ukf], [hinf] prediction; sim/prediction.hpp):
+/// as the plant steps (ScenarioNoise::plant_prediction), or one named form.
+enum class PredictionChoice { Plant, Euler, Rk4, Exact };
+
+inline constexpr NameTable<PredictionChoice, 4> kPredictionNames{
+    {{{PredictionChoice::Plant, "plant"},
+      {PredictionChoice::Euler, "euler"},
+      {PredictionChoice::Rk4, "rk4"},
+      {PredictionChoice::Exact, "exact"}}}};
+
+inline sim::Prediction resolve_prediction(PredictionChoice choice, const ScenarioNoise& noise) {
+  switch (choice) {
+    case PredictionChoice::Euler:
+      return sim::Prediction::Euler;
+    case PredictionChoice::Rk4:
+      return sim::Prediction::Rk4;
+    case PredictionChoice::Exact:
+      return sim::Prediction::Exact;
+    case PredictionChoice::Plant:
+      break;
+  }
+  return noise.plant_prediction;
+}
 
 /// What a plan is built into: the case's nominal model and output, and the design's gains.
 struct EstimatorCase {
@@ -63,7 +93,6 @@ class EstimatorPlan;
 struct TuningCandidate {
   nlohmann::json settings;
   std::unique_ptr<EstimatorPlan> plan;
-  bool at_grid_edge = false;  ///< an end of the grid: the optimum may lie beyond it
 };
 
 class EstimatorPlan {
@@ -76,6 +105,14 @@ class EstimatorPlan {
   /// of this plan with one grid point, in grid order.
   virtual std::vector<TuningCandidate> candidates(const CalibrationSettings& /*settings*/) const {
     return {};
+  }
+  /// The numeric axes of that grid, which calibration extends past an edge (TuningAxis).
+  virtual std::vector<TuningAxis> tuning_axes(const CalibrationSettings& /*settings*/) const {
+    return {};
+  }
+  /// The candidate at `point`: a candidate's settings with an axis moved off the grid.
+  virtual std::unique_ptr<EstimatorPlan> candidate_at(const nlohmann::json& /*point*/) const {
+    return nullptr;
   }
 };
 

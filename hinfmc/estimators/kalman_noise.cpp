@@ -31,6 +31,7 @@ sim::StateMatrix noise_shape(ProcessNoiseEntry entry, double dt) {
 
 void FilterSettings::read(TomlReader& reader, NoiseModel default_noise) {
   noise = read_choice(reader, "noise", kNoiseModelNames, default_noise);
+  prediction = read_choice(reader, "prediction", kPredictionNames, prediction);
   q = reader.number("q", q);
   r = reader.number("r", r);
   p0 = reader.number("p0", p0);
@@ -39,6 +40,7 @@ void FilterSettings::read(TomlReader& reader, NoiseModel default_noise) {
 
 nlohmann::json FilterSettings::to_json() const {
   return {{"noise", kNoiseModelNames.name(noise)},
+          {"prediction", kPredictionNames.name(prediction)},
           {"q", q},
           {"r", r},
           {"p0", p0},
@@ -54,6 +56,7 @@ void FilterSettings::validate() const {
 sim::DiscreteFilterOptions FilterSettings::resolve(const ScenarioNoise& scenario) const {
   sim::DiscreteFilterOptions options;
   options.noise = resolve_noise(*this, scenario, std::numeric_limits<double>::quiet_NaN());
+  options.prediction = resolve_prediction(prediction, scenario);
   options.p0 = p0;
   options.wrap_angles = wrap_angles;
   return options;
@@ -64,6 +67,11 @@ sim::KalmanNoise resolve_noise(const FilterSettings& settings, const ScenarioNoi
   const double matched_r = scenario.measurement_noise * scenario.measurement_noise;
   switch (settings.noise) {
     case NoiseModel::Matched: {
+      if (resolve_prediction(settings.prediction, scenario) != sim::Prediction::Euler) {
+        sim::KalmanNoise held{0, sim::StateMatrix::Identity(), matched_r};
+        held.held_variance = scenario.process_noise * scenario.process_noise;
+        return held;
+      }
       const double step = scenario.dt * scenario.process_noise;
       return {step * step, noise_shape(scenario.entry, scenario.dt), matched_r};
     }
@@ -89,13 +97,26 @@ std::vector<NoiseCandidate> noise_candidates(const sim::KalmanNoise& resolved,
   std::vector<NoiseCandidate> candidates;
   for (const auto& [shape_name, shape] : shapes)
     for (double q_d : grid) {
-      NoiseCandidate c{{{"q_d", q_d}}, resolved, q_d == grid.front() || q_d == grid.back()};
+      NoiseCandidate c{{{"q_d", q_d}}, resolved};
       if (shapes.size() > 1) c.settings["shape"] = shape_name;
       c.noise.q_d = q_d;
       c.noise.shape = shape;
       candidates.push_back(std::move(c));
     }
   return candidates;
+}
+
+std::vector<TuningAxis> noise_axes(const CalibrationSettings& calibration) {
+  return {{"q_d", calibration.q_grid(), kMinTunedQ, kMaxTunedQ, TuningAxis::Step::Log}};
+}
+
+sim::KalmanNoise noise_at(const sim::KalmanNoise& resolved, const nlohmann::json& point) {
+  sim::KalmanNoise noise = resolved;
+  noise.q_d = point.at("q_d").get<double>();
+  noise.shape = point.value("shape", std::string("identity")) == "accelerations"
+                    ? resolved.shape
+                    : sim::StateMatrix::Identity();
+  return noise;
 }
 
 }  // namespace hinfmc::study

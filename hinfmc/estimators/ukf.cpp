@@ -67,9 +67,19 @@ std::vector<TuningCandidate> UkfPlan::candidates(const CalibrationSettings& sett
   for (NoiseCandidate& n : noise_candidates(options.filter.noise, settings, true)) {
     auto tried = std::make_unique<UkfPlan>(*this);
     tried->options.filter.noise = n.noise;
-    out.push_back({std::move(n.settings), std::move(tried), n.at_grid_edge});
+    out.push_back({std::move(n.settings), std::move(tried)});
   }
   return out;
+}
+
+std::vector<TuningAxis> UkfPlan::tuning_axes(const CalibrationSettings& settings) const {
+  return noise_axes(settings);
+}
+
+std::unique_ptr<EstimatorPlan> UkfPlan::candidate_at(const nlohmann::json& point) const {
+  auto tried = std::make_unique<UkfPlan>(*this);
+  tried->options.filter.noise = noise_at(options.filter.noise, point);
+  return tried;
 }
 
 EstimatorDescriptor ukf_descriptor() {

@@ -32,6 +32,8 @@ struct UkfPlan final : EstimatorPlan {
   std::unique_ptr<sim::BatchEstimator> make_batch(const EstimatorCase& c) const override;
   std::unique_ptr<sim::Estimator> make_reference(const EstimatorCase& c) const override;
   std::vector<TuningCandidate> candidates(const CalibrationSettings& settings) const override;
+  std::vector<TuningAxis> tuning_axes(const CalibrationSettings& settings) const override;
+  std::unique_ptr<EstimatorPlan> candidate_at(const nlohmann::json& point) const override;
 };
 
 EstimatorDescriptor ukf_descriptor();

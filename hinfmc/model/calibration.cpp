@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -21,12 +22,14 @@ bool runs(const Config& config, EstimatorId id) {
   return config.campaign.runs(id);
 }
 
+/// How far a grid extends past one edge: steps beyond the initial grid, per axis and side.
+constexpr int kMaxExtensionSteps = 12;
+
 /// One candidate of one estimator: its settings in words and its running score.
 struct Candidate {
   EstimatorId estimator = EstimatorId::Hinf;
   nlohmann::json settings;
   std::unique_ptr<EstimatorPlan> plan;       ///< Tuning::Candidates
-  bool at_grid_edge = false;                 ///< Tuning::Candidates
   const DesignedObserver* design = nullptr;  ///< Tuning::Design: the calibrated observer
   std::unique_ptr<sim::BatchEstimator> instance;
   double criterion_sum = 0;
@@ -40,11 +43,14 @@ struct CandidateGrid {
   std::vector<nlohmann::json> infeasible;
   /// No LMI-certified H∞ design is certified contracting in current form: they compete anyway.
   bool current_form_fallback = false;
+  /// Per estimator: the candidates of its initial grid, and those added beyond an edge.
+  std::map<EstimatorId, std::int64_t> initial, extended;
 };
 
 /// The candidates of every estimator the campaign runs whose plan gives them (a tuned
 /// filter: each q_d of the grid for each Q_d structure tried), in registry order.
-std::vector<Candidate> plan_candidates(const Config& config, const TrialSetup& setup) {
+std::vector<Candidate> plan_candidates(const Config& config, const TrialSetup& setup,
+                                       CandidateGrid& grid) {
   std::vector<Candidate> candidates;
   const EstimatorCase estimator_case = setup.estimator_case();
   for (const EstimatorDescriptor& d : estimator_descriptors()) {
@@ -55,9 +61,9 @@ std::vector<Candidate> plan_candidates(const Config& config, const TrialSetup& s
       c.estimator = d.id;
       c.settings = std::move(tried.settings);
       c.plan = std::move(tried.plan);
-      c.at_grid_edge = tried.at_grid_edge;
       c.instance = c.plan->make_batch(estimator_case);
       candidates.push_back(std::move(c));
+      ++grid.initial[d.id];
     }
   }
   return candidates;
@@ -67,57 +73,166 @@ std::vector<Candidate> plan_candidates(const Config& config, const TrialSetup& s
 using DesignLookup = std::function<const std::optional<DesignedObserver>&(
     double radius, double alpha, double weight)>;
 
+/// The design at an (r, α, w) point as a candidate appended to `out`, or its reason in
+/// `grid.infeasible`. A candidate must be certified twice: by its LMI, and as the discrete
+/// observer that runs (its current-form error map a contraction for every ρ) — unless the
+/// grid is in its current-form fallback (below).
+void add_hinf_point(const nlohmann::json& point, const DesignedObserver* d, const TrialSetup& setup,
+                    CandidateGrid& grid, std::vector<Candidate>& out) {
+  if (!d) {
+    nlohmann::json entry = point;
+    entry["reason"] = "LMI infeasible or not certified";
+    grid.infeasible.push_back(entry);
+    return;
+  }
+  if (!grid.current_form_fallback && !(d->current_form_bound < 1)) {
+    nlohmann::json entry = point;
+    entry["reason"] = "current-form bound " + setting_text(d->current_form_bound) + " >= 1";
+    grid.infeasible.push_back(entry);
+    return;
+  }
+  TrialSetup with_gains = setup;
+  with_gains.L1 = d->L1;
+  with_gains.L2 = d->L2;
+  Candidate candidate;
+  candidate.estimator = EstimatorId::Hinf;
+  candidate.settings = point;
+  candidate.design = d;
+  candidate.instance = make_estimator(with_gains, EstimatorId::Hinf);
+  candidate.settings["gamma"] = d->gamma;
+  if (grid.current_form_fallback) candidate.settings["current_form_bound"] = d->current_form_bound;
+  out.push_back(std::move(candidate));
+}
+
+const DesignedObserver* design_at(const DesignLookup& design, const nlohmann::json& point) {
+  const std::optional<DesignedObserver>& d =
+      design(point.at("disk_radius").get<double>(), point.at("alpha").get<double>(),
+             point.at("noise_weight").get<double>());
+  return d ? &*d : nullptr;
+}
+
 /// The calibrated observer's candidates, one per certified (r, α, w) of [hinf]'s grids,
 /// appended to `grid`; the rest go to its `infeasible` with the reason.
 void add_hinf_candidates(const HinfSettings& h, const TrialSetup& setup, const DesignLookup& design,
                          CandidateGrid& grid) {
-  struct Certified {
-    nlohmann::json settings;
-    const DesignedObserver* design;
-  };
-  std::vector<Certified> certified;
-  bool any_contracting = false;
+  std::vector<nlohmann::json> points;
+  bool any_certified = false, any_contracting = false;
   for (double radius : h.disk_radii)
     for (double alpha : h.alphas)
       for (double weight : h.noise_weights) {
-        const nlohmann::json tried = {
-            {"disk_radius", radius}, {"alpha", alpha}, {"noise_weight", weight}};
-        const std::optional<DesignedObserver>& d = design(radius, alpha, weight);
-        if (!d) {
-          nlohmann::json out = tried;
-          out["reason"] = "LMI infeasible or not certified";
-          grid.infeasible.push_back(out);
-          continue;
+        points.push_back({{"disk_radius", radius}, {"alpha", alpha}, {"noise_weight", weight}});
+        if (const DesignedObserver* d = design_at(design, points.back())) {
+          any_certified = true;
+          any_contracting = any_contracting || d->current_form_bound < 1;
         }
-        certified.push_back({tried, &*d});
-        any_contracting = any_contracting || d->current_form_bound < 1;
       }
-  // A candidate must be certified twice: by its LMI, and as the discrete observer that runs
-  // (its current-form error map a contraction for every ρ). When no LMI-certified
-  // candidate passes the second test (the bound is sufficient, not necessary: with angles
-  // only it exceeds 1 for the whole default grid), the LMI-certified ones compete and the
-  // record says that none is certified contracting in its current form.
-  grid.current_form_fallback = !certified.empty() && !any_contracting;
-  for (const Certified& c : certified) {
-    const DesignedObserver& d = *c.design;
-    if (!grid.current_form_fallback && !(d.current_form_bound < 1)) {
-      nlohmann::json out = c.settings;
-      out["reason"] = "current-form bound " + setting_text(d.current_form_bound) + " >= 1";
-      grid.infeasible.push_back(out);
-      continue;
-    }
-    TrialSetup with_gains = setup;
-    with_gains.L1 = d.L1;
-    with_gains.L2 = d.L2;
-    Candidate candidate;
-    candidate.estimator = EstimatorId::Hinf;
-    candidate.settings = c.settings;
-    candidate.design = &d;
-    candidate.instance = make_estimator(with_gains, EstimatorId::Hinf);
-    candidate.settings["gamma"] = d.gamma;
-    if (grid.current_form_fallback) candidate.settings["current_form_bound"] = d.current_form_bound;
-    grid.candidates.push_back(std::move(candidate));
+  // When no LMI-certified candidate is also contracting in current form (the bound is
+  // sufficient, not necessary: with angles only it exceeds 1 for the whole default grid),
+  // the LMI-certified ones compete and the record says that none is certified in its
+  // current form. Points beyond the grid follow the same rule.
+  grid.current_form_fallback = any_certified && !any_contracting;
+  const std::size_t before = grid.candidates.size();
+  for (const nlohmann::json& point : points)
+    add_hinf_point(point, design_at(design, point), setup, grid, grid.candidates);
+  grid.initial[EstimatorId::Hinf] = static_cast<std::int64_t>(grid.candidates.size() - before);
+}
+
+/// One calibrated estimator's axes and every point tried on them (its candidates and, for
+/// the observer, the points without a certified design).
+struct Extension {
+  Extension() = default;
+  Extension(EstimatorId id, std::vector<TuningAxis> tuning_axes)
+      : estimator(id), axes(std::move(tuning_axes)) {}
+  EstimatorId estimator = EstimatorId::Hinf;
+  std::vector<TuningAxis> axes;
+  std::vector<nlohmann::json> points;
+  std::set<std::string> keys;
+  std::map<std::pair<std::string, bool>, int> steps;  ///< per (axis, up): steps taken beyond
+
+  /// The axes' coordinates of a candidate's settings (and its Q shape, which is no axis).
+  nlohmann::json point_of(const nlohmann::json& settings) const {
+    nlohmann::json point = nlohmann::json::object();
+    for (const TuningAxis& a : axes) point[a.name] = settings.at(a.name);
+    if (settings.contains("shape")) point["shape"] = settings["shape"];
+    return point;
   }
+  bool add(const nlohmann::json& settings) {
+    const nlohmann::json point = point_of(settings);
+    if (!keys.insert(point.dump()).second) return false;
+    points.push_back(point);
+    return true;
+  }
+  /// The values of `axis` among the tried points that agree with `at` everywhere else.
+  std::vector<double> slice(const TuningAxis& axis, const nlohmann::json& at) const {
+    std::vector<double> values;
+    for (const nlohmann::json& p : points) {
+      bool same = true;
+      for (const auto& [key, value] : p.items())
+        same &= key == axis.name || at.value(key, value) == value;
+      if (same) values.push_back(p.at(axis.name).get<double>());
+    }
+    return values;
+  }
+};
+
+/// The estimator's best candidate so far (smallest criterion, never diverged), or nullptr.
+const Candidate* best_candidate(const std::vector<Candidate>& candidates, EstimatorId estimator) {
+  const Candidate* best = nullptr;
+  for (const Candidate& c : candidates)
+    if (c.estimator == estimator && !c.diverged && (!best || c.criterion_sum < best->criterion_sum))
+      best = &c;
+  return best;
+}
+
+/// The points one step beyond each edge of its slice that `best` sits on, for every axis
+/// (coordinate-wise), that were not tried and pass no hard limit or step limit.
+std::vector<nlohmann::json> next_points(Extension& e, const Candidate& best) {
+  std::vector<nlohmann::json> out;
+  const nlohmann::json at = e.point_of(best.settings);
+  for (const TuningAxis& axis : e.axes) {
+    if (axis.values.size() < 2) continue;  // one value: a fixed setting, not a search
+    const double value = at.at(axis.name).get<double>();
+    const std::vector<double> slice = e.slice(axis, at);
+    for (const bool up : {true, false}) {
+      const double edge = up ? *std::max_element(slice.begin(), slice.end())
+                             : *std::min_element(slice.begin(), slice.end());
+      int& steps = e.steps[{axis.name, up}];
+      if (value != edge || steps >= kMaxExtensionSteps) continue;
+      const std::optional<double> next = axis.beyond(value, up);
+      if (!next) continue;
+      nlohmann::json point = at;
+      point[axis.name] = *next;
+      if (e.keys.count(point.dump())) continue;
+      ++steps;
+      out.push_back(point);
+    }
+  }
+  return out;
+}
+
+/// Where `best` still sits on an edge of what was tried, and why calibration stopped there:
+/// a hard limit of the axis, or the step limit.
+nlohmann::json grid_edges(const Extension& e, const Candidate& best) {
+  nlohmann::json edges = nlohmann::json::array();
+  const nlohmann::json at = e.point_of(best.settings);
+  for (const TuningAxis& axis : e.axes) {
+    if (axis.values.size() < 2) continue;
+    const double value = at.at(axis.name).get<double>();
+    const std::vector<double> slice = e.slice(axis, at);
+    for (const bool up : {true, false}) {
+      const double edge = up ? *std::max_element(slice.begin(), slice.end())
+                             : *std::min_element(slice.begin(), slice.end());
+      if (value != edge) continue;
+      const bool hard = !axis.beyond(value, up);
+      edges.push_back({{"axis", axis.name},
+                       {"side", up ? "high" : "low"},
+                       {"value", value},
+                       {"why", hard ? "hard limit"
+                                    : "step limit (" + std::to_string(kMaxExtensionSteps) +
+                                          " steps beyond the grid)"}});
+    }
+  }
+  return edges;
 }
 
 /// Runs every candidate on the same calibration trials (the criterion window from `from`),
@@ -211,7 +326,9 @@ Choice choose(EstimatorId estimator, bool by_design, const CandidateGrid& grid,
 /// Gives `setup` each calibrated estimator's winner (the filters their q_d and Q_d shape,
 /// the observer its gains) and records what was tried, scored and chosen.
 CalibrationOutcome choose_and_record(const CalibrationSettings& settings, TrialSetup& setup,
-                                     const CandidateGrid& grid, std::int64_t plant_failures) {
+                                     const CandidateGrid& grid,
+                                     const std::map<EstimatorId, Extension>& extensions,
+                                     std::int64_t plant_failures) {
   nlohmann::json record = {{"plant", to_string(setup.plant)},
                            {"scenario", setup.scenario.name},
                            {"measurement", to_string(setup.scenario.measurement)},
@@ -220,7 +337,9 @@ CalibrationOutcome choose_and_record(const CalibrationSettings& settings, TrialS
                            {"first_trial_index", kCalibrationFirstIndex},
                            {"rule",
                             "smallest mean over calibration trials of sum_j mean_{t >= from} "
-                            "(x_j - xhat_j)^2; candidates that diverge in any trial are out"}};
+                            "(x_j - xhat_j)^2; candidates that diverge in any trial are out; "
+                            "an optimum on a grid edge extends the grid one step beyond it, "
+                            "until interior or at a hard limit"}};
   if (plant_failures > 0) record["plant_failures"] = plant_failures;
   const std::int64_t used_trials = settings.trials - plant_failures;
   CalibrationOutcome outcome;
@@ -237,10 +356,21 @@ CalibrationOutcome choose_and_record(const CalibrationSettings& settings, TrialS
                              " on the calibration trials");
     const Candidate& best = *choice.best;
     record[name] = {{"candidates", choice.tried}, {"chosen", best.settings}};
-    if (by_design)
-      record[name]["current_form_fallback"] = grid.current_form_fallback;
-    else  // a value at the grid's end may be a grid too narrow, not an optimum
-      record[name]["at_grid_edge"] = best.at_grid_edge;
+    if (by_design) record[name]["current_form_fallback"] = grid.current_form_fallback;
+    // Where the optimum still sits on an edge of what was tried (a hard limit), and the
+    // evaluation budget: the initial grid's candidates and those added beyond its edges.
+    const auto extension = extensions.find(estimator);
+    const nlohmann::json edges = extension == extensions.end()
+                                     ? nlohmann::json::array()
+                                     : grid_edges(extension->second, best);
+    record[name]["grid_edges"] = edges;
+    record[name]["at_grid_edge"] = !edges.empty();
+    const auto count = [](const std::map<EstimatorId, std::int64_t>& m, EstimatorId id) {
+      const auto found = m.find(id);
+      return found == m.end() ? std::int64_t{0} : found->second;
+    };
+    record[name]["grid_candidates"] = count(grid.initial, estimator);
+    record[name]["extended_candidates"] = count(grid.extended, estimator);
     record[name]["chosen"]["criterion"] = choice.best_criterion;
     if (by_design) {
       setup.L1 = best.design->L1;
@@ -278,18 +408,59 @@ const std::optional<DesignedObserver>& Calibrator::design(const DesignKey& key) 
 
 CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   CandidateGrid grid;
-  grid.candidates = plan_candidates(config_, setup);
+  grid.candidates = plan_candidates(config_, setup, grid);
+  std::map<EstimatorId, Extension> extensions;
+  for (const EstimatorDescriptor& d : estimator_descriptors())
+    if (runs(config_, d.id) && config_.estimator_settings.at(d.id).tuning() == Tuning::Candidates)
+      extensions[d.id] = Extension(d.id, setup.plans.at(d.id).tuning_axes(config_.calibration));
+  const DesignLookup grid_design = [&](double radius, double alpha,
+                                       double weight) -> const std::optional<DesignedObserver>& {
+    return design({phi_gain, radius, alpha, weight, setup.scenario.measurement});
+  };
   if (runs(config_, EstimatorId::Hinf) &&
       config_.estimator_settings.at(EstimatorId::Hinf).tuning() == Tuning::Design) {
-    const DesignLookup grid_design = [&](double radius, double alpha,
-                                         double weight) -> const std::optional<DesignedObserver>& {
-      return design({phi_gain, radius, alpha, weight, setup.scenario.measurement});
-    };
-    add_hinf_candidates(config_.settings<HinfSettings>(), setup, grid_design, grid);
+    const HinfSettings& h = config_.settings<HinfSettings>();
+    add_hinf_candidates(h, setup, grid_design, grid);
+    extensions[EstimatorId::Hinf] = Extension(EstimatorId::Hinf, h.tuning_axes());
   }
   if (grid.candidates.empty() && grid.infeasible.empty()) return {};
+  for (const Candidate& c : grid.candidates) extensions.at(c.estimator).add(c.settings);
+  for (const nlohmann::json& point : grid.infeasible) extensions.at(EstimatorId::Hinf).add(point);
   const std::int64_t plant_failures = run_calibration_trials(config_, setup, grid.candidates);
-  return choose_and_record(config_.calibration, setup, grid, plant_failures);
+
+  // Grids without edges: while an estimator's best candidate sits on an edge of what was
+  // tried, the point one step beyond is tried on the same calibration trials.
+  const EstimatorCase estimator_case = setup.estimator_case();
+  for (;;) {
+    std::vector<Candidate> added;
+    bool tried_any = false;
+    for (auto& [id, extension] : extensions) {
+      const Candidate* best = best_candidate(grid.candidates, id);
+      if (!best) continue;
+      for (const nlohmann::json& point : next_points(extension, *best)) {
+        extension.add(point);
+        tried_any = true;
+        if (id == EstimatorId::Hinf) {
+          add_hinf_point(point, design_at(grid_design, point), setup, grid, added);
+          continue;
+        }
+        Candidate c;
+        c.estimator = id;
+        c.settings = point;
+        c.plan = setup.plans.at(id).candidate_at(point);
+        c.instance = c.plan->make_batch(estimator_case);
+        added.push_back(std::move(c));
+      }
+    }
+    if (!tried_any) break;
+    if (added.empty()) continue;
+    run_calibration_trials(config_, setup, added);
+    for (Candidate& c : added) {
+      ++grid.extended[c.estimator];
+      grid.candidates.push_back(std::move(c));
+    }
+  }
+  return choose_and_record(config_.calibration, setup, grid, extensions, plant_failures);
 }
 
 }  // namespace hinfmc::study

@@ -329,7 +329,14 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
           : ProcessNoiseEntry::EveryState;
   // Every estimator's settings resolved for this scenario; a tuned value stays NaN until
   // calibrate() replaces the plan.
-  setup.plans = resolve_plans(config.estimator_settings, scenario_noise(scenario, entry));
+  // The prediction that matches the plant: the nlpv plant's own integrator; RK4 for the
+  // multibody arm (sim/prediction.hpp).
+  const sim::Prediction plant_prediction =
+      plant == PlantKind::Nlpv && config.nlpv_integrator == sim::PlantIntegrator::Euler
+          ? sim::Prediction::Euler
+          : sim::Prediction::Rk4;
+  setup.plans =
+      resolve_plans(config.estimator_settings, scenario_noise(scenario, entry, plant_prediction));
   setup.estimators = config.campaign.estimators;
   setup.nlpv_integrator = config.nlpv_integrator;
   setup.multibody = config.multibody;

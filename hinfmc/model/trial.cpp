@@ -362,6 +362,10 @@ class TrialLoop {
   void start();
   /// ρ_k of every lane at t = kΔt: the scenario's schedule, or from the measured angles.
   sim::Lanes schedule(double t) const;
+  /// ρ over [t, t + Δt] for the estimators' predictions: ρ(t), ρ(t + Δt/2), ρ(t + Δt) of a
+  /// schedule that is a function of time (the nlpv plant's stage values); a measured ρ is
+  /// held over the interval (its next value needs the next measurement).
+  sim::LaneSchedule interval_schedule(double t, const sim::Lanes& rho) const;
   /// Measures sample k (t, ρ_k) of every live lane and hands lane 0's to the sink.
   void record_sample(double t, const sim::Lanes& rho);
   /// ω_k = σ_ω N(0, I) on every lane.
@@ -374,7 +378,7 @@ class TrialLoop {
   bool step_plant(const sim::Input& u, const sim::BatchState& omega, double t_next);
   /// y_{k+1} measured and every estimator stepped to x̂_{k+1}; an estimate that explodes
   /// marks its estimator diverged at t_next.
-  void step_estimators(const sim::Lanes& rho, const sim::Input& u, double t_next);
+  void step_estimators(const sim::LaneSchedule& rho, const sim::Input& u, double t_next);
   /// Each trial's result: its outcomes' metrics and its L2 gain, or its plant failure.
   std::vector<BatchTrial> finish();
 
@@ -464,6 +468,12 @@ sim::Lanes TrialLoop::schedule(double t) const {
   return rho;
 }
 
+sim::LaneSchedule TrialLoop::interval_schedule(double t, const sim::Lanes& rho) const {
+  if (scenario_.schedule == ScheduleKind::Measured) return rho;
+  return {rho, sim::Lanes::all(scenario_.rho(t + scenario_.dt / 2)),
+          sim::Lanes::all(scenario_.rho(t + scenario_.dt))};
+}
+
 void TrialLoop::record_sample(double t, const sim::Lanes& rho) {
   for (int l = 0; l < count_; ++l) {
     if (!failure_[static_cast<std::size_t>(l)].empty()) continue;
@@ -524,7 +534,7 @@ bool TrialLoop::step_plant(const sim::Input& u, const sim::BatchState& omega, do
   return live_ > 0;
 }
 
-void TrialLoop::step_estimators(const sim::Lanes& rho, const sim::Input& u, double t_next) {
+void TrialLoop::step_estimators(const sim::LaneSchedule& rho, const sim::Input& u, double t_next) {
   measure();
   for (std::size_t i = 0; i < estimator_count_; ++i) {
     // Every lane is stepped (a diverged lane's numbers stay in its lane, unused); the
@@ -590,7 +600,7 @@ std::vector<BatchTrial> simulate(const SimulationRequest& request, TrialWorkspac
     loop.accumulate_l2_energy(rho, u, omega);
     const double t_next = (k + 1) * scenario.dt;
     if (!loop.step_plant(u, omega, t_next)) break;
-    loop.step_estimators(rho, u, t_next);
+    loop.step_estimators(loop.interval_schedule(t, rho), u, t_next);
   }
   return loop.finish();
 }

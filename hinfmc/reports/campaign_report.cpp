@@ -284,12 +284,20 @@ void calibration_section(Document& doc, const ReportInput& input) {
       const OrderedJson& record = records[r];
       const OrderedJson& choice = member(record, e.name);
       if (!choice.is_object()) continue;
-      const std::string caveat =
-          member(choice, "at_grid_edge") == true
-              ? " — at the end of the q grid: widen [calibration] q_min/q_max"
-          : member(choice, "current_form_fallback") == true
-              ? " — no candidate has a current-form bound < 1; chosen among the LMI-certified"
-              : "";
+      std::string caveat = member(choice, "current_form_fallback") == true
+                               ? " — no candidate has a current-form bound < 1; chosen among "
+                                 "the LMI-certified"
+                               : "";
+      // Still on an edge after the grid extended: only a hard limit (or the step limit) stops.
+      for (const auto& edge : member(choice, "grid_edges"))
+        caveat += " — on the " + text_or(member(edge, "side"), "") +
+                  " edge of what was tried: " + text_or(member(edge, "axis"), "") + " = " +
+                  design_number(member(edge, "value")) + " (" + text_or(member(edge, "why"), "") +
+                  ")";
+      if (member(choice, "grid_candidates").is_number())
+        caveat += "; " + text_or(member(choice, "grid_candidates"), "0") +
+                  " candidates of the grid, " +
+                  text_or(member(choice, "extended_candidates"), "0") + " beyond its edges";
       Table t{points[r] + text_or(member(record, "plant"), "") + " " +
                   text_or(member(record, "scenario"), "") + " " +
                   text_or(member(record, "measurement"), "") + ", " + e.label + ": chosen " +

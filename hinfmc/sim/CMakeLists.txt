@@ -6,6 +6,7 @@ add_library(hinfmc_sim STATIC
   batch.cpp
   estimators.cpp
   plants.cpp
+  prediction.cpp
 )
 hinfmc_library(hinfmc_sim sim PRIVATE_HEADERS lanes.hpp)
 target_link_libraries(hinfmc_sim PUBLIC Eigen3::Eigen)

@@ -3,6 +3,8 @@
 // is free, so that the two agree to rounding (tests/sim/batch_test.cpp).
 #include "hinfmc/sim/batch.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -232,12 +234,22 @@ struct LaneModel {
   StateMat A1, A2;
   StateVec a;
   InputMatrix B;
+  bool torque;  ///< the input model drives rows 2 and 4 only
   explicit LaneModel(const NlpvModel& model)
       : A1(splat<kStates, kStates>(model.A1)),
         A2(splat<kStates, kStates>(model.A2)),
         a(splat<kStates, 1>(model.phi_weights())),
-        B(model.B) {}
+        B(model.B),
+        torque(model.input == InputModel::Torque) {}
 };
+
+/// S: the identity on the rows the model's input drives, where a plant adds ω (Euler's
+/// noise input is ΔtS).
+StateMat noise_entry(const LaneModel& model) {
+  StateMat S = identity<kStates>();
+  if (model.torque) S.m[0][0] = S.m[2][2] = splat(0.0);
+  return S;
+}
 
 void sincos(const StateVec& x, StateVec& s, StateVec& c) {
   for (int j = 0; j < kStates; ++j) lanes::sincos(x.m[j][0], s.m[j][0], c.m[j][0]);
@@ -255,13 +267,190 @@ StateVec sin(const StateVec& x) {
   return out;
 }
 
+/// The predictions of sim/prediction.hpp in lanes, the same equations in the same order.
+/// prepare() computes what one interval's predictions share (A(ρ) at the stage times; the
+/// exact prediction's e^{hA} and Γ), then predict(), deviation() and linearize() use it. The
+/// exact prediction scales hA(ρ) by one number of squarings for every lane and step:
+/// ‖A(ρ)‖₁ <= max(‖A₁‖₁, ‖A₂‖₁) for ρ in [0, 1], so the vertices' bound serves every ρ (the
+/// reference picks its own from each A, which changes the result by rounding only).
+class LanePredictor {
+ public:
+  struct Step {
+    StateMat A_start, A_middle, A_end;
+    StateMat Phi, Gamma;  ///< exact only
+  };
+
+  LanePredictor(const NlpvModel& model, Prediction prediction, double h)
+      : model_(model), prediction_(prediction), h_(h) {
+    const auto norm1 = [h](const StateMatrix& A) {
+      double worst = 0;
+      for (int j = 0; j < kStates; ++j) {
+        double column = 0;
+        for (int i = 0; i < kStates; ++i) column += std::abs(h * A(i, j));
+        worst = std::max(worst, column);
+      }
+      return worst;
+    };
+    squarings_ = held_input_squarings(std::max(norm1(model.A1), norm1(model.A2)));
+  }
+  Prediction kind() const { return prediction_; }
+
+  Step prepare(const LaneSchedule& rho) const {
+    Step step;
+    step.A_start = A(rho.start);
+    if (prediction_ == Prediction::Euler) return step;
+    step.A_middle = A(rho.middle);
+    step.A_end = A(rho.end);
+    if (prediction_ == Prediction::Exact) discretize(step.A_middle, step.Phi, step.Gamma);
+    return step;
+  }
+
+  /// x⁺ of the prediction (Euler: x + h f(x, ρ_start, u)).
+  StateVec predict(const Step& step, const StateVec& x, const StateVec& bu) const {
+    switch (prediction_) {
+      case Prediction::Rk4: {
+        const Lane half = splat(h_ / 2);
+        const StateVec k1 = f(step.A_start, x, bu);
+        const StateVec k2 = f(step.A_middle, x + half * k1, bu);
+        const StateVec k3 = f(step.A_middle, x + half * k2, bu);
+        const StateVec k4 = f(step.A_end, x + splat(h_) * k3, bu);
+        return x + splat(h_ / 6) * (k1 + splat(2.0) * k2 + splat(2.0) * k3 + k4);
+      }
+      case Prediction::Exact:
+        return step.Phi * x + step.Gamma * (bu + hadamard(model_.a, sin(x)));
+      case Prediction::Euler:
+        break;
+    }
+    return x + splat(h_) * f(step.A_start, x, bu);
+  }
+
+  /// x⁺(x + δ) − x⁺(x) (predict_deviation() of sim/prediction.hpp).
+  StateVec deviation(const Step& step, const StateVec& x, const StateVec& delta,
+                     const StateVec& bu) const {
+    switch (prediction_) {
+      case Prediction::Rk4: {
+        StateVec k = zero<kStates, 1>(), dk = zero<kStates, 1>(), out = delta;
+        for (int i = 0; i < 4; ++i) {
+          const StateMat& A = stage_A(step, i);
+          const Lane c = splat(kStageStart[i] * h_);
+          const StateVec x_i = x + c * k;
+          const StateVec d_i = delta + c * dk;
+          dk = A * d_i + phi_difference(x_i, d_i);
+          k = A * x_i + bu + hadamard(model_.a, sin(x_i));
+          out = out + splat(h_ / 6 * kStageWeight[i]) * dk;
+        }
+        return out;
+      }
+      case Prediction::Exact:
+        return step.Phi * delta + step.Gamma * phi_difference(x, delta);
+      case Prediction::Euler:
+        break;
+    }
+    return delta + splat(h_) * (step.A_start * delta + phi_difference(x, delta));
+  }
+
+  /// x⁺, ∂x⁺/∂x and ∂x⁺/∂ω (linearize_prediction() of sim/prediction.hpp) for the rk4 and
+  /// exact predictions.
+  void linearize(const Step& step, const StateVec& x, const StateVec& bu, StateVec& x_next,
+                 StateMat& transition, StateMat& noise_input) const {
+    const StateMat S = noise_entry(model_);
+    if (prediction_ == Prediction::Exact) {
+      StateVec s, c;
+      sincos(x, s, c);
+      x_next = step.Phi * x + step.Gamma * (bu + hadamard(model_.a, s));
+      transition = step.Phi + step.Gamma * diagonal(hadamard(model_.a, c));
+      noise_input = step.Gamma * S;
+      return;
+    }
+    StateVec k = zero<kStates, 1>();
+    StateMat dk_dx = zero<kStates, kStates>(), dk_dw = zero<kStates, kStates>();
+    x_next = x;
+    transition = identity<kStates>();
+    noise_input = zero<kStates, kStates>();
+    for (int i = 0; i < 4; ++i) {
+      const StateMat& A = stage_A(step, i);
+      const Lane c = splat(kStageStart[i] * h_);
+      const StateVec x_i = x + c * k;
+      StateVec s, cos_x;
+      sincos(x_i, s, cos_x);
+      const StateMat F = A + diagonal(hadamard(model_.a, cos_x));
+      dk_dx = F * (identity<kStates>() + c * dk_dx);
+      dk_dw = F * (c * dk_dw) + S;
+      k = A * x_i + bu + hadamard(model_.a, s);
+      const Lane w = splat(h_ / 6 * kStageWeight[i]);
+      x_next = x_next + w * k;
+      transition = transition + w * dk_dx;
+      noise_input = noise_input + w * dk_dw;
+    }
+  }
+
+ private:
+  static constexpr double kStageStart[4] = {0, 0.5, 0.5, 1};  ///< c_i: x_i = x + c_i h k_{i−1}
+  static constexpr double kStageWeight[4] = {1, 2, 2, 1};
+
+  template <int R, int C>
+  static Mat<R, C> zero() {
+    Mat<R, C> out;
+    for (int i = 0; i < R; ++i)
+      for (int j = 0; j < C; ++j) out.m[i][j] = splat(0.0);
+    return out;
+  }
+  static StateMat diagonal(const StateVec& d) {
+    StateMat out = zero<kStates, kStates>();
+    for (int j = 0; j < kStates; ++j) out.m[j][j] = d.m[j][0];
+    return out;
+  }
+  static const StateMat& stage_A(const Step& step, int i) {
+    return i == 0 ? step.A_start : i == 3 ? step.A_end : step.A_middle;
+  }
+  StateMat A(const Lanes& rho) const { return blend(model_.A1, model_.A2, load(rho)); }
+  StateVec f(const StateMat& A, const StateVec& x, const StateVec& bu) const {
+    return A * x + bu + hadamard(model_.a, sin(x));
+  }
+  /// a∘(sin(x + d) − sin x) = a∘(2 cos(x + d/2) sin(d/2)).
+  StateVec phi_difference(const StateVec& x, const StateVec& d) const {
+    StateVec out;
+    for (int j = 0; j < kStates; ++j) {
+      const Lane half = splat(0.5) * d.m[j][0];
+      out.m[j][0] =
+          model_.a.m[j][0] * (splat(2.0) * lanes::cos(x.m[j][0] + half) * lanes::sin(half));
+    }
+    return out;
+  }
+  /// discretize_held_input() of sim/prediction.cpp with this predictor's squarings.
+  void discretize(const StateMat& A, StateMat& Phi, StateMat& Gamma) const {
+    const double h_scaled = std::ldexp(h_, -squarings_);
+    const StateMat X = splat(h_scaled) * A;
+    constexpr int kDegree = 12;
+    StateMat G = identity<kStates>();
+    for (int j = kDegree; j >= 1; --j) G = identity<kStates>() + splat(1.0 / (j + 1)) * (X * G);
+    Phi = identity<kStates>() + X * G;
+    Gamma = splat(h_scaled) * G;
+    for (int i = 0; i < squarings_; ++i) {
+      Gamma = Gamma + Phi * Gamma;
+      Phi = Phi * Phi;
+    }
+  }
+
+  LaneModel model_;
+  Prediction prediction_;
+  double h_;
+  int squarings_ = 0;
+};
+
+/// Q_k = Q_d + σ_h² Γ_k Γ_kᵀ (KalmanNoise).
+StateMat step_covariance(const StateMat& Q_d, double held_variance, const StateMat& noise_input) {
+  if (held_variance == 0) return Q_d;
+  return Q_d + splat(held_variance) * (noise_input * transpose(noise_input));
+}
+
 // --- the estimators -------------------------------------------------------------------
 
 class BatchHinf final : public BatchEstimator {
  public:
   BatchHinf(const NlpvModel& model, const OutputMatrix& C, const GainMatrix& L1,
-            const GainMatrix& L2, double dt)
-      : model_(model), C_(C), dt_(dt) {
+            const GainMatrix& L2, double dt, Prediction prediction)
+      : model_(model), predictor_(model, prediction, dt), C_(C), dt_(dt) {
     if (L1.cols() != C.rows() || L2.cols() != C.rows())
       throw std::invalid_argument("observer gains must be 4 x p with p = rows of C");
     static_cast<void>(HinfObserver(model, C, L1, L2, dt));  // the reference's other checks
@@ -272,13 +461,12 @@ class BatchHinf final : public BatchEstimator {
       }
   }
   void reset(const BatchState& x_hat0, const BatchOutput& /*y0*/) override { x_hat_ = x_hat0; }
-  void step(const Lanes& rho_lanes, const Input& u, const BatchOutput& y_next) override {
-    const Lane rho = load(rho_lanes);
+  void step(const LaneSchedule& schedule, const Input& u, const BatchOutput& y_next) override {
+    const Lane rho = load(schedule.start);
     const StateVec x = load(x_hat_);
-    const StateMat A = blend(model_.A1, model_.A2, rho);
     // derivative() = A(ρ)x + Bu + Φ(x), summed in that order.
-    const StateVec f = A * x + input_term(model_.B, u) + hadamard(model_.a, sin(x));
-    const StateVec predicted = x + splat(dt_) * f;
+    const StateVec predicted =
+        predictor_.predict(predictor_.prepare(schedule), x, input_term(model_.B, u));
     StateVec x_next = predicted;
     const Lane one_minus = splat(1.0) - rho;
     for (int i = 0; i < kStates; ++i) {
@@ -297,6 +485,7 @@ class BatchHinf final : public BatchEstimator {
 
  private:
   LaneModel model_;
+  LanePredictor predictor_;
   Selector C_;
   double dt_;
   Mat<kStates, kMaxOutputs> L1_{}, L2_{};
@@ -315,9 +504,9 @@ class BatchPaperEkf final : public BatchEstimator {
     x_hat_ = x_hat0;
     P_ = splat(options_.p0) * identity<kStates>();
   }
-  void step(const Lanes& rho_lanes, const Input& /*u: eq. 31 has no Bu*/,
+  void step(const LaneSchedule& schedule, const Input& /*u: eq. 31 has no Bu*/,
             const BatchOutput& y_next) override {
-    const Lane rho = load(rho_lanes);
+    const Lane rho = load(schedule.start);
     StateVec x = load(x_hat_);
     const StateMat A = blend(model_.A1, model_.A2, rho);
     StateVec s, c;
@@ -364,6 +553,7 @@ class BatchDiscreteEkf final : public BatchEstimator {
   BatchDiscreteEkf(const NlpvModel& model, const OutputMatrix& C, double dt,
                    const DiscreteFilterOptions& options)
       : model_(model),
+        predictor_(model, options.prediction, dt),
         C_(C),
         dt_(dt),
         options_(options),
@@ -375,17 +565,28 @@ class BatchDiscreteEkf final : public BatchEstimator {
     x_hat_ = x_hat0;
     P_ = splat(options_.p0) * identity<kStates>();
   }
-  void step(const Lanes& rho_lanes, const Input& u, const BatchOutput& y_next) override {
+  void step(const LaneSchedule& schedule, const Input& u, const BatchOutput& y_next) override {
     StateVec x = load(x_hat_);
-    StateVec s, c;
-    sincos(x, s, c);
-    const StateMat A = blend(model_.A1, model_.A2, load(rho_lanes));
-    const Lane dt = splat(dt_);
-    StateMat Phi = dt * A;
-    for (int j = 0; j < kStates; ++j)
-      Phi.m[j][j] += splat(1.0) + dt * (model_.a.m[j][0] * c.m[j][0]);
-    x = x + dt * (A * x + input_term(model_.B, u) + hadamard(model_.a, s));
-    P_ = Phi * P_ * transpose(Phi) + Q_d_;
+    const double held = options_.noise.held_variance;
+    if (options_.prediction == Prediction::Euler) {
+      StateVec s, c;
+      sincos(x, s, c);
+      const StateMat A = blend(model_.A1, model_.A2, load(schedule.start));
+      const Lane dt = splat(dt_);
+      StateMat Phi = dt * A;
+      for (int j = 0; j < kStates; ++j)
+        Phi.m[j][j] += splat(1.0) + dt * (model_.a.m[j][0] * c.m[j][0]);
+      x = x + dt * (A * x + input_term(model_.B, u) + hadamard(model_.a, s));
+      P_ = Phi * P_ * transpose(Phi) +
+           (held == 0 ? Q_d_ : step_covariance(Q_d_, held, dt * noise_entry(model_)));
+    } else {
+      StateVec x_next;
+      StateMat Phi, noise_input;
+      predictor_.linearize(predictor_.prepare(schedule), x, input_term(model_.B, u), x_next, Phi,
+                           noise_input);
+      x = x_next;
+      P_ = Phi * P_ * transpose(Phi) + step_covariance(Q_d_, held, noise_input);
+    }
     joseph_update(x, P_, C_, splat(options_.noise.r), y_next);
     if (options_.wrap_angles) wrap_angles(x);
     store(x_hat_, x);
@@ -394,6 +595,7 @@ class BatchDiscreteEkf final : public BatchEstimator {
 
  private:
   LaneModel model_;
+  LanePredictor predictor_;
   Selector C_;
   double dt_;
   DiscreteFilterOptions options_;
@@ -407,6 +609,7 @@ class BatchUkf final : public BatchEstimator {
   BatchUkf(const NlpvModel& model, const OutputMatrix& C, double dt,
            const UnscentedOptions& options)
       : model_(model),
+        predictor_(model, options.filter.prediction, dt),
         C_(C),
         dt_(dt),
         options_(options),
@@ -419,9 +622,10 @@ class BatchUkf final : public BatchEstimator {
     x_hat_ = x_hat0;
     P_ = splat(options_.filter.p0) * identity<kStates>();
   }
-  void step(const Lanes& rho_lanes, const Input& u, const BatchOutput& y_next) override {
+  void step(const LaneSchedule& schedule, const Input& u, const BatchOutput& y_next) override {
     // UnscentedKalmanFilter::predict(): the sigma points through the Euler map in closed
-    // form (sim/estimators.cpp explains the odd and even parts).
+    // form (sim/estimators.cpp explains the odd and even parts), or through the rk4 or exact
+    // prediction as unscented_transform() takes them.
     const StateVec x = load(x_hat_);
     // The Cholesky factor L of P, lane by lane in lock step; a lane whose pivot is not
     // positive has no factor (Eigen's LLT fails there) and its estimate becomes NaN. A NaN
@@ -445,7 +649,72 @@ class BatchUkf final : public BatchEstimator {
     const SigmaPointWeights& w = weights_;
     const Lane dt = splat(dt_);
     const StateMat S = splat(w.spread) * L;
-    const StateMat A = blend(model_.A1, model_.A2, load(rho_lanes));
+    const StateVec bu = input_term(model_.B, u);
+    StateVec mean;
+    StateMat P;
+    const LanePredictor::Step step = predictor_.prepare(schedule);
+    if (predictor_.kind() == Prediction::Euler)
+      euler_sigma_points(x, S, step.A_start, bu, dt, mean, P);
+    else
+      sigma_points(step, x, S, bu, mean, P);
+    const double held = options_.filter.noise.held_variance;
+    if (held == 0) {
+      P = P + Q_d_;
+    } else {
+      StateVec x_next;
+      StateMat Phi, noise_input;
+      if (predictor_.kind() == Prediction::Euler)
+        noise_input = dt * noise_entry(model_);
+      else
+        predictor_.linearize(step, x, bu, x_next, Phi, noise_input);
+      P = P + step_covariance(Q_d_, held, noise_input);
+    }
+    joseph_update(mean, P, C_, splat(options_.filter.noise.r), y_next);
+    if (options_.filter.wrap_angles) wrap_angles(mean);
+    const Lane nan = splat(std::numeric_limits<double>::quiet_NaN());
+    for (int j = 0; j < kStates; ++j) {
+      mean.m[j][0] = select(failed, nan, mean.m[j][0]);
+      for (int i = 0; i < kStates; ++i) P_.m[j][i] = select(failed, P_.m[j][i], P.m[j][i]);
+    }
+    store(x_hat_, mean);
+  }
+  const BatchState& estimate() const override { return x_hat_; }
+
+ private:
+  /// unscented_deviations() of sim/estimators.hpp with the predictor's deviations: their
+  /// mean shift and weighted spread about the centre point's image.
+  void sigma_points(const LanePredictor::Step& step, const StateVec& x, const StateMat& S,
+                    const StateVec& bu, StateVec& mean, StateMat& P) const {
+    const SigmaPointWeights& w = weights_;
+    const StateVec g0 = predictor_.predict(step, x, bu);
+    StateVec deviations[2 * kStates];
+    StateVec sum;
+    for (int j = 0; j < kStates; ++j) sum.m[j][0] = splat(0.0);
+    for (int i = 0; i < kStates; ++i) {
+      StateVec offset;
+      for (int j = 0; j < kStates; ++j) offset.m[j][0] = S.m[j][i];
+      StateVec negative;
+      for (int j = 0; j < kStates; ++j) negative.m[j][0] = -offset.m[j][0];
+      deviations[2 * i] = predictor_.deviation(step, x, offset, bu);
+      deviations[2 * i + 1] = predictor_.deviation(step, x, negative, bu);
+      sum = sum + deviations[2 * i] + deviations[2 * i + 1];
+    }
+    const StateVec shift = splat(w.other) * sum;
+    StateMat spread_sum;
+    for (int i = 0; i < kStates; ++i)
+      for (int j = 0; j < kStates; ++j) spread_sum.m[i][j] = splat(0.0);
+    for (const StateVec& d : deviations) {
+      const StateVec centred = d - shift;
+      spread_sum = spread_sum + centred * transpose(centred);
+    }
+    mean = g0 + shift;
+    P = (splat(w.covariance0) * shift) * transpose(shift) + splat(w.other) * spread_sum;
+  }
+
+  /// The closed form of the Euler map's sigma points (UnscentedKalmanFilter::predict()).
+  void euler_sigma_points(const StateVec& x, const StateMat& S, const StateMat& A,
+                          const StateVec& bu, Lane dt, StateVec& mean, StateMat& P) const {
+    const SigmaPointWeights& w = weights_;
     const StateMat AS = A * S;
     StateVec sin_x, cos_x;
     sincos(x, sin_x, cos_x);
@@ -462,7 +731,7 @@ class BatchUkf final : public BatchEstimator {
         odd.m[j][i] = S.m[j][i] + dt * (AS.m[j][i] + a * cos_x.m[j][0] * sin_s);
         even.m[j][i] = splat(-2.0) * dt * a * sin_x.m[j][0] * half_sin * half_sin;
       }
-    const StateVec center = x + dt * (A * x + input_term(model_.B, u) + hadamard(model_.a, sin_x));
+    const StateVec center = x + dt * (A * x + bu + hadamard(model_.a, sin_x));
     StateVec shift;
     for (int j = 0; j < kStates; ++j) {
       Lane row = even.m[j][0];
@@ -472,24 +741,13 @@ class BatchUkf final : public BatchEstimator {
     StateMat centred_even;
     for (int j = 0; j < kStates; ++j)
       for (int i = 0; i < kStates; ++i) centred_even.m[j][i] = even.m[j][i] - shift.m[j][0];
-    StateVec mean = center + shift;
-    StateMat P =
-        (splat(w.covariance0) * shift) * transpose(shift) +
+    mean = center + shift;
+    P = (splat(w.covariance0) * shift) * transpose(shift) +
         splat(2 * w.other) * (odd * transpose(odd) + centred_even * transpose(centred_even));
-    P = P + Q_d_;
-    joseph_update(mean, P, C_, splat(options_.filter.noise.r), y_next);
-    if (options_.filter.wrap_angles) wrap_angles(mean);
-    const Lane nan = splat(std::numeric_limits<double>::quiet_NaN());
-    for (int j = 0; j < kStates; ++j) {
-      mean.m[j][0] = select(failed, nan, mean.m[j][0]);
-      for (int i = 0; i < kStates; ++i) P_.m[j][i] = select(failed, P_.m[j][i], P.m[j][i]);
-    }
-    store(x_hat_, mean);
   }
-  const BatchState& estimate() const override { return x_hat_; }
 
- private:
   LaneModel model_;
+  LanePredictor predictor_;
   Selector C_;
   double dt_;
   UnscentedOptions options_;
@@ -515,7 +773,7 @@ class BatchDirect final : public BatchEstimator {
     x_hat_ = x_hat0;
     y_previous_ = y0;
   }
-  void step(const Lanes& /*rho*/, const Input& /*u*/, const BatchOutput& y_next) override {
+  void step(const LaneSchedule& /*rho*/, const Input& /*u*/, const BatchOutput& y_next) override {
     for (int j = 0; j < kStates; ++j) {
       const auto state = static_cast<std::size_t>(j);
       if (measured_by_[j] >= 0) {
@@ -541,8 +799,8 @@ class BatchDirect final : public BatchEstimator {
 
 std::unique_ptr<BatchEstimator> make_batch_hinf(const NlpvModel& model, const OutputMatrix& C,
                                                 const GainMatrix& L1, const GainMatrix& L2,
-                                                double dt) {
-  return std::make_unique<BatchHinf>(model, C, L1, L2, dt);
+                                                double dt, Prediction prediction) {
+  return std::make_unique<BatchHinf>(model, C, L1, L2, dt, prediction);
 }
 std::unique_ptr<BatchEstimator> make_batch_paper_ekf(const NlpvModel& model, const OutputMatrix& C,
                                                      double dt, const PaperEkfOptions& options) {

@@ -56,14 +56,16 @@ class BatchEstimator {
  public:
   virtual ~BatchEstimator() = default;
   virtual void reset(const BatchState& x_hat0, const BatchOutput& y0) = 0;
-  virtual void step(const Lanes& rho, const Input& u, const BatchOutput& y_next) = 0;
+  /// ρ over the interval per lane (a single Lanes is held), u held over it, y_{k+1}.
+  virtual void step(const LaneSchedule& rho, const Input& u, const BatchOutput& y_next) = 0;
   virtual const BatchState& estimate() const = 0;
 };
 
 /// Each as its namesake in sim/estimators.hpp, with its arguments (validated alike).
 std::unique_ptr<BatchEstimator> make_batch_hinf(const NlpvModel& model, const OutputMatrix& C,
                                                 const GainMatrix& L1, const GainMatrix& L2,
-                                                double dt);
+                                                double dt,
+                                                Prediction prediction = Prediction::Euler);
 std::unique_ptr<BatchEstimator> make_batch_paper_ekf(const NlpvModel& model, const OutputMatrix& C,
                                                      double dt, const PaperEkfOptions& options);
 std::unique_ptr<BatchEstimator> make_batch_discrete_ekf(const NlpvModel& model,

@@ -77,9 +77,18 @@ void wrap_angles(State& x) {
 void validate(const DiscreteFilterOptions& o, const char* who) {
   if (!(o.noise.q_d >= 0 && o.noise.r > 0 && o.p0 > 0 && std::isfinite(o.noise.q_d) &&
         std::isfinite(o.noise.r) && std::isfinite(o.p0) && o.noise.shape.allFinite() &&
-        o.noise.shape.isApprox(o.noise.shape.transpose())))
+        o.noise.shape.isApprox(o.noise.shape.transpose()) && o.noise.held_variance >= 0 &&
+        std::isfinite(o.noise.held_variance)))
     throw std::invalid_argument(std::string(who) +
-                                ": q_d >= 0, a finite symmetric shape, r > 0 and p0 > 0 required");
+                                ": q_d >= 0, a finite symmetric shape, r > 0, p0 > 0 and a held "
+                                "variance >= 0 required");
+}
+
+/// Q_k = Q_d + σ_h² Γ_k Γ_kᵀ (KalmanNoise).
+StateMatrix step_covariance(const StateMatrix& Q_d, double held_variance,
+                            const StateMatrix& noise_input) {
+  if (held_variance == 0) return Q_d;
+  return Q_d + held_variance * (noise_input * noise_input.transpose());
 }
 
 }  // namespace
@@ -105,16 +114,24 @@ void joseph_update(State& x, StateMatrix& P, const OutputMatrix& C, double r, co
 
 // --- H∞ observer ----------------------------------------------------------------------
 
-HinfObserver::HinfObserver(NlpvModel model, OutputMatrix C, GainMatrix L1, GainMatrix L2, double dt)
-    : model_(std::move(model)), C_(std::move(C)), L1_(std::move(L1)), L2_(std::move(L2)), dt_(dt) {
+HinfObserver::HinfObserver(NlpvModel model, OutputMatrix C, GainMatrix L1, GainMatrix L2, double dt,
+                           Prediction prediction)
+    : model_(std::move(model)),
+      C_(std::move(C)),
+      L1_(std::move(L1)),
+      L2_(std::move(L2)),
+      dt_(dt),
+      prediction_(prediction) {
   if (L1_.cols() != C_.rows() || L2_.cols() != C_.rows())
     throw std::invalid_argument("observer gains must be 4 x p with p = rows of C");
 }
 
-void HinfObserver::step(double rho, const Input& u, const Output& y_next) {
-  const State predicted = x_hat_ + dt_ * model_.derivative(x_hat_, rho, u);
+void HinfObserver::step(const IntervalSchedule& rho, const Input& u, const Output& y_next) {
+  const State predicted = prediction_ == Prediction::Euler
+                              ? State(x_hat_ + dt_ * model_.derivative(x_hat_, rho.start, u))
+                              : predict(model_, prediction_, dt_, rho, x_hat_, u);
   const Output innovation = y_next - C_ * predicted;
-  x_hat_ = predicted + dt_ * (((1.0 - rho) * L1_ + rho * L2_) * innovation);
+  x_hat_ = predicted + dt_ * (((1.0 - rho.start) * L1_ + rho.start * L2_) * innovation);
 }
 
 // --- the paper's EKF ------------------------------------------------------------------
@@ -141,8 +158,9 @@ State PaperExtendedKalmanFilter::predict(const State& x_hat, double rho) const {
   return x_hat + dt_ * (model_.A(rho) * x_hat + model_.phi(x_hat));
 }
 
-void PaperExtendedKalmanFilter::step(double rho, const Input& /*u: eq. 31 has no Bu*/,
-                                     const Output& y_next) {
+void PaperExtendedKalmanFilter::step(const IntervalSchedule& schedule,
+                                     const Input& /*u: eq. 31 has no Bu*/, const Output& y_next) {
+  const double rho = schedule.start;
   const StateMatrix F = jacobian(x_hat_, rho);
   x_hat_ = predict(x_hat_, rho);
   P_ = P_ + dt_ * (F * P_ + P_ * F.transpose() + options_.q * StateMatrix::Identity());
@@ -180,16 +198,27 @@ StateMatrix DiscreteExtendedKalmanFilter::transition(const State& x_hat, double 
   return StateMatrix::Identity() + dt_ * (model_.A(rho) + model_.phi_jacobian(x_hat));
 }
 
-void DiscreteExtendedKalmanFilter::step(double rho, const Input& u, const Output& y_next) {
-  // transition() and the model's derivative, sharing one sine–cosine per state.
-  State sin_x, cos_x;
-  for (int j = 0; j < kStates; ++j) ::sincos(x_hat_[j], &sin_x[j], &cos_x[j]);
-  const StateMatrix A = model_.A(rho);
-  const State a = model_.phi_weights();
-  StateMatrix Phi = dt_ * A;
-  Phi.diagonal() += State::Ones() + dt_ * a.cwiseProduct(cos_x);
-  x_hat_ += dt_ * (A * x_hat_ + model_.B * u + a.cwiseProduct(sin_x));
-  P_ = propagate_covariance(P_, Phi, Q_d_);
+void DiscreteExtendedKalmanFilter::step(const IntervalSchedule& rho, const Input& u,
+                                        const Output& y_next) {
+  if (options_.prediction == Prediction::Euler) {
+    // transition() and the model's derivative, sharing one sine–cosine per state.
+    State sin_x, cos_x;
+    for (int j = 0; j < kStates; ++j) ::sincos(x_hat_[j], &sin_x[j], &cos_x[j]);
+    const StateMatrix A = model_.A(rho.start);
+    const State a = model_.phi_weights();
+    StateMatrix Phi = dt_ * A;
+    Phi.diagonal() += State::Ones() + dt_ * a.cwiseProduct(cos_x);
+    x_hat_ += dt_ * (A * x_hat_ + model_.B * u + a.cwiseProduct(sin_x));
+    const StateMatrix S = driven_rows(model_.input, State::Ones()).asDiagonal();
+    P_ =
+        propagate_covariance(P_, Phi, step_covariance(Q_d_, options_.noise.held_variance, dt_ * S));
+  } else {
+    const LinearizedPrediction map =
+        linearize_prediction(model_, options_.prediction, dt_, rho, x_hat_, u);
+    x_hat_ = map.x;
+    P_ = propagate_covariance(P_, map.transition,
+                              step_covariance(Q_d_, options_.noise.held_variance, map.noise_input));
+  }
   joseph_update(x_hat_, P_, C_, options_.noise.r, y_next);
   if (options_.wrap_angles) wrap_angles(x_hat_);
 }
@@ -225,8 +254,18 @@ void UnscentedKalmanFilter::reset(const State& x_hat0, const Output& /*y0*/) {
   P_ = options_.filter.p0 * StateMatrix::Identity();
 }
 
-bool UnscentedKalmanFilter::predict(double rho, const Input& u, State& mean,
+bool UnscentedKalmanFilter::predict(const IntervalSchedule& schedule, const Input& u, State& mean,
                                     StateMatrix& covariance) const {
+  if (options_.filter.prediction != Prediction::Euler) {
+    const Prediction p = options_.filter.prediction;
+    return unscented_deviations(
+        P_, weights_, sim::predict(model_, p, dt_, schedule, x_hat_, u),
+        [&](const State& offset) {
+          return predict_deviation(model_, p, dt_, schedule, x_hat_, offset, u);
+        },
+        mean, covariance);
+  }
+  const double rho = schedule.start;
   // The sigma points χ_{±i} = x̂ ± s_i through the Euler map F(χ) = χ + Δt(Aχ + Bu + a sin χ),
   // taken apart: F(χ_{±i}) − F(x̂) = ±o_i + e_i with
   //   o_i = s_i + Δt(A s_i + a cos x̂ ∘ sin s_i)   (odd in s_i)
@@ -264,14 +303,23 @@ bool UnscentedKalmanFilter::predict(double rho, const Input& u, State& mean,
   return true;
 }
 
-void UnscentedKalmanFilter::step(double rho, const Input& u, const Output& y_next) {
+void UnscentedKalmanFilter::step(const IntervalSchedule& rho, const Input& u,
+                                 const Output& y_next) {
+  // Γ_k of the held noise at x̂, as the EKF's (before x̂ moves).
+  const StateMatrix Q_k =
+      options_.filter.noise.held_variance == 0
+          ? Q_d_
+          : step_covariance(
+                Q_d_, options_.filter.noise.held_variance,
+                linearize_prediction(model_, options_.filter.prediction, dt_, rho, x_hat_, u)
+                    .noise_input);
   State predicted;
   StateMatrix P_pred;
   if (!predict(rho, u, predicted, P_pred)) {
     x_hat_.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
-  P_pred += Q_d_;
+  P_pred += Q_k;
   x_hat_ = predicted;
   P_ = P_pred;
   joseph_update(x_hat_, P_, C_, options_.filter.noise.r, y_next);
@@ -300,7 +348,8 @@ void DirectEstimator::reset(const State& x_hat0, const Output& y0) {
   y_previous_ = y0;
 }
 
-void DirectEstimator::step(double /*rho*/, const Input& /*u*/, const Output& y_next) {
+void DirectEstimator::step(const IntervalSchedule& /*rho*/, const Input& /*u*/,
+                           const Output& y_next) {
   for (int j = 0; j < kStates; ++j) {
     if (measured_by_[j] >= 0)
       x_hat_[j] = y_next[measured_by_[j]];

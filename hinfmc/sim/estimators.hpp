@@ -8,9 +8,10 @@
 // x̂_{k+1} given the measurement y_{k+1} at the end of the interval [t_k, t_{k+1}] and
 // nothing later; an estimator that needs earlier measurements keeps them itself.
 //
-// Every model-based estimator predicts over the interval with the nominal model by forward
-// Euler, x̄ = x̂ + Δt f(x̂, ρ_k, u_k) with f(x) = A(ρ)x + Bu + Φ(x) (the discretization the
-// disk LMI certifies), and then corrects with y_{k+1}.
+// Every model-based estimator predicts over the interval with the nominal model, by forward
+// Euler x̄ = x̂ + Δt f(x̂, ρ_k, u_k), f(x) = A(ρ)x + Bu + Φ(x) (the discretization the disk LMI
+// certifies, and the default here), by the nlpv plant's RK4 step, or by the exact
+// discretization of the linear part (sim/prediction.hpp); then it corrects with y_{k+1}.
 //
 // Estimators have no names here: sim/ knows nothing of campaigns; the results vocabulary
 // (vocabulary/estimator_table.hpp) names them, and each one's plan in estimators/ builds
@@ -20,6 +21,7 @@
 #include <Eigen/Cholesky>
 
 #include "hinfmc/sim/nlpv_model.hpp"
+#include "hinfmc/sim/prediction.hpp"
 
 namespace hinfmc::sim {
 
@@ -28,8 +30,9 @@ class Estimator {
   virtual ~Estimator() = default;
   /// Starts from the prior x̂₀ with the first measurement y₀ available.
   virtual void reset(const State& x_hat0, const Output& y0) = 0;
-  /// x̂_k → x̂_{k+1}: ρ and u are the values held over the interval, y_next = y_{k+1}.
-  virtual void step(double rho, const Input& u, const Output& y_next) = 0;
+  /// x̂_k → x̂_{k+1}: ρ over the interval (a single ρ is held), u held over it, and
+  /// y_next = y_{k+1}.
+  virtual void step(const IntervalSchedule& rho, const Input& u, const Output& y_next) = 0;
   virtual const State& estimate() const = 0;
 };
 
@@ -40,11 +43,14 @@ class Estimator {
 /// injection). Its linear error map is (I − ΔtL(ρ)C)(I + ΔtA(ρ)) = I + Δt(A − LC) − Δt²LCA;
 /// the disk LMI certifies ‖I + Δt(A − LC)‖_P <= r·Δt, and model/design.cpp certifies the
 /// remainder on top of it (DiscreteErrorBound). Gains must come from a certified synthesis.
+/// With `prediction` rk4 or exact, x̄ is that prediction instead (the certificate above is
+/// for the Euler form only).
 class HinfObserver final : public Estimator {
  public:
-  HinfObserver(NlpvModel model, OutputMatrix C, GainMatrix L1, GainMatrix L2, double dt);
+  HinfObserver(NlpvModel model, OutputMatrix C, GainMatrix L1, GainMatrix L2, double dt,
+               Prediction prediction = Prediction::Euler);
   void reset(const State& x_hat0, const Output& /*y0*/) override { x_hat_ = x_hat0; }
-  void step(double rho, const Input& u, const Output& y_next) override;
+  void step(const IntervalSchedule& rho, const Input& u, const Output& y_next) override;
   const State& estimate() const override { return x_hat_; }
 
  private:
@@ -52,6 +58,7 @@ class HinfObserver final : public Estimator {
   OutputMatrix C_;
   GainMatrix L1_, L2_;
   double dt_;
+  Prediction prediction_;
   State x_hat_ = State::Zero();
 };
 
@@ -78,7 +85,7 @@ class PaperExtendedKalmanFilter final : public Estimator {
   PaperExtendedKalmanFilter(NlpvModel model, OutputMatrix C, double dt,
                             PaperEkfOptions options = {});
   void reset(const State& x_hat0, const Output& y0) override;
-  void step(double rho, const Input& u, const Output& y_next) override;
+  void step(const IntervalSchedule& rho, const Input& u, const Output& y_next) override;
   const State& estimate() const override { return x_hat_; }
   const StateMatrix& covariance() const { return P_; }
   /// The linearization F of eq. (32) at x̂ and ρ.
@@ -96,14 +103,20 @@ class PaperExtendedKalmanFilter final : public Estimator {
 };
 
 /// Per-step noise covariances of the discrete filters: x_{k+1} = F(x_k) + w_k with
-/// w_k ~ N(0, Q_d), Q_d = q_d·shape, and y_k = Cx_k + v_k with v_k ~ N(0, r I). The study
-/// resolves them from its noise model ("matched", "paper", "tuned"; README, "Noise models").
+/// w_k ~ N(0, Q_k), Q_k = q_d·shape + σ_h² Γ_k Γ_kᵀ, and y_k = Cx_k + v_k with
+/// v_k ~ N(0, r I); Γ_k = ∂x⁺/∂ω is the prediction's noise input (sim/prediction.hpp), which
+/// maps a noise held over the interval, as the nlpv plant holds ω, through the step. The
+/// study resolves them from its noise model ("matched", "paper", "tuned"; README, "Noise
+/// models").
 struct KalmanNoise {
   double q_d = 2.5e-9;  ///< Δt²σ_ω² for the paper's σ_ω = 5·10⁻³ and Δt = 0.01
   /// Q_d / q_d, symmetric positive semidefinite: I, or the structure of a noise that enters
   /// the acceleration rows only (the multibody plant's matched noise).
   StateMatrix shape = StateMatrix::Identity();
   double r = 9e-6;  ///< σ_v² for the paper's σ_v = 3·10⁻³
+  /// σ_h²: the variance of a noise held over the interval and mapped through Γ_k (the matched
+  /// noise of the rk4 and exact predictions); 0 for none.
+  double held_variance = 0;
   StateMatrix Q_d() const { return q_d * shape; }
 };
 
@@ -123,13 +136,15 @@ void joseph_update(State& x, StateMatrix& P, const OutputMatrix& C, double r, co
 
 struct DiscreteFilterOptions {
   KalmanNoise noise;
+  Prediction prediction = Prediction::Euler;
   double p0 = 1.0;  ///< P₀ = p0 I: x̂₀ − x₀ = 1 per state in the paper's scenarios
   bool wrap_angles = false;  ///< wrap θ̂1, θ̂2 into (−π, π] after each update
 };
 
 /// The EKF of the model it runs (the default EKF of the study):
 ///   predict  x̄ = x̂ + Δt f(x̂, ρ, u),  F = A(ρ) + ∂Φ/∂x(x̂),  Φ_d = I + ΔtF (the exact
-///            Jacobian of the Euler map),  P⁻ = Φ_d P Φ_dᵀ + Q_d
+///            Jacobian of the Euler map),  P⁻ = Φ_d P Φ_dᵀ + Q_k; with the rk4 or exact
+///            prediction, x̄ and Φ_d are that map and its Jacobian (sim/prediction.hpp)
 ///   correct  S = CP⁻Cᵀ + rI,  K = P⁻CᵀS⁻¹,  x̂ = x̄ + K(y_{k+1} − Cx̄),
 ///            P = (I − KC)P⁻(I − KC)ᵀ + r KKᵀ  (Joseph form)
 /// Both covariance steps map symmetric positive semidefinite P to symmetric positive
@@ -140,7 +155,7 @@ class DiscreteExtendedKalmanFilter final : public Estimator {
   DiscreteExtendedKalmanFilter(NlpvModel model, OutputMatrix C, double dt,
                                DiscreteFilterOptions options = {});
   void reset(const State& x_hat0, const Output& y0) override;
-  void step(double rho, const Input& u, const Output& y_next) override;
+  void step(const IntervalSchedule& rho, const Input& u, const Output& y_next) override;
   const State& estimate() const override { return x_hat_; }
   const StateMatrix& covariance() const { return P_; }
   /// Φ_d = I + Δt(A(ρ) + ∂Φ/∂x(x̂)).
@@ -173,23 +188,21 @@ struct SigmaPointWeights {
   explicit SigmaPointWeights(const UnscentedOptions& options);
 };
 
-/// The scaled unscented transform of g through N(mean, covariance): the sigma-point mean and
-/// covariance of g(x). Sums are taken as deviations from g(χ₀), which keeps the large
-/// weights of a small α from cancelling digits. Returns false (outputs untouched) when
-/// `covariance` has no Cholesky factor.
-template <typename Function>
-bool unscented_transform(const State& mean, const StateMatrix& covariance,
-                         const SigmaPointWeights& w, const Function& g, State& g_mean,
-                         StateMatrix& g_covariance) {
+/// unscented_transform() below given g0 = g(mean) and the deviations g(mean + s) − g(mean) as
+/// `deviation(s)`, for a map whose deviations have a form without cancellation
+/// (predict_deviation()).
+template <typename Deviation>
+bool unscented_deviations(const StateMatrix& covariance, const SigmaPointWeights& w,
+                          const State& g0, const Deviation& deviation, State& g_mean,
+                          StateMatrix& g_covariance) {
   const Eigen::LLT<StateMatrix> cholesky(covariance);
   if (cholesky.info() != Eigen::Success) return false;
   const StateMatrix offsets = w.spread * StateMatrix(cholesky.matrixL());
-  const State g0 = g(mean);
   State deviations[2 * kStates];
   State sum = State::Zero();
   for (int i = 0; i < kStates; ++i) {
-    deviations[2 * i] = g(State(mean + offsets.col(i))) - g0;
-    deviations[2 * i + 1] = g(State(mean - offsets.col(i))) - g0;
+    deviations[2 * i] = deviation(State(offsets.col(i)));
+    deviations[2 * i + 1] = deviation(State(-offsets.col(i)));
     sum += deviations[2 * i] + deviations[2 * i + 1];
   }
   const State shift = w.other * sum;  // x̄ − g(χ₀), since the weights sum to 1
@@ -200,9 +213,24 @@ bool unscented_transform(const State& mean, const StateMatrix& covariance,
   return true;
 }
 
-/// Unscented Kalman filter on the same Euler model and noise as the discrete EKF:
-///   predict  the 2n + 1 sigma points of (x̂, P) through F(χ) = χ + Δt f(χ, ρ, u):
-///            x̄ = Σ Wᵐ F(χ),  P⁻ = Σ Wᶜ (F(χ) − x̄)(F(χ) − x̄)ᵀ + Q_d
+/// The scaled unscented transform of g through N(mean, covariance): the sigma-point mean and
+/// covariance of g(x). Sums are taken as deviations from g(χ₀), which keeps the large
+/// weights of a small α from cancelling digits. Returns false (outputs untouched) when
+/// `covariance` has no Cholesky factor.
+template <typename Function>
+bool unscented_transform(const State& mean, const StateMatrix& covariance,
+                         const SigmaPointWeights& w, const Function& g, State& g_mean,
+                         StateMatrix& g_covariance) {
+  const State g0 = g(mean);
+  return unscented_deviations(
+      covariance, w, g0, [&](const State& offset) { return State(g(State(mean + offset)) - g0); },
+      g_mean, g_covariance);
+}
+
+/// Unscented Kalman filter on the same prediction and noise as the discrete EKF:
+///   predict  the 2n + 1 sigma points of (x̂, P) through the prediction map F(χ) (Euler:
+///            F(χ) = χ + Δt f(χ, ρ, u)):  x̄ = Σ Wᵐ F(χ),  P⁻ = Σ Wᶜ (F(χ) − x̄)(F(χ) − x̄)ᵀ + Q_k,
+///            Q_k with the EKF's Γ_k at x̂
 ///   correct  the measurement y = Cx + v is linear, for which the unscented transform is
 ///            exact, so the update is the discrete EKF's Joseph-form update with C.
 /// On a linear model it equals the discrete EKF (tested to 1e-10). A covariance that is
@@ -212,13 +240,14 @@ class UnscentedKalmanFilter final : public Estimator {
  public:
   UnscentedKalmanFilter(NlpvModel model, OutputMatrix C, double dt, UnscentedOptions options = {});
   void reset(const State& x_hat0, const Output& y0) override;
-  void step(double rho, const Input& u, const Output& y_next) override;
+  void step(const IntervalSchedule& rho, const Input& u, const Output& y_next) override;
   const State& estimate() const override { return x_hat_; }
   const StateMatrix& covariance() const { return P_; }
-  /// The sigma-point prediction (x̄, P⁻ without Q_d) from the current (x̂, P) — equal to
-  /// unscented_transform() of the Euler map, computed in closed form (see estimators.cpp).
-  /// False when P has no Cholesky factor.
-  bool predict(double rho, const Input& u, State& mean, StateMatrix& covariance) const;
+  /// The sigma-point prediction (x̄, P⁻ without Q_k) from the current (x̂, P) —
+  /// unscented_transform() of the prediction map, for Euler in closed form (see
+  /// estimators.cpp). False when P has no Cholesky factor.
+  bool predict(const IntervalSchedule& rho, const Input& u, State& mean,
+               StateMatrix& covariance) const;
 
  private:
   NlpvModel model_;
@@ -239,7 +268,7 @@ class DirectEstimator final : public Estimator {
  public:
   DirectEstimator(OutputMatrix C, double dt);
   void reset(const State& x_hat0, const Output& y0) override;
-  void step(double rho, const Input& u, const Output& y_next) override;
+  void step(const IntervalSchedule& rho, const Input& u, const Output& y_next) override;
   const State& estimate() const override { return x_hat_; }
 
  private:

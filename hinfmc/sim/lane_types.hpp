@@ -22,6 +22,15 @@ struct alignas(32) Lanes {
 };
 static_assert(kLaneWidth == 4, "Lanes::all lists kLaneWidth values");
 
+/// ρ per lane over one sample interval: at its start, middle and end (RK4's stage times,
+/// sim/prediction.hpp). A single Lanes is held over the interval (a measured schedule).
+struct LaneSchedule {
+  Lanes start, middle, end;
+  LaneSchedule(const Lanes& held) : start(held), middle(held), end(held) {}  // NOLINT: implicit
+  LaneSchedule(const Lanes& at_start, const Lanes& at_middle, const Lanes& at_end)
+      : start(at_start), middle(at_middle), end(at_end) {}
+};
+
 /// A state per lane (row j holds x_j of every lane) and an output per lane (rows 0..p−1).
 using BatchState = std::array<Lanes, kStates>;
 using BatchOutput = std::array<Lanes, kMaxOutputs>;

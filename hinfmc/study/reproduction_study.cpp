@@ -64,6 +64,8 @@ Config rigorous_config(std::int64_t trials, std::uint64_t seed) {
   config.synthesis.disk = true;
   config.settings<EkfSettings>().variant = EkfVariant::Discrete;
   config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
+  // The reproduction's EKF predicts by Euler, as the paper's does.
+  config.settings<EkfSettings>().filter.prediction = PredictionChoice::Euler;
   config.nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
   return config;
 }
@@ -172,9 +174,9 @@ OrderedJson covariance_evidence(const Config& rigorous, std::int64_t trials) {
         {"median_divergence_time",
          times.empty() ? OrderedJson(nullptr) : OrderedJson(times[times.size() / 2])}};
   }
-  const sim::KalmanNoise matched =
-      resolve_noise(angles.settings<EkfSettings>().filter,
-                    scenario_noise(paper_scenario(1), ProcessNoiseEntry::EveryState), 0);
+  const sim::KalmanNoise matched = resolve_noise(
+      angles.settings<EkfSettings>().filter,
+      scenario_noise(paper_scenario(1), ProcessNoiseEntry::EveryState, sim::Prediction::Euler), 0);
   evidence["q_d"] = matched.q_d;
   evidence["r"] = matched.r;
   return evidence;
@@ -186,11 +188,16 @@ OrderedJson fairness_evidence(const Config& faithful, const Config& rigorous, st
   const Scenario scenario = paper_scenario(1);
   return {{"clip", clip_evidence(faithful)},
           {"covariance_step", covariance_evidence(rigorous, trials)},
-          {"paper_q_d", resolve_noise(faithful.settings<EkfSettings>().filter,
-                                      scenario_noise(scenario, ProcessNoiseEntry::EveryState), 0)
-                            .q_d},
+          {"paper_q_d",
+           resolve_noise(
+               faithful.settings<EkfSettings>().filter,
+               scenario_noise(scenario, ProcessNoiseEntry::EveryState, sim::Prediction::Euler), 0)
+               .q_d},
           {"matched_q_d",
-           resolve_noise(matched, scenario_noise(scenario, ProcessNoiseEntry::EveryState), 0).q_d}};
+           resolve_noise(
+               matched,
+               scenario_noise(scenario, ProcessNoiseEntry::EveryState, sim::Prediction::Euler), 0)
+               .q_d}};
 }
 
 double max_gain_norm(const synthesis::SynthesisResult& result) {

@@ -215,7 +215,21 @@ TEST_F(CampaignCli, CalibrationTunesEveryAskingEstimatorByOneRuleAndStoresTheEvi
     for (const char* estimator : {"hinf", "ekf", "ukf"}) {
       ASSERT_TRUE(record.contains(estimator)) << estimator;
       const auto& candidates = record[estimator]["candidates"];
-      EXPECT_EQ(candidates.size(), std::string(estimator) == "hinf" ? 4u : 5u);
+      // The grid's points, then those beyond an edge the optimum sat on (and, for the
+      // observer, the points without a certified design, listed as such).
+      // Every grid point is listed: the observer's 2 × 2 designs (a candidate or not
+      // certified), the filters' 5 values of q_d.
+      EXPECT_GE(candidates.size(), std::string(estimator) == "hinf" ? 4u : 5u);
+      if (std::string(estimator) != "hinf") {
+        EXPECT_EQ(record[estimator]["grid_candidates"].get<std::size_t>(), 5u);
+      }
+      std::size_t uncertified = 0;
+      for (const auto& c : candidates) uncertified += c.contains("certified");
+      EXPECT_EQ(candidates.size() - uncertified,
+                record[estimator]["grid_candidates"].get<std::size_t>() +
+                    record[estimator]["extended_candidates"].get<std::size_t>());
+      EXPECT_FALSE(record[estimator]["at_grid_edge"].get<bool>() &&
+                   record[estimator]["grid_edges"].empty());
       // The chosen candidate has the smallest criterion of those that did not diverge.
       double smallest = INFINITY;
       for (const auto& c : candidates)

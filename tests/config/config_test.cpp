@@ -395,8 +395,9 @@ TEST(Config, TheSmallestAcceptedNoiseKeepsTheKalmanCovarianceFinite) {
   const Config config =
       parse_config("[scenario.s]\nmeasurement_noise = 1e-12\nprocess_noise = 0\n", "test.toml");
   const Scenario& s = config.scenarios.front();
-  const sim::KalmanNoise noise = resolve_noise(
-      config.settings<EkfSettings>().filter, scenario_noise(s, ProcessNoiseEntry::EveryState), 0.0);
+  const sim::KalmanNoise noise =
+      resolve_noise(config.settings<EkfSettings>().filter,
+                    scenario_noise(s, ProcessNoiseEntry::EveryState, sim::Prediction::Euler), 0.0);
   EXPECT_EQ(noise.r, 1e-24);
   sim::Arm arm(config.arm);
   const sim::StateMatrix Phi =

@@ -151,7 +151,13 @@ TEST(EstimatorRegistry, ATunedPlansCandidatesSpanTheGridForEachShape) {
       EXPECT_EQ(tried.options.noise.q_d, grid[g]);
       EXPECT_EQ(tried.paper.q, grid[g] / 0.01);
       EXPECT_EQ(tried.options.noise.r, 9e-6);
-      EXPECT_EQ(candidates[i].at_grid_edge, g == 0 || g + 1 == grid.size());
+      // candidate_at() rebuilds the same plan from the candidate's settings alone (what a grid
+      // extended past its edge uses).
+      const auto rebuilt = plan->candidate_at(candidates[i].settings);
+      const auto& again = dynamic_cast<const EkfPlan&>(*rebuilt);
+      EXPECT_EQ(again.options.noise.q_d, tried.options.noise.q_d);
+      EXPECT_EQ(again.options.noise.shape, tried.options.noise.shape);
+      EXPECT_EQ(again.paper.q, tried.paper.q);
       EXPECT_EQ(tried.options.noise.shape.isIdentity(0.0), shapes == 1 || i >= grid.size());
       EXPECT_EQ(candidates[i].settings.contains("shape"), shapes == 2);
     }

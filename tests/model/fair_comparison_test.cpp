@@ -14,6 +14,7 @@
 
 #include "hinfmc/config/config.hpp"
 #include "hinfmc/estimators/ekf.hpp"
+#include "hinfmc/estimators/hinf_observer.hpp"
 #include "hinfmc/model/calibration.hpp"
 #include "hinfmc/model/design.hpp"
 #include "hinfmc/model/trial.hpp"
@@ -84,8 +85,11 @@ TEST(FairComparison, DiscreteEkfWithAnglesOnlyNeverDivergesWhereThePapersEkfDoes
     ASSERT_EQ(setup.scenario.measurement, Measurement::Angles);
     ASSERT_EQ(setup.plan<EkfPlan>().variant, EkfVariant::Discrete);
     ASSERT_EQ(setup.estimators, std::vector<EstimatorId>{EstimatorId::Ekf});
-    const double q_d = std::pow(setup.scenario.dt * setup.scenario.process_noise, 2);
-    ASSERT_DOUBLE_EQ(setup.plan<EkfPlan>().options.noise.q_d, q_d);  // matched noise, 2.5e-9
+    // Matched noise on the RK4 and multibody plants: ω held, through the rk4 step's Γ_k.
+    ASSERT_EQ(setup.plan<EkfPlan>().options.prediction, sim::Prediction::Rk4);
+    ASSERT_EQ(setup.plan<EkfPlan>().options.noise.q_d, 0.0);
+    ASSERT_DOUBLE_EQ(setup.plan<EkfPlan>().options.noise.held_variance,
+                     std::pow(setup.scenario.process_noise, 2));
     ASSERT_DOUBLE_EQ(setup.plan<EkfPlan>().options.noise.r, 9e-6);
     const DivergenceCount discrete = count_ekf_divergences(setup, config.campaign.seed, trials);
     EXPECT_EQ(discrete.diverged, 0) << where;
@@ -240,6 +244,232 @@ TEST(FairComparison, LinearGaussianCampaignErrorMatchesTheRiccatiSolution) {
   }
 }
 
+/// Steady RMSE² per state of each trial, for the EKF and for direct.
+struct LinearGaussianRun {
+  std::vector<std::vector<double>> ekf_mse = std::vector<std::vector<double>>(sim::kStates);
+  double beats_direct_everywhere = 0;  ///< share of trials where the EKF is better on every state
+  int diverged = 0;
+};
+
+LinearGaussianRun run_linear_gaussian(const TrialSetup& setup, std::uint64_t seed, int trials,
+                                      TrialWorkspace& workspace) {
+  LinearGaussianRun run;
+  int better = 0;
+  for (int i = 0; i < trials; ++i) {
+    const TrialResult result = run_trial(setup, seed, static_cast<std::uint64_t>(i), workspace);
+    const EstimatorOutcome& ekf = *result.outcome(EstimatorId::Ekf);
+    const EstimatorOutcome& direct = *result.outcome(EstimatorId::Direct);
+    if (ekf.diverged) {
+      ++run.diverged;
+      continue;
+    }
+    bool everywhere = true;
+    for (int j = 0; j < sim::kStates; ++j) {
+      run.ekf_mse[j].push_back(std::pow(ekf.metrics[MetricId::SteadyRmse][j], 2));
+      everywhere &= ekf.metrics[MetricId::SteadyRmse][j] < direct.metrics[MetricId::SteadyRmse][j];
+    }
+    better += everywhere;
+  }
+  run.beats_direct_everywhere = static_cast<double>(better) / trials;
+  return run;
+}
+
+TEST(FairComparison, OnTheRk4PlantTheMatchedRk4EkfIsTheKalmanFilterAndBeatsTheMeasurement) {
+  // The default RK4 nlpv plant on a linear-Gaussian case: Φ(x) = 0, ρ ≡ 0, the nominal payload,
+  // no ΔA or link perturbation, ω held over the step on the rows the input drives (S), C = I.
+  // One RK4 step of ẋ = A1x + Bu + Sω with u and ω held is exactly
+  //   x_{k+1} = Φx_k + Γ(Bu_k + Sω_k),  Φ = Σ_{j≤4}(hA1)ʲ/j!,  Γ = h Σ_{j≤3}(hA1)ʲ/(j+1)!,
+  // computed here from A1 alone (not by the code under test). The EKF with prediction = "rk4"
+  // and matched noise (Q_k = σ_ω² ΓSSᵀΓᵀ) is then the Kalman filter of that model: the 95 % CI
+  // over trials of its mean steady RMSE²_j must contain the a posteriori Riccati P∞_jj, and it
+  // beats x̂ = y on every state in at least 95 % of the trials. With "exact" (e^{hA}, a model
+  // of the plant with a 10⁻⁶ relative step error) it beats x̂ = y alike; with "euler"
+  // (I + hA1: hA1 reaches 0.16) the gap is printed and asserted.
+  for (const sim::InputModel input : {sim::InputModel::Paper, sim::InputModel::Torque}) {
+    Config config = default_config();
+    config.synthesis.measurement = Measurement::Full;
+    config.campaign.estimators = {EstimatorId::Ekf, EstimatorId::Direct};
+    config.uncertainty.payload = UncertaintyModel::Payload::Fixed;
+    config.uncertainty.payload_mean = config.arm.payload;
+    config.uncertainty.delta_a_bound = 0;
+    config.uncertainty.link_mass_percent = 0;
+    config.uncertainty.link_length_percent = 0;
+    config.metrics.steady_from = 1.0;
+    config.settings<EkfSettings>().filter.noise = NoiseModel::Matched;
+    ASSERT_EQ(config.nlpv_integrator, sim::PlantIntegrator::RungeKutta4);
+    Scenario scenario = paper_scenario(1);
+    scenario.name = "linear-gaussian";
+    scenario.input_model = input;
+    if (input == sim::InputModel::Torque) scenario.B = sim::driven_input_rows(input, scenario.B);
+    scenario.phi_gain = 0;
+    scenario.schedule = ScheduleKind::Constant;
+    scenario.rho_offset = 0;
+    scenario.measurement = Measurement::Full;
+    const char* name = input == sim::InputModel::Torque ? "torque" : "paper";
+
+    const double h = scenario.dt;
+    const sim::StateMatrix hA = h * nominal_vertices(config)[0];
+    sim::StateMatrix Phi = sim::StateMatrix::Identity(), Gamma = sim::StateMatrix::Zero(),
+                     power = sim::StateMatrix::Identity();
+    double factorial = 1;
+    for (int j = 1; j <= 4; ++j) {
+      Gamma += h * power / (factorial * j);
+      power = power * hA;
+      factorial *= j;
+      Phi += power / factorial;
+    }
+    const sim::StateMatrix S = sim::driven_rows(input, sim::State::Ones()).asDiagonal();
+    const double sigma_w = scenario.process_noise, sigma_v = scenario.measurement_noise;
+    const Eigen::MatrixXd Q = sigma_w * sigma_w * (Gamma * S) * (Gamma * S).transpose();
+    const Eigen::MatrixXd R = sigma_v * sigma_v * Eigen::MatrixXd::Identity(4, 4);
+    const Eigen::MatrixXd C = Eigen::MatrixXd::Identity(4, 4);
+    const Eigen::MatrixXd X = a_priori_dare(Phi, C, Q, R);
+    const Eigen::MatrixXd P_inf = a_posteriori(X, C, R);
+    ASSERT_LE((Eigen::MatrixXd(Phi) * P_inf * Phi.transpose() + Q - X).norm(), 1e-13 * X.norm());
+
+    TrialWorkspace workspace{sim::Arm(config.arm)};
+    const int trials = 200;
+    std::vector<double> rk4_mse(sim::kStates);
+    for (const PredictionChoice prediction :
+         {PredictionChoice::Rk4, PredictionChoice::Exact, PredictionChoice::Euler}) {
+      config.settings<EkfSettings>().filter.prediction = prediction;
+      const TrialSetup setup =
+          make_trial_setup(config, scenario, PlantKind::Nlpv, vertices_only(config));
+      ASSERT_EQ(setup.A1, nominal_vertices(config)[0]);
+      ASSERT_EQ(setup.nominal_model().phi_gain, 0.0);
+      ASSERT_EQ(setup.nominal_model().A(setup.scenario.rho(3.7)), setup.A1);
+      if (prediction == PredictionChoice::Rk4) {
+        // The plant is that model: without noise its step is Φx + ΓBu to rounding.
+        TrialSetup probe = setup;
+        probe.scenario.process_noise = 0;
+        sim::State previous = sim::State::Zero();
+        double previous_t = -1, largest = 0;
+        run_trial(probe, 3, 0, workspace, [&](const Sample& s) {
+          if (previous_t >= 0)
+            largest =
+                std::max(largest, (s.x - Phi * previous -
+                                   Gamma * (setup.scenario.B * setup.scenario.input(previous_t)))
+                                      .cwiseAbs()
+                                      .maxCoeff());
+          previous = s.x;
+          previous_t = s.t;
+        });
+        EXPECT_LE(largest, 1e-13) << name;
+      }
+      ASSERT_EQ(setup.plan<EkfPlan>().options.prediction,
+                resolve_prediction(prediction, ScenarioNoise{}));
+      const LinearGaussianRun run =
+          run_linear_gaussian(setup, config.campaign.seed, trials, workspace);
+      EXPECT_EQ(run.diverged, 0) << name;
+      const std::string label = std::string(name) + " " + kPredictionNames.name(prediction);
+      std::printf("%s: the EKF beats x = y on every state in %.1f %% of %d trials\n", label.c_str(),
+                  100 * run.beats_direct_everywhere, trials);
+      for (int j = 0; j < sim::kStates; ++j) {
+        const statistics::Summary s = statistics::summarize(run.ekf_mse[j]);
+        std::printf(
+            "  state %d: mean RMSE^2 = %.9e +- %.1e, P_inf = %.4e, ratio %.3f, sigma_v^2 = %.1e\n",
+            j, s.mean, s.ci95, P_inf(j, j), s.mean / P_inf(j, j), sigma_v * sigma_v);
+        if (prediction == PredictionChoice::Rk4) {
+          EXPECT_NEAR(s.mean, P_inf(j, j), s.ci95) << label << ", state " << j;
+          rk4_mse[j] = s.mean;
+        }
+        if (prediction == PredictionChoice::Euler) {
+          EXPECT_GT(s.mean, 1.5 * rk4_mse[j]) << label << ", state " << j;
+        }
+      }
+      if (prediction != PredictionChoice::Euler) {
+        EXPECT_GE(run.beats_direct_everywhere, 0.95) << label;
+      }
+    }
+  }
+}
+
+TEST(Calibration, AnOptimumBeyondTheInitialGridIsFoundByExtendingIt) {
+  // The tuned EKF's q_d grid is set to [1e-14, 1e-12] (ratio 10), far below any useful Q: the
+  // optimum lies beyond its top edge. Calibration must extend the grid upward, by the grid's
+  // ratio, until the optimum is interior — and find what an exhaustive grid on the same
+  // lattice that contains it finds (the independent value), with the same criterion.
+  Config config = default_config();
+  config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
+  config.campaign.estimators = {EstimatorId::Ekf};
+  config.calibration.trials = 4;
+  config.calibration.q_min = 1e-14;
+  config.calibration.q_max = 1e-12;
+  config.calibration.q_points = 3;
+  const DesignedObserver vertices = vertices_only(config);
+  const Scenario scenario = paper_scenario(1);
+  TrialSetup narrow = make_trial_setup(config, scenario, PlantKind::Nlpv, vertices);
+  const nlohmann::json ekf = Calibrator(config).calibrate(narrow, 0.5).record.at("ekf");
+  const double chosen = ekf.at("chosen").at("q_d").get<double>();
+  std::printf("narrow grid [1e-14, 1e-12]: chosen q_d = %.3e after %d candidates beyond the grid\n",
+              chosen, ekf.at("extended_candidates").get<int>());
+  EXPECT_GT(chosen, 1e-12 * 10);
+  EXPECT_GT(ekf.at("extended_candidates").get<int>(), 1);
+  EXPECT_FALSE(ekf.at("at_grid_edge").get<bool>());
+  EXPECT_TRUE(ekf.at("grid_edges").empty());
+  // Interior: the tried values on both sides of the choice score worse.
+  bool below = false, above = false;
+  for (const nlohmann::json& c : ekf.at("candidates")) {
+    const double q = c.at("q_d").get<double>();
+    if (c.at("diverged").get<bool>() || q == chosen) continue;
+    EXPECT_GT(c.at("criterion").get<double>(), ekf.at("chosen").at("criterion").get<double>());
+    below |= q < chosen;
+    above |= q > chosen;
+  }
+  EXPECT_TRUE(below && above);
+
+  // The exhaustive grid 1e-14 … 1e0 (15 values, the same ratio 10) contains the lattice the
+  // extension walked; its optimum is interior, so it needs no extension.
+  Config wide = config;
+  wide.calibration.q_max = 1e0;
+  wide.calibration.q_points = 15;
+  TrialSetup wide_setup = make_trial_setup(wide, scenario, PlantKind::Nlpv, vertices);
+  const nlohmann::json exhaustive = Calibrator(wide).calibrate(wide_setup, 0.5).record.at("ekf");
+  EXPECT_EQ(exhaustive.at("extended_candidates").get<int>(), 0);
+  const double wide_chosen = exhaustive.at("chosen").at("q_d").get<double>();
+  EXPECT_NEAR(wide_chosen, chosen, 1e-12 * chosen);
+  EXPECT_NEAR(exhaustive.at("chosen").at("criterion").get<double>(),
+              ekf.at("chosen").at("criterion").get<double>(),
+              1e-9 * ekf.at("chosen").at("criterion").get<double>());
+  EXPECT_NEAR(narrow.plan<EkfPlan>().options.noise.q_d, chosen, 0.0);
+}
+
+TEST(Calibration, TheObserversGridExtendsToAHardLimitOrAnInteriorOptimum) {
+  // The calibrated H∞ observer with a two-value α grid [0, 1] and r, w fixed: wherever its
+  // optimum lies, calibration ends interior on α or at α's hard limit (0 or 1000), and the
+  // chosen criterion is no worse than any initial grid point's.
+  Config config = default_config();
+  config.settings<HinfSettings>().tuning_mode = HinfTuning::Calibrated;
+  config.settings<HinfSettings>().disk_radii = {0.9};
+  config.settings<HinfSettings>().alphas = {0.0, 1.0};
+  config.settings<HinfSettings>().noise_weights = {1.0};
+  config.campaign.estimators = {EstimatorId::Hinf};
+  config.calibration.trials = 4;
+  config.synthesis.measurement = Measurement::Angles;
+  Scenario scenario = paper_scenario(1);
+  scenario.measurement = Measurement::Angles;
+  TrialSetup setup = make_trial_setup(config, scenario, PlantKind::Nlpv, vertices_only(config));
+  const nlohmann::json hinf = Calibrator(config).calibrate(setup, 0.5).record.at("hinf");
+  const double alpha = hinf.at("chosen").at("alpha").get<double>();
+  const double criterion = hinf.at("chosen").at("criterion").get<double>();
+  std::printf("alpha grid [0, 1]: chosen alpha = %g, %d candidates beyond the grid, edges %s\n",
+              alpha, hinf.at("extended_candidates").get<int>(),
+              hinf.at("grid_edges").dump().c_str());
+  for (const nlohmann::json& edge : hinf.at("grid_edges")) {
+    EXPECT_EQ(edge.at("axis"), "alpha");
+    EXPECT_EQ(edge.at("why"), "hard limit");
+    EXPECT_TRUE(alpha == 0.0 || alpha == 1000.0) << alpha;
+  }
+  EXPECT_EQ(hinf.at("at_grid_edge").get<bool>(), !hinf.at("grid_edges").empty());
+  for (const nlohmann::json& c : hinf.at("candidates"))
+    if (c.contains("criterion") && c.at("criterion").is_number()) {
+      const double a = c.at("alpha").get<double>();
+      if (a == 0.0 || a == 1.0) {
+        EXPECT_LE(criterion, c.at("criterion").get<double>());
+      }
+    }
+}
+
 TEST(FairComparison, DirectBaselineErrorIsTheMeasurementNoiseWithFullMeasurement) {
   // With C = I the direct estimate is y_k = x_k + v_k, so its error is v_k exactly: x̂ = y
   // bit for bit after the prior, and RMSE²_j is a mean of v² with E = σ_v² = 9e-6 on any
@@ -305,10 +535,13 @@ TEST(FairComparison, TunedNoiseIsChosenOnItsOwnTrialsByTheDocumentedRuleReproduc
   const double chosen = ekf.at("chosen").at("q_d").get<double>();
   const double chosen_criterion = ekf.at("chosen").at("criterion").get<double>();
 
-  // The choice is a grid value, and its criterion the smallest of the non-diverged ones.
+  // The choice is a grid value (or one beyond its edge), and its criterion the smallest of
+  // the non-diverged ones.
   const std::vector<double> grid = config.calibration.q_grid();
-  EXPECT_NE(std::find(grid.begin(), grid.end(), chosen), grid.end());
-  ASSERT_EQ(ekf.at("candidates").size(), grid.size());
+  EXPECT_EQ(ekf.at("grid_candidates").get<std::size_t>(), grid.size());
+  ASSERT_EQ(ekf.at("candidates").size(),
+            grid.size() + ekf.at("extended_candidates").get<std::size_t>());
+  EXPECT_FALSE(ekf.at("at_grid_edge").get<bool>());
   double smallest = std::numeric_limits<double>::infinity();
   int survivors = 0;
   for (const nlohmann::json& candidate : ekf.at("candidates")) {

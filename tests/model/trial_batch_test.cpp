@@ -72,6 +72,7 @@ std::vector<Case> cases() {
       "paper EKF, Euler plant, time-varying dA",
       make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, angles, Measurement::Angles)};
   paper_ekf.setup.plan<EkfPlan>().variant = EkfVariant::Paper;
+  paper_ekf.setup.plan<EkfPlan>().paper.q = 2.5e-7;  // the Euler matched Q_d = 2.5e-9, over Δt
   paper_ekf.setup.nlpv_integrator = sim::PlantIntegrator::Euler;
   paper_ekf.setup.uncertainty.delta_a_time_varying = true;
   paper_ekf.setup.uncertainty.link_length_percent = 5;

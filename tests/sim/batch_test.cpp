@@ -68,6 +68,40 @@ TEST(Batch, EveryEstimatorFollowsItsReferenceAndKeepsItsLanesApart) {
                   C, 1000),
           1e-12);
     }
+    // The rk4 and exact predictions, with the held noise that makes their Q_k = σ²Γ_kΓ_kᵀ, on
+    // both input models (the torque one drives rows 2 and 4 only), for every estimator
+    // that predicts.
+    for (Prediction prediction : {Prediction::Rk4, Prediction::Exact})
+      for (InputModel input : {InputModel::Paper, InputModel::Torque}) {
+        const NlpvModel m = test_model(input);
+        const std::string tag = pattern + (prediction == Prediction::Rk4 ? " rk4" : " exact") +
+                                (input == InputModel::Torque ? " torque" : "");
+        expect_agreement(
+            ("hinf" + tag).c_str(),
+            compare([&] { return make_batch_hinf(m, C, L1, L2, dt, prediction); },
+                    [&] { return std::make_unique<HinfObserver>(m, C, L1, L2, dt, prediction); }, C,
+                    1000),
+            1e-12);
+        DiscreteFilterOptions discrete;
+        discrete.prediction = prediction;
+        discrete.noise.q_d = 1e-7;
+        discrete.noise.held_variance = 0.25;
+        expect_agreement(
+            ("discrete EKF" + tag).c_str(),
+            compare(
+                [&] { return make_batch_discrete_ekf(m, C, dt, discrete); },
+                [&] { return std::make_unique<DiscreteExtendedKalmanFilter>(m, C, dt, discrete); },
+                C, 1000),
+            1e-12);
+        UnscentedOptions unscented;
+        unscented.filter = discrete;
+        expect_agreement(
+            ("UKF" + tag).c_str(),
+            compare([&] { return make_batch_ukf(m, C, dt, unscented); },
+                    [&] { return std::make_unique<UnscentedKalmanFilter>(m, C, dt, unscented); }, C,
+                    1000),
+            1e-12);
+      }
     expect_agreement(("direct" + pattern).c_str(),
                      compare([&] { return make_batch_direct(C, dt); },
                              [&] { return std::make_unique<DirectEstimator>(C, dt); }, C, 1000),
@@ -102,11 +136,20 @@ TEST(Batch, ANonFiniteLaneLeavesTheOtherLanesBitForBitAsTheyWere) {
   const GainMatrix L1 = gains(C, 20), L2 = gains(C, 30);
   UnscentedOptions unscented;
   unscented.filter.noise.q_d = 1e-5;
+  UnscentedOptions rk4 = unscented, exact = unscented;
+  rk4.filter.prediction = Prediction::Rk4;
+  exact.filter.prediction = Prediction::Exact;
+  rk4.filter.noise.held_variance = exact.filter.noise.held_variance = 1e-4;
   const std::vector<std::function<std::unique_ptr<BatchEstimator>()>> kernels = {
       [&] { return make_batch_hinf(model, C, L1, L2, 0.01); },
+      [&] { return make_batch_hinf(model, C, L1, L2, 0.01, Prediction::Rk4); },
       [&] { return make_batch_paper_ekf(model, C, 0.01, PaperEkfOptions{}); },
       [&] { return make_batch_discrete_ekf(model, C, 0.01, unscented.filter); },
+      [&] { return make_batch_discrete_ekf(model, C, 0.01, rk4.filter); },
+      [&] { return make_batch_discrete_ekf(model, C, 0.01, exact.filter); },
       [&] { return make_batch_ukf(model, C, 0.01, unscented); },
+      [&] { return make_batch_ukf(model, C, 0.01, rk4); },
+      [&] { return make_batch_ukf(model, C, 0.01, exact); },
       [&] { return make_batch_direct(C, 0.01); }};
   for (std::size_t e = 0; e < kernels.size(); ++e) {
     auto run = [&](bool poisoned) {

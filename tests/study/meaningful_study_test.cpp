@@ -330,7 +330,8 @@ TEST(Calibration, TheTunedQShapeIsChosenByTheSameRuleAsItsScale) {
   Calibrator calibrator(config);
   const CalibrationOutcome outcome = calibrator.calibrate(setup, torque.phi_gain);
   const nlohmann::json& ekf = outcome.record["ekf"];
-  ASSERT_EQ(ekf["candidates"].size(), 6u);
+  ASSERT_EQ(ekf["grid_candidates"].get<std::size_t>(), 6u);
+  ASSERT_EQ(ekf["candidates"].size(), 6u + ekf["extended_candidates"].get<std::size_t>());
   int identity = 0, accelerations = 0;
   double best = 1e300;
   for (const auto& c : ekf["candidates"]) {
@@ -338,8 +339,8 @@ TEST(Calibration, TheTunedQShapeIsChosenByTheSameRuleAsItsScale) {
     accelerations += c["shape"] == "accelerations";
     best = std::min(best, c["criterion"].get<double>());
   }
-  EXPECT_EQ(identity, 3);
-  EXPECT_EQ(accelerations, 3);
+  EXPECT_GE(identity, 3);  // the grid's three, and any beyond its edges
+  EXPECT_GE(accelerations, 3);
   EXPECT_EQ(ekf["chosen"]["criterion"].get<double>(), best);
   // The setup now runs the chosen shape.
   const bool chose_identity = ekf["chosen"]["shape"] == "identity";
@@ -348,7 +349,7 @@ TEST(Calibration, TheTunedQShapeIsChosenByTheSameRuleAsItsScale) {
   TrialSetup paper =
       make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices_only(config));
   const CalibrationOutcome plain = calibrator.calibrate(paper, 0.5);
-  EXPECT_EQ(plain.record["ekf"]["candidates"].size(), 3u);
+  EXPECT_EQ(plain.record["ekf"]["grid_candidates"].get<std::size_t>(), 3u);
   EXPECT_FALSE(plain.record["ekf"]["chosen"].contains("shape"));
 }
 

@@ -73,7 +73,11 @@ inline Agreement compare(const std::function<std::unique_ptr<BatchEstimator>()>&
       for (Eigen::Index i = 0; i < p; ++i) v[i] = noise(random);
       y[static_cast<std::size_t>(l)][static_cast<std::size_t>(k)] = C * truth(l, k) + v;
     }
-  auto rho_of = [](int lane, int k) { return 0.5 + 0.5 * std::sin(0.01 * k + lane); };
+  // ρ over step k: at its start, middle and end (what a predictor with stage times uses).
+  auto rho_at = [](int lane, double k) { return 0.5 + 0.5 * std::sin(0.01 * k + lane); };
+  auto rho_of = [&](int lane, int k) {
+    return IntervalSchedule(rho_at(lane, k), rho_at(lane, k + 0.5), rho_at(lane, k + 1));
+  };
   const Input u = Input::Constant(4, 0.3);
 
   // forward: lane l runs trial l; reversed: lane l runs trial 3 − l.
@@ -94,9 +98,14 @@ inline Agreement compare(const std::function<std::unique_ptr<BatchEstimator>()>&
     batch->reset(x0, outputs(0));
     estimates.push_back(batch->estimate());
     for (int k = 0; k < steps; ++k) {
-      Lanes rho;
-      for (int l = 0; l < 4; ++l) rho[l] = rho_of(trial(l), k);
-      batch->step(rho, u, outputs(k + 1));
+      Lanes start, middle, end;
+      for (int l = 0; l < 4; ++l) {
+        const IntervalSchedule rho = rho_of(trial(l), k);
+        start[l] = rho.start;
+        middle[l] = rho.middle;
+        end[l] = rho.end;
+      }
+      batch->step(LaneSchedule(start, middle, end), u, outputs(k + 1));
       estimates.push_back(batch->estimate());
     }
   };
