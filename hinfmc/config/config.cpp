@@ -519,6 +519,8 @@ void read_metrics(TomlReader& reader, MetricSettings& m) {
   if (reader.has("steady_from")) m.steady_from = reader.number("steady_from");
   m.convergence_band = reader.number("convergence_band", m.convergence_band);
   m.convergence_floor = reader.number("convergence_floor", m.convergence_floor);
+  m.rate_scale = reader.number("rate_scale", m.rate_scale);
+  m.convergence_dwell = reader.number("convergence_dwell", m.convergence_dwell);
   reader.reject_unknown_keys();
   reader.validated([&] { m.validate(); });
 }
@@ -873,7 +875,9 @@ nlohmann::json to_json(const Config& config) {
                                       ? nlohmann::json(*config.metrics.steady_from)
                                       : nlohmann::json("default: 1 s, or T/2 below 2 s")},
                   {"convergence_band", config.metrics.convergence_band},
-                  {"convergence_floor", config.metrics.convergence_floor}};
+                  {"convergence_floor", config.metrics.convergence_floor},
+                  {"rate_scale", config.metrics.rate_scale},
+                  {"convergence_dwell", config.metrics.convergence_dwell}};
   const SynthesisSettings& s = config.synthesis;
   j["synthesis"] = {
       {"formulation", kFormulationNames.name(s.formulation)},

@@ -11,10 +11,14 @@ void MetricSettings::validate() const {
     throw InvalidSetting("steady_from", setting_text(*steady_from), "a time >= 0 s");
   if (!(convergence_band >= 1 && std::isfinite(convergence_band)))
     throw InvalidSetting("convergence_band", setting_text(convergence_band),
-                         "a multiple >= 1 of the steady RMSE");
+                         "a multiple >= 1 of the state's scale");
   if (!(convergence_floor >= 0 && std::isfinite(convergence_floor)))
     throw InvalidSetting("convergence_floor", setting_text(convergence_floor),
                          "a finite error >= 0");
+  require_setting(rate_scale > 0 && std::isfinite(rate_scale), "rate_scale", rate_scale,
+                  "a rate error scale > 0 (rad/s)");
+  require_setting(convergence_dwell >= 0 && convergence_dwell <= 1e3, "convergence_dwell",
+                  convergence_dwell, "a time within [0, 1000] s");
 }
 
 }  // namespace hinfmc::study

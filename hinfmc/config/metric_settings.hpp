@@ -9,12 +9,19 @@
 namespace hinfmc::study {
 
 /// [metrics]: the steady-state window and the convergence band (README "Metrics").
+/// The band is fixed per case and state, the same for every estimator:
+///   band_j = max(convergence_band · scale_j, convergence_floor),
+///   scale_j = σ_v for a measured state, rate_scale for one that is not measured.
 struct MetricSettings {
   /// T_s, s: the steady-state window is [T_s, T]. Absent: 1 s, or T/2 for a scenario shorter
   /// than 2 s (so that short test scenarios keep a window).
   std::optional<double> steady_from;
-  double convergence_band = 5.0;    ///< the band in multiples of the steady RMSE
+  double convergence_band = 5.0;    ///< the band in multiples of the state's scale
   double convergence_floor = 1e-3;  ///< the band's absolute lower bound (state units)
+  double rate_scale = 0.05;         ///< the scale of a state that is not measured (rad/s)
+  /// s: an exit from the band that begins in the last `convergence_dwell` of the horizon
+  /// cannot be told from a spike and is not judged (one outlier at T is not "never").
+  double convergence_dwell = 0.1;
   /// T_s for a scenario of duration T.
   double steady_from_for(double duration) const {
     return steady_from.value_or(std::min(1.0, 0.5 * duration));

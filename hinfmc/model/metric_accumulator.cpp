@@ -7,8 +7,27 @@
 
 namespace hinfmc::study {
 
-MetricsAccumulator::MetricsAccumulator(MetricSettings settings, double dt, double duration)
-    : settings_(settings), dt_(dt), steady_from_(settings.steady_from_for(duration) - 1e-3 * dt) {}
+MetricsAccumulator::MetricsAccumulator(MetricSettings settings, double dt, double duration,
+                                       const sim::State& bands)
+    : settings_(settings),
+      dt_(dt),
+      steady_from_(settings.steady_from_for(duration) - 1e-3 * dt),
+      judged_until_(duration - settings.convergence_dwell + 1e-3 * dt),
+      bands_(bands) {
+  last_out_.fill(-std::numeric_limits<double>::infinity());
+}
+
+sim::State convergence_bands(const MetricSettings& settings, const sim::OutputMatrix& C,
+                             double measurement_noise) {
+  sim::State bands;
+  for (int j = 0; j < sim::kStates; ++j) {
+    bool measured = false;
+    for (Eigen::Index r = 0; r < C.rows(); ++r) measured = measured || C(r, j) != 0;
+    const double scale = measured ? measurement_noise : settings.rate_scale;
+    bands[j] = std::max(settings.convergence_band * scale, settings.convergence_floor);
+  }
+  return bands;
+}
 
 void TruthAccumulator::add(const sim::State& x) {
   ++n_;
@@ -26,7 +45,6 @@ void MetricsAccumulator::add(double t, const sim::State& x, const sim::State& x_
 
 void MetricsAccumulator::add_error(double t, const sim::State& x, const sim::State& x_hat) {
   ++n_;
-  last_t_ = t;
   const sim::State error = x - x_hat;
   squared_error_ += error.cwiseAbs2();
   if (t >= steady_from_) {
@@ -35,13 +53,14 @@ void MetricsAccumulator::add_error(double t, const sim::State& x, const sim::Sta
     peak_ = peak_.cwiseMax(error.cwiseAbs());
   }
   for (int j = 0; j < sim::kStates; ++j) {
-    const double magnitude = std::abs(error[j]);
-    // A sample at or below the floor is inside every band (band >= floor), and so is every
-    // sample it would pop: leaving both out changes no convergence time.
-    if (magnitude <= settings_.convergence_floor) continue;
-    std::vector<Excursion>& stack = suffix_maxima_[static_cast<std::size_t>(j)];
-    while (!stack.empty() && stack.back().magnitude <= magnitude) stack.pop_back();
-    stack.push_back({t, magnitude});
+    const auto s = static_cast<std::size_t>(j);
+    const bool outside = !(std::abs(error[j]) <= bands_[j]);  // NaN is outside
+    if (outside && t < judged_until_) {
+      if (!out_since_[s]) out_since_[s] = true;
+      last_out_[s] = t;
+    } else if (!outside) {
+      out_since_[s] = false;
+    }
   }
 }
 
@@ -69,18 +88,12 @@ StateMetrics MetricsAccumulator::result(const TruthAccumulator& truth) const {
     metrics[MetricId::Nrmse][j] = range > 0 ? 100.0 * rmse / range : nan;
     metrics[MetricId::R2][j] = truth.m2_[j] > 0 ? 1.0 - squared_error_[j] / truth.m2_[j] : nan;
 
-    // The last excursion above the band is the latest suffix maximum above it (magnitudes
-    // decrease along the stack, so it is the last entry still above the band).
-    const double band =
-        std::max(settings_.convergence_band * steady_rmse, settings_.convergence_floor);
-    const std::vector<Excursion>& stack = suffix_maxima_[static_cast<std::size_t>(j)];
-    const Excursion* last_out = nullptr;
-    for (const Excursion& e : stack)
-      if (e.magnitude > band) last_out = &e;
+    const auto s = static_cast<std::size_t>(j);
     double convergence = 0.0;
-    if (last_out)
-      convergence =
-          last_out->t >= last_t_ ? std::numeric_limits<double>::infinity() : last_out->t + dt_;
+    if (out_since_[s])
+      convergence = std::numeric_limits<double>::infinity();  // censored at the horizon
+    else if (last_out_[s] > -std::numeric_limits<double>::infinity())
+      convergence = last_out_[s] + dt_;
     metrics[MetricId::ConvergenceTime][j] = convergence;
   }
   return metrics;

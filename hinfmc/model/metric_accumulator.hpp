@@ -4,19 +4,17 @@
 //   steady RMSE_j  = √( mean_{t_k >= T_s} e² )          (T_s = MetricSettings::steady_from)
 //   RMSE_j         = √( mean_k e² )                      (whole horizon, the paper's)
 //   peak error_j   = max_{t_k >= T_s} |e|
-//   convergence_j  = t_{m+1}, m the last sample with |e| > band_j,
-//                    band_j = max(convergence_band · steady RMSE_j, convergence_floor);
-//                    0 when no sample leaves the band, +∞ ("never") when the last one does
+//   convergence_j  = t_{m+1}, m the last sample with |e| > band_j among those before
+//                    T − dwell (an exit in the horizon's last `convergence_dwell` cannot be
+//                    told from a spike); 0 when none leaves the band; +∞ (censored: not
+//                    converged within the horizon) when the exit at m lasts to the end.
+//                    band_j is fixed per case and state (MetricSettings), not per estimator,
+//                    so convergence times compare across estimators.
 //   NRMSE_j        = RMSE_j / (max_k x_j − min_k x_j) · 100 %
 //   R²_j           = 1 − Σ_k e² / Σ_k (x_j − x̄_j)²
-// The band is a multiple of the steady RMS error rather than of its σ: a biased estimator
-// with small σ would otherwise never "converge". A band of 5 steady RMS errors is left by
-// Gaussian noise alone with probability 6·10⁻⁷ per sample, so a converged estimator is not
-// declared unconverged by its own noise over 10³ samples (3σ would be left ~3 times).
-//
-// The band is known only at the end, so the accumulator keeps, per state, the samples whose
-// |e| exceeds every later |e| (a monotone stack, usually a handful of entries): the last
-// sample above any band is among them. Sums of squares about the mean use Welford's update.
+// The band is known from the start, so one pass keeps, per state, the last sample outside it
+// before T − dwell and whether the error has been outside ever since. Sums of squares about
+// the mean use Welford's update.
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -64,8 +62,9 @@ class TruthAccumulator {
 class MetricsAccumulator {
  public:
   /// `dt` is the sample interval (the convergence time is the sample after the last
-  /// excursion), `duration` the horizon T (for the default T_s).
-  MetricsAccumulator(MetricSettings settings, double dt, double duration);
+  /// excursion), `duration` the horizon T (for the default T_s), `bands` the case's
+  /// convergence band per state (convergence_bands()).
+  MetricsAccumulator(MetricSettings settings, double dt, double duration, const sim::State& bands);
   /// Sample k at time t (samples must come in order, k = 0..N).
   void add(double t, const sim::State& x, const sim::State& x_hat);
   StateMetrics result() const { return result(truth_); }
@@ -77,20 +76,25 @@ class MetricsAccumulator {
   std::int64_t steady_count() const { return steady_n_; }
 
  private:
-  struct Excursion {
-    double t, magnitude;
-  };
   MetricSettings settings_;
   double dt_;
-  double steady_from_;  // T_s less Δt/1000, so that a T_s on the sample grid is not lost
-  double last_t_ = -std::numeric_limits<double>::infinity();
+  double steady_from_;   // T_s less Δt/1000, so that a T_s on the sample grid is not lost
+  double judged_until_;  // T − dwell (less Δt/1000): exits that begin later are not judged
+  sim::State bands_;
   std::int64_t n_ = 0, steady_n_ = 0;
   sim::State squared_error_ = sim::State::Zero();
   sim::State steady_squared_error_ = sim::State::Zero();
   sim::State peak_ = sim::State::Zero();
   TruthAccumulator truth_;  // add()'s own
-  // Per state, samples whose |e| exceeds all later ones: t increasing, magnitude decreasing.
-  std::array<std::vector<Excursion>, sim::kStates> suffix_maxima_;
+  // Per state: the last judged sample outside the band (−∞: none), and whether every sample
+  // since the start of that exit has been outside (the exit lasts to the end).
+  std::array<double, sim::kStates> last_out_{};
+  std::array<bool, sim::kStates> out_since_{};
 };
+
+/// The convergence band of each state for a case measured by C with noise σ_v:
+/// max(k·σ_v, floor) for a measured state, max(k·rate_scale, floor) for any other.
+sim::State convergence_bands(const MetricSettings& settings, const sim::OutputMatrix& C,
+                             double measurement_noise);
 
 }  // namespace hinfmc::study

@@ -332,10 +332,12 @@ class TrialLoop {
     // One metrics accumulator per (lane, estimator); each estimator is measured until it
     // diverges (the true state's statistics, shared by a lane's estimators, once per lane).
     // The estimators are independent, so their order changes no number.
+    // The convergence band is the case's, per state, the same for every estimator.
+    const sim::State bands = convergence_bands(setup_.metrics, C_, scenario_.measurement_noise);
     for (int l = 0; l < kLanes; ++l) {
       auto& outcomes = drawn_.results[static_cast<std::size_t>(l)].outcomes;
       for (std::size_t i = 0; i < estimator_count_; ++i) {
-        metrics_.emplace_back(setup_.metrics, scenario_.dt, scenario_.duration);
+        metrics_.emplace_back(setup_.metrics, scenario_.dt, scenario_.duration, bands);
         EstimatorOutcome outcome;
         if (request_.ids) outcome.estimator = (*request_.ids)[i];
         outcomes.push_back(outcome);

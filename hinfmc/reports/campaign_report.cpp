@@ -49,7 +49,12 @@ std::string mean_ci(double mean, double ci95) {
 }
 
 std::string median_range(const vocabulary::GroupCell* g) {
-  if (!g || std::isnan(g->stats.median)) return "n/a";
+  if (!g) return "n/a";
+  // With censored trials ("never") the median counts them, ranked last.
+  if (g->infinite > 0)
+    return std::isinf(g->survival_median) ? "never (median)"
+                                          : significant(g->survival_median) + " (with never)";
+  if (std::isnan(g->stats.median)) return "n/a";
   return significant(g->stats.median) + " [" + significant(g->stats.p05) + ", " +
          significant(g->stats.p95) + "]";
 }
@@ -341,6 +346,8 @@ void findings_section(Document& doc, const ReportInput& input,
   for (const CaseFindings& c : findings.cases) {
     if (findings.baseline_runs) baseline_lines.push_back(c.where.label() + ": " + c.baseline + ".");
     coverage_lines.push_back(c.where.label() + ": " + coverage_sentence(c));
+    if (const std::string s = certificate_sentence(c); !s.empty())
+      coverage_lines.push_back(c.where.label() + ": " + s);
   }
   if (findings.baseline_runs) {
     doc.heading(3, "Against the trivial baseline");
@@ -360,8 +367,8 @@ void findings_section(Document& doc, const ReportInput& input,
                (text_or(member(cov, "formulation"), "") == "paper"
                     ? "the paper formulation: L_φ enters LMI (21)"
                     : "the bounded-real design takes ΔA·x as a disturbance, so its γ holds for "
-                      "any ΔA and grows with it; L_φ is the uncertainty set the study declares "
-                      "certified") +
+                      "any ΔA and grows with it; L_φ does not enter its LMI, so the set is "
+                      "declared, not certified") +
                ").";
         const OrderedJson& payload = member(cov, "payload_certificate");
         if (payload.is_object())
@@ -543,9 +550,14 @@ void error_section(Document& doc, const vocabulary::CampaignSummary& summary,
       "excluded): n, mean ± half-width of the 95 % confidence interval of the mean, and "
       "median [5 %, 95 % quantiles]. Steady RMSE and peak error cover [T_s, T]; RMSE, NRMSE "
       "and R² the whole horizon. The convergence time is the first time after which the error "
-      "stays inside max(band × steady RMSE, floor) ([metrics] convergence_band, "
-      "convergence_floor); trials that never converge are counted as \"never\" beside n and "
-      "left out of its mean. NRMSE and R² are scale-dependent (they divide by the true "
+      "stays inside the case's band, the same for every estimator: max(k × σ_v, floor) for a "
+      "measured state, max(k × rate_scale, floor) for one that is not ([metrics] "
+      "convergence_band = k, rate_scale, convergence_floor); an exit that begins in the last "
+      "convergence_dwell of the horizon is not judged (one outlier at the end is no loss of "
+      "convergence). A trial still outside at the end is censored: counted as \"never\" "
+      "beside n, left out of the mean, and ranked last in the median (which then reads "
+      "\"never\" when half the trials are censored). NRMSE and R² are scale-dependent (they divide "
+      "by the true "
       "state's range or variance, so the same error scores differently on a small and a large "
       "signal): they are kept for comparison with the paper's tables only.");
   std::vector<std::string> header{"State", "Metric"};

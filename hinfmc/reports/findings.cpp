@@ -88,7 +88,14 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
     f.where = c;
     for (const vocabulary::CoverageCount& count : summary.coverage)
       if (count.where == c)
-        f.trials = count.trials, f.covered = count.covered, f.L_phi = count.L_phi;
+        f.trials = count.trials, f.covered = count.covered, f.L_phi = count.L_phi,
+        f.certified_set = count.certified_set, f.current_form_bound = count.current_form_bound;
+    // Where the observer that runs has no certificate, its name says so in every verdict.
+    const bool uncertified = f.current_form_bound >= 1;
+    const auto label = [&](EstimatorId e) {
+      return std::string(info(e).label) +
+             (e == EstimatorId::Hinf && uncertified ? " (uncertified)" : "");
+    };
 
     // Ranking per state by the mean; a diverged estimator ranks last (its mean leaves out the
     // trials it diverged in, so it cannot be compared on equal terms).
@@ -134,7 +141,7 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
                                             : undefined)
             .push_back(state);
       }
-      const std::string a = info(first).label, b = info(second).label;
+      const std::string a = label(first), b = label(second);
       std::vector<std::string> parts;
       if (!first_better.empty()) parts.push_back(a + " better on " + state_list(first_better));
       if (!second_better.empty()) parts.push_back(b + " better on " + state_list(second_better));
@@ -185,10 +192,22 @@ std::string coverage_sentence(const CaseFindings& c) {
            "certifies (no Φ = a·sin x, nonlinear dynamics between and beyond the vertices).";
   if (c.trials == 0) return "no trial ran.";
   const double share = 100.0 * static_cast<double>(c.covered) / static_cast<double>(c.trials);
-  return std::to_string(c.covered) + " of " + std::to_string(c.trials) + " trials (" +
-         short_number(share) +
-         " %) inside the certified set (max_i ‖A_i(trial) − A_i‖₂ + ‖ΔA‖₂ ≤ L_φ = " +
-         short_number(c.L_phi) + ").";
+  const std::string counted = std::to_string(c.covered) + " of " + std::to_string(c.trials) +
+                              " trials (" + short_number(share) + " %) inside the ";
+  if (!c.certified_set)  // bounded-real: ΔA·x is a disturbance, L_φ no constraint of the LMI
+    return counted + "declared set (L_φ = " + short_number(c.L_phi) +
+           ", not in the LMI).";
+  return counted +
+         "certified set (max_i ‖A_i(trial) − A_i‖₂ + ‖ΔA‖₂ ≤ L_φ = " + short_number(c.L_phi) + ").";
+}
+
+std::string certificate_sentence(const CaseFindings& c) {
+  if (std::isnan(c.current_form_bound)) return "";
+  if (c.current_form_bound < 1)
+    return "H∞ certified in its discrete current form (bound " +
+           short_number(c.current_form_bound) + " < 1).";
+  return "H∞ uncertified: no certificate for its discrete current form (bound " +
+         short_number(c.current_form_bound) + " ≥ 1).";
 }
 
 std::string findings_text(const Findings& findings) {
@@ -208,6 +227,8 @@ std::string findings_text(const Findings& findings) {
     for (const PairVerdict& v : c.verdicts) out += "  " + v.sentence + "\n";
     if (findings.baseline_runs) out += "  baseline: " + c.baseline + ".\n";
     out += "  coverage: " + coverage_sentence(c) + "\n";
+    if (const std::string s = certificate_sentence(c); !s.empty())
+      out += "  certificate: " + s + "\n";
   }
   return out;
 }

@@ -15,6 +15,7 @@
 //
 // Thread safety: pure functions of their arguments.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -53,7 +54,10 @@ struct CaseFindings {
   /// Per estimator other than the baseline: the states on which it loses to it (1-based).
   std::vector<std::pair<vocabulary::EstimatorId, std::vector<int>>> loses_to_baseline;
   std::int64_t trials = 0, covered = 0;
-  double L_phi = 0;      ///< what this case's trials were judged against
+  double L_phi = 0;            ///< what this case's trials were judged against
+  bool certified_set = false;  ///< L_φ enters the LMI (else the set is declared)
+  /// The running H∞ observer's current-form bound: < 1 certifies it (NaN: no H∞ design).
+  double current_form_bound = std::numeric_limits<double>::quiet_NaN();
   std::string best;      ///< "best by steady RMSE: x1 EKF, x2 UKF, x3 EKF, x4 UKF"
   std::string baseline;  ///< "H∞ loses to direct on x1, x3; EKF and UKF do not"
 };
@@ -73,5 +77,9 @@ std::string findings_text(const Findings& findings);
 
 /// The coverage of one case in words ("37 of 100 trials (37 %) inside …", or why none is).
 std::string coverage_sentence(const CaseFindings& c);
+
+/// Whether the H∞ observer that runs has a certificate for its discrete current form, in
+/// words; empty without an H∞ design.
+std::string certificate_sentence(const CaseFindings& c);
 
 }  // namespace hinfmc::reports

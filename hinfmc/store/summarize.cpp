@@ -128,7 +128,10 @@ DesignContext read_designs(const std::string& design_json, const ResultReader& r
            d.contains("gamma") && d["gamma"].is_number() ? d["gamma"].get<double>() : nan,
            d.value("certified", false), d.value("plant", ""), d.value("scenario", ""),
            d.value("measurement", "full"),
-           d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan, point});
+           d.contains("L_phi") && d["L_phi"].is_number() ? d["L_phi"].get<double>() : nan, point,
+           d.contains("current_form_bound") && d["current_form_bound"].is_number()
+               ? d["current_form_bound"].get<double>()
+               : nan});
     }
   }
   return context;
@@ -239,6 +242,19 @@ class CaseCells {
       cells_;
 };
 
+/// The median of `finite` together with `censored` values at +∞ (ranked last): the middle
+/// order statistic of all n, or the mean of the two middle ones when n is even, which is +∞
+/// as soon as one of them is censored. `finite_median` is that median when none is.
+double censored_median(std::vector<double> finite, std::int64_t censored, double finite_median) {
+  if (censored == 0) return finite_median;
+  const auto n = static_cast<std::int64_t>(finite.size()) + censored;
+  const auto finite_count = static_cast<std::int64_t>(finite.size());
+  const std::int64_t low = (n - 1) / 2, high = n / 2;  // 0-based middle ranks
+  if (high >= finite_count) return std::numeric_limits<double>::infinity();
+  std::sort(finite.begin(), finite.end());
+  return 0.5 * (finite[static_cast<std::size_t>(low)] + finite[static_cast<std::size_t>(high)]);
+}
+
 /// The statistics of every estimator × state × metric of one case.
 void summarize_groups(const CaseCells& cells, const vocabulary::Case& where,
                       vocabulary::CampaignSummary& summary) {
@@ -251,8 +267,10 @@ void summarize_groups(const CaseCells& cells, const vocabulary::Case& where,
                                                       [](double v) { return std::isfinite(v); });
         const auto infinite = static_cast<std::int64_t>(values.end() - finite_end);
         values.erase(finite_end, values.end());
-        summary.groups.push_back(
-            {where, estimator, state, m.id, statistics::summarize(values), infinite});
+        vocabulary::GroupCell cell{where,   estimator, state, m.id, statistics::summarize(values),
+                                   infinite};
+        cell.survival_median = censored_median(values, infinite, cell.stats.median);
+        summary.groups.push_back(std::move(cell));
       }
 }
 
@@ -294,8 +312,11 @@ void judge_coverage(const std::map<std::int64_t, double>& covered_L_phi,
   for (const vocabulary::DesignInfo& d : designs)
     if (d.measurement == count.where.measurement && d.sweep_point == count.where.sweep_point &&
         (d.scenario.empty() ||
-         (d.plant == count.where.plant && d.scenario == count.where.scenario)))
+         (d.plant == count.where.plant && d.scenario == count.where.scenario))) {
       count.L_phi = d.L_phi;
+      count.certified_set = d.certifies_L_phi();
+      count.current_form_bound = d.current_form_bound;
+    }
 }
 
 /// The headline metric split by coverage, where a case has trials on both sides.

@@ -81,8 +81,14 @@ struct DesignInfo {
   /// The case a calibrated design belongs to; empty for a design shared by every case.
   std::string plant, scenario;
   std::string measurement = "full";           ///< the C the gains are certified for
-  double L_phi = 0;                           ///< the ‖ΔA‖₂ bound the design certifies
+  double L_phi = 0;                           ///< the ‖ΔA‖₂ bound the design is for
   std::int64_t sweep_point = Case::kNoSweep;  ///< the sweep point the design belongs to
+  /// The bound on the discrete current-form error map of the observer that runs; < 1 is
+  /// its certificate (model/design.hpp). NaN when the design has none recorded.
+  double current_form_bound = std::numeric_limits<double>::quiet_NaN();
+  /// Whether L_φ enters the LMI: the paper formulation certifies ‖ΔA‖₂ <= L_φ; the
+  /// bounded-real one takes ΔA·x as a disturbance, and its L_φ is only declared.
+  bool certifies_L_phi() const { return formulation == "paper"; }
 };
 
 /// A swept configuration key: its values are the points' coordinates on this axis.
@@ -129,6 +135,11 @@ struct CoverageCount {
   Case where;
   std::int64_t trials = 0, covered = 0;
   double L_phi = 0;
+  /// The set is certified when L_φ enters the case's LMI (DesignInfo::certifies_L_phi()),
+  /// else only declared (bounded-real, or no H∞ design).
+  bool certified_set = false;
+  /// The case's running observer's current-form bound (NaN without an H∞ design).
+  double current_form_bound = std::numeric_limits<double>::quiet_NaN();
   double max_uncertainty = 0;  ///< the largest ‖A_i(trial) − A_i(nominal)‖₂ + ‖ΔA₀‖₂ seen
 };
 
@@ -138,8 +149,13 @@ struct GroupCell {
   int state = 1;  ///< 1..4
   MetricId metric;
   statistics::Summary stats;  ///< over the finite values
-  /// Trials whose value is +∞ (convergence time "never"), not in `stats`.
+  /// Trials whose value is +∞ (convergence time "never": censored at the horizon), not in
+  /// `stats`.
   std::int64_t infinite = 0;
+  /// The median over every trial with the censored ones ranked last (the survival-style
+  /// median of a quantity censored at the horizon): +∞ when half or more are censored; equal
+  /// to stats.median when none is.
+  double survival_median = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct PairedCell {

@@ -230,6 +230,8 @@ OrderedJson design_json(const std::vector<DesignInfo>& designs) {
     OrderedJson entry = {{"phi_gain", d.phi_gain},        {"formulation", d.formulation},
                          {"gamma", json_number(d.gamma)}, {"certified", d.certified},
                          {"measurement", d.measurement},  {"L_phi", json_number(d.L_phi)}};
+    entry["uncertainty_set"] = d.certifies_L_phi() ? "certified" : "declared";
+    entry["current_form_bound"] = json_number(d.current_form_bound);
     if (!d.scenario.empty()) {
       entry["plant"] = d.plant;
       entry["scenario"] = d.scenario;
@@ -267,6 +269,8 @@ OrderedJson groups_json(const std::vector<GroupCell>& cells) {
     entry["min"] = json_number(st.min);
     entry["p05"] = json_number(st.p05);
     entry["median"] = json_number(st.median);
+    // null when half or more are censored ("never"): a median not reached within the horizon.
+    entry["survival_median"] = json_number(g.survival_median);
     entry["p95"] = json_number(st.p95);
     entry["max"] = json_number(st.max);
     groups.push_back(with_point(std::move(entry), g.where));
@@ -319,14 +323,17 @@ OrderedJson failures_json(const CampaignSummary& s) {
 OrderedJson coverage_json(const std::vector<CoverageCount>& counts) {
   OrderedJson coverage = OrderedJson::array();
   for (const CoverageCount& count : counts)
-    coverage.push_back(with_point({{"plant", count.where.plant},
-                                   {"scenario", count.where.scenario},
-                                   {"measurement", count.where.measurement},
-                                   {"trials", count.trials},
-                                   {"covered", count.covered},
-                                   {"L_phi", json_number(count.L_phi)},
-                                   {"max_uncertainty", json_number(count.max_uncertainty)}},
-                                  count.where));
+    coverage.push_back(
+        with_point({{"plant", count.where.plant},
+                    {"scenario", count.where.scenario},
+                    {"measurement", count.where.measurement},
+                    {"trials", count.trials},
+                    {"covered", count.covered},
+                    {"L_phi", json_number(count.L_phi)},
+                    {"uncertainty_set", count.certified_set ? "certified" : "declared"},
+                    {"current_form_bound", json_number(count.current_form_bound)},
+                    {"max_uncertainty", json_number(count.max_uncertainty)}},
+                   count.where));
   return coverage;
 }
 

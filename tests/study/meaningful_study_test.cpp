@@ -5,6 +5,7 @@
 
 #include <Eigen/SVD>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -281,6 +282,77 @@ TEST_F(StudyCli, WithFullMeasurementTheFindingsSayWhenTheMeasurementBeatsTheEsti
   const std::string md = slurp(path("f/report.md"));
   EXPECT_LT(md.find("## Findings"), md.find("## The baseline check in detail"));
   EXPECT_NE(md.find(sentence.substr(10)), std::string::npos) << sentence;
+}
+
+// What is certified is said as it is: with the bounded-real design L_φ does not enter the
+// LMI, so the coverage set is "declared"; with the paper formulation it enters and the set is
+// "certified". And the observer that runs (its discrete current form) is called certified or
+// uncertified by its own stored bound, beside H∞ in every verdict where it has none.
+TEST_F(StudyCli, TheFindingsSayWhatIsCertifiedAndWhatIsOnlyDeclared) {
+  const std::string base =
+      "[campaign]\nseed = 2\ntrials = 2\nplants = [\"nlpv\"]\nscenarios = [\"paper-1\"]\n"
+      "measurements = [\"full\", \"angles\"]\nestimators = [\"hinf\", \"direct\"]\n";
+  const testing::CliRun bounded =
+      run_hinfmc("run " + write("b.toml", base) + " --out " + path("b") + " --threads 2");
+  ASSERT_EQ(bounded.exit_code, 0) << bounded.err;
+  const auto summary = nlohmann::json::parse(slurp(path("b/summary.json")));
+  ASSERT_EQ(summary["coverage"].size(), 2u);
+  for (const auto& c : summary["coverage"]) EXPECT_EQ(c["uncertainty_set"], "declared");
+  EXPECT_NE(bounded.out.find("inside the declared set (L_φ = 0.09, not in the LMI)"),
+            std::string::npos)
+      << bounded.out;
+  EXPECT_EQ(bounded.out.find("inside the certified set"), std::string::npos) << bounded.out;
+  int uncertified = 0, certified = 0;
+  for (const auto& d : summary["design"]) {
+    EXPECT_EQ(d["uncertainty_set"], "declared");
+    ASSERT_TRUE(d["current_form_bound"].is_number());
+    const double bound = d["current_form_bound"].get<double>();
+    const std::string label = "nlpv/paper-1/" + d["measurement"].get<std::string>() + ":";
+    const std::size_t block = bounded.out.find(label);
+    ASSERT_NE(block, std::string::npos) << label;
+    const std::string text = bounded.out.substr(block, bounded.out.find("\n\n", block) - block);
+    if (bound >= 1) {
+      ++uncertified;
+      EXPECT_NE(text.find("H∞ uncertified: no certificate for its discrete current form"),
+                std::string::npos)
+          << text;
+      EXPECT_NE(text.find("H∞ (uncertified) vs direct"), std::string::npos) << text;
+    } else {
+      ++certified;
+      EXPECT_NE(text.find("H∞ certified in its discrete current form"), std::string::npos) << text;
+      EXPECT_EQ(text.find("(uncertified)"), std::string::npos) << text;
+    }
+  }
+  EXPECT_EQ(certified + uncertified, 2);
+  std::printf("current form: %d certified, %d uncertified\n", certified, uncertified);
+  // A calibrated observer with C = I keeps only candidates whose current form is certified.
+  const testing::CliRun calibrated =
+      run_hinfmc("run " +
+                 write("c.toml", base + "[hinf]\ntuning = \"calibrated\"\ndisk_radii = [0.5, 0.9]\n"
+                                        "alphas = [0.0]\nnoise_weights = [1.0, 10.0]\n"
+                                        "[calibration]\ntrials = 2\n") +
+                 " --out " + path("c") + " --threads 2");
+  ASSERT_EQ(calibrated.exit_code, 0) << calibrated.err;
+  const std::size_t full = calibrated.out.find("nlpv/paper-1/full:");
+  ASSERT_NE(full, std::string::npos) << calibrated.out;
+  const std::string full_text =
+      calibrated.out.substr(full, calibrated.out.find("\n\n", full) - full);
+  EXPECT_NE(full_text.find("H∞ certified in its discrete current form (bound "), std::string::npos)
+      << full_text;
+  EXPECT_EQ(full_text.find("(uncertified)"), std::string::npos) << full_text;
+
+  const std::string both = "measurements = [\"full\", \"angles\"]";
+  const std::string full_only =
+      std::string(base).replace(base.find(both), both.size(), "measurements = [\"full\"]");
+  const testing::CliRun paper =
+      run_hinfmc("run " +
+                 write("p.toml", full_only + "[synthesis]\nformulation = \"paper\"\nL_f = 1.289\n"
+                                             "P_at_least_identity = true\n") +
+                 " --out " + path("p") + " --threads 2");
+  ASSERT_EQ(paper.exit_code, 0) << paper.err;
+  const auto paper_summary = nlohmann::json::parse(slurp(path("p/summary.json")));
+  for (const auto& c : paper_summary["coverage"]) EXPECT_EQ(c["uncertainty_set"], "certified");
+  EXPECT_NE(paper.out.find("inside the certified set"), std::string::npos) << paper.out;
 }
 
 // Two measurement configurations in one campaign: one certified design each, every case
