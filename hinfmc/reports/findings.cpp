@@ -187,16 +187,16 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
 
 std::string coverage_sentence(const CaseFindings& c) {
   if (c.where.plant == "multibody")
-    return "0 of " + std::to_string(c.trials) +
-           " trials inside the certified set: the multibody arm is not the model the LMI "
-           "certifies (no Φ = a·sin x, nonlinear dynamics between and beyond the vertices).";
+    return "0 of " + std::to_string(c.trials) + " trials inside the " +
+           (c.certified_set ? "certified" : "declared") +
+           " set: the multibody arm is not the model the LMI is for (no Φ = a·sin x, "
+           "nonlinear dynamics between and beyond the vertices).";
   if (c.trials == 0) return "no trial ran.";
   const double share = 100.0 * static_cast<double>(c.covered) / static_cast<double>(c.trials);
   const std::string counted = std::to_string(c.covered) + " of " + std::to_string(c.trials) +
                               " trials (" + short_number(share) + " %) inside the ";
   if (!c.certified_set)  // bounded-real: ΔA·x is a disturbance, L_φ no constraint of the LMI
-    return counted + "declared set (L_φ = " + short_number(c.L_phi) +
-           ", not in the LMI).";
+    return counted + "declared set (L_φ = " + short_number(c.L_phi) + ", not in the LMI).";
   return counted +
          "certified set (max_i ‖A_i(trial) − A_i‖₂ + ‖ΔA‖₂ ≤ L_φ = " + short_number(c.L_phi) + ").";
 }

@@ -302,6 +302,15 @@ TEST_F(StudyCli, TheFindingsSayWhatIsCertifiedAndWhatIsOnlyDeclared) {
             std::string::npos)
       << bounded.out;
   EXPECT_EQ(bounded.out.find("inside the certified set"), std::string::npos) << bounded.out;
+  // The multibody arm's trials are never covered, and its sentence uses the same word.
+  const testing::CliRun multibody = run_hinfmc(
+      "run " +
+      write("mb.toml", std::string(base).replace(base.find("[\"nlpv\"]"), 8, "[\"multibody\"]")) +
+      " --out " + path("mb") + " --threads 2 --trials 1");
+  ASSERT_EQ(multibody.exit_code, 0) << multibody.err;
+  EXPECT_NE(multibody.out.find("0 of 1 trials inside the declared set: the multibody arm"),
+            std::string::npos)
+      << multibody.out;
   int uncertified = 0, certified = 0;
   for (const auto& d : summary["design"]) {
     EXPECT_EQ(d["uncertainty_set"], "declared");
