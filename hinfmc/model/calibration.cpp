@@ -184,28 +184,43 @@ const Candidate* best_candidate(const std::vector<Candidate>& candidates, Estima
   return best;
 }
 
-/// The points one step beyond each edge of its slice that `best` sits on, for every axis
-/// (coordinate-wise), that were not tried and pass no hard limit or step limit.
+/// One edge of what was tried that a candidate sits on: along `axis`, at its top (`up`) or
+/// bottom, with the candidate's point.
+struct Edge {
+  const TuningAxis* axis;
+  bool up;
+  double value;
+};
+
+/// Every edge `best` sits on, axis by axis with the other coordinates as `best` has them (a
+/// one-value axis is a fixed setting, not a search, and has none).
+std::vector<Edge> edges_of(const Extension& e, const nlohmann::json& at) {
+  std::vector<Edge> edges;
+  for (const TuningAxis& axis : e.axes) {
+    if (axis.values.size() < 2) continue;
+    const double value = at.at(axis.name).get<double>();
+    const std::vector<double> slice = e.slice(axis, at);
+    const auto [low, high] = std::minmax_element(slice.begin(), slice.end());
+    if (value == *high) edges.push_back({&axis, true, value});
+    if (value == *low) edges.push_back({&axis, false, value});
+  }
+  return edges;
+}
+
+/// The points one step beyond each edge that `best` sits on, for every axis (coordinate-wise),
+/// that were not tried and pass no hard limit or step limit.
 std::vector<nlohmann::json> next_points(Extension& e, const Candidate& best) {
   std::vector<nlohmann::json> out;
   const nlohmann::json at = e.point_of(best.settings);
-  for (const TuningAxis& axis : e.axes) {
-    if (axis.values.size() < 2) continue;  // one value: a fixed setting, not a search
-    const double value = at.at(axis.name).get<double>();
-    const std::vector<double> slice = e.slice(axis, at);
-    for (const bool up : {true, false}) {
-      const double edge = up ? *std::max_element(slice.begin(), slice.end())
-                             : *std::min_element(slice.begin(), slice.end());
-      int& steps = e.steps[{axis.name, up}];
-      if (value != edge || steps >= kMaxExtensionSteps) continue;
-      const std::optional<double> next = axis.beyond(value, up);
-      if (!next) continue;
-      nlohmann::json point = at;
-      point[axis.name] = *next;
-      if (e.keys.count(point.dump())) continue;
-      ++steps;
-      out.push_back(point);
-    }
+  for (const Edge& edge : edges_of(e, at)) {
+    int& steps = e.steps[{edge.axis->name, edge.up}];
+    const std::optional<double> next = edge.axis->beyond(edge.value, edge.up);
+    if (steps >= kMaxExtensionSteps || !next) continue;
+    nlohmann::json point = at;
+    point[edge.axis->name] = *next;
+    if (e.keys.count(point.dump())) continue;
+    ++steps;
+    out.push_back(point);
   }
   return out;
 }
@@ -214,23 +229,14 @@ std::vector<nlohmann::json> next_points(Extension& e, const Candidate& best) {
 /// a hard limit of the axis, or the step limit.
 nlohmann::json grid_edges(const Extension& e, const Candidate& best) {
   nlohmann::json edges = nlohmann::json::array();
-  const nlohmann::json at = e.point_of(best.settings);
-  for (const TuningAxis& axis : e.axes) {
-    if (axis.values.size() < 2) continue;
-    const double value = at.at(axis.name).get<double>();
-    const std::vector<double> slice = e.slice(axis, at);
-    for (const bool up : {true, false}) {
-      const double edge = up ? *std::max_element(slice.begin(), slice.end())
-                             : *std::min_element(slice.begin(), slice.end());
-      if (value != edge) continue;
-      const bool hard = !axis.beyond(value, up);
-      edges.push_back({{"axis", axis.name},
-                       {"side", up ? "high" : "low"},
-                       {"value", value},
-                       {"why", hard ? "hard limit"
-                                    : "step limit (" + std::to_string(kMaxExtensionSteps) +
-                                          " steps beyond the grid)"}});
-    }
+  for (const Edge& edge : edges_of(e, e.point_of(best.settings))) {
+    const bool hard = !edge.axis->beyond(edge.value, edge.up);
+    edges.push_back({{"axis", edge.axis->name},
+                     {"side", edge.up ? "high" : "low"},
+                     {"value", edge.value},
+                     {"why", hard ? "hard limit"
+                                  : "step limit (" + std::to_string(kMaxExtensionSteps) +
+                                        " steps beyond the grid)"}});
   }
   return edges;
 }

@@ -56,7 +56,7 @@ void MetricsAccumulator::add_error(double t, const sim::State& x, const sim::Sta
     const auto s = static_cast<std::size_t>(j);
     const bool outside = !(std::abs(error[j]) <= bands_[j]);  // NaN is outside
     if (outside && t < judged_until_) {
-      if (!out_since_[s]) out_since_[s] = true;
+      out_since_[s] = true;
       last_out_[s] = t;
     } else if (!outside) {
       out_since_[s] = false;

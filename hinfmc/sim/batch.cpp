@@ -243,14 +243,6 @@ struct LaneModel {
         torque(model.input == InputModel::Torque) {}
 };
 
-/// S: the identity on the rows the model's input drives, where a plant adds ω (Euler's
-/// noise input is ΔtS).
-StateMat noise_entry(const LaneModel& model) {
-  StateMat S = identity<kStates>();
-  if (model.torque) S.m[0][0] = S.m[2][2] = splat(0.0);
-  return S;
-}
-
 void sincos(const StateVec& x, StateVec& s, StateVec& c) {
   for (int j = 0; j < kStates; ++j) lanes::sincos(x.m[j][0], s.m[j][0], c.m[j][0]);
 }
@@ -282,6 +274,8 @@ class LanePredictor {
 
   LanePredictor(const NlpvModel& model, Prediction prediction, double h)
       : model_(model), prediction_(prediction), h_(h) {
+    noise_entry_ = identity<kStates>();
+    if (model_.torque) noise_entry_.m[0][0] = noise_entry_.m[2][2] = splat(0.0);
     const auto norm1 = [h](const StateMatrix& A) {
       double worst = 0;
       for (int j = 0; j < kStates; ++j) {
@@ -294,6 +288,9 @@ class LanePredictor {
     squarings_ = held_input_squarings(std::max(norm1(model.A1), norm1(model.A2)));
   }
   Prediction kind() const { return prediction_; }
+  /// S: the identity on the rows the model's input drives, where a plant adds ω (the Euler
+  /// prediction's noise input is ΔtS).
+  const StateMat& noise_entry() const { return noise_entry_; }
 
   Step prepare(const LaneSchedule& rho) const {
     Step step;
@@ -353,7 +350,7 @@ class LanePredictor {
   /// exact predictions.
   void linearize(const Step& step, const StateVec& x, const StateVec& bu, StateVec& x_next,
                  StateMat& transition, StateMat& noise_input) const {
-    const StateMat S = noise_entry(model_);
+    const StateMat& S = noise_entry_;
     if (prediction_ == Prediction::Exact) {
       StateVec s, c;
       sincos(x, s, c);
@@ -436,6 +433,7 @@ class LanePredictor {
   Prediction prediction_;
   double h_;
   int squarings_ = 0;
+  StateMat noise_entry_;
 };
 
 /// Q_k = Q_d + σ_h² Γ_k Γ_kᵀ (KalmanNoise).
@@ -464,7 +462,6 @@ class BatchHinf final : public BatchEstimator {
   void step(const LaneSchedule& schedule, const Input& u, const BatchOutput& y_next) override {
     const Lane rho = load(schedule.start);
     const StateVec x = load(x_hat_);
-    // derivative() = A(ρ)x + Bu + Φ(x), summed in that order.
     const StateVec predicted =
         predictor_.predict(predictor_.prepare(schedule), x, input_term(model_.B, u));
     StateVec x_next = predicted;
@@ -578,7 +575,7 @@ class BatchDiscreteEkf final : public BatchEstimator {
         Phi.m[j][j] += splat(1.0) + dt * (model_.a.m[j][0] * c.m[j][0]);
       x = x + dt * (A * x + input_term(model_.B, u) + hadamard(model_.a, s));
       P_ = Phi * P_ * transpose(Phi) +
-           (held == 0 ? Q_d_ : step_covariance(Q_d_, held, dt * noise_entry(model_)));
+           (held == 0 ? Q_d_ : step_covariance(Q_d_, held, dt * predictor_.noise_entry()));
     } else {
       StateVec x_next;
       StateMat Phi, noise_input;
@@ -664,7 +661,7 @@ class BatchUkf final : public BatchEstimator {
       StateVec x_next;
       StateMat Phi, noise_input;
       if (predictor_.kind() == Prediction::Euler)
-        noise_input = dt * noise_entry(model_);
+        noise_input = dt * predictor_.noise_entry();
       else
         predictor_.linearize(step, x, bu, x_next, Phi, noise_input);
       P = P + step_covariance(Q_d_, held, noise_input);

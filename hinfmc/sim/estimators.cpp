@@ -127,9 +127,7 @@ HinfObserver::HinfObserver(NlpvModel model, OutputMatrix C, GainMatrix L1, GainM
 }
 
 void HinfObserver::step(const IntervalSchedule& rho, const Input& u, const Output& y_next) {
-  const State predicted = prediction_ == Prediction::Euler
-                              ? State(x_hat_ + dt_ * model_.derivative(x_hat_, rho.start, u))
-                              : predict(model_, prediction_, dt_, rho, x_hat_, u);
+  const State predicted = predict(model_, prediction_, dt_, rho, x_hat_, u);
   const Output innovation = y_next - C_ * predicted;
   x_hat_ = predicted + dt_ * (((1.0 - rho.start) * L1_ + rho.start * L2_) * innovation);
 }
@@ -209,9 +207,14 @@ void DiscreteExtendedKalmanFilter::step(const IntervalSchedule& rho, const Input
     StateMatrix Phi = dt_ * A;
     Phi.diagonal() += State::Ones() + dt_ * a.cwiseProduct(cos_x);
     x_hat_ += dt_ * (A * x_hat_ + model_.B * u + a.cwiseProduct(sin_x));
-    const StateMatrix S = driven_rows(model_.input, State::Ones()).asDiagonal();
-    P_ =
-        propagate_covariance(P_, Phi, step_covariance(Q_d_, options_.noise.held_variance, dt_ * S));
+    // Euler's noise input is ΔtS, S the driven rows (built only for a held noise).
+    const double held = options_.noise.held_variance;
+    P_ = propagate_covariance(
+        P_, Phi,
+        held == 0 ? Q_d_
+                  : step_covariance(
+                        Q_d_, held,
+                        dt_ * StateMatrix(driven_rows(model_.input, State::Ones()).asDiagonal())));
   } else {
     const LinearizedPrediction map =
         linearize_prediction(model_, options_.prediction, dt_, rho, x_hat_, u);
