@@ -189,8 +189,7 @@ std::string coverage_sentence(const CaseFindings& c) {
   if (c.where.plant == "multibody")
     return "0 of " + std::to_string(c.trials) + " trials inside the " +
            (c.certified_set ? "certified" : "declared") +
-           " set: the multibody arm is not the model the LMI is for (no Φ = a·sin x, "
-           "nonlinear dynamics between and beyond the vertices).";
+           " set: the multibody arm is not the LMI's model.";
   if (c.trials == 0) return "no trial ran.";
   const double share = 100.0 * static_cast<double>(c.covered) / static_cast<double>(c.trials);
   const std::string counted = std::to_string(c.covered) + " of " + std::to_string(c.trials) +
