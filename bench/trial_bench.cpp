@@ -222,6 +222,26 @@ BENCHMARK(BM_Trial)->Arg(0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Trial)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Trial)->Arg(2)->Unit(benchmark::kMillisecond);
 
+/// One calibration round's trial: a multibody trial with 8 EKF candidates (run_trials_with),
+/// Arg 0 stepping the plant, Arg 1 replaying its recorded states (what calibration does
+/// after its first round: the same numbers, the cost of the estimators alone).
+void BM_CalibrationTrial(benchmark::State& state) {
+  const bool replay = state.range(0) == 1;
+  const study::TrialSetup setup = setup_for(study::PlantKind::Multibody);
+  const study::EstimatorCase estimator_case = setup.estimator_case();
+  std::vector<std::unique_ptr<sim::BatchEstimator>> candidates;
+  for (int i = 0; i < 8; ++i)
+    candidates.push_back(setup.plans.at(vocabulary::EstimatorId::Ekf).make_batch(estimator_case));
+  study::TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
+  study::PlantRecording recording;
+  if (replay) study::run_trials_with(setup, 1, {0}, workspace, candidates, &recording);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(study::run_trials_with(setup, 1, {0}, workspace, candidates,
+                                                    replay ? &recording : nullptr));
+  state.SetLabel(replay ? "replayed plant" : "plant stepped");
+}
+BENCHMARK(BM_CalibrationTrial)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 /// nlpv trials in batches of kLaneWidth, as a campaign runs them (run_trial_batch);
 /// `per_trial` is the time per trial-scenario. Arg 0: every estimator (as BM_Trial/0, which
 /// runs one trial alone: a batch with one trial in its lanes); arg 1: the issue-15 pair, the

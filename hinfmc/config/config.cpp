@@ -252,6 +252,7 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
 void read_calibration(TomlReader& reader, CalibrationSettings& c) {
   c.trials = reader.integer("trials", c.trials);
   c.from = reader.number("from", c.from);
+  c.criterion = read_choice(reader, "criterion", kCalibrationCriterionNames, c.criterion);
   c.q_min = reader.number("q_min", c.q_min);
   c.q_max = reader.number("q_max", c.q_max);
   const long long points = reader.integer("q_points", c.q_points);
@@ -521,6 +522,7 @@ void read_metrics(TomlReader& reader, MetricSettings& m) {
   m.convergence_floor = reader.number("convergence_floor", m.convergence_floor);
   m.rate_scale = reader.number("rate_scale", m.rate_scale);
   m.convergence_dwell = reader.number("convergence_dwell", m.convergence_dwell);
+  m.margin = reader.number("margin", m.margin);
   reader.reject_unknown_keys();
   reader.validated([&] { m.validate(); });
 }
@@ -877,7 +879,8 @@ nlohmann::json to_json(const Config& config) {
                   {"convergence_band", config.metrics.convergence_band},
                   {"convergence_floor", config.metrics.convergence_floor},
                   {"rate_scale", config.metrics.rate_scale},
-                  {"convergence_dwell", config.metrics.convergence_dwell}};
+                  {"convergence_dwell", config.metrics.convergence_dwell},
+                  {"margin", config.metrics.margin}};
   const SynthesisSettings& s = config.synthesis;
   j["synthesis"] = {
       {"formulation", kFormulationNames.name(s.formulation)},
@@ -899,6 +902,7 @@ nlohmann::json to_json(const Config& config) {
   const CalibrationSettings& cal = config.calibration;
   j["calibration"] = {{"trials", cal.trials},
                       {"from", cal.from},
+                      {"criterion", kCalibrationCriterionNames.name(cal.criterion)},
                       {"q_min", cal.q_min},
                       {"q_max", cal.q_max},
                       {"q_points", cal.q_points}};
@@ -943,6 +947,18 @@ nlohmann::json comparable_config(nlohmann::json stored) {
     if (stored.contains(table) && stored[table].is_object() &&
         !stored[table].contains("prediction"))
       stored[table]["prediction"] = "euler";
+  // Before `q_shape` a tuned Q_d was one q_d times the identity (or the plant's acceleration
+  // shape, competing); before `criterion` the calibration summed the states' MSE.
+  for (const char* table : {"ekf", "ukf"})
+    if (stored.contains(table) && stored[table].is_object() && !stored[table].contains("q_shape"))
+      stored[table]["q_shape"] = "scalar";
+  if (stored.contains("calibration") && stored["calibration"].is_object() &&
+      !stored["calibration"].contains("criterion"))
+    stored["calibration"]["criterion"] = "sum";
+  // The margin judges the stored results; it changes no trial, so its default is theirs too.
+  if (stored.contains("metrics") && stored["metrics"].is_object() &&
+      !stored["metrics"].contains("margin"))
+    stored["metrics"]["margin"] = MetricSettings{}.margin;
   return stored;
 }
 

@@ -19,6 +19,8 @@ void MetricSettings::validate() const {
                   "a rate error scale > 0 (rad/s)");
   require_setting(convergence_dwell >= 0 && convergence_dwell <= 1e3, "convergence_dwell",
                   convergence_dwell, "a time within [0, 1000] s");
+  require_setting(margin > 0 && margin <= 0.5, "margin", margin,
+                  "a relative margin within (0, 0.5] (0.05: ratios within 5 % are no difference)");
 }
 
 }  // namespace hinfmc::study

@@ -13,7 +13,10 @@ std::unique_ptr<EstimatorSettings> EkfSettings::clone() const {
 
 void EkfSettings::read(TomlReader& reader) {
   variant = read_choice(reader, "variant", kEkfVariantNames, variant);
-  filter.read(reader, variant == EkfVariant::Paper ? NoiseModel::Paper : filter.noise);
+  // The paper's variant takes Q = q I: its defaults are the paper's noise, a scalar if tuned.
+  const bool paper = variant == EkfVariant::Paper;
+  filter.read(reader, paper ? NoiseModel::Paper : filter.noise,
+              paper ? QShape::Scalar : filter.q_shape);
   p_max = reader.number("p_max", p_max);
   clip = reader.number("clip", clip);
   reader.reject_unknown_keys();
@@ -34,6 +37,10 @@ void EkfSettings::validate() const {
       filter.prediction != PredictionChoice::Plant)
     throw InvalidSetting("prediction", kPredictionNames.name(filter.prediction),
                          "\"euler\" with variant = \"paper\" (section 3.5 predicts by Euler)");
+  if (variant == EkfVariant::Paper && filter.noise == NoiseModel::Tuned &&
+      filter.q_shape != QShape::Scalar)
+    throw InvalidSetting("q_shape", kQShapeNames.name(filter.q_shape),
+                         "\"scalar\" with variant = \"paper\" (its Q is q I)");
   require_setting(p_max > 0, "p_max", p_max, "a covariance bound > 0");
   require_setting(clip > 0, "clip", clip, "a bound > 0");
 }
@@ -50,6 +57,7 @@ std::unique_ptr<EstimatorPlan> EkfSettings::resolve(const ScenarioNoise& noise) 
   FilterSettings resolved = filter;
   if (variant == EkfVariant::Paper) resolved.prediction = PredictionChoice::Euler;
   plan->options = resolved.resolve(noise);
+  plan->q_shape = filter.q_shape;
   plan->paper.p0 = filter.p0;
   plan->paper.p_max = p_max;
   plan->paper.clip = clip;
@@ -80,8 +88,7 @@ std::unique_ptr<sim::Estimator> EkfPlan::make_reference(const EstimatorCase& c) 
 
 std::vector<TuningCandidate> EkfPlan::candidates(const CalibrationSettings& settings) const {
   std::vector<TuningCandidate> out;
-  for (NoiseCandidate& n :
-       noise_candidates(options.noise, settings, variant != EkfVariant::Paper)) {
+  for (NoiseCandidate& n : noise_candidates(options.noise, q_shape, settings)) {
     auto tried = std::make_unique<EkfPlan>(*this);
     tried->set_noise(n.noise);
     out.push_back({std::move(n.settings), std::move(tried)});
@@ -90,12 +97,12 @@ std::vector<TuningCandidate> EkfPlan::candidates(const CalibrationSettings& sett
 }
 
 std::vector<TuningAxis> EkfPlan::tuning_axes(const CalibrationSettings& settings) const {
-  return noise_axes(settings);
+  return noise_axes(q_shape, settings);
 }
 
 std::unique_ptr<EstimatorPlan> EkfPlan::candidate_at(const nlohmann::json& point) const {
   auto tried = std::make_unique<EkfPlan>(*this);
-  tried->set_noise(noise_at(options.noise, point));
+  tried->set_noise(noise_at(options.noise, q_shape, point));
   return tried;
 }
 

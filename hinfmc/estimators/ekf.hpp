@@ -38,18 +38,19 @@ struct EkfSettings final : EstimatorSettings {
 };
 
 /// Both variants' options for one case; the paper's takes the scalar q = q_d/Δt (a matched
-/// multibody shape is lost: its Q is q I).
+/// multibody shape is lost: its Q is q I; a tuned one is scalar).
 struct EkfPlan final : EstimatorPlan {
   static constexpr vocabulary::EstimatorId kId = vocabulary::EstimatorId::Ekf;
   EkfVariant variant = EkfVariant::Discrete;
   double dt = 0.01;
   sim::DiscreteFilterOptions options;  ///< the discrete variant
   sim::PaperEkfOptions paper;          ///< the paper's variant
+  QShape q_shape = QShape::Diagonal;   ///< of a tuned Q_d
 
   std::unique_ptr<EstimatorPlan> clone() const override;
   std::unique_ptr<sim::BatchEstimator> make_batch(const EstimatorCase& c) const override;
   std::unique_ptr<sim::Estimator> make_reference(const EstimatorCase& c) const override;
-  /// The tuned noise's grid; the paper's variant tries the identity shape only.
+  /// The tuned noise's grid in its shape (the paper's variant: scalar).
   std::vector<TuningCandidate> candidates(const CalibrationSettings& settings) const override;
   std::vector<TuningAxis> tuning_axes(const CalibrationSettings& settings) const override;
   std::unique_ptr<EstimatorPlan> candidate_at(const nlohmann::json& point) const override;

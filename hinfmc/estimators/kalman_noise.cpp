@@ -3,7 +3,6 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <utility>
 
 #include "hinfmc/base/errors.hpp"
 #include "hinfmc/base/toml_reader.hpp"
@@ -12,26 +11,30 @@ namespace hinfmc::study {
 
 namespace {
 
-/// Q_d / q_d for noise entering as `entry` says: I, or per joint (θ, θ̇) the covariance of
-/// Δθ = Δt²ω/2, Δθ̇ = Δt ω in units of the rate's (Δt ω)².
-sim::StateMatrix noise_shape(ProcessNoiseEntry entry, double dt) {
-  sim::StateMatrix shape = sim::StateMatrix::Identity();
-  if (entry == ProcessNoiseEntry::Accelerations) {
-    shape.setZero();
-    for (int angle : {0, 2}) {
-      shape(angle, angle) = dt * dt / 4;
-      shape(angle, angle + 1) = shape(angle + 1, angle) = dt / 2;
-      shape(angle + 1, angle + 1) = 1;
-    }
+/// Per joint (θ, θ̇) the covariance of Δθ = Δt²ω/2, Δθ̇ = Δt ω in units of the rate's
+/// (Δt ω)²: what an acceleration held over the step adds.
+sim::StateMatrix acceleration_shape(double dt) {
+  sim::StateMatrix shape = sim::StateMatrix::Zero();
+  for (int angle : {0, 2}) {
+    shape(angle, angle) = dt * dt / 4;
+    shape(angle, angle + 1) = shape(angle + 1, angle) = dt / 2;
+    shape(angle + 1, angle + 1) = 1;
   }
   return shape;
 }
 
+/// Q_d / q_d for noise entering as `entry` says.
+sim::StateMatrix noise_shape(ProcessNoiseEntry entry, double dt) {
+  return entry == ProcessNoiseEntry::Accelerations ? acceleration_shape(dt)
+                                                   : sim::StateMatrix::Identity();
+}
+
 }  // namespace
 
-void FilterSettings::read(TomlReader& reader, NoiseModel default_noise) {
+void FilterSettings::read(TomlReader& reader, NoiseModel default_noise, QShape default_shape) {
   noise = read_choice(reader, "noise", kNoiseModelNames, default_noise);
   prediction = read_choice(reader, "prediction", kPredictionNames, prediction);
+  q_shape = read_choice(reader, "q_shape", kQShapeNames, default_shape);
   q = reader.number("q", q);
   r = reader.number("r", r);
   p0 = reader.number("p0", p0);
@@ -41,6 +44,7 @@ void FilterSettings::read(TomlReader& reader, NoiseModel default_noise) {
 nlohmann::json FilterSettings::to_json() const {
   return {{"noise", kNoiseModelNames.name(noise)},
           {"prediction", kPredictionNames.name(prediction)},
+          {"q_shape", kQShapeNames.name(q_shape)},
           {"q", q},
           {"r", r},
           {"p0", p0},
@@ -55,15 +59,14 @@ void FilterSettings::validate() const {
 
 sim::DiscreteFilterOptions FilterSettings::resolve(const ScenarioNoise& scenario) const {
   sim::DiscreteFilterOptions options;
-  options.noise = resolve_noise(*this, scenario, std::numeric_limits<double>::quiet_NaN());
+  options.noise = resolve_noise(*this, scenario);
   options.prediction = resolve_prediction(prediction, scenario);
   options.p0 = p0;
   options.wrap_angles = wrap_angles;
   return options;
 }
 
-sim::KalmanNoise resolve_noise(const FilterSettings& settings, const ScenarioNoise& scenario,
-                               double tuned_q_d) {
+sim::KalmanNoise resolve_noise(const FilterSettings& settings, const ScenarioNoise& scenario) {
   const double matched_r = scenario.measurement_noise * scenario.measurement_noise;
   switch (settings.noise) {
     case NoiseModel::Matched: {
@@ -77,45 +80,52 @@ sim::KalmanNoise resolve_noise(const FilterSettings& settings, const ScenarioNoi
     }
     case NoiseModel::Paper:
       return {scenario.dt * settings.q, sim::StateMatrix::Identity(), settings.r};
-    case NoiseModel::Tuned:
-      // The tuned scale on the structure of how the plant takes disturbances: where they
-      // enter as accelerations (multibody, torque input) so does the model error the tuned
-      // Q must absorb (a payload changes the acceleration rows of A only).
-      return {tuned_q_d, noise_shape(scenario.entry, scenario.dt), matched_r};
+    case NoiseModel::Tuned: {
+      // A payload changes the acceleration rows of A only, so the model error the tuned Q
+      // absorbs enters as an acceleration: the "acceleration" shape says so for any plant.
+      const sim::StateMatrix shape = settings.q_shape == QShape::Acceleration
+                                         ? acceleration_shape(scenario.dt)
+                                         : sim::StateMatrix::Identity();
+      return {std::numeric_limits<double>::quiet_NaN(), shape, matched_r};
+    }
   }
   return {};
 }
 
-std::vector<NoiseCandidate> noise_candidates(const sim::KalmanNoise& resolved,
-                                             const CalibrationSettings& calibration,
-                                             bool vary_shape) {
-  std::vector<std::pair<std::string, sim::StateMatrix>> shapes{
-      {"identity", sim::StateMatrix::Identity()}};
-  if (vary_shape && !resolved.shape.isIdentity(0.0))
-    shapes.insert(shapes.begin(), {"accelerations", resolved.shape});
-  const std::vector<double> grid = calibration.q_grid();
+std::vector<NoiseCandidate> noise_candidates(const sim::KalmanNoise& resolved, QShape shape,
+                                             const CalibrationSettings& calibration) {
   std::vector<NoiseCandidate> candidates;
-  for (const auto& [shape_name, shape] : shapes)
-    for (double q_d : grid) {
-      NoiseCandidate c{{{"q_d", q_d}}, resolved};
-      if (shapes.size() > 1) c.settings["shape"] = shape_name;
-      c.noise.q_d = q_d;
-      c.noise.shape = shape;
-      candidates.push_back(std::move(c));
-    }
+  for (double q_d : calibration.q_grid()) {
+    nlohmann::json point;
+    if (shape == QShape::Diagonal)
+      for (const char* key : kDiagonalQKeys) point[key] = q_d;
+    else
+      point["q_d"] = q_d;
+    candidates.push_back({point, noise_at(resolved, shape, point)});
+  }
   return candidates;
 }
 
-std::vector<TuningAxis> noise_axes(const CalibrationSettings& calibration) {
-  return {{"q_d", calibration.q_grid(), kMinTunedQ, kMaxTunedQ, TuningAxis::Step::Log}};
+std::vector<TuningAxis> noise_axes(QShape shape, const CalibrationSettings& calibration) {
+  std::vector<TuningAxis> axes;
+  if (shape != QShape::Diagonal)
+    return {{"q_d", calibration.q_grid(), kMinTunedQ, kMaxTunedQ, TuningAxis::Step::Log}};
+  for (const char* key : kDiagonalQKeys)
+    axes.push_back({key, calibration.q_grid(), kMinTunedQ, kMaxTunedQ, TuningAxis::Step::Log});
+  return axes;
 }
 
-sim::KalmanNoise noise_at(const sim::KalmanNoise& resolved, const nlohmann::json& point) {
+sim::KalmanNoise noise_at(const sim::KalmanNoise& resolved, QShape shape,
+                          const nlohmann::json& point) {
   sim::KalmanNoise noise = resolved;
-  noise.q_d = point.at("q_d").get<double>();
-  noise.shape = point.value("shape", std::string("identity")) == "accelerations"
-                    ? resolved.shape
-                    : sim::StateMatrix::Identity();
+  if (shape != QShape::Diagonal) {
+    noise.q_d = point.at("q_d").get<double>();
+    return noise;
+  }
+  noise.q_d = 1;
+  noise.shape.setZero();
+  for (int j = 0; j < sim::kStates; ++j)
+    noise.shape(j, j) = point.at(kDiagonalQKeys[static_cast<std::size_t>(j)]).get<double>();
   return noise;
 }
 

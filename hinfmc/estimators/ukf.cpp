@@ -13,7 +13,7 @@ std::unique_ptr<EstimatorSettings> UkfSettings::clone() const {
 }
 
 void UkfSettings::read(TomlReader& reader) {
-  filter.read(reader, filter.noise);
+  filter.read(reader, filter.noise, filter.q_shape);
   alpha = reader.number("alpha", alpha);
   beta = reader.number("beta", beta);
   kappa = reader.number("kappa", kappa);
@@ -44,6 +44,7 @@ Tuning UkfSettings::tuning() const {
 std::unique_ptr<EstimatorPlan> UkfSettings::resolve(const ScenarioNoise& noise) const {
   auto plan = std::make_unique<UkfPlan>();
   plan->options.filter = filter.resolve(noise);
+  plan->q_shape = filter.q_shape;
   plan->options.alpha = alpha;
   plan->options.beta = beta;
   plan->options.kappa = kappa;
@@ -64,7 +65,7 @@ std::unique_ptr<sim::Estimator> UkfPlan::make_reference(const EstimatorCase& c) 
 
 std::vector<TuningCandidate> UkfPlan::candidates(const CalibrationSettings& settings) const {
   std::vector<TuningCandidate> out;
-  for (NoiseCandidate& n : noise_candidates(options.filter.noise, settings, true)) {
+  for (NoiseCandidate& n : noise_candidates(options.filter.noise, q_shape, settings)) {
     auto tried = std::make_unique<UkfPlan>(*this);
     tried->options.filter.noise = n.noise;
     out.push_back({std::move(n.settings), std::move(tried)});
@@ -73,12 +74,12 @@ std::vector<TuningCandidate> UkfPlan::candidates(const CalibrationSettings& sett
 }
 
 std::vector<TuningAxis> UkfPlan::tuning_axes(const CalibrationSettings& settings) const {
-  return noise_axes(settings);
+  return noise_axes(q_shape, settings);
 }
 
 std::unique_ptr<EstimatorPlan> UkfPlan::candidate_at(const nlohmann::json& point) const {
   auto tried = std::make_unique<UkfPlan>(*this);
-  tried->options.filter.noise = noise_at(options.filter.noise, point);
+  tried->options.filter.noise = noise_at(options.filter.noise, q_shape, point);
   return tried;
 }
 

@@ -27,6 +27,7 @@ struct UkfSettings final : EstimatorSettings {
 struct UkfPlan final : EstimatorPlan {
   static constexpr vocabulary::EstimatorId kId = vocabulary::EstimatorId::Ukf;
   sim::UnscentedOptions options;
+  QShape q_shape = QShape::Diagonal;  ///< of a tuned Q_d
 
   std::unique_ptr<EstimatorPlan> clone() const override;
   std::unique_ptr<sim::BatchEstimator> make_batch(const EstimatorCase& c) const override;

@@ -22,8 +22,25 @@ bool runs(const Config& config, EstimatorId id) {
   return config.campaign.runs(id);
 }
 
-/// How far a grid extends past one edge: steps beyond the initial grid, per axis and side.
-constexpr int kMaxExtensionSteps = 12;
+/// How far a grid extends past one edge: steps beyond the initial grid, per axis and side. The
+/// hard limits bind first on every axis today (q: 40 steps of √10 below 1e-10); this guards
+/// an axis without a near one.
+constexpr int kMaxExtensionSteps = 64;
+/// Rounds of the search beyond the initial grid. Each round moves to a strictly better point
+/// of a finite lattice, so the search ends anyway; the cap bounds its cost, and the record
+/// says when it was reached.
+constexpr int kMaxSearchRounds = 64;
+
+/// Criteria within this relative distance are a tie, which goes to the candidate tried first.
+/// A criterion from a few calibration trials has a Monte Carlo error of several per cent, so
+/// a difference of 0.1 % decides nothing; where the criterion is flat (a q_j far below what
+/// matters) a search that followed such differences would wander without learning anything.
+constexpr double kTieTolerance = 1e-3;
+
+/// Whether criterion `a` beats `b` by more than a tie.
+bool lower(double a, double b) {
+  return std::isinf(b) ? a < b : a < b - kTieTolerance * std::abs(b);
+}
 
 /// One candidate of one estimator: its settings in words and its running score.
 struct Candidate {
@@ -147,7 +164,6 @@ struct Extension {
   std::vector<TuningAxis> axes;
   std::vector<nlohmann::json> points;
   std::set<std::string> keys;
-  std::map<std::pair<std::string, bool>, int> steps;  ///< per (axis, up): steps taken beyond
 
   /// The axes' coordinates of a candidate's settings (and its Q shape, which is no axis).
   nlohmann::json point_of(const nlohmann::json& settings) const {
@@ -179,7 +195,8 @@ struct Extension {
 const Candidate* best_candidate(const std::vector<Candidate>& candidates, EstimatorId estimator) {
   const Candidate* best = nullptr;
   for (const Candidate& c : candidates)
-    if (c.estimator == estimator && !c.diverged && (!best || c.criterion_sum < best->criterion_sum))
+    if (c.estimator == estimator && !c.diverged &&
+        (!best || lower(c.criterion_sum, best->criterion_sum)))
       best = &c;
   return best;
 }
@@ -207,52 +224,95 @@ std::vector<Edge> edges_of(const Extension& e, const nlohmann::json& at) {
   return edges;
 }
 
-/// The points one step beyond each edge that `best` sits on, for every axis (coordinate-wise),
-/// that were not tried and pass no hard limit or step limit.
+/// The points to try next around `best`, axis by axis with the other coordinates as `best`
+/// has them, on each axis's lattice (TuningAxis::index_of):
+///   beyond an edge of what was tried on that line, a step twice the distance to the nearest
+///   tried value on the other side (one step from a lone point), so that a long walk costs
+///   logarithmically many rounds;
+///   toward a tried value more than one step away, halfway to it, so that in the end `best`'s
+///   one-step neighbours on every axis have been tried (a lattice minimum);
+/// never past a hard limit (a step that would is cut to it) or kMaxExtensionSteps beyond the
+/// initial grid.
 std::vector<nlohmann::json> next_points(Extension& e, const Candidate& best) {
   std::vector<nlohmann::json> out;
   const nlohmann::json at = e.point_of(best.settings);
-  for (const Edge& edge : edges_of(e, at)) {
-    int& steps = e.steps[{edge.axis->name, edge.up}];
-    const std::optional<double> next = edge.axis->beyond(edge.value, edge.up);
-    if (steps >= kMaxExtensionSteps || !next) continue;
-    nlohmann::json point = at;
-    point[edge.axis->name] = *next;
-    if (e.keys.count(point.dump())) continue;
-    ++steps;
-    out.push_back(point);
+  for (const TuningAxis& axis : e.axes) {
+    if (axis.values.size() < 2) continue;  // a fixed setting, not a search
+    const double value = at.at(axis.name).get<double>();
+    const int i = axis.index_of(value);
+    std::optional<int> below, above;
+    for (double v : e.slice(axis, at)) {
+      const int j = axis.index_of(v);
+      if (j < i && (!below || j > *below)) below = j;
+      if (j > i && (!above || j < *above)) above = j;
+    }
+    for (const bool up : {true, false}) {
+      const std::optional<int> near = up ? above : below, far = up ? below : above;
+      int step;
+      if (!near)
+        step = far ? 2 * std::abs(i - *far) : 1;
+      else if (std::abs(*near - i) > 1)
+        step = std::abs(*near - i) / 2;
+      else
+        continue;
+      const int n = static_cast<int>(axis.values.size());
+      int target = up ? i + step : i - step;
+      target =
+          up ? std::min(target, n - 1 + kMaxExtensionSteps) : std::max(target, -kMaxExtensionSteps);
+      const double next = axis.value_at(target);
+      if (next == value) continue;  // at the hard limit, or at the step limit
+      nlohmann::json point = at;
+      point[axis.name] = next;
+      if (e.keys.count(point.dump())) continue;
+      out.push_back(point);
+    }
   }
   return out;
 }
 
 /// Where `best` still sits on an edge of what was tried, and why calibration stopped there:
-/// a hard limit of the axis, or the step limit.
+/// a hard limit of the axis, the step limit, or the round limit.
 nlohmann::json grid_edges(const Extension& e, const Candidate& best) {
   nlohmann::json edges = nlohmann::json::array();
   for (const Edge& edge : edges_of(e, e.point_of(best.settings))) {
-    const bool hard = !edge.axis->beyond(edge.value, edge.up);
+    const std::optional<double> next = edge.axis->beyond(edge.value, edge.up);
+    const std::string why =
+        !next ? "hard limit"
+        : edge.axis->steps_beyond(*next, edge.up) > kMaxExtensionSteps
+            ? "step limit (" + std::to_string(kMaxExtensionSteps) + " steps beyond the grid)"
+            : "round limit (" + std::to_string(kMaxSearchRounds) + " rounds)";
     edges.push_back({{"axis", edge.axis->name},
                      {"side", edge.up ? "high" : "low"},
                      {"value", edge.value},
-                     {"why", hard ? "hard limit"
-                                  : "step limit (" + std::to_string(kMaxExtensionSteps) +
-                                        " steps beyond the grid)"}});
+                     {"why", why}});
   }
   return edges;
+}
+
+/// The weight of each state's mean squared error in the calibration criterion (w_j = 1, or
+/// 1/s_j² with the case's state scales for the normalized criterion).
+sim::State criterion_weights(const CalibrationSettings& settings, const TrialSetup& setup) {
+  if (settings.criterion == CalibrationCriterion::Sum) return sim::State::Ones();
+  const sim::State scales = state_scales(setup.metrics, output_matrix(setup.scenario.measurement),
+                                         setup.scenario.measurement_noise);
+  return scales.cwiseProduct(scales).cwiseInverse();
 }
 
 /// Runs every candidate on the same calibration trials (the criterion window from `from`),
 /// adding each trial's criterion to its criterion_sum or marking it diverged. Returns the
 /// number of trials skipped because the plant left its envelope; InputError when that is
 /// every one.
+/// `recordings` holds each batch's plant states: recorded on the first call, replayed after.
 std::int64_t run_calibration_trials(const Config& config, const TrialSetup& setup,
-                                    std::vector<Candidate>& candidates) {
+                                    std::vector<Candidate>& candidates,
+                                    std::vector<PlantRecording>& recordings) {
   const CalibrationSettings& settings = config.calibration;
   TrialSetup calibration_setup = setup;
   calibration_setup.metrics.steady_from = settings.from;
   std::vector<std::unique_ptr<sim::BatchEstimator>> instances;
   for (Candidate& c : candidates) instances.push_back(std::move(c.instance));
   TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
+  const sim::State weights = criterion_weights(settings, setup);
   // A calibration trial whose plant leaves its envelope tells nothing of the candidates: it
   // is skipped for all of them alike (counted in the record).
   std::int64_t plant_failures = 0;
@@ -266,8 +326,10 @@ std::int64_t run_calibration_trials(const Config& config, const TrialSetup& setu
       std::vector<std::uint64_t> indices;
       for (std::int64_t j = i; j < std::min(settings.trials, i + batch_size); ++j)
         indices.push_back(kCalibrationFirstIndex + static_cast<std::uint64_t>(j));
-      batch =
-          run_trials_with(calibration_setup, config.campaign.seed, indices, workspace, instances);
+      const auto batch_index = static_cast<std::size_t>(i / batch_size);
+      if (recordings.size() <= batch_index) recordings.resize(batch_index + 1);
+      batch = run_trials_with(calibration_setup, config.campaign.seed, indices, workspace,
+                              instances, &recordings[batch_index]);
     }
     const BatchTrial& trial = batch[static_cast<std::size_t>(i % batch_size)];
     if (trial.failed()) {
@@ -284,8 +346,10 @@ std::int64_t run_calibration_trials(const Config& config, const TrialSetup& setu
         candidates[c].diverged = true;
         continue;
       }
-      for (double rmse : outcome.metrics[vocabulary::MetricId::SteadyRmse])
-        candidates[c].criterion_sum += rmse * rmse;
+      const auto& rmse = outcome.metrics[vocabulary::MetricId::SteadyRmse];
+      for (int j = 0; j < sim::kStates; ++j)
+        candidates[c].criterion_sum +=
+            weights[j] * rmse[static_cast<std::size_t>(j)] * rmse[static_cast<std::size_t>(j)];
     }
   }
   if (plant_failures == settings.trials)
@@ -315,7 +379,7 @@ Choice choose(EstimatorId estimator, bool by_design, const CandidateGrid& grid,
     entry["criterion"] = c.diverged ? nlohmann::json(nullptr) : nlohmann::json(criterion);
     entry["diverged"] = c.diverged;
     choice.tried.push_back(entry);
-    if (!c.diverged && criterion < choice.best_criterion) {
+    if (!c.diverged && lower(criterion, choice.best_criterion)) {
       choice.best_criterion = criterion;
       choice.best = &c;
     }
@@ -332,20 +396,26 @@ Choice choose(EstimatorId estimator, bool by_design, const CandidateGrid& grid,
 /// Gives `setup` each calibrated estimator's winner (the filters their q_d and Q_d shape,
 /// the observer its gains) and records what was tried, scored and chosen.
 CalibrationOutcome choose_and_record(const CalibrationSettings& settings, TrialSetup& setup,
-                                     const CandidateGrid& grid,
+                                     const sim::State& weights, const CandidateGrid& grid,
                                      const std::map<EstimatorId, Extension>& extensions,
                                      std::int64_t plant_failures) {
-  nlohmann::json record = {{"plant", to_string(setup.plant)},
-                           {"scenario", setup.scenario.name},
-                           {"measurement", to_string(setup.scenario.measurement)},
-                           {"trials", settings.trials},
-                           {"from", settings.from},
-                           {"first_trial_index", kCalibrationFirstIndex},
-                           {"rule",
-                            "smallest mean over calibration trials of sum_j mean_{t >= from} "
-                            "(x_j - xhat_j)^2; candidates that diverge in any trial are out; "
-                            "an optimum on a grid edge extends the grid one step beyond it, "
-                            "until interior or at a hard limit"}};
+  nlohmann::json record = {
+      {"plant", to_string(setup.plant)},
+      {"scenario", setup.scenario.name},
+      {"measurement", to_string(setup.scenario.measurement)},
+      {"trials", settings.trials},
+      {"from", settings.from},
+      {"first_trial_index", kCalibrationFirstIndex},
+      {"criterion", kCalibrationCriterionNames.name(settings.criterion)},
+      {"weights", std::vector<double>(weights.data(), weights.data() + weights.size())},
+      {"rule",
+       "smallest mean over calibration trials of sum_j w_j mean_{t >= from} "
+       "(x_j - xhat_j)^2; candidates that diverge in any trial are out; "
+       "criteria within 0.1 % tie and go to the candidate tried first; "
+       "while the best sits on an edge of what was tried along an axis, "
+       "or has an untried one-step neighbour, further points are tried "
+       "(doubling steps outward, halving inward) until it is a lattice "
+       "minimum or at a hard limit"}};
   if (plant_failures > 0) record["plant_failures"] = plant_failures;
   const std::int64_t used_trials = settings.trials - plant_failures;
   CalibrationOutcome outcome;
@@ -395,8 +465,11 @@ CalibrationOutcome choose_and_record(const CalibrationSettings& settings, TrialS
 }  // namespace
 
 const std::optional<DesignedObserver>& Calibrator::design(const DesignKey& key) {
-  auto found = designs_.find(key);
-  if (found != designs_.end()) return found->second;
+  {
+    const std::lock_guard<std::mutex> lock(designs_mutex_);
+    const auto found = designs_.find(key);
+    if (found != designs_.end()) return found->second;
+  }
   const auto& [phi_gain, radius, alpha, weight, measurement] = key;
   Config candidate = config_;
   candidate.synthesis.disk = true;
@@ -409,6 +482,9 @@ const std::optional<DesignedObserver>& Calibrator::design(const DesignKey& key) 
   } catch (const SynthesisFailure&) {
     // An infeasible or uncertified candidate is not a candidate; the record says so.
   }
+  // Two threads may have designed the same key; the synthesis is deterministic, so either
+  // result is the same, and the first stored stays.
+  const std::lock_guard<std::mutex> lock(designs_mutex_);
   return designs_.emplace(key, std::move(designed)).first->second;
 }
 
@@ -432,12 +508,15 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   if (grid.candidates.empty() && grid.infeasible.empty()) return {};
   for (const Candidate& c : grid.candidates) extensions.at(c.estimator).add(c.settings);
   for (const nlohmann::json& point : grid.infeasible) extensions.at(EstimatorId::Hinf).add(point);
-  const std::int64_t plant_failures = run_calibration_trials(config_, setup, grid.candidates);
+  std::vector<PlantRecording> recordings;  // the plant steps once per calibration trial
+  const std::int64_t plant_failures =
+      run_calibration_trials(config_, setup, grid.candidates, recordings);
 
   // Grids without edges: while an estimator's best candidate sits on an edge of what was
-  // tried, the point one step beyond is tried on the same calibration trials.
+  // tried, or has an untried one-step neighbour, next_points() are tried on the same trials.
   const EstimatorCase estimator_case = setup.estimator_case();
-  for (;;) {
+  int rounds = 0;
+  for (; rounds < kMaxSearchRounds; ++rounds) {
     std::vector<Candidate> added;
     bool tried_any = false;
     for (auto& [id, extension] : extensions) {
@@ -460,13 +539,17 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
     }
     if (!tried_any) break;
     if (added.empty()) continue;
-    run_calibration_trials(config_, setup, added);
+    run_calibration_trials(config_, setup, added, recordings);
     for (Candidate& c : added) {
       ++grid.extended[c.estimator];
       grid.candidates.push_back(std::move(c));
     }
   }
-  return choose_and_record(config_.calibration, setup, grid, extensions, plant_failures);
+  CalibrationOutcome outcome =
+      choose_and_record(config_.calibration, setup, criterion_weights(config_.calibration, setup),
+                        grid, extensions, plant_failures);
+  outcome.record["search_rounds"] = rounds;
+  return outcome;
 }
 
 }  // namespace hinfmc::study

@@ -5,21 +5,29 @@
 // (CalibrationSettings, README "Calibration"), so that tuning is fair both ways.
 //
 // Algorithm of Calibrator::calibrate(setup, phi_gain), for one (plant, scenario) case:
-//   candidates: each q_d of the grid for each tuned filter; each (r, α, w) of [hinf]'s grids
+//   candidates: each q_d of the grid for each tuned filter (a diagonal Q_d: q_j all equal to
+//               it); each (r, α, w) of [hinf]'s grids
 //               for a calibrated observer — a full synthesis, discarded unless its LMI is
 //               certified and its current-form error map is a contraction (current_form_bound)
 //   for i = 0 .. trials−1: one trial (seed, kCalibrationFirstIndex + i) of the case (nlpv:
 //               four to a batch, model/trial.hpp; the same numbers as one at a time), every
 //               candidate on the same plant trajectory and measurements
-//   criterion:  mean over the trials of Σ_j mean_{t >= from} (x_j − x̂_j)²; a candidate that
-//               diverges in any trial is out; per estimator, the smallest criterion wins
+//   criterion:  mean over the trials of Σ_j w_j mean_{t >= from} (x_j − x̂_j)² (w_j = 1 for
+//               "sum", 1/s_j² with the case's state scales for "normalized"); a candidate
+//               that diverges in any trial is out; per estimator, the smallest wins
+//   search:     while an estimator's best sits on an edge of what was tried along an axis
+//               (the others as it has them), the point one step beyond is tried on the same
+//               trials — past the grid's edge this extends the grid, and for a diagonal Q_d,
+//               whose q_j start equal, it is a compass search on the log lattice — until no
+//               best is on an edge short of a hard limit or kMaxExtensionSteps beyond
 //   the setup's filters get their q_d, the observer its gains; the record says what was
 //   tried, what each candidate scored and what was chosen.
 // The campaign's trials have indices < kMaxTrials, so no calibration trial is one of them.
 //
-// Thread safety: a Calibrator is used by one thread (it caches designs); the synthesis
-// inside is serialized by the synthesis layer.
+// Thread safety: calibrate() may run for different setups on several threads at once: the
+// design cache is guarded, and the synthesis inside is serialized by the synthesis layer.
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <tuple>
@@ -52,6 +60,7 @@ class Calibrator {
   const std::optional<DesignedObserver>& design(const DesignKey& key);
 
   const Config& config_;
+  std::mutex designs_mutex_;  ///< guards designs_ (its elements never move once inserted)
   std::map<DesignKey, std::optional<DesignedObserver>> designs_;
 };
 

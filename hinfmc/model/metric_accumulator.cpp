@@ -17,15 +17,23 @@ MetricsAccumulator::MetricsAccumulator(MetricSettings settings, double dt, doubl
   last_out_.fill(-std::numeric_limits<double>::infinity());
 }
 
-sim::State convergence_bands(const MetricSettings& settings, const sim::OutputMatrix& C,
-                             double measurement_noise) {
-  sim::State bands;
+sim::State state_scales(const MetricSettings& settings, const sim::OutputMatrix& C,
+                        double measurement_noise) {
+  sim::State scales;
   for (int j = 0; j < sim::kStates; ++j) {
     bool measured = false;
     for (Eigen::Index r = 0; r < C.rows(); ++r) measured = measured || C(r, j) != 0;
-    const double scale = measured ? measurement_noise : settings.rate_scale;
-    bands[j] = std::max(settings.convergence_band * scale, settings.convergence_floor);
+    scales[j] = measured ? measurement_noise : settings.rate_scale;
   }
+  return scales;
+}
+
+sim::State convergence_bands(const MetricSettings& settings, const sim::OutputMatrix& C,
+                             double measurement_noise) {
+  const sim::State scales = state_scales(settings, C, measurement_noise);
+  sim::State bands;
+  for (int j = 0; j < sim::kStates; ++j)
+    bands[j] = std::max(settings.convergence_band * scales[j], settings.convergence_floor);
   return bands;
 }
 

@@ -92,6 +92,12 @@ class MetricsAccumulator {
   std::array<bool, sim::kStates> out_since_{};
 };
 
+/// The fixed error scale of each state for a case measured by C with noise σ_v: σ_v for a
+/// measured state, rate_scale for any other (only rates go unmeasured). The convergence band
+/// and the normalized calibration criterion are in these units.
+sim::State state_scales(const MetricSettings& settings, const sim::OutputMatrix& C,
+                        double measurement_noise);
+
 /// The convergence band of each state for a case measured by C with noise σ_v:
 /// max(k·σ_v, floor) for a measured state, max(k·rate_scale, floor) for any other.
 sim::State convergence_bands(const MetricSettings& settings, const sim::OutputMatrix& C,

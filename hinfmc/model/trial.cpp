@@ -265,6 +265,8 @@ struct SimulationRequest {
   const sim::BatchEstimator* hinf = nullptr;
   /// Receives lane 0's samples k = 0..N in order; nullptr: no sink.
   const SampleSink* sink = nullptr;
+  /// The plant's states to record or replay (run_trials_with); nullptr: the plant steps.
+  PlantRecording* recording = nullptr;
 };
 
 /// The request's trial count, 1..kLanes (one for a multibody plant); anything else is a
@@ -420,7 +422,8 @@ class TrialLoop {
   std::array<double, kLanes> error_energy_{}, disturbance_energy_{};
   sim::BatchState x_{};
   sim::BatchOutput y_{}, v_{};
-  sim::State sample_x_;  ///< lane 0's x and y, as the sink's sample refers to them
+  std::size_t plant_steps_ = 0;  ///< steps of the plant taken (or replayed)
+  sim::State sample_x_;          ///< lane 0's x and y, as the sink's sample refers to them
   sim::Output sample_y_;
   Sample sample_;
 };
@@ -521,7 +524,14 @@ void TrialLoop::accumulate_l2_energy(const sim::Lanes& rho, const sim::Input& u,
 }
 
 bool TrialLoop::step_plant(const sim::Input& u, const sim::BatchState& omega, double t_next) {
-  x_ = plant_.step(u, omega);
+  PlantRecording* recording = request_.recording;
+  if (recording && recording->complete) {
+    x_ = recording->states.at(plant_steps_);
+  } else {
+    x_ = plant_.step(u, omega);
+    if (recording) recording->states.push_back(x_);
+  }
+  ++plant_steps_;
   // The true state leaving the envelope is the plant's failure, not an estimator's: the
   // lane's trial fails with the reason before any estimator is judged on that sample.
   for (int l = 0; l < count_; ++l) {
@@ -604,6 +614,7 @@ std::vector<BatchTrial> simulate(const SimulationRequest& request, TrialWorkspac
     if (!loop.step_plant(u, omega, t_next)) break;
     loop.step_estimators(loop.interval_schedule(t, rho), u, t_next);
   }
+  if (request.recording) request.recording->complete = true;
   return loop.finish();
 }
 
@@ -684,10 +695,11 @@ std::vector<BatchTrial> run_trial_batch(const TrialSetup& setup, std::uint64_t s
 
 std::vector<BatchTrial> run_trials_with(
     const TrialSetup& setup, std::uint64_t seed, const std::vector<std::uint64_t>& indices,
-    TrialWorkspace& workspace,
-    const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators) {
+    TrialWorkspace& workspace, const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators,
+    PlantRecording* recording) {
   SimulationRequest request(setup, seed);
   request.indices = indices;
+  request.recording = recording;
   for (const auto& e : estimators) request.estimators.push_back(e.get());
   return simulate(request, workspace);
 }

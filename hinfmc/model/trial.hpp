@@ -188,8 +188,21 @@ std::unique_ptr<sim::BatchEstimator> make_estimator(const TrialSetup& setup,
 /// trajectory per trial for many candidates (calibration). Entry i is indices[i]'s result or
 /// plant failure, as in run_trial_batch(); outcome j belongs to `estimators[j]`, its
 /// `estimator` field is meaningless, and l2_gain is NaN.
+///
+/// `recording`, when given, holds the batch's true states: empty, it is filled as the plant
+/// steps; filled, the plant is not stepped and the states are replayed. Every random stream
+/// is consumed as without it, so a replay gives the same numbers bit for bit while costing
+/// only the estimators (calibration runs the same trials for round after round of candidates,
+/// and a multibody plant costs far more than a filter). It belongs to one (setup, seed,
+/// indices).
+struct PlantRecording {
+  std::vector<sim::BatchState> states;  ///< x_{k+1} of every lane, k = 0, 1, …
+  bool complete = false;                ///< a whole trial loop has been recorded
+};
+
 std::vector<BatchTrial> run_trials_with(
     const TrialSetup& setup, std::uint64_t seed, const std::vector<std::uint64_t>& indices,
-    TrialWorkspace& workspace, const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators);
+    TrialWorkspace& workspace, const std::vector<std::unique_ptr<sim::BatchEstimator>>& estimators,
+    PlantRecording* recording = nullptr);
 
 }  // namespace hinfmc::study

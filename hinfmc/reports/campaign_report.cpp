@@ -333,11 +333,16 @@ void findings_section(Document& doc, const ReportInput& input,
       std::string("Every verdict is on the ") + metric.label +
       " (the error over [T_s, T], T_s = " + text_or(member(metrics, "steady_from"), "1 s") +
       " s: the initial error x̂₀ − x₀ is left out; the full-horizon RMSE, peak error and "
-      "convergence time are in the error tables). An estimator is better than another on a "
-      "state when the mean paired difference favours it and the Wilcoxon signed-rank p-value, "
-      "Holm-adjusted over every pair and state of the case, is below " +
+      "convergence time are in the error tables), judged on the paired ratio first/second "
+      "(the geometric mean over the trials, with its 95 % CI) against the margin δ = " +
+      significant(100 * summary.campaign.margin, 2) +
+      " % ([metrics] margin). An estimator is better on a state when the CI lies entirely "
+      "beyond 1 − δ in its favour, the Wilcoxon signed-rank p-value, Holm-adjusted over every "
+      "pair and state of the case, is below " +
       significant(kAlpha, 2) +
-      "; an estimator that diverged in any trial of a case loses there on every state.");
+      " and it wins most trials; the two are equivalent when the CI lies inside "
+      "[1 − δ, 1 + δ] (TOST), and the comparison is inconclusive otherwise. An estimator that "
+      "diverged in any trial of a case loses there on every state.");
   for (const FigureFile& f : figures)
     if (f.case_index == detail::kSummaryFigure)
       doc.figure({f.stem, f.alt, f.caption, f.width, f.height});
@@ -430,25 +435,24 @@ void findings_section(Document& doc, const ReportInput& input,
       ranking.rows.push_back(std::move(row));
     }
     doc.table(std::move(ranking));
-    Table pairs{
-        "Paired verdicts: mean difference Δ = first − second, Holm-adjusted Wilcoxon p and "
-        "the first estimator's win rate",
-        {"Pair", "x1", "x2", "x3", "x4"},
-        {}};
+    Table pairs{"Paired verdicts: ratio first/second of the " + std::string(metric.label) +
+                    " [95 % CI], Holm-adjusted Wilcoxon p and the first estimator's win rate",
+                {"Pair", "x1", "x2", "x3", "x4"},
+                {}};
     for (const PairVerdict& v : c.verdicts) {
       std::vector<std::string> row{std::string(info(v.first).label) + " vs " +
                                    info(v.second).label};
       for (std::size_t s = 0; s < v.states.size(); ++s) {
-        const char* word = v.states[s] == Verdict::FirstBetter    ? info(v.first).label
-                           : v.states[s] == Verdict::SecondBetter ? info(v.second).label
-                           : v.states[s] == Verdict::NoDifference ? "no difference"
-                                                                  : "undefined";
-        row.push_back(
-            std::string(word) +
-            (v.states[s] == Verdict::FirstBetter || v.states[s] == Verdict::SecondBetter ? " better"
-                                                                                         : "") +
-            " (Δ " + significant(v.mean_diff[s], 2) + ", p_Holm " +
-            detail::p_value_text(v.holm_p[s]) + ", win " + significant(v.win_rate[s], 2) + ")");
+        const std::string word =
+            v.states[s] == Verdict::FirstBetter    ? std::string(info(v.first).label) + " better"
+            : v.states[s] == Verdict::SecondBetter ? std::string(info(v.second).label) + " better"
+            : v.states[s] == Verdict::Equivalent   ? "equivalent"
+            : v.states[s] == Verdict::Inconclusive ? "inconclusive"
+                                                   : "undefined";
+        row.push_back(word + " (" + significant(v.ratio[s], 3) + " [" +
+                      significant(v.ratio_lo[s], 3) + ", " + significant(v.ratio_hi[s], 3) +
+                      "], p_Holm " + detail::p_value_text(v.holm_p[s]) + ", win " +
+                      significant(v.win_rate[s], 2) + ")");
       }
       pairs.rows.push_back(std::move(row));
     }
@@ -473,9 +477,8 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
                   "): add it to [campaign] estimators to learn whether estimation helps at all.");
     return;
   }
-  const double sign = metric.better == statistics::Better::Lower ? 1.0 : -1.0;
-  Table t{std::string(metric.label) + " difference estimator − " + info(baseline).label +
-              " (mean ± paired CI95) and the verdict",
+  Table t{std::string(metric.label) + " ratio estimator / " + info(baseline).label +
+              " [paired 95 % CI] and the verdict",
           {"Estimator", "Case", "x1", "x2", "x3", "x4"},
           {}};
   std::vector<std::string> sentences;
@@ -505,23 +508,28 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
           row.push_back("LOSES (diverged in " + std::to_string(diverged) + " trials)");
           continue;
         }
-        if (!p || std::isnan(p->holm_p)) {
+        if (!p || p->verdict == statistics::MarginVerdict::Undefined) {
           row.push_back("n/a");
           continue;
         }
         ++judged;
-        const statistics::PairedComparison& cmp = p->comparison;
-        const double mean_diff = orientation * cmp.mean_diff;
-        const double worse_by = sign * mean_diff;
-        const char* verdict = "no verdict";
-        if (p->holm_p < kAlpha && worse_by > 0) {
-          verdict = "LOSES";
-          ++lost;
-        } else if (p->holm_p < kAlpha && worse_by < 0) {
-          verdict = "beats";
-          ++won;
-        }
-        row.push_back(std::string(verdict) + " (" + mean_ci(mean_diff, cmp.ci95) + ")");
+        // The stored verdict is of the pair's estimator against its reference.
+        using statistics::MarginVerdict;
+        MarginVerdict verdict = p->verdict;
+        if (orientation < 0 && verdict == MarginVerdict::Better)
+          verdict = MarginVerdict::Worse;
+        else if (orientation < 0 && verdict == MarginVerdict::Worse)
+          verdict = MarginVerdict::Better;
+        const char* word = verdict == MarginVerdict::Worse    ? "LOSES"
+                           : verdict == MarginVerdict::Better ? "beats"
+                                                              : vocabulary::to_string(verdict);
+        lost += verdict == MarginVerdict::Worse;
+        won += verdict == MarginVerdict::Better;
+        const double ratio = orientation > 0 ? p->ratio.ratio : 1 / p->ratio.ratio;
+        const double lo = orientation > 0 ? p->ratio.lo : 1 / p->ratio.hi;
+        const double hi = orientation > 0 ? p->ratio.hi : 1 / p->ratio.lo;
+        row.push_back(std::string(word) + " (" + significant(ratio, 3) + " [" + significant(lo, 3) +
+                      ", " + significant(hi, 3) + "])");
       }
       t.rows.push_back(std::move(row));
     }
@@ -533,11 +541,13 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
   }
   doc.paragraph(std::string("Each estimator against ") + info(baseline).name + " (" +
                 info(baseline).description + ") on the same trials, by " + metric.label +
-                ": it loses on a state when it is worse on average and the Holm-adjusted Wilcoxon "
-                "p-value is below " +
-                significant(kAlpha, 2) +
-                " (the rule of the findings), and beats the baseline in the mirror case; a case "
-                "in which it diverged in any trial is a loss on every state.");
+                ", by the rule of the findings: it loses on a state when the 95 % CI of the "
+                "paired ratio lies entirely above 1 + δ (δ = " +
+                significant(100 * summary.campaign.margin, 2) +
+                " %), the Holm-adjusted Wilcoxon p-value is below " + significant(kAlpha, 2) +
+                " and the baseline wins most trials; it beats the baseline in the mirror case, is "
+                "equivalent when the CI lies inside [1 − δ, 1 + δ], and is inconclusive "
+                "otherwise; a case in which it diverged in any trial is a loss on every state.");
   doc.bullets(sentences);
   doc.table(std::move(t));
 }

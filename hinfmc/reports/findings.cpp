@@ -37,35 +37,57 @@ std::int64_t diverged_in(const vocabulary::CampaignSummary& summary, const vocab
   return trials;
 }
 
-/// The verdict of `first` against `second` on one state: the stored pair may be either way.
-Verdict judge(const vocabulary::CampaignSummary& summary, const vocabulary::Case& c,
-              EstimatorId first, EstimatorId second, int state, double& holm_p, double& win_rate,
-              double& mean_diff) {
-  const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
-  double orientation = 1;
-  const vocabulary::PairedCell* p = summary.pair(c, first, second, state, metric.id);
+/// The verdict of `first` against `second` on one state, from the stored pair, which may
+/// be either way round (the summary holds the verdict of its estimator against its reference).
+struct StateJudgement {
+  Verdict verdict = Verdict::Undefined;
+  double holm_p = std::numeric_limits<double>::quiet_NaN();
+  double win_rate = std::numeric_limits<double>::quiet_NaN();
+  double mean_diff = std::numeric_limits<double>::quiet_NaN();
+  double ratio = std::numeric_limits<double>::quiet_NaN(), lo = ratio, hi = ratio;
+};
+
+StateJudgement judge(const vocabulary::CampaignSummary& summary, const vocabulary::Case& c,
+                     EstimatorId first, EstimatorId second, int state) {
+  const vocabulary::MetricId metric = vocabulary::kHeadlineMetric;
+  bool reversed = false;
+  const vocabulary::PairedCell* p = summary.pair(c, first, second, state, metric);
   if (!p) {
-    p = summary.pair(c, second, first, state, metric.id);
-    orientation = -1;
+    p = summary.pair(c, second, first, state, metric);
+    reversed = true;
   }
-  holm_p = p ? p->holm_p : std::numeric_limits<double>::quiet_NaN();
-  win_rate = p ? (orientation > 0 ? p->comparison.win_rate : 1 - p->comparison.win_rate)
-               : std::numeric_limits<double>::quiet_NaN();
-  mean_diff = p ? orientation * p->comparison.mean_diff : std::numeric_limits<double>::quiet_NaN();
-  const bool first_diverged = diverged_in(summary, c, first) > 0;
-  const bool second_diverged = diverged_in(summary, c, second) > 0;
-  if (first_diverged != second_diverged)
-    return first_diverged ? Verdict::SecondBetter : Verdict::FirstBetter;
-  if (!p || std::isnan(holm_p) || std::isnan(mean_diff)) return Verdict::Undefined;
-  if (holm_p >= kAlpha || mean_diff == 0) return Verdict::NoDifference;
-  const bool first_lower = mean_diff < 0;
-  const bool lower_better = metric.better == statistics::Better::Lower;
-  // The signed-rank test is about the differences' centre, not their mean: with skewed
-  // differences (narrow losses, a few large wins) the mean and most trials can disagree.
-  // A direction is stated only when the mean and the win rate agree on it.
-  const bool first_by_mean = first_lower == lower_better;
-  if (first_by_mean != (win_rate > 0.5)) return Verdict::NoDifference;
-  return first_by_mean ? Verdict::FirstBetter : Verdict::SecondBetter;
+  StateJudgement j;
+  if (!p) return j;
+  j.holm_p = p->holm_p;
+  j.win_rate = reversed ? 1 - p->comparison.win_rate : p->comparison.win_rate;
+  j.mean_diff = reversed ? -p->comparison.mean_diff : p->comparison.mean_diff;
+  j.ratio = reversed ? 1 / p->ratio.ratio : p->ratio.ratio;
+  j.lo = reversed ? 1 / p->ratio.hi : p->ratio.lo;
+  j.hi = reversed ? 1 / p->ratio.lo : p->ratio.hi;
+  using statistics::MarginVerdict;
+  switch (p->verdict) {
+    case MarginVerdict::Better:
+      j.verdict = reversed ? Verdict::SecondBetter : Verdict::FirstBetter;
+      break;
+    case MarginVerdict::Worse:
+      j.verdict = reversed ? Verdict::FirstBetter : Verdict::SecondBetter;
+      break;
+    case MarginVerdict::Equivalent:
+      j.verdict = Verdict::Equivalent;
+      break;
+    case MarginVerdict::Inconclusive:
+      j.verdict = Verdict::Inconclusive;
+      break;
+    case MarginVerdict::Undefined:
+      j.verdict = Verdict::Undefined;
+      break;
+  }
+  return j;
+}
+
+/// "±5 %" for δ = 0.05.
+std::string margin_text(double margin) {
+  return "±" + short_number(100 * margin) + " %";
 }
 
 }  // namespace
@@ -81,6 +103,7 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
   const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
   const EstimatorId baseline = vocabulary::kBaselineEstimator;
   Findings findings;
+  findings.margin = summary.campaign.margin;
   findings.baseline_runs =
       std::find(estimators.begin(), estimators.end(), baseline) != estimators.end();
   for (const vocabulary::Case& c : summary.cases()) {
@@ -126,26 +149,36 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
 
     // Verdicts for each compared pair.
     for (const auto& [first, second] : summary.comparisons()) {
-      PairVerdict v{first, second, {}, {}, {}, {}, {}};
-      std::vector<int> first_better, second_better, none, undefined;
+      PairVerdict v{first, second, {}, {}, {}, {}, {}, {}, {}, {}};
+      std::vector<int> first_better, second_better, equivalent, inconclusive, undefined;
       for (int state = 1; state <= 4; ++state) {
-        double p = 0, win = 0, diff = 0;
-        const Verdict verdict = judge(summary, c, first, second, state, p, win, diff);
-        v.states.push_back(verdict);
-        v.holm_p.push_back(p);
-        v.win_rate.push_back(win);
-        v.mean_diff.push_back(diff);
-        (verdict == Verdict::FirstBetter    ? first_better
-         : verdict == Verdict::SecondBetter ? second_better
-         : verdict == Verdict::NoDifference ? none
-                                            : undefined)
+        const StateJudgement j = judge(summary, c, first, second, state);
+        v.states.push_back(j.verdict);
+        v.holm_p.push_back(j.holm_p);
+        v.win_rate.push_back(j.win_rate);
+        v.mean_diff.push_back(j.mean_diff);
+        v.ratio.push_back(j.ratio);
+        v.ratio_lo.push_back(j.lo);
+        v.ratio_hi.push_back(j.hi);
+        (j.verdict == Verdict::FirstBetter    ? first_better
+         : j.verdict == Verdict::SecondBetter ? second_better
+         : j.verdict == Verdict::Equivalent   ? equivalent
+         : j.verdict == Verdict::Inconclusive ? inconclusive
+                                              : undefined)
             .push_back(state);
       }
       const std::string a = label(first), b = label(second);
+      if (equivalent.size() == v.states.size()) {
+        v.sentence = a + " and " + b + " are equivalent on every state (within " +
+                     margin_text(findings.margin) + ").";
+        f.verdicts.push_back(std::move(v));
+        continue;
+      }
       std::vector<std::string> parts;
       if (!first_better.empty()) parts.push_back(a + " better on " + state_list(first_better));
       if (!second_better.empty()) parts.push_back(b + " better on " + state_list(second_better));
-      if (!none.empty()) parts.push_back("no significant difference on " + state_list(none));
+      if (!equivalent.empty()) parts.push_back("equivalent on " + state_list(equivalent));
+      if (!inconclusive.empty()) parts.push_back("inconclusive on " + state_list(inconclusive));
       if (!undefined.empty()) parts.push_back("undefined on " + state_list(undefined));
       std::string sentence = a + " vs " + b + ": ";
       for (std::size_t i = 0; i < parts.size(); ++i) sentence += (i ? "; " : "") + parts[i];
@@ -161,8 +194,7 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
         if (e == baseline) continue;
         std::vector<int> lost;
         for (int state = 1; state <= 4; ++state) {
-          double p = 0, win = 0, diff = 0;
-          if (judge(summary, c, e, baseline, state, p, win, diff) == Verdict::SecondBetter)
+          if (judge(summary, c, e, baseline, state).verdict == Verdict::SecondBetter)
             lost.push_back(state);
         }
         if (lost.empty())
@@ -212,7 +244,8 @@ std::string certificate_sentence(const CaseFindings& c) {
 std::string findings_text(const Findings& findings) {
   const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
   std::string out = "Findings (" + std::string(metric.label) +
-                    ", mean ± 95 % CI; verdicts by Holm-corrected Wilcoxon, alpha = 0.05)\n";
+                    " mean ± 95 % CI; verdicts: paired ratio, margin " +
+                    margin_text(findings.margin) + ", Holm, alpha 0.05)\n";
   for (const CaseFindings& c : findings.cases) {
     out += "\n" + c.where.label() + ": " + c.best + "\n";
     for (const StateRanking& r : c.ranking) {

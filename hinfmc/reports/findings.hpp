@@ -4,11 +4,13 @@
 //
 // Per plant × scenario × measurement case, on the headline metric (steady-state RMSE):
 //   ranking   per state, the estimators by mean (with the 95 % CI), best first;
-//   verdicts  per compared pair and state: "a better", "b better" or "no significant
-//             difference", by the sign of the mean paired difference when the Holm-adjusted
-//             Wilcoxon p is below kAlpha (the family: every pair × state of the case) and the
-//             win rate agrees with that sign (else no direction is stated); an
-//             estimator that diverged in any trial of the case loses on every state;
+//   verdicts  per compared pair and state, with the campaign's margin δ on the paired ratio
+//             of steady RMSE (statistics::margin_verdict, computed with the summary):
+//             "a better" (its 95 % CI beyond 1 − δ, the Holm-adjusted Wilcoxon p below
+//             kAlpha over every pair × state of the case, the win rate agreeing), "b better",
+//             "equivalent" (the CI inside [1 − δ, 1 + δ]: TOST) or "inconclusive"; an
+//             estimator that diverged in any trial of the case loses on every state; a pair
+//             equivalent on every state is said so in one line;
 //   baseline  which estimators lose to `direct` (x̂ = y, finite-difference rates) by the
 //             same rule, and on which states;
 //   coverage  how many trials lie inside the set the design certified.
@@ -24,7 +26,7 @@
 namespace hinfmc::reports {
 
 /// The family-wise significance level of every verdict.
-inline constexpr double kAlpha = 0.05;
+inline constexpr double kAlpha = vocabulary::kVerdictAlpha;
 
 struct RankedEstimator {
   vocabulary::EstimatorId estimator;
@@ -37,14 +39,15 @@ struct StateRanking {
   std::vector<RankedEstimator> ranked;  ///< best first; estimators without a value last
 };
 
-enum class Verdict { FirstBetter, SecondBetter, NoDifference, Undefined };
+enum class Verdict { FirstBetter, SecondBetter, Equivalent, Inconclusive, Undefined };
 
 struct PairVerdict {
   vocabulary::EstimatorId first, second;
   /// Per state x1..x4.
   std::vector<Verdict> states;
   std::vector<double> holm_p, win_rate, mean_diff;  ///< per state; first − second
-  std::string sentence;  ///< "EKF better than H∞ on x2, x4; H∞ better on x1; no significant …"
+  std::vector<double> ratio, ratio_lo, ratio_hi;    ///< per state; first / second, 95 % CI
+  std::string sentence;  ///< "H∞ vs EKF: EKF better on x2, x4; equivalent on x1; …"
 };
 
 struct CaseFindings {
@@ -65,6 +68,7 @@ struct CaseFindings {
 struct Findings {
   std::vector<CaseFindings> cases;
   bool baseline_runs = false;
+  double margin = 0.05;  ///< δ of the verdicts
 };
 
 Findings find_findings(const vocabulary::CampaignSummary& summary);

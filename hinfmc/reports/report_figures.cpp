@@ -184,6 +184,124 @@ FigureFile summary_figure(const vocabulary::CampaignSummary& summary,
           kSummaryFigure};
 }
 
+/// The findings' verdicts of one measurement configuration: for the campaign's first
+/// estimator against each other one, the paired ratio of the headline metric (first/other,
+/// geometric mean with its 95 % CI) per state on a log axis, the margin [1 − δ, 1 + δ] shaded,
+/// the colour naming the other estimator and the marker the verdict (filled: a difference
+/// beyond the margin, open: equivalent, cross: inconclusive). One panel per plant × scenario.
+FigureFile verdict_figure(const vocabulary::CampaignSummary& summary,
+                          const std::string& measurement, const std::vector<Case>& cases,
+                          const std::string& fig_dir) {
+  const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
+  const EstimatorId first = estimators.front();
+  const std::string metric = headline().label;
+  const double margin = summary.campaign.margin;
+  const std::string stem = "verdicts_" + measurement;
+  DataFile data(fig_dir + "/" + stem + ".dat");
+  std::vector<const Case*> panels;
+  for (const Case& c : cases)
+    if (c.measurement == measurement) panels.push_back(&c);
+  const std::size_t columns = std::min<std::size_t>(2, panels.size());
+  const std::size_t rows = (panels.size() + columns - 1) / columns;
+  const std::size_t others = estimators.size() - 1;
+  const std::string first_label = info(first).label;
+  std::ostringstream s;
+  s << kScriptHead << "set multiplot layout " << rows << "," << columns
+    << " margins 0.08,0.98,0.16,0.92 spacing 0.07,0.12 title "
+    << gnuplot_string(literal(metric + " ratio " + first_label + " / other (95 % CI), " +
+                              measurement + " measurement; shaded: equivalent within ±" +
+                              significant(100 * margin, 2) + " %"))
+    << "\n"
+    << "set xrange [0.5:4.5]\nset xtics ('x_1' 1, 'x_2' 2, 'x_3' 3, 'x_4' 4)\n"
+    << "set ylabel " << gnuplot_string(literal(first_label + " / other")) << "\nset logscale y\n"
+    << "set key at screen 0.5, screen 0.01 center bottom horizontal maxrows 2 font ',10'\n"
+    << "set object 1 rectangle from graph 0, first " << num(1 - margin) << " to graph 1, first "
+    << num(1 + margin) << " fillcolor rgb '#d9d9d9' fillstyle solid 0.6 noborder behind\n";
+  // pt 7 a filled circle, 6 an open one, 2 a cross.
+  struct Marker {
+    const char* title;
+    int point_type;
+  };
+  const Marker beyond{"beyond the margin (better or worse)", 7}, equivalent{"equivalent", 6},
+      inconclusive{"inconclusive", 2};
+  bool key_drawn = false;
+  for (const Case* c : panels) {
+    Range y;
+    y.add(1 - margin);
+    y.add(1 + margin);
+    std::vector<std::string> clauses;
+    for (std::size_t o = 1; o < estimators.size(); ++o) {
+      const vocabulary::EstimatorInfo& other = info(estimators[o]);
+      std::map<int, std::vector<std::vector<double>>> by_marker;
+      const double offset = 0.5 * ((static_cast<double>(o - 1) + 0.5) / others - 0.5);
+      for (int j = 1; j <= 4; ++j) {
+        const vocabulary::PairedCell* p =
+            summary.pair(c->id(), first, estimators[o], j, headline().id);
+        if (!p || !std::isfinite(p->ratio.lo) || !std::isfinite(p->ratio.hi)) continue;
+        y.add(p->ratio.lo);
+        y.add(p->ratio.hi);
+        const statistics::MarginVerdict v = p->verdict;
+        const Marker& m = v == statistics::MarginVerdict::Equivalent     ? equivalent
+                          : v == statistics::MarginVerdict::Inconclusive ? inconclusive
+                                                                         : beyond;
+        by_marker[m.point_type].push_back({j + offset, p->ratio.ratio, p->ratio.lo, p->ratio.hi});
+      }
+      bool titled = false;
+      for (const auto& [point_type, points] : by_marker) {
+        const int index =
+            data.add(first_label + " / " + other.name + " " + c->key +
+                         " x_position ratio ci_low ci_high (pt " + std::to_string(point_type) + ")",
+                     points);
+        if (index < 0) continue;
+        clauses.push_back(
+            data.source(index) + " using 1:2:3:4 with yerrorbars pt " + std::to_string(point_type) +
+            " ps 1.3 lw 2 lc rgb '" + other.colour + "' " +
+            (titled ? "notitle"
+                    : "title " + gnuplot_string(literal(first_label + " / " + other.label))));
+        titled = true;
+      }
+    }
+    // The markers' meaning, once, in black.
+    for (const Marker* m : {&beyond, &equivalent, &inconclusive})
+      clauses.push_back("keyentry with points pt " + std::to_string(m->point_type) +
+                        " ps 1.3 lc rgb 'black' title " + gnuplot_string(m->title));
+    s << "set title " << gnuplot_string(literal(c->plant + ", " + c->scenario)) << "\n";
+    if (clauses.size() == 3) {
+      s << empty_panel("no paired ratio");
+      continue;
+    }
+    const double factor = std::pow(y.hi / y.lo, 0.06);
+    s << "set yrange [" << num(y.lo / factor) << ":" << num(y.hi * factor) << "]\n"
+      << "plot " << join(clauses) << ", 1 with lines lc rgb '#555555' dt 2 notitle\n";
+    if (!key_drawn) s << "unset key\n";
+    key_drawn = true;
+  }
+  s << "unset multiplot\n";
+  data.write();
+  const int height = static_cast<int>(150 + 280 * rows);
+  plot(s.str(), fig_dir + "/" + stem, 1100, height);
+  std::string others_text;
+  for (std::size_t o = 1; o < estimators.size(); ++o)
+    others_text += std::string(o == 1                       ? ""
+                               : o + 1 == estimators.size() ? " and "
+                                                            : ", ") +
+                   info(estimators[o]).label + " (" + info(estimators[o]).colour_name + ")";
+  return {stem, "Verdicts of " + first_label + " per state, " + measurement + " measurement",
+          "The findings' verdicts of " + first_label + " against " + others_text +
+              ": per state the paired ratio of " + metric + " (" + first_label +
+              " over the other, the geometric mean over the trials with its 95 % CI) on a log "
+              "axis, below 1 where " +
+              first_label +
+              " is better. The shaded band is the margin "
+              "[1 − δ, 1 + δ], δ = " +
+              significant(100 * margin, 2) +
+              " %: a filled circle lies beyond it (better or worse: the CI clears the band and "
+              "the Holm-adjusted test agrees), an open circle is equivalent (the CI inside the "
+              "band), a cross inconclusive. One panel per plant and scenario measured by the " +
+              measurement + " configuration.",
+          kSummaryFigure};
+}
+
 FigureFile box_figure(const Case& c, const CaseData& data_in, const std::string& fig_dir,
                       std::size_t case_index) {
   const std::vector<TrialValues>& trials = data_in.trials;
@@ -558,9 +676,15 @@ std::vector<FigureFile> draw_figures(const ReportInput& input, const std::vector
   for (const Case& c : cases)
     if (std::find(measurements.begin(), measurements.end(), c.measurement) == measurements.end())
       measurements.push_back(c.measurement);
-  if (input.summary.sweep.active())
-    jobs = sweep_figure_jobs(input.summary, fig_dir);
-  else if (!input.summary.groups.empty())
+  if (input.summary.sweep.active()) jobs = sweep_figure_jobs(input.summary, fig_dir);
+  // The verdicts first (the answer), then the means behind them.
+  if (!input.summary.sweep.active() && !input.summary.paired.empty() &&
+      input.summary.campaign.estimators.size() > 1)
+    for (const std::string& m : measurements)
+      jobs.push_back([&input, m, &cases, &fig_dir] {
+        return verdict_figure(input.summary, m, cases, fig_dir);
+      });
+  if (!input.summary.sweep.active() && !input.summary.groups.empty())
     for (const std::string& m : measurements)
       jobs.push_back([&input, m, &cases, &fig_dir] {
         return summary_figure(input.summary, m, cases, fig_dir);

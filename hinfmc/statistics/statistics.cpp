@@ -212,6 +212,55 @@ PairedComparison compare_paired(const std::vector<double>& a, const std::vector<
   return comparison;
 }
 
+RatioComparison compare_ratio(const std::vector<double>& a, const std::vector<double>& b,
+                              double margin) {
+  if (a.size() != b.size())
+    throw std::invalid_argument("compare_ratio: a has " + std::to_string(a.size()) +
+                                " values and b has " + std::to_string(b.size()) +
+                                ": must be the same trials, pair by pair");
+  if (!(margin > 0 && margin < 1))
+    throw std::invalid_argument("compare_ratio: margin " + std::to_string(margin) +
+                                " outside (0, 1)");
+  RunningMoments moments;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const bool usable = std::isfinite(a[i]) && std::isfinite(b[i]) && a[i] > 0 && b[i] > 0;
+    if (usable) moments.add(std::log(a[i]) - std::log(b[i]));
+  }
+  RatioComparison r;
+  r.n = moments.n();
+  if (r.n == 0) return r;
+  const double m = moments.mean();
+  r.ratio = std::exp(m);
+  if (r.n < 2) return r;
+  const double half = ci95_half_width(moments);
+  r.lo = std::exp(m - half);
+  r.hi = std::exp(m + half);
+  const double low = std::log1p(-margin), high = std::log1p(margin);
+  const double se = moments.stddev() / std::sqrt(static_cast<double>(r.n));
+  if (!(se > 0)) {
+    r.tost_p = m > low && m < high ? 0.0 : 1.0;
+    return r;
+  }
+  const boost::math::students_t t(static_cast<double>(r.n - 1));
+  const double p_low = boost::math::cdf(boost::math::complement(t, (m - low) / se));
+  const double p_high = boost::math::cdf(t, (m - high) / se);
+  r.tost_p = std::max(p_low, p_high);
+  return r;
+}
+
+MarginVerdict margin_verdict(const RatioComparison& ratio, double adjusted_p, double win_rate,
+                             double margin, double alpha, Better better) {
+  if (!(std::isfinite(ratio.lo) && std::isfinite(ratio.hi))) return MarginVerdict::Undefined;
+  if (ratio.lo > 1 - margin && ratio.hi < 1 + margin) return MarginVerdict::Equivalent;
+  const bool significant = adjusted_p < alpha;
+  const bool a_lower = ratio.hi<1 - margin, a_higher = ratio.lo> 1 + margin;
+  const bool a_better_by_ratio = better == Better::Lower ? a_lower : a_higher;
+  const bool b_better_by_ratio = better == Better::Lower ? a_higher : a_lower;
+  if (significant && a_better_by_ratio && win_rate > 0.5) return MarginVerdict::Better;
+  if (significant && b_better_by_ratio && win_rate < 0.5) return MarginVerdict::Worse;
+  return MarginVerdict::Inconclusive;
+}
+
 std::vector<double> holm_adjust(const std::vector<double>& p) {
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < p.size(); ++i)

@@ -117,6 +117,41 @@ struct PairedComparison {
 PairedComparison compare_paired(const std::vector<double>& a, const std::vector<double>& b,
                                 Better better);
 
+/// The paired ratio a/b of a positive metric (an RMSE) over the same trials, on the log
+/// scale, against a practical-significance margin δ: the interval [1 − δ, 1 + δ] of ratios
+/// that count as no practical difference.
+struct RatioComparison {
+  std::int64_t n = 0;  ///< pairs used: both values finite and > 0
+  /// exp(mean_i ln(a_i/b_i)), the geometric mean of the paired ratios; NaN when n = 0.
+  double ratio = std::numeric_limits<double>::quiet_NaN();
+  /// Its 95 % CI, exp(m ± t_{0.975, n−1} s/√n) with m, s the mean and sd of ln(a_i/b_i);
+  /// NaN when n < 2.
+  double lo = std::numeric_limits<double>::quiet_NaN(), hi = lo;
+  /// TOST for equivalence within the margin (two one-sided t-tests on ln(a_i/b_i)):
+  /// max(P(T ≥ (m − ln(1 − δ))/se), P(T ≤ (m − ln(1 + δ))/se)), T ~ t_{n−1}, se = s/√n;
+  /// with s = 0 it is 0 inside the margin and 1 outside. tost_p < 0.025 exactly when the 95 %
+  /// CI lies inside [1 − δ, 1 + δ]. NaN when n < 2.
+  double tost_p = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// Compares a against b by their paired ratios (a[i] and b[i] from the same trial); pairs with
+/// a value that is NaN, infinite or <= 0 are dropped. `margin` is δ, 0 < δ < 1. Throws
+/// std::invalid_argument when a and b differ in length or δ is outside (0, 1).
+RatioComparison compare_ratio(const std::vector<double>& a, const std::vector<double>& b,
+                              double margin);
+
+/// The three verdicts of a against b with a margin (and Undefined without a CI):
+///   Better        the 95 % CI of the ratio lies entirely beyond 1 − δ on a's side (below it
+///                 for a metric where lower is better), the family-adjusted p is below α,
+///                 and a wins more than half of the pairs;
+///   Worse         the mirror case;
+///   Equivalent    the CI lies inside [1 − δ, 1 + δ] (TOST at 2.5 % per side);
+///   Inconclusive  neither: the data cannot tell a practical difference from none.
+enum class MarginVerdict { Better, Worse, Equivalent, Inconclusive, Undefined };
+
+MarginVerdict margin_verdict(const RatioComparison& ratio, double adjusted_p, double win_rate,
+                             double margin, double alpha, Better better);
+
 /// Holm's step-down adjustment of a family of p-values (R's p.adjust(p, "holm")): with the
 /// m non-NaN p-values sorted ascending, p_(1) <= … <= p_(m),
 ///   adjusted p_(i) = min(1, max_{j <= i} (m − j + 1) p_(j)),

@@ -144,6 +144,17 @@ DesignContext read_stored_json(const CampaignRecord& c, const ResultReader& resu
   // error.
   try {
     summary.campaign.config = vocabulary::OrderedJson::parse(c.config_json);
+    const vocabulary::OrderedJson& metrics = summary.campaign.config.contains("metrics")
+                                                 ? summary.campaign.config["metrics"]
+                                                 : vocabulary::OrderedJson::object();
+    const vocabulary::OrderedJson& margin =
+        metrics.is_object() && metrics.contains("margin") ? metrics["margin"] : nullptr;
+    if (margin.is_number()) summary.campaign.margin = margin.get<double>();
+    if (!(summary.campaign.margin > 0 && summary.campaign.margin <= 0.5))
+      throw InputError(results.path() +
+                       ": campaign.config_json holds metrics.margin = " + margin.dump() +
+                       ", not a margin within (0, 0.5]; a damaged or edited "
+                       "database");
     summary.campaign.estimators = results.estimators();
     return read_designs(c.design_json, results, summary.design);
   } catch (const nlohmann::json::exception& error) {
@@ -274,7 +285,17 @@ void summarize_groups(const CaseCells& cells, const vocabulary::Case& where,
       }
 }
 
-/// The paired comparisons of one case, with Holm's adjustment over its family.
+/// The trials of `where` in which `estimator` diverged (summary.diverged holds the case's).
+std::int64_t diverged_in(const vocabulary::CampaignSummary& summary, const vocabulary::Case& where,
+                         vocabulary::EstimatorId estimator) {
+  std::int64_t trials = 0;
+  for (const vocabulary::DivergenceCount& d : summary.diverged)
+    if (d.where == where && d.estimator == estimator) trials += d.trials;
+  return trials;
+}
+
+/// The paired comparisons of one case, with Holm's adjustment over its family, and on the
+/// headline metric the paired ratio and the verdict with the campaign's margin.
 void summarize_paired(
     const CaseCells& cells, const vocabulary::Case& where,
     const std::vector<std::pair<vocabulary::EstimatorId, vocabulary::EstimatorId>>& comparisons,
@@ -285,8 +306,11 @@ void summarize_paired(
     for (int state = 1; state <= sim::kStates; ++state)
       for (const vocabulary::MetricInfo& m : vocabulary::kMetrics) {
         const auto [a, b] = cells.paired(estimator, reference, state, m.id);
-        summary.paired.push_back(
-            {where, estimator, reference, state, m.id, statistics::compare_paired(a, b, m.better)});
+        vocabulary::PairedCell cell{where, estimator, reference,
+                                    state, m.id,      statistics::compare_paired(a, b, m.better)};
+        if (m.id == vocabulary::kHeadlineMetric)
+          cell.ratio = statistics::compare_ratio(a, b, summary.campaign.margin);
+        summary.paired.push_back(std::move(cell));
       }
   std::vector<std::size_t> family;
   std::vector<double> p_values;
@@ -296,7 +320,22 @@ void summarize_paired(
       p_values.push_back(summary.paired[i].comparison.wilcoxon_p);
     }
   const std::vector<double> adjusted = statistics::holm_adjust(p_values);
-  for (std::size_t k = 0; k < family.size(); ++k) summary.paired[family[k]].holm_p = adjusted[k];
+  const vocabulary::MetricInfo& headline = vocabulary::info(vocabulary::kHeadlineMetric);
+  for (std::size_t k = 0; k < family.size(); ++k) {
+    vocabulary::PairedCell& cell = summary.paired[family[k]];
+    cell.holm_p = adjusted[k];
+    // A diverged trial has no metric and drops out of the pairs: an estimator that diverged
+    // where the other did not loses there, whatever its remaining trials say.
+    const bool diverged = diverged_in(summary, where, cell.estimator) > 0;
+    const bool reference_diverged = diverged_in(summary, where, cell.reference) > 0;
+    if (diverged != reference_diverged)
+      cell.verdict =
+          diverged ? statistics::MarginVerdict::Worse : statistics::MarginVerdict::Better;
+    else
+      cell.verdict = statistics::margin_verdict(cell.ratio, cell.holm_p, cell.comparison.win_rate,
+                                                summary.campaign.margin, vocabulary::kVerdictAlpha,
+                                                headline.better);
+  }
 }
 
 /// A case's coverage count's L_φ: what its trials are judged against.

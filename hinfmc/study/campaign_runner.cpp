@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -106,7 +107,7 @@ nlohmann::json design_entry(const DesignedObserver& observer, double phi_gain,
 /// The certified designs of one configuration and its trial setups; throws SynthesisFailure
 /// when a design has no certified solution.
 void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases& prepared,
-                  DesignCache* cache) {
+                  DesignCache* cache, int threads) {
   const CampaignSettings& campaign = config.campaign;
   std::vector<Scenario> scenarios;
   for (const std::string& name : campaign.scenarios)
@@ -201,6 +202,8 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
   // its records follow the designs in the stored design list.
   Calibrator calibrator(effective);
   nlohmann::json calibrations = nlohmann::json::array();
+  const std::size_t first_case = prepared.setups.size();
+  std::vector<double> phi_gains;
   for (PlantKind plant : campaign.plants)
     for (const Scenario& scenario : scenarios)
       for (Measurement measurement : measurements) {
@@ -210,28 +213,51 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
                              found == designs.end() ? no_gains : found->second, measurement));
         prepared.labels.push_back(
             {to_string(plant), scenario.name, to_string(measurement), sweep_point});
-        if (!needs_calibration(config)) continue;
-        CalibrationOutcome calibrated =
-            calibrator.calibrate(prepared.setups.back(), scenario.phi_gain);
-        if (calibrated.hinf_design) {
-          nlohmann::json entry =
-              design_entry(*calibrated.hinf_design, scenario.phi_gain, measurement);
-          entry["plant"] = to_string(plant);
-          entry["scenario"] = scenario.name;
-          entry["tuning"] = calibrated.record["hinf"]["chosen"];
-          prepared.design.push_back(entry);
-        }
-        calibrations.push_back({{"calibration", calibrated.record}});
+        phi_gains.push_back(scenario.phi_gain);
       }
+  if (needs_calibration(config)) {
+    // The cases calibrate independently (each on its own trials), so they share the cores;
+    // the outcomes are kept in case order and the first failure in that order is reported,
+    // so the result does not depend on the threads.
+    const auto count = static_cast<std::int64_t>(phi_gains.size());
+    std::vector<CalibrationOutcome> outcomes(phi_gains.size());
+    std::vector<std::exception_ptr> failures(phi_gains.size());
+    const int workers = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(workers)
+    for (std::int64_t i = 0; i < count; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      try {
+        outcomes[k] = calibrator.calibrate(prepared.setups[first_case + k], phi_gains[k]);
+      } catch (...) {
+        failures[k] = std::current_exception();
+      }
+    }
+    for (const std::exception_ptr& failure : failures)
+      if (failure) std::rethrow_exception(failure);
+    for (std::size_t k = 0; k < outcomes.size(); ++k) {
+      CalibrationOutcome& calibrated = outcomes[k];
+      const CaseLabel& label = prepared.labels[first_case + k];
+      if (calibrated.hinf_design) {
+        nlohmann::json entry = design_entry(*calibrated.hinf_design, phi_gains[k],
+                                            prepared.setups[first_case + k].scenario.measurement);
+        entry["plant"] = label.plant;
+        entry["scenario"] = label.scenario;
+        entry["tuning"] = calibrated.record["hinf"]["chosen"];
+        prepared.design.push_back(entry);
+      }
+      calibrations.push_back({{"calibration", calibrated.record}});
+    }
+  }
   for (nlohmann::json& calibration : calibrations) prepared.design.push_back(calibration);
 }
 
 }  // namespace
 
-PreparedCases prepare_cases(const Config& config, std::int64_t sweep_point, DesignCache* cache) {
+PreparedCases prepare_cases(const Config& config, std::int64_t sweep_point, DesignCache* cache,
+                            int threads) {
   PreparedCases prepared;
   try {
-    design_cases(config, sweep_point, prepared, cache);
+    design_cases(config, sweep_point, prepared, cache, threads);
   } catch (const SynthesisFailure& failure) {
     // A plain campaign without certified gains does not run (exit 3). A sweep point without
     // them is kept: its cases are stored as failed trials with the reason, so the curves show
@@ -388,10 +414,10 @@ CampaignCases prepare_campaign_cases(const Config& config, const std::vector<Con
   try {
     if (config.sweep.active())
       for (std::int64_t point = 0; point < config.sweep.points(); ++point)
-        cases.add(
-            prepare_cases(point_configs[static_cast<std::size_t>(point)], point, &design_cache));
+        cases.add(prepare_cases(point_configs[static_cast<std::size_t>(point)], point,
+                                &design_cache, options.threads));
     else
-      cases.add(prepare_cases(config, CaseLabel{}.sweep_point));
+      cases.add(prepare_cases(config, CaseLabel{}.sweep_point, nullptr, options.threads));
   } catch (...) {
     if (root && directory.created) {
       directory.lock.reset();

@@ -90,9 +90,10 @@ using DesignCache = std::map<std::string, CachedDesign>;
 
 /// Designs, calibrates and sets up the cases of `config` (validated for trials). For a plain
 /// campaign (sweep_point = -1) a SynthesisFailure propagates; a sweep point records it.
-/// `cache`, when given, holds fixed-tuning designs across calls.
+/// `cache`, when given, holds fixed-tuning designs across calls. The cases calibrate on
+/// `threads` threads (0: OpenMP's default).
 PreparedCases prepare_cases(const Config& config, std::int64_t sweep_point,
-                            DesignCache* cache = nullptr);
+                            DesignCache* cache = nullptr, int threads = 0);
 
 /// Runs (or resumes) the campaign into options.out_dir/results.sqlite. InputError for bad
 /// input (nothing written); SynthesisFailure when no certified gains exist; StorageFailure

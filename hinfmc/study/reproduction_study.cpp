@@ -176,7 +176,7 @@ OrderedJson covariance_evidence(const Config& rigorous, std::int64_t trials) {
   }
   const sim::KalmanNoise matched = resolve_noise(
       angles.settings<EkfSettings>().filter,
-      scenario_noise(paper_scenario(1), ProcessNoiseEntry::EveryState, sim::Prediction::Euler), 0);
+      scenario_noise(paper_scenario(1), ProcessNoiseEntry::EveryState, sim::Prediction::Euler));
   evidence["q_d"] = matched.q_d;
   evidence["r"] = matched.r;
   return evidence;
@@ -186,18 +186,16 @@ OrderedJson fairness_evidence(const Config& faithful, const Config& rigorous, st
   FilterSettings matched;
   matched.noise = NoiseModel::Matched;
   const Scenario scenario = paper_scenario(1);
-  return {{"clip", clip_evidence(faithful)},
-          {"covariance_step", covariance_evidence(rigorous, trials)},
-          {"paper_q_d",
-           resolve_noise(
-               faithful.settings<EkfSettings>().filter,
-               scenario_noise(scenario, ProcessNoiseEntry::EveryState, sim::Prediction::Euler), 0)
-               .q_d},
-          {"matched_q_d",
-           resolve_noise(
-               matched,
-               scenario_noise(scenario, ProcessNoiseEntry::EveryState, sim::Prediction::Euler), 0)
-               .q_d}};
+  return {
+      {"clip", clip_evidence(faithful)},
+      {"covariance_step", covariance_evidence(rigorous, trials)},
+      {"paper_q_d", resolve_noise(faithful.settings<EkfSettings>().filter,
+                                  scenario_noise(scenario, ProcessNoiseEntry::EveryState,
+                                                 sim::Prediction::Euler))
+                        .q_d},
+      {"matched_q_d", resolve_noise(matched, scenario_noise(scenario, ProcessNoiseEntry::EveryState,
+                                                            sim::Prediction::Euler))
+                          .q_d}};
 }
 
 double max_gain_norm(const synthesis::SynthesisResult& result) {

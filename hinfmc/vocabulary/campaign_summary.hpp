@@ -71,6 +71,8 @@ struct CampaignInfo {
   std::string config_source;
   OrderedJson config;                   ///< the effective configuration
   std::vector<EstimatorId> estimators;  ///< the estimators the campaign ran, in its order
+  /// δ of every verdict ([metrics] margin; 0.05 for a campaign stored without it).
+  double margin = 0.05;
 };
 
 struct DesignInfo {
@@ -169,7 +171,19 @@ struct PairedCell {
   /// headline comparisons (every estimator pair × state of one plant × scenario ×
   /// measurement); NaN for the other metrics and where the test is undefined.
   double holm_p = std::numeric_limits<double>::quiet_NaN();
+  /// The headline metric only: the paired ratio estimator/reference with its CI and TOST
+  /// against the campaign's margin, and the verdict of the estimator against the reference
+  /// (statistics::margin_verdict at α = kVerdictAlpha; an estimator that diverged in any
+  /// trial of the case, where the other did not, is Worse on every state).
+  statistics::RatioComparison ratio{};
+  statistics::MarginVerdict verdict = statistics::MarginVerdict::Undefined;
 };
+
+/// The family-wise significance level of every verdict.
+inline constexpr double kVerdictAlpha = 0.05;
+
+/// "better", "worse", "equivalent", "inconclusive" or "undefined".
+const char* to_string(statistics::MarginVerdict verdict);
 
 struct FailureReason {
   Case where;

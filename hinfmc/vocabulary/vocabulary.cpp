@@ -221,6 +221,7 @@ OrderedJson campaign_json(const CampaignInfo& c) {
       {"finished_at", c.finished_at.empty() ? OrderedJson(nullptr) : OrderedJson(c.finished_at)},
       {"config_source", c.config_source},
       {"estimators", estimators},
+      {"margin", c.margin},
       {"config", c.config}};
 }
 
@@ -278,6 +279,26 @@ OrderedJson groups_json(const std::vector<GroupCell>& cells) {
   return groups;
 }
 
+}  // namespace
+
+const char* to_string(statistics::MarginVerdict verdict) {
+  switch (verdict) {
+    case statistics::MarginVerdict::Better:
+      return "better";
+    case statistics::MarginVerdict::Worse:
+      return "worse";
+    case statistics::MarginVerdict::Equivalent:
+      return "equivalent";
+    case statistics::MarginVerdict::Inconclusive:
+      return "inconclusive";
+    case statistics::MarginVerdict::Undefined:
+      break;
+  }
+  return "undefined";
+}
+
+namespace {
+
 OrderedJson paired_json(const std::vector<PairedCell>& cells) {
   OrderedJson paired = OrderedJson::array();
   for (const PairedCell& p : cells) {
@@ -294,6 +315,12 @@ OrderedJson paired_json(const std::vector<PairedCell>& cells) {
     entry["wilcoxon_p"] = json_number(cmp.wilcoxon_p);
     entry["wilcoxon_exact"] = cmp.wilcoxon_exact;
     entry["holm_p"] = json_number(p.holm_p);
+    if (p.metric == kHeadlineMetric) {
+      entry["ratio"] = json_number(p.ratio.ratio);
+      entry["ratio_ci95"] = {json_number(p.ratio.lo), json_number(p.ratio.hi)};
+      entry["tost_p"] = json_number(p.ratio.tost_p);
+      entry["verdict"] = to_string(p.verdict);
+    }
     paired.push_back(with_point(std::move(entry), p.where));
   }
   return paired;

@@ -230,11 +230,14 @@ TEST_F(CampaignCli, CalibrationTunesEveryAskingEstimatorByOneRuleAndStoresTheEvi
                     record[estimator]["extended_candidates"].get<std::size_t>());
       EXPECT_FALSE(record[estimator]["at_grid_edge"].get<bool>() &&
                    record[estimator]["grid_edges"].empty());
-      // The chosen candidate has the smallest criterion of those that did not diverge.
+      // The chosen candidate has the smallest criterion of those that did not diverge, up to
+      // a tie (within 0.1 %, which goes to the candidate tried first).
       double smallest = INFINITY;
       for (const auto& c : candidates)
         if (c["criterion"].is_number()) smallest = std::min(smallest, c["criterion"].get<double>());
-      EXPECT_EQ(record[estimator]["chosen"]["criterion"].get<double>(), smallest) << estimator;
+      const double chosen = record[estimator]["chosen"]["criterion"].get<double>();
+      EXPECT_GE(chosen, smallest) << estimator;
+      EXPECT_LE(chosen, smallest * (1 + 1e-3)) << estimator;
     }
   }
   EXPECT_EQ(designs, 1u);

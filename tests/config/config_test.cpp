@@ -397,7 +397,7 @@ TEST(Config, TheSmallestAcceptedNoiseKeepsTheKalmanCovarianceFinite) {
   const Scenario& s = config.scenarios.front();
   const sim::KalmanNoise noise =
       resolve_noise(config.settings<EkfSettings>().filter,
-                    scenario_noise(s, ProcessNoiseEntry::EveryState, sim::Prediction::Euler), 0.0);
+                    scenario_noise(s, ProcessNoiseEntry::EveryState, sim::Prediction::Euler));
   EXPECT_EQ(noise.r, 1e-24);
   sim::Arm arm(config.arm);
   const sim::StateMatrix Phi =

@@ -132,35 +132,59 @@ TEST(EstimatorRegistry, EveryPlansBatchKernelFollowsItsReferenceClass) {
 
 // A tuned filter's candidates: every q_d of the log grid, for the matched shape where it is
 // not the identity and for the identity; only the grid's ends are marked as its edge.
-TEST(EstimatorRegistry, ATunedPlansCandidatesSpanTheGridForEachShape) {
+TEST(EstimatorRegistry, ATunedPlansCandidatesSpanTheGridInItsShape) {
   CalibrationSettings calibration;
   calibration.q_points = 5;
   const std::vector<double> grid = calibration.q_grid();
-  for (ProcessNoiseEntry entry :
-       {ProcessNoiseEntry::EveryState, ProcessNoiseEntry::Accelerations}) {
-    const Config config = parse_config("[ekf]\nnoise = \"tuned\"\n", "t.toml");
+  const double dt = 0.01;
+  for (const char* shape : {"scalar", "acceleration", "diagonal"}) {
+    const Config config = parse_config(
+        std::string("[ekf]\nnoise = \"tuned\"\nq_shape = \"") + shape + "\"\n", "t.toml");
     const auto plan = config.estimator_settings.at(EstimatorId::Ekf)
-                          .resolve(ScenarioNoise{0.01, 5e-3, 3e-3, entry});
+                          .resolve(ScenarioNoise{dt, 5e-3, 3e-3, ProcessNoiseEntry::EveryState});
     EXPECT_TRUE(std::isnan(dynamic_cast<const EkfPlan&>(*plan).options.noise.q_d));
     const std::vector<TuningCandidate> candidates = plan->candidates(calibration);
-    const std::size_t shapes = entry == ProcessNoiseEntry::Accelerations ? 2 : 1;
-    ASSERT_EQ(candidates.size(), shapes * grid.size());
+    ASSERT_EQ(candidates.size(), grid.size()) << shape;
+    const bool diagonal = std::string(shape) == "diagonal";
+    EXPECT_EQ(plan->tuning_axes(calibration).size(), diagonal ? 4u : 1u);
+    // The shape written out: I, or per joint Δt²a/2, Δt a over Δt², or q per state.
+    sim::StateMatrix structure = sim::StateMatrix::Identity();
+    if (std::string(shape) == "acceleration") {
+      structure.setZero();
+      for (int j : {0, 2}) {
+        structure(j, j) = dt * dt / 4;
+        structure(j, j + 1) = structure(j + 1, j) = dt / 2;
+        structure(j + 1, j + 1) = 1;
+      }
+    }
     for (std::size_t i = 0; i < candidates.size(); ++i) {
       const auto& tried = dynamic_cast<const EkfPlan&>(*candidates[i].plan);
-      const std::size_t g = i % grid.size();
-      EXPECT_EQ(tried.options.noise.q_d, grid[g]);
-      EXPECT_EQ(tried.paper.q, grid[g] / 0.01);
+      EXPECT_EQ(tried.options.noise.Q_d(), sim::StateMatrix(grid[i] * structure)) << shape;
       EXPECT_EQ(tried.options.noise.r, 9e-6);
-      // candidate_at() rebuilds the same plan from the candidate's settings alone (what a grid
-      // extended past its edge uses).
+      EXPECT_EQ(candidates[i].settings.contains("q_x1"), diagonal);
+      // candidate_at() rebuilds the same plan from the candidate's settings alone (what a
+      // search off the grid uses), and a diagonal point with unequal entries is that diagonal.
       const auto rebuilt = plan->candidate_at(candidates[i].settings);
-      const auto& again = dynamic_cast<const EkfPlan&>(*rebuilt);
-      EXPECT_EQ(again.options.noise.q_d, tried.options.noise.q_d);
-      EXPECT_EQ(again.options.noise.shape, tried.options.noise.shape);
-      EXPECT_EQ(again.paper.q, tried.paper.q);
-      EXPECT_EQ(tried.options.noise.shape.isIdentity(0.0), shapes == 1 || i >= grid.size());
-      EXPECT_EQ(candidates[i].settings.contains("shape"), shapes == 2);
+      EXPECT_EQ(dynamic_cast<const EkfPlan&>(*rebuilt).options.noise.Q_d(),
+                tried.options.noise.Q_d());
+      if (!diagonal) continue;
+      nlohmann::json point = candidates[i].settings;
+      point["q_x4"] = 7.0;
+      const sim::StateMatrix Q =
+          dynamic_cast<const EkfPlan&>(*plan->candidate_at(point)).options.noise.Q_d();
+      EXPECT_EQ(Q(3, 3), 7.0);
+      EXPECT_EQ(Q(0, 0), grid[i]);
     }
+  }
+  // The paper variant's Q is q I: a tuned one is scalar, and another shape is refused.
+  const Config paper = parse_config("[ekf]\nvariant = \"paper\"\nnoise = \"tuned\"\n", "t.toml");
+  EXPECT_EQ(paper.settings<EkfSettings>().filter.q_shape, QShape::Scalar);
+  try {
+    parse_config("[ekf]\nvariant = \"paper\"\nnoise = \"tuned\"\nq_shape = \"diagonal\"\n",
+                 "t.toml");
+    ADD_FAILURE() << "a diagonal Q for the paper variant was accepted";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("q_shape"), std::string::npos) << error.what();
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -391,6 +392,7 @@ TEST(Calibration, AnOptimumBeyondTheInitialGridIsFoundByExtendingIt) {
   // lattice that contains it finds (the independent value), with the same criterion.
   Config config = default_config();
   config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
+  config.settings<EkfSettings>().filter.q_shape = QShape::Scalar;
   config.campaign.estimators = {EstimatorId::Ekf};
   config.calibration.trials = 4;
   config.calibration.q_min = 1e-14;
@@ -432,6 +434,111 @@ TEST(Calibration, AnOptimumBeyondTheInitialGridIsFoundByExtendingIt) {
               ekf.at("chosen").at("criterion").get<double>(),
               1e-9 * ekf.at("chosen").at("criterion").get<double>());
   EXPECT_NEAR(narrow.plan<EkfPlan>().options.noise.q_d, chosen, 0.0);
+}
+
+TEST(Calibration, ADiagonalQIsALatticeMinimumOfTheNormalizedCriterion) {
+  // The tuned EKF with a diagonal Q_d on the angles-only case, by the normalized criterion.
+  // Independently of the search: the weights are 1/σ_v² for the measured angles and
+  // 1/rate_scale² for the rates; the chosen criterion is that weighted sum recomputed from
+  // ordinary trials of the calibrated setup; and no single q_j one lattice step up or down
+  // (×/÷ the grid ratio) scores lower by more than a tie (0.1 %) — each of those eight neighbours
+  // was tried.
+  Config config = default_config();
+  config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
+  ASSERT_EQ(config.settings<EkfSettings>().filter.q_shape, QShape::Diagonal);  // the default
+  ASSERT_EQ(config.calibration.criterion, CalibrationCriterion::Normalized);   // the default
+  config.campaign.estimators = {EstimatorId::Ekf};
+  config.calibration.trials = 4;
+  const Scenario scenario = paper_scenario(1);
+  TrialSetup setup = make_trial_setup(config, scenario, PlantKind::Nlpv, vertices_only(config),
+                                      Measurement::Angles);
+  const nlohmann::json record = Calibrator(config).calibrate(setup, 0.5).record;
+  const nlohmann::json& ekf = record.at("ekf");
+  const double sv2 = scenario.measurement_noise * scenario.measurement_noise;
+  const double rate2 = config.metrics.rate_scale * config.metrics.rate_scale;
+  const std::vector<double> weights{1 / sv2, 1 / rate2, 1 / sv2, 1 / rate2};
+  ASSERT_EQ(record.at("weights").size(), 4u);
+  for (std::size_t j = 0; j < 4; ++j)
+    EXPECT_NEAR(record.at("weights")[j].get<double>(), weights[j], 1e-12 * weights[j]);
+
+  const nlohmann::json& chosen = ekf.at("chosen");
+  const double criterion = chosen.at("criterion").get<double>();
+  std::array<double, 4> q{};
+  for (std::size_t j = 0; j < 4; ++j) q[j] = chosen.at(kDiagonalQKeys[j]).get<double>();
+  // The setup runs the chosen diagonal.
+  const sim::StateMatrix Q = setup.plan<EkfPlan>().options.noise.Q_d();
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(Q(j, j), q[static_cast<std::size_t>(j)]);
+  EXPECT_EQ((Q - sim::StateMatrix(Q.diagonal().asDiagonal())).norm(), 0.0);
+
+  // The criterion recomputed from ordinary trials on the calibration indices.
+  TrialSetup check = setup;
+  check.metrics.steady_from = config.calibration.from;
+  TrialWorkspace workspace{sim::Arm(config.arm)};
+  double sum = 0;
+  for (std::int64_t i = 0; i < config.calibration.trials; ++i) {
+    const TrialResult result =
+        run_trial(check, config.campaign.seed,
+                  kCalibrationFirstIndex + static_cast<std::uint64_t>(i), workspace);
+    const auto& rmse = result.outcome(EstimatorId::Ekf)->metrics[MetricId::SteadyRmse];
+    for (std::size_t j = 0; j < 4; ++j) sum += weights[j] * rmse[j] * rmse[j];
+  }
+  EXPECT_NEAR(sum / static_cast<double>(config.calibration.trials), criterion, 1e-12 * criterion);
+
+  // Every one-step neighbour was tried and none is better.
+  const double ratio = std::sqrt(10.0);  // the default grid: 17 values over 8 decades
+  const auto same = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::abs(b); };
+  double best_scalar = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < 4; ++j)
+    for (const double factor : {ratio, 1 / ratio}) {
+      bool tried = false;
+      for (const nlohmann::json& c : ekf.at("candidates")) {
+        bool match = true;
+        for (std::size_t k = 0; k < 4; ++k)
+          match &= same(c.at(kDiagonalQKeys[k]).get<double>(), k == j ? q[k] * factor : q[k]);
+        if (!match) continue;
+        tried = true;
+        if (!c.at("diverged").get<bool>()) {
+          // Within 1e-3 of each other two criteria tie (model/calibration.cpp kTieTolerance).
+          EXPECT_GE(c.at("criterion").get<double>(), criterion * (1 - 1e-3))
+              << "q_x" << j + 1 << " × " << factor;
+        }
+      }
+      EXPECT_TRUE(tried) << "q_x" << j + 1 << " × " << factor << " was not tried";
+    }
+  for (const nlohmann::json& c : ekf.at("candidates")) {
+    const double q1 = c.at("q_x1").get<double>();
+    bool equal = !c.at("diverged").get<bool>();
+    for (const char* key : kDiagonalQKeys) equal &= c.at(key).get<double>() == q1;
+    if (equal) best_scalar = std::min(best_scalar, c.at("criterion").get<double>());
+  }
+  EXPECT_LE(criterion, best_scalar);
+  EXPECT_FALSE(ekf.at("at_grid_edge").get<bool>());
+  std::printf(
+      "diagonal q = (%.2e, %.2e, %.2e, %.2e): criterion %.4g against %.4g for the best "
+      "scalar; %d candidates beyond the grid, %d rounds\n",
+      q[0], q[1], q[2], q[3], criterion, best_scalar, ekf.at("extended_candidates").get<int>(),
+      record.at("search_rounds").get<int>());
+}
+
+TEST(Calibration, TheAccelerationShapeIsTheCovarianceOfAHeldAcceleration) {
+  // q_shape = "acceleration": Q_d = q_d S with S per joint the covariance of (Δθ, Δθ̇) =
+  // (Δt²a/2, Δt a) over Δt² — written out here from the kinematics.
+  Config config = default_config();
+  config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
+  config.settings<EkfSettings>().filter.q_shape = QShape::Acceleration;
+  config.campaign.estimators = {EstimatorId::Ekf};
+  config.calibration.trials = 2;
+  config.calibration.q_points = 5;
+  const Scenario scenario = paper_scenario(1);
+  TrialSetup setup = make_trial_setup(config, scenario, PlantKind::Nlpv, vertices_only(config));
+  const nlohmann::json ekf = Calibrator(config).calibrate(setup, 0.5).record.at("ekf");
+  const double q_d = ekf.at("chosen").at("q_d").get<double>();
+  const double h = scenario.dt;
+  const Eigen::Vector2d g(h * h / 2, h);  // (Δθ, Δθ̇) per unit acceleration
+  sim::StateMatrix expected = sim::StateMatrix::Zero();
+  expected.block<2, 2>(0, 0) = expected.block<2, 2>(2, 2) = g * g.transpose() / (h * h);
+  const sim::StateMatrix Q = setup.plan<EkfPlan>().options.noise.Q_d();
+  EXPECT_LT((Q - q_d * expected).norm(), 1e-15 * q_d);
 }
 
 TEST(Calibration, TheObserversGridExtendsToAHardLimitOrAnInteriorOptimum) {
@@ -520,8 +627,12 @@ TEST(FairComparison, TunedNoiseIsChosenOnItsOwnTrialsByTheDocumentedRuleReproduc
   static_assert(kCalibrationFirstIndex > static_cast<std::uint64_t>(kMaxTrials));
   EXPECT_GT(kCalibrationFirstIndex, static_cast<std::uint64_t>(kMaxTrials));
 
+  // One scalar q_d by the unweighted sum (the diagonal shape and the normalized criterion
+  // have their own test in tests/study/meaningful_study_test.cpp).
   Config config = default_config();
   config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
+  config.settings<EkfSettings>().filter.q_shape = QShape::Scalar;
+  config.calibration.criterion = CalibrationCriterion::Sum;
   config.campaign.estimators = {EstimatorId::Ekf};
   ASSERT_TRUE(needs_calibration(config));
   const DesignedObserver vertices = vertices_only(config);

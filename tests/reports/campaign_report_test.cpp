@@ -542,10 +542,10 @@ TEST_F(CampaignReport, HtmlIsWellFormedSelfContainedAndEveryReferenceExists) {
     ASSERT_TRUE(fs::exists(out() / ref)) << ref;
     EXPECT_GT(fs::file_size(out() / ref), 0u) << ref;
   }
-  // The summary figure, 5 figures for each of 4 cases and one representative trial, each an
-  // SVG linking a PNG.
-  EXPECT_EQ(svg_images, 22u);
-  EXPECT_EQ(references, 44u);
+  // The verdict and summary figures, 5 figures for each of 4 cases and one representative
+  // trial, each an SVG linking a PNG.
+  EXPECT_EQ(svg_images, 23u);
+  EXPECT_EQ(references, 46u);
   const std::string html = read(out() / "report.html");
   EXPECT_EQ(html.find("http://"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);
@@ -557,7 +557,7 @@ TEST_F(CampaignReport, HtmlIsWellFormedSelfContainedAndEveryReferenceExists) {
   for (auto it = std::sregex_iterator(md.begin(), md.end(), image); it != std::sregex_iterator();
        ++it, ++md_images)
     EXPECT_GT(fs::file_size(out() / (*it)[1].str()), 0u) << (*it)[1];
-  EXPECT_EQ(md_images, 22u);
+  EXPECT_EQ(md_images, 23u);
 }
 
 TEST_F(CampaignReport, CsvCellsEqualTheSummaryExactly) {

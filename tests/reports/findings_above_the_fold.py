@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The campaign report as a reader first sees it: runs a small seeded campaign (two
 measurement configurations), checks that report.html opens with the Findings section and its
-summary figure, renders the page in headless Chromium at 1400 x 900 and checks that the figure
-is drawn above the fold (pixels of the H-infinity marker colour inside the screenshot).
+verdict figure, renders the page in headless Chromium at 1400 x 900 and checks that the figure
+is drawn above the fold (pixels of the H-infinity / EKF ratio markers' colour, the EKF's, inside
+the screenshot).
 
 Usage: findings_above_the_fold.py HINFMC_EXECUTABLE
 Exit 0 when every check holds; otherwise the failed check on stderr and exit 1."""
@@ -15,7 +16,8 @@ import sys
 import tempfile
 import zlib
 
-HINF_COLOUR = (0xC0, 0x39, 0x2B)  # vocabulary/estimator_table.hpp: H∞ "#c0392b"
+# vocabulary/estimator_table.hpp: EKF "#27ae60", the colour of the H∞ / EKF ratio markers
+EKF_COLOUR = (0x27, 0xAE, 0x60)
 
 CAMPAIGN = """
 [campaign]
@@ -107,8 +109,8 @@ def main():
         first_figure = html.find("<figure")
         if not (headings[0][0] < first_figure < headings[1][0]):
             fail("the first figure is not inside the Findings section")
-        if 'src="fig/summary_full.svg"' not in html[first_figure:first_figure + 400]:
-            fail("the first figure is not the summary figure of the full measurement")
+        if 'src="fig/verdicts_full.svg"' not in html[first_figure:first_figure + 400]:
+            fail("the first figure is not the verdict figure of the full measurement")
 
         shot = os.path.join(work, "fold.png")
         subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu",
@@ -126,13 +128,13 @@ def main():
         near = 0
         for row in rows:
             for x in range(0, width * channels, channels):
-                if all(abs(row[x + k] - HINF_COLOUR[k]) <= 12 for k in range(3)):
+                if all(abs(row[x + k] - EKF_COLOUR[k]) <= 12 for k in range(3)):
                     near += 1
-        # A marker with its error bar is ~100 pixels; the figure holds 8 H∞ markers.
+        # A marker with its error bar is ~100 pixels; the figure holds 4 H∞ / EKF markers.
         if near < 200:
-            fail("only %d pixels of the H∞ colour above the fold: the summary figure is not "
-                 "rendered there" % near)
-        print("findings first; %d H∞-coloured pixels above the fold" % near)
+            fail("only %d pixels of the H∞ / EKF markers' colour above the fold: the verdict "
+                 "figure is not rendered there" % near)
+        print("findings first; %d marker pixels above the fold" % near)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

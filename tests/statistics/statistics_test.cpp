@@ -469,3 +469,76 @@ TEST(Crossings, ZeroAtAPointSkipsUndefinedAndCountsEveryFlip) {
   // No sign change, no crossing.
   EXPECT_TRUE(hinfmc::statistics::find_crossings(x, {1, 2, 3, 4, 5, 6}, h, false).empty());
 }
+
+namespace hinfmc::statistics {
+namespace {
+
+// The margin verdicts against values computed independently with SciPy 1.10 (the log-ratio
+// mean and sd with numpy, scipy.stats.t for the 95 % CI and the two one-sided tests,
+// scipy.stats.wilcoxon for the p-value passed in as the adjusted one of a one-test family):
+//   a_i = b_i + 1e-10                  equivalent: the CI is 1 + [0.94, 1.15]·1e-8
+//   a_i = 1.5 b_i (1 + 0.01 sin 3i)    b better: the CI [1.4948, 1.5055] lies beyond 1.05
+//   a_i = b_i exp(0.5 sin 7i)          inconclusive: the CI [0.871, 1.214] spans the margin
+// with b_i = 0.01 (1 + 0.3 sin i), i = 0 … 19, and δ = 0.05.
+TEST(MarginVerdict, MatchesAnIndependentTostAndRatioInterval) {
+  using statistics::MarginVerdict;
+  std::vector<double> b, tiny, ratio15, noisy;
+  for (int i = 0; i < 20; ++i) {
+    b.push_back(0.01 * (1 + 0.3 * std::sin(i)));
+    tiny.push_back(b.back() + 1e-10);
+    ratio15.push_back(1.5 * b.back() * (1 + 0.01 * std::sin(3 * i)));
+    noisy.push_back(b.back() * std::exp(0.5 * std::sin(7 * i)));
+  }
+  struct Pinned {
+    const std::vector<double>* a;
+    double ratio, lo, hi, tost_p, wilcoxon_p, win_rate;
+    MarginVerdict verdict;
+  };
+  const std::vector<Pinned> pinned{
+      {&tiny, 1.0000000104439271, 1.0000000093659562, 1.0000000115218977, 3.5521529443808979e-141,
+       1.9073486328125e-06, 0.0, MarginVerdict::Equivalent},
+      {&ratio15, 1.5001250845050422, 1.4947995845432731, 1.5054695575453001, 1.0,
+       1.9073486328125e-06, 0.0, MarginVerdict::Worse},
+      {&noisy, 1.0281060159231366, 0.87079151371203822, 1.2138404696567633, 0.39671420460328077,
+       0.35466939531524566, 0.425, MarginVerdict::Inconclusive}};
+  for (const Pinned& p : pinned) {
+    const statistics::RatioComparison r = statistics::compare_ratio(*p.a, b, 0.05);
+    EXPECT_EQ(r.n, 20);
+    EXPECT_NEAR(r.ratio, p.ratio, 1e-12 * p.ratio);
+    EXPECT_NEAR(r.lo, p.lo, 1e-10 * p.lo);
+    EXPECT_NEAR(r.hi, p.hi, 1e-10 * p.hi);
+    if (p.tost_p > 1e-100)
+      EXPECT_NEAR(r.tost_p, p.tost_p, 1e-8 * p.tost_p);
+    else
+      EXPECT_LT(r.tost_p, 1e-100);
+    const statistics::PairedComparison c = statistics::compare_paired(*p.a, b, Better::Lower);
+    EXPECT_NEAR(c.win_rate, p.win_rate, 1e-15);
+    EXPECT_EQ(statistics::margin_verdict(r, p.wilcoxon_p, c.win_rate, 0.05, 0.05, Better::Lower),
+              p.verdict);
+  }
+  // The mirror of the 1.5 pair: a is the better one by the same interval, inverted.
+  const statistics::RatioComparison mirror = statistics::compare_ratio(b, ratio15, 0.05);
+  EXPECT_NEAR(mirror.lo, 1 / 1.5054695575453001, 1e-10);
+  EXPECT_NEAR(mirror.hi, 1 / 1.4947995845432731, 1e-10);
+  EXPECT_EQ(statistics::margin_verdict(mirror, 1.9073486328125e-06, 1.0, 0.05, 0.05, Better::Lower),
+            MarginVerdict::Better);
+  // Beyond the margin but not significant after the family's adjustment: inconclusive.
+  EXPECT_EQ(statistics::margin_verdict(mirror, 0.2, 1.0, 0.05, 0.05, Better::Lower),
+            MarginVerdict::Inconclusive);
+  // TOST below 0.025 exactly when the 95 % CI is inside the margin.
+  for (const Pinned& p : pinned) {
+    const statistics::RatioComparison r = statistics::compare_ratio(*p.a, b, 0.05);
+    EXPECT_EQ(r.tost_p<0.025, r.lo> 0.95 && r.hi < 1.05);
+  }
+  // Identical values: a zero-width interval at 1, equivalent; a value <= 0 drops its pair.
+  const statistics::RatioComparison same = statistics::compare_ratio(b, b, 0.05);
+  EXPECT_EQ(same.ratio, 1.0);
+  EXPECT_EQ(same.tost_p, 0.0);
+  std::vector<double> with_zero = b;
+  with_zero[3] = 0;
+  EXPECT_EQ(statistics::compare_ratio(with_zero, b, 0.05).n, 19);
+  EXPECT_THROW(statistics::compare_ratio(b, b, 1.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hinfmc::statistics

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SVD>
+#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -284,6 +285,88 @@ TEST_F(StudyCli, WithFullMeasurementTheFindingsSayWhenTheMeasurementBeatsTheEsti
   EXPECT_NE(md.find(sentence.substr(10)), std::string::npos) << sentence;
 }
 
+// Verdicts with a margin, end to end: every headline pair of summary.json carries the paired
+// ratio, its 95 % CI and TOST p, recomputed here from the exported per-trial values (log
+// ratios, Student t from Boost.Math), and a verdict that follows the rule from them and the
+// stored Holm p. With matched noise the EKF and the UKF agree to about 1e-5, so they are
+// equivalent on every state and the findings say so in one line; a wider margin turns the
+// filters' small differences with direct into equivalence, never into a difference.
+TEST_F(StudyCli, VerdictsUseTheMarginInSummaryJsonAndTheFindings) {
+  const std::string config =
+      "[campaign]\nseed = 3\ntrials = 20\nplants = [\"nlpv\"]\nscenarios = [\"paper-1\"]\n"
+      "estimators = [\"ekf\", \"ukf\", \"direct\"]\n";
+  const testing::CliRun run =
+      run_hinfmc("run " + write("v.toml", config) + " --out " + path("v") + " --threads 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("EKF and UKF are equivalent on every state (within ±5 %)."),
+            std::string::npos)
+      << run.out;
+  ASSERT_EQ(run_hinfmc("export " + path("v") + " --csv " + path("v.csv")).exit_code, 0);
+  std::map<std::pair<std::string, int>, std::vector<double>> steady;  // (estimator, state)
+  std::istringstream csv(slurp(path("v.csv")));
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) {
+    const auto c = cells(line);
+    steady[{c[10], std::stoi(c[11])}].push_back(std::stod(c[12]));  // in trial order
+  }
+  const auto summary = nlohmann::json::parse(slurp(path("v/summary.json")));
+  EXPECT_EQ(summary["campaign"]["margin"].get<double>(), 0.05);
+  int checked = 0;
+  for (const auto& p : summary["paired"]) {
+    if (p["metric"] != "steady_rmse") continue;
+    const auto& a = steady.at({p["estimator"].get<std::string>(), p["state"].get<int>()});
+    const auto& b = steady.at({p["reference"].get<std::string>(), p["state"].get<int>()});
+    ASSERT_EQ(a.size(), 20u);
+    double mean = 0, m2 = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) mean += std::log(a[i] / b[i]) / 20.0;
+    for (std::size_t i = 0; i < a.size(); ++i) m2 += std::pow(std::log(a[i] / b[i]) - mean, 2);
+    const double se = std::sqrt(m2 / 19.0) / std::sqrt(20.0);
+    const boost::math::students_t t(19);
+    const double q = boost::math::quantile(t, 0.975);
+    const double lo = std::exp(mean - q * se), hi = std::exp(mean + q * se);
+    EXPECT_NEAR(p["ratio"].get<double>(), std::exp(mean), 1e-12);
+    EXPECT_NEAR(p["ratio_ci95"][0].get<double>(), lo, 1e-10 * lo);
+    EXPECT_NEAR(p["ratio_ci95"][1].get<double>(), hi, 1e-10 * hi);
+    const double tost =
+        std::max(boost::math::cdf(boost::math::complement(t, (mean - std::log(0.95)) / se)),
+                 boost::math::cdf(t, (mean - std::log(1.05)) / se));
+    // On the log scale: the export's 17 digits leave a relative error of ~1e-8 in a p-value
+    // of 1e-120, far out in the t tail.
+    EXPECT_NEAR(std::log(p["tost_p"].get<double>()), std::log(tost),
+                1e-6 * std::abs(std::log(tost)) + 1e-9);
+    const double holm = p["holm_p"].get<double>(), win = p["win_rate"].get<double>();
+    std::string expected = "inconclusive";
+    if (lo > 0.95 && hi < 1.05)
+      expected = "equivalent";
+    else if (hi < 0.95 && holm < 0.05 && win > 0.5)
+      expected = "better";
+    else if (lo > 1.05 && holm < 0.05 && win < 0.5)
+      expected = "worse";
+    EXPECT_EQ(p["verdict"], expected) << p.dump();
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3 * 4);  // ekf–ukf, ekf–direct, ukf–direct per state
+  // margin = 0.5: no verdict moves from equivalent to a difference, and every difference
+  // whose CI lies within [0.5, 1.5] becomes equivalent.
+  const testing::CliRun wide =
+      run_hinfmc("run " + write("w.toml", config + "[metrics]\nmargin = 0.5\n") + " --out " +
+                 path("w") + " --threads 2");
+  ASSERT_EQ(wide.exit_code, 0) << wide.err;
+  const auto widened = nlohmann::json::parse(slurp(path("w/summary.json")));
+  EXPECT_EQ(widened["campaign"]["margin"].get<double>(), 0.5);
+  for (std::size_t i = 0; i < summary["paired"].size(); ++i) {
+    const auto& narrow = summary["paired"][i];
+    const auto& broad = widened["paired"][i];
+    if (narrow["metric"] != "steady_rmse") continue;
+    if (narrow["verdict"] == "equivalent") {
+      EXPECT_EQ(broad["verdict"], "equivalent");
+    }
+    const double lo = broad["ratio_ci95"][0].get<double>(), hi = broad["ratio_ci95"][1];
+    EXPECT_EQ(broad["verdict"] == "equivalent", lo > 0.5 && hi < 1.5) << broad.dump();
+  }
+}
+
 // What is certified is said as it is: with the bounded-real design L_φ does not enter the
 // LMI, so the coverage set is "declared"; with the paper formulation it enters and the set is
 // "certified". And the observer that runs (its discrete current form) is called certified or
@@ -387,51 +470,6 @@ TEST_F(StudyCli, EachMeasurementConfigurationGetsItsOwnCertifiedDesign) {
   const testing::CliRun infeasible = run_hinfmc(
       "run " + write("i.toml", config + "[synthesis]\nL_f = 1.289\n") + " --out " + path("i"));
   EXPECT_EQ(infeasible.exit_code, 3) << infeasible.err;
-}
-
-}  // namespace
-}  // namespace hinfmc::study
-
-namespace hinfmc::study {
-namespace {
-
-// Where disturbances enter as accelerations, the tuned Q_d's structure is a candidate of the
-// same rule as its scale: both shapes over the whole q grid, every one scored.
-TEST(Calibration, TheTunedQShapeIsChosenByTheSameRuleAsItsScale) {
-  Config config = default_config();
-  config.campaign.estimators = {vocabulary::EstimatorId::Ekf};
-  config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
-  config.calibration.trials = 2;
-  config.calibration.q_points = 3;
-  Scenario torque = paper_scenario(1);
-  torque.name = "torque-1";
-  torque.input_model = sim::InputModel::Torque;
-  TrialSetup setup =
-      make_trial_setup(config, torque, PlantKind::Nlpv, vertices_only(config), Measurement::Angles);
-  Calibrator calibrator(config);
-  const CalibrationOutcome outcome = calibrator.calibrate(setup, torque.phi_gain);
-  const nlohmann::json& ekf = outcome.record["ekf"];
-  ASSERT_EQ(ekf["grid_candidates"].get<std::size_t>(), 6u);
-  ASSERT_EQ(ekf["candidates"].size(), 6u + ekf["extended_candidates"].get<std::size_t>());
-  int identity = 0, accelerations = 0;
-  double best = 1e300;
-  for (const auto& c : ekf["candidates"]) {
-    identity += c["shape"] == "identity";
-    accelerations += c["shape"] == "accelerations";
-    best = std::min(best, c["criterion"].get<double>());
-  }
-  EXPECT_GE(identity, 3);  // the grid's three, and any beyond its edges
-  EXPECT_GE(accelerations, 3);
-  EXPECT_EQ(ekf["chosen"]["criterion"].get<double>(), best);
-  // The setup now runs the chosen shape.
-  const bool chose_identity = ekf["chosen"]["shape"] == "identity";
-  EXPECT_EQ(setup.plan<EkfPlan>().options.noise.shape.isIdentity(0.0), chose_identity);
-  // On the paper's input (every row driven) the only shape is the identity: no "shape" key.
-  TrialSetup paper =
-      make_trial_setup(config, paper_scenario(1), PlantKind::Nlpv, vertices_only(config));
-  const CalibrationOutcome plain = calibrator.calibrate(paper, 0.5);
-  EXPECT_EQ(plain.record["ekf"]["grid_candidates"].get<std::size_t>(), 3u);
-  EXPECT_FALSE(plain.record["ekf"]["chosen"].contains("shape"));
 }
 
 }  // namespace
