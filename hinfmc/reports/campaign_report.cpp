@@ -330,19 +330,17 @@ void findings_section(Document& doc, const ReportInput& input,
   const OrderedJson& metrics = member(summary.campaign.config, "metrics");
   doc.heading(2, "Findings", "findings");
   doc.paragraph(
-      std::string("Every verdict is on the ") + metric.label +
-      " (the error over [T_s, T], T_s = " + text_or(member(metrics, "steady_from"), "1 s") +
-      " s: the initial error x̂₀ − x₀ is left out; the full-horizon RMSE, peak error and "
-      "convergence time are in the error tables), judged on the paired ratio first/second "
-      "(the geometric mean over the trials, with its 95 % CI) against the margin δ = " +
+      std::string("Verdicts on the ") + metric.label +
+      " over [T_s, T], T_s = " + text_or(member(metrics, "steady_from"), "1 s") +
+      " s (the other metrics are in the error tables), from the paired ratio first/second with "
+      "its 95 % CI against the margin δ = " +
       significant(100 * summary.campaign.margin, 2) +
-      " % ([metrics] margin). An estimator is better on a state when the CI lies entirely "
-      "beyond 1 − δ in its favour, the Wilcoxon signed-rank p-value, Holm-adjusted over every "
-      "pair and state of the case, is below " +
+      " % ([metrics] margin): better when the CI lies beyond 1 − δ, the Wilcoxon p (Holm-"
+      "adjusted over the case's pairs and states) is below " +
       significant(kAlpha, 2) +
-      " and it wins most trials; the two are equivalent when the CI lies inside "
-      "[1 − δ, 1 + δ] (TOST), and the comparison is inconclusive otherwise. An estimator that "
-      "diverged in any trial of a case loses there on every state.");
+      " and most trials agree; equivalent when the CI lies inside [1 − δ, 1 + δ] (TOST); "
+      "inconclusive otherwise. An estimator that diverged in any trial of a case loses there "
+      "on every state.");
   for (const FigureFile& f : figures)
     if (f.case_index == detail::kSummaryFigure)
       doc.figure({f.stem, f.alt, f.caption, f.width, f.height});

@@ -19,6 +19,14 @@ std::string short_number(double value) {
   return buffer;
 }
 
+/// A CI half-width to two significant digits: a ranking line of four estimators then fits a
+/// 100-column terminal.
+std::string two_digits(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.2g", value);
+  return buffer;
+}
+
 std::string names(const std::vector<EstimatorId>& estimators) {
   std::string text;
   for (std::size_t i = 0; i < estimators.size(); ++i)
@@ -253,7 +261,7 @@ std::string findings_text(const Findings& findings) {
       for (std::size_t i = 0; i < r.ranked.size(); ++i)
         out += std::string(i ? " <" : "") + " " + info(r.ranked[i].estimator).label + " " +
                short_number(r.ranked[i].mean) + " ±" +
-               (std::isnan(r.ranked[i].ci95) ? std::string("n/a") : short_number(r.ranked[i].ci95));
+               (std::isnan(r.ranked[i].ci95) ? std::string("n/a") : two_digits(r.ranked[i].ci95));
       out += "\n";
     }
     for (const PairVerdict& v : c.verdicts) out += "  " + v.sentence + "\n";

@@ -205,25 +205,30 @@ FigureFile verdict_figure(const vocabulary::CampaignSummary& summary,
   const std::size_t rows = (panels.size() + columns - 1) / columns;
   const std::size_t others = estimators.size() - 1;
   const std::string first_label = info(first).label;
-  std::ostringstream s;
-  s << kScriptHead << "set multiplot layout " << rows << "," << columns
-    << " margins 0.08,0.98,0.16,0.92 spacing 0.07,0.12 title "
-    << gnuplot_string(literal(metric + " ratio " + first_label + " / other (95 % CI), " +
-                              measurement + " measurement; shaded: equivalent within ±" +
-                              significant(100 * margin, 2) + " %"))
-    << "\n"
-    << "set xrange [0.5:4.5]\nset xtics ('x_1' 1, 'x_2' 2, 'x_3' 3, 'x_4' 4)\n"
-    << "set ylabel " << gnuplot_string(literal(first_label + " / other")) << "\nset logscale y\n"
-    << "set key at screen 0.5, screen 0.01 center bottom horizontal maxrows 2 font ',10'\n"
-    << "set object 1 rectangle from graph 0, first " << num(1 - margin) << " to graph 1, first "
-    << num(1 + margin) << " fillcolor rgb '#d9d9d9' fillstyle solid 0.6 noborder behind\n";
   // pt 7 a filled circle, 6 an open one, 2 a cross.
   struct Marker {
     const char* title;
     int point_type;
   };
-  const Marker beyond{"beyond the margin (better or worse)", 7}, equivalent{"equivalent", 6},
+  const Marker beyond{"beyond the margin", 7}, equivalent{"equivalent", 6},
       inconclusive{"inconclusive", 2};
+  std::ostringstream s;
+  s << kScriptHead << "set multiplot layout " << rows << "," << columns
+    << " margins 0.08,0.98,0.13,0.89 spacing 0.07,0.12 title "
+    << gnuplot_string(literal(
+           metric + " ratio " + first_label + " / other (95 % CI), " + measurement +
+           " measurement\n" + beyond.title + ": ●   " + equivalent.title + " (inside the shaded ±" +
+           significant(100 * margin, 2) + " %): ○   " + inconclusive.title + ": ×"))
+    << "\n"
+    << "set xrange [0.5:4.5]\nset xtics ('x_1' 1, 'x_2' 2, 'x_3' 3, 'x_4' 4)\n"
+    << "set ylabel " << gnuplot_string(literal(first_label + " / other"))
+    << "\nset logscale y\n"
+    // Ratios read as "×2", "÷2": tics at the usual ratios rather than at powers of ten only.
+    << "set ytics ('0.05' 0.05, '0.1' 0.1, '0.2' 0.2, '0.3' 0.3, '0.5' 0.5, '0.7' 0.7, '1' 1, "
+       "'1.5' 1.5, '2' 2, '3' 3, '5' 5, '7' 7, '10' 10, '20' 20, '50' 50)\n"
+    << "set key at screen 0.5, screen 0.01 center bottom horizontal maxrows 1 font ',11'\n"
+    << "set object 1 rectangle from graph 0, first " << num(1 - margin) << " to graph 1, first "
+    << num(1 + margin) << " fillcolor rgb '#d9d9d9' fillstyle solid 0.6 noborder behind\n";
   bool key_drawn = false;
   for (const Case* c : panels) {
     Range y;
@@ -246,27 +251,22 @@ FigureFile verdict_figure(const vocabulary::CampaignSummary& summary,
                                                                          : beyond;
         by_marker[m.point_type].push_back({j + offset, p->ratio.ratio, p->ratio.lo, p->ratio.hi});
       }
-      bool titled = false;
+      // The pair's key entry: its colour as a line, apart from the verdict markers.
+      clauses.push_back("keyentry with lines lw 4 lc rgb '" + std::string(other.colour) +
+                        "' title " + gnuplot_string(literal(first_label + " / " + other.label)));
       for (const auto& [point_type, points] : by_marker) {
         const int index =
             data.add(first_label + " / " + other.name + " " + c->key +
                          " x_position ratio ci_low ci_high (pt " + std::to_string(point_type) + ")",
                      points);
         if (index < 0) continue;
-        clauses.push_back(
-            data.source(index) + " using 1:2:3:4 with yerrorbars pt " + std::to_string(point_type) +
-            " ps 1.3 lw 2 lc rgb '" + other.colour + "' " +
-            (titled ? "notitle"
-                    : "title " + gnuplot_string(literal(first_label + " / " + other.label))));
-        titled = true;
+        clauses.push_back(data.source(index) + " using 1:2:3:4 with yerrorbars pt " +
+                          std::to_string(point_type) + " ps 1.3 lw 2 lc rgb '" + other.colour +
+                          "' notitle");
       }
     }
-    // The markers' meaning, once, in black.
-    for (const Marker* m : {&beyond, &equivalent, &inconclusive})
-      clauses.push_back("keyentry with points pt " + std::to_string(m->point_type) +
-                        " ps 1.3 lc rgb 'black' title " + gnuplot_string(m->title));
     s << "set title " << gnuplot_string(literal(c->plant + ", " + c->scenario)) << "\n";
-    if (clauses.size() == 3) {
+    if (clauses.size() == others) {  // key entries only
       s << empty_panel("no paired ratio");
       continue;
     }
@@ -278,7 +278,7 @@ FigureFile verdict_figure(const vocabulary::CampaignSummary& summary,
   }
   s << "unset multiplot\n";
   data.write();
-  const int height = static_cast<int>(150 + 280 * rows);
+  const int height = static_cast<int>(140 + 280 * rows);
   plot(s.str(), fig_dir + "/" + stem, 1100, height);
   std::string others_text;
   for (std::size_t o = 1; o < estimators.size(); ++o)
