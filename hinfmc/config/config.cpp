@@ -947,14 +947,27 @@ nlohmann::json comparable_config(nlohmann::json stored) {
     if (stored.contains(table) && stored[table].is_object() &&
         !stored[table].contains("prediction"))
       stored[table]["prediction"] = "euler";
-  // Before `q_shape` a tuned Q_d was one q_d times the identity (or the plant's acceleration
-  // shape, competing); before `criterion` the calibration summed the states' MSE.
+  // Before `q_shape` and `criterion`, a tuned filter's Q_d was one q_d (times the identity or,
+  // competing, the plant's acceleration shape), chosen by the summed MSE with a one-step grid
+  // extension. A campaign that calibrated anything then would calibrate differently now: its
+  // stored value names that, so a resume is refused by name. Where nothing was calibrated the
+  // keys change no trial and take today's defaults.
+  const auto value_is = [&](const char* table, const char* key, const char* value) {
+    return stored.contains(table) && stored[table].is_object() &&
+           stored[table].value(key, std::string()) == value;
+  };
   for (const char* table : {"ekf", "ukf"})
     if (stored.contains(table) && stored[table].is_object() && !stored[table].contains("q_shape"))
-      stored[table]["q_shape"] = "scalar";
+      stored[table]["q_shape"] = value_is(table, "noise", "tuned")
+                                     ? "scalar or acceleration (before q_shape)"
+                                     : kQShapeNames.name(FilterSettings{}.q_shape);
+  const bool calibrated = value_is("ekf", "noise", "tuned") || value_is("ukf", "noise", "tuned") ||
+                          value_is("hinf", "tuning", "calibrated");
   if (stored.contains("calibration") && stored["calibration"].is_object() &&
       !stored["calibration"].contains("criterion"))
-    stored["calibration"]["criterion"] = "sum";
+    stored["calibration"]["criterion"] =
+        calibrated ? "sum (before the lattice search)"
+                   : kCalibrationCriterionNames.name(CalibrationSettings{}.criterion);
   // The margin judges the stored results; it changes no trial, so its default is theirs too.
   if (stored.contains("metrics") && stored["metrics"].is_object() &&
       !stored["metrics"].contains("margin"))

@@ -23,8 +23,8 @@ struct MetricSettings {
   /// cannot be told from a spike and is not judged (one outlier at T is not "never").
   double convergence_dwell = 0.1;
   /// δ: the practical-significance margin of every verdict, relative. A paired ratio of
-  /// steady RMSE whose 95 % CI lies inside [1 − δ, 1 + δ] is "equivalent"; "better" needs it
-  /// entirely beyond 1 − δ (statistics::margin_verdict).
+  /// steady RMSE whose 95 % CI lies inside [1/(1 + δ), 1 + δ] is "equivalent"; "better" needs
+  /// it entirely beyond the margin (statistics::margin_verdict).
   double margin = 0.05;
   /// T_s for a scenario of duration T.
   double steady_from_for(double duration) const {

@@ -28,8 +28,8 @@ inline constexpr NameTable<CalibrationCriterion, 2> kCalibrationCriterionNames{
 /// coincide with a campaign's (whose indices are < kMaxTrials). The rule, for every tuned
 /// estimator alike: the candidate with the smallest mean over calibration trials of
 /// Σ_j w_j mean_{t >= from} (x_j − x̂_j)² (w_j = 1, or 1/s_j² for the normalized criterion);
-/// a candidate that diverges in any calibration trial is out. Ties go to the first candidate
-/// in grid order.
+/// a candidate that diverges in any calibration trial is out. Criteria within 0.1 % tie, and
+/// the tie goes to the candidate tried first (grid order, then the search's).
 struct CalibrationSettings {
   std::int64_t trials = 8;
   double from = 1.0;  ///< s: the criterion skips the initial transient every estimator shares
@@ -62,7 +62,8 @@ struct TuningAxis {
   /// The axis's lattice: index i in [0, n) is the grid's values[i]; past the top, index
   /// n − 1 + k is the top value times the outer ratio to the k (a disk radius: 1 − r halved k
   /// times; a top of 0: 10^(k−1)), and below the bottom likewise. Every value reached by any
-  /// path is then the same double, and lattice distances are whole numbers of steps.
+  /// path is then the same double, and lattice distances are whole numbers of steps (up to the
+  /// hard limits: a value clamped to one maps back to the nearest lattice index below it).
   /// The index of a lattice value (the nearest, for any other value).
   int index_of(double value) const;
   /// The value at a lattice index, clamped to [lowest, highest].

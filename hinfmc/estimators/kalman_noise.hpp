@@ -19,10 +19,11 @@
 //              acceleration  q_d S, S per joint (θ, θ̇) the covariance of a held
 //                            acceleration, Δt²[[Δt²/4, Δt/2], [Δt/2, 1]] / Δt²: one q_d;
 //              diagonal      diag(q_1, …, q_4): the scalar grid first (q_j all equal), then
-//                            a compass search on the grid's log lattice — each q_j one grid
-//                            ratio up and down from the best so far, all on the same
-//                            calibration trials, until no single move lowers the criterion
-//                            (model/calibration.cpp; each q_j within [1e-30, 1e10]).
+//                            a compass search on the grid's log lattice from the best so
+//                            far (steps doubling outward, halving inward), all on the same
+//                            calibration trials, until no one-step move of one q_j lowers
+//                            the criterion by more than a tie (model/calibration.cpp; each
+//                            q_j within [1e-30, 1e10]).
 //
 // Thread safety: plain values and pure functions.
 #include <array>

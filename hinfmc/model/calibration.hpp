@@ -14,12 +14,16 @@
 //               candidate on the same plant trajectory and measurements
 //   criterion:  mean over the trials of Σ_j w_j mean_{t >= from} (x_j − x̂_j)² (w_j = 1 for
 //               "sum", 1/s_j² with the case's state scales for "normalized"); a candidate
-//               that diverges in any trial is out; per estimator, the smallest wins
+//               that diverges in any trial is out; per estimator, the smallest wins (within
+//               0.1 %: a tie, to the candidate tried first)
 //   search:     while an estimator's best sits on an edge of what was tried along an axis
-//               (the others as it has them), the point one step beyond is tried on the same
-//               trials — past the grid's edge this extends the grid, and for a diagonal Q_d,
-//               whose q_j start equal, it is a compass search on the log lattice — until no
-//               best is on an edge short of a hard limit or kMaxExtensionSteps beyond
+//               (the others as it has them), or has an untried one-step neighbour there,
+//               more points are tried on the same trials (next_points: steps doubling
+//               outward, halving inward) — past the grid's edge this extends the grid, and
+//               for a diagonal Q_d, whose q_j start equal, it is a compass search on the log
+//               lattice — until every best is a lattice minimum or at a hard limit (guards:
+//               kMaxExtensionSteps beyond the grid, kMaxSearchRounds rounds); the plant steps
+//               in the first round only and is replayed after (PlantRecording)
 //   the setup's filters get their q_d, the observer its gains; the record says what was
 //   tried, what each candidate scored and what was chosen.
 // The campaign's trials have indices < kMaxTrials, so no calibration trial is one of them.

@@ -281,9 +281,19 @@ void calibration_section(Document& doc, const ReportInput& input) {
                 " calibration trials per case, whose trial indices start at " +
                 text_or(member(first, "first_trial_index"), "n/a") +
                 " (disjoint from the campaign's): the candidate with the smallest mean over the "
-                "trials of Σ_j mean_{t ≥ " +
-                design_number(member(first, "from")) +
-                " s} (x_j − x̂_j)²; a candidate that diverged in any calibration trial was out.");
+                "trials of Σ_j w_j mean_{t ≥ " +
+                design_number(member(first, "from")) + " s} (x_j − x̂_j)², w = (" +
+                [&] {
+                  std::string w;
+                  for (const auto& v : member(first, "weights"))
+                    w += (w.empty() ? "" : ", ") + design_number(v);
+                  return w.empty() ? std::string("1, 1, 1, 1") : w;
+                }() +
+                ") (the " + text_or(member(first, "criterion"), "sum") +
+                " criterion); a candidate that diverged in any calibration trial was out, and "
+                "criteria within 0.1 % tie (the first tried wins). Past the initial grid each "
+                "parameter was searched on its lattice until the choice was a lattice minimum or "
+                "at a hard limit; the counts below give each estimator's evaluations.");
   for (std::size_t r = 0; r < records.size(); ++r)
     for (const vocabulary::EstimatorInfo& e : vocabulary::kEstimators) {
       const OrderedJson& record = records[r];
@@ -302,7 +312,10 @@ void calibration_section(Document& doc, const ReportInput& input) {
       if (member(choice, "grid_candidates").is_number())
         caveat += "; " + text_or(member(choice, "grid_candidates"), "0") +
                   " candidates of the grid, " +
-                  text_or(member(choice, "extended_candidates"), "0") + " beyond its edges";
+                  text_or(member(choice, "extended_candidates"), "0") + " beyond them" +
+                  (member(record, "search_rounds").is_number()
+                       ? " in " + text_or(member(record, "search_rounds"), "0") + " rounds"
+                       : std::string());
       Table t{points[r] + text_or(member(record, "plant"), "") + " " +
                   text_or(member(record, "scenario"), "") + " " +
                   text_or(member(record, "measurement"), "") + ", " + e.label + ": chosen " +
@@ -335,10 +348,10 @@ void findings_section(Document& doc, const ReportInput& input,
       " s (the other metrics are in the error tables), from the paired ratio first/second with "
       "its 95 % CI against the margin δ = " +
       significant(100 * summary.campaign.margin, 2) +
-      " % ([metrics] margin): better when the CI lies beyond 1 − δ, the Wilcoxon p (Holm-"
+      " % ([metrics] margin): better when the CI lies beyond the margin, the Wilcoxon p (Holm-"
       "adjusted over the case's pairs and states) is below " +
       significant(kAlpha, 2) +
-      " and most trials agree; equivalent when the CI lies inside [1 − δ, 1 + δ] (TOST); "
+      " and most trials agree; equivalent when the CI lies inside [1/(1 + δ), 1 + δ] (TOST); "
       "inconclusive otherwise. An estimator that diverged in any trial of a case loses there "
       "on every state.");
   for (const FigureFile& f : figures)
@@ -544,7 +557,7 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
                 significant(100 * summary.campaign.margin, 2) +
                 " %), the Holm-adjusted Wilcoxon p-value is below " + significant(kAlpha, 2) +
                 " and the baseline wins most trials; it beats the baseline in the mirror case, is "
-                "equivalent when the CI lies inside [1 − δ, 1 + δ], and is inconclusive "
+                "equivalent when the CI lies inside [1/(1 + δ), 1 + δ], and is inconclusive "
                 "otherwise; a case in which it diverged in any trial is a loss on every state.");
   doc.bullets(sentences);
   doc.table(std::move(t));

@@ -6,9 +6,9 @@
 //   ranking   per state, the estimators by mean (with the 95 % CI), best first;
 //   verdicts  per compared pair and state, with the campaign's margin δ on the paired ratio
 //             of steady RMSE (statistics::margin_verdict, computed with the summary):
-//             "a better" (its 95 % CI beyond 1 − δ, the Holm-adjusted Wilcoxon p below
+//             "a better" (its 95 % CI beyond the margin, the Holm-adjusted Wilcoxon p below
 //             kAlpha over every pair × state of the case, the win rate agreeing), "b better",
-//             "equivalent" (the CI inside [1 − δ, 1 + δ]: TOST) or "inconclusive"; an
+//             "equivalent" (the CI inside [1/(1 + δ), 1 + δ]: TOST) or "inconclusive"; an
 //             estimator that diverged in any trial of the case loses on every state; a pair
 //             equivalent on every state is said so in one line;
 //   baseline  which estimators lose to `direct` (x̂ = y, finite-difference rates) by the

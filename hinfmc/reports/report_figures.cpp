@@ -186,7 +186,7 @@ FigureFile summary_figure(const vocabulary::CampaignSummary& summary,
 
 /// The findings' verdicts of one measurement configuration: for the campaign's first
 /// estimator against each other one, the paired ratio of the headline metric (first/other,
-/// geometric mean with its 95 % CI) per state on a log axis, the margin [1 − δ, 1 + δ] shaded,
+/// geometric mean with its 95 % CI) per state on a log axis, the margin [1/(1 + δ), 1 + δ] shaded,
 /// the colour naming the other estimator and the marker the verdict (filled: a difference
 /// beyond the margin, open: equivalent, cross: inconclusive). One panel per plant × scenario.
 FigureFile verdict_figure(const vocabulary::CampaignSummary& summary,
@@ -286,20 +286,22 @@ FigureFile verdict_figure(const vocabulary::CampaignSummary& summary,
                                : o + 1 == estimators.size() ? " and "
                                                             : ", ") +
                    info(estimators[o]).label + " (" + info(estimators[o]).colour_name + ")";
-  return {stem, "Verdicts of " + first_label + " per state, " + measurement + " measurement",
-          "The findings' verdicts of " + first_label + " against " + others_text +
-              ": per state the paired ratio of " + metric + " (" + first_label +
-              " over the other, the geometric mean over the trials with its 95 % CI) on a log "
-              "axis, below 1 where " +
-              first_label +
-              " is better. The shaded band is the margin "
-              "[1 − δ, 1 + δ], δ = " +
-              significant(100 * margin, 2) +
-              " %: a filled circle lies beyond it (better or worse: the CI clears the band and "
-              "the Holm-adjusted test agrees), an open circle is equivalent (the CI inside the "
-              "band), a cross inconclusive. One panel per plant and scenario measured by the " +
-              measurement + " configuration.",
-          kSummaryFigure};
+  return {
+      stem, "Verdicts of " + first_label + " per state, " + measurement + " measurement",
+      "The findings' verdicts of " + first_label + " against " + others_text +
+          ": per state the paired ratio of " + metric + " (" + first_label +
+          " over the other, the geometric mean over the trials with its 95 % CI) on a log "
+          "axis, below 1 where " +
+          first_label +
+          " is better. The shaded band is the margin "
+          "[1/(1 + δ), 1 + δ], δ = " +
+          significant(100 * margin, 2) +
+          " %: a filled circle lies beyond it (better or worse: the CI clears the band and "
+          "the Holm-adjusted test agrees; or the estimator that diverged in any trial of the case, "
+          "which loses there on every state), an open circle is equivalent (the CI inside the "
+          "band), a cross inconclusive. One panel per plant and scenario measured by the " +
+          measurement + " configuration.",
+      kSummaryFigure};
 }
 
 FigureFile box_figure(const Case& c, const CaseData& data_in, const std::string& fig_dir,

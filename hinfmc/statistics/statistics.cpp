@@ -235,7 +235,8 @@ RatioComparison compare_ratio(const std::vector<double>& a, const std::vector<do
   const double half = ci95_half_width(moments);
   r.lo = std::exp(m - half);
   r.hi = std::exp(m + half);
-  const double low = std::log1p(-margin), high = std::log1p(margin);
+  // Symmetric on the log scale, so that b/a is judged as the mirror of a/b.
+  const double high = std::log1p(margin), low = -high;
   const double se = moments.stddev() / std::sqrt(static_cast<double>(r.n));
   if (!(se > 0)) {
     r.tost_p = m > low && m < high ? 0.0 : 1.0;
@@ -251,9 +252,11 @@ RatioComparison compare_ratio(const std::vector<double>& a, const std::vector<do
 MarginVerdict margin_verdict(const RatioComparison& ratio, double adjusted_p, double win_rate,
                              double margin, double alpha, Better better) {
   if (!(std::isfinite(ratio.lo) && std::isfinite(ratio.hi))) return MarginVerdict::Undefined;
-  if (ratio.lo > 1 - margin && ratio.hi < 1 + margin) return MarginVerdict::Equivalent;
+  const double upper = 1 + margin, lower = 1 / upper;
+  if (ratio.lo > lower && ratio.hi < upper) return MarginVerdict::Equivalent;
   const bool significant = adjusted_p < alpha;
-  const bool a_lower = ratio.hi<1 - margin, a_higher = ratio.lo> 1 + margin;
+  const bool a_lower = ratio.hi < lower;
+  const bool a_higher = ratio.lo > upper;
   const bool a_better_by_ratio = better == Better::Lower ? a_lower : a_higher;
   const bool b_better_by_ratio = better == Better::Lower ? a_higher : a_lower;
   if (significant && a_better_by_ratio && win_rate > 0.5) return MarginVerdict::Better;

@@ -118,8 +118,9 @@ PairedComparison compare_paired(const std::vector<double>& a, const std::vector<
                                 Better better);
 
 /// The paired ratio a/b of a positive metric (an RMSE) over the same trials, on the log
-/// scale, against a practical-significance margin δ: the interval [1 − δ, 1 + δ] of ratios
-/// that count as no practical difference.
+/// scale, against a practical-significance margin δ: the interval [1/(1 + δ), 1 + δ] of ratios
+/// that count as no practical difference (≈ 1 ± δ; symmetric in log, so that the verdict of
+/// b against a mirrors that of a against b: [0.952, 1.05] for δ = 0.05).
 struct RatioComparison {
   std::int64_t n = 0;  ///< pairs used: both values finite and > 0
   /// exp(mean_i ln(a_i/b_i)), the geometric mean of the paired ratios; NaN when n = 0.
@@ -128,9 +129,9 @@ struct RatioComparison {
   /// NaN when n < 2.
   double lo = std::numeric_limits<double>::quiet_NaN(), hi = lo;
   /// TOST for equivalence within the margin (two one-sided t-tests on ln(a_i/b_i)):
-  /// max(P(T ≥ (m − ln(1 − δ))/se), P(T ≤ (m − ln(1 + δ))/se)), T ~ t_{n−1}, se = s/√n;
+  /// max(P(T ≥ (m + ln(1 + δ))/se), P(T ≤ (m − ln(1 + δ))/se)), T ~ t_{n−1}, se = s/√n;
   /// with s = 0 it is 0 inside the margin and 1 outside. tost_p < 0.025 exactly when the 95 %
-  /// CI lies inside [1 − δ, 1 + δ]. NaN when n < 2.
+  /// CI lies inside [1/(1 + δ), 1 + δ]. NaN when n < 2.
   double tost_p = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -141,12 +142,14 @@ RatioComparison compare_ratio(const std::vector<double>& a, const std::vector<do
                               double margin);
 
 /// The three verdicts of a against b with a margin (and Undefined without a CI):
-///   Better        the 95 % CI of the ratio lies entirely beyond 1 − δ on a's side (below it
-///                 for a metric where lower is better), the family-adjusted p is below α,
-///                 and a wins more than half of the pairs;
+///   Better        the 95 % CI of the ratio lies entirely beyond the margin on a's side
+///                 (below 1/(1 + δ) for a metric where lower is better), the family-adjusted
+///                 p is below α, and a wins more than half of the pairs;
 ///   Worse         the mirror case;
-///   Equivalent    the CI lies inside [1 − δ, 1 + δ] (TOST at 2.5 % per side);
-///   Inconclusive  neither: the data cannot tell a practical difference from none.
+///   Equivalent    the CI lies inside [1/(1 + δ), 1 + δ] (TOST at 2.5 % per side);
+///   Inconclusive  neither: the CI reaches across an edge of the margin, so the data show
+///                 neither a difference beyond it nor one within it (a significant difference
+///                 smaller than the margin, or noise).
 enum class MarginVerdict { Better, Worse, Equivalent, Inconclusive, Undefined };
 
 MarginVerdict margin_verdict(const RatioComparison& ratio, double adjusted_p, double win_rate,

@@ -64,6 +64,10 @@ Config rigorous_config(std::int64_t trials, std::uint64_t seed) {
   config.synthesis.disk = true;
   config.settings<EkfSettings>().variant = EkfVariant::Discrete;
   config.settings<EkfSettings>().filter.noise = NoiseModel::Tuned;
+  // One q_d I by the unweighted sum: the paper's Q is q I, and its tables weigh the states
+  // alike (the reproduction report gives the chosen q_d).
+  config.settings<EkfSettings>().filter.q_shape = QShape::Scalar;
+  config.calibration.criterion = CalibrationCriterion::Sum;
   // The reproduction's EKF predicts by Euler, as the paper's does.
   config.settings<EkfSettings>().filter.prediction = PredictionChoice::Euler;
   config.nlpv_integrator = sim::PlantIntegrator::RungeKutta4;

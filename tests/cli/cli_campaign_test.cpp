@@ -237,7 +237,7 @@ TEST_F(CampaignCli, CalibrationTunesEveryAskingEstimatorByOneRuleAndStoresTheEvi
         if (c["criterion"].is_number()) smallest = std::min(smallest, c["criterion"].get<double>());
       const double chosen = record[estimator]["chosen"]["criterion"].get<double>();
       EXPECT_GE(chosen, smallest) << estimator;
-      EXPECT_LE(chosen, smallest * (1 + 1e-3)) << estimator;
+      EXPECT_LE(chosen, smallest / (1 - 1e-3)) << estimator;
     }
   }
   EXPECT_EQ(designs, 1u);

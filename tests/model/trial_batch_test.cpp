@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -156,6 +157,62 @@ TEST(NormalLanes, EachLaneDrawsExactlyWhatItsStreamDrawsAlone) {
       ASSERT_TRUE(same_bits(z[l], alone[static_cast<std::size_t>(l)].normal()))
           << "draw " << n << ", lane " << l;
   }
+}
+
+// Calibration's plant replay (PlantRecording): a batch run once to record the plant's states
+// and then replayed with fresh estimators gives every trial's numbers bit for bit as a run
+// that steps the plant — on every batch case above (nlpv, 1 to 4 lanes), on the multibody arm,
+// and for a trial whose plant leaves its envelope.
+TEST(PlantReplay, AReplayedBatchEqualsASimulatedOneBitForBit) {
+  std::vector<Case> all = cases();
+  Config config = default_config();
+  all.push_back({"multibody",
+                 make_trial_setup(config, paper_scenario(1), PlantKind::Multibody,
+                                  design_observer(config, Measurement::Full, 0.5))});
+  Case leaving{"plant leaves the envelope", all.front().setup};
+  leaving.setup.divergence_threshold = 0.5;  // the arm swings past it within the horizon
+  all.push_back(std::move(leaving));
+  const auto build = [](const TrialSetup& setup) {
+    std::vector<std::unique_ptr<sim::BatchEstimator>> estimators;
+    for (vocabulary::EstimatorId id : setup.estimators)
+      estimators.push_back(make_estimator(setup, id));
+    return estimators;
+  };
+  int compared = 0, failures = 0;
+  for (const Case& c : all) {
+    const bool multibody = c.setup.plant == PlantKind::Multibody;
+    const std::vector<std::vector<std::uint64_t>> batches =
+        multibody ? std::vector<std::vector<std::uint64_t>>{{5}}
+                  : std::vector<std::vector<std::uint64_t>>{{3}, {0, 1, 2}, {4, 5, 6, 7}};
+    for (const std::vector<std::uint64_t>& indices : batches) {
+      TrialWorkspace workspace{sim::Arm(c.setup.nominal_arm)};
+      const auto simulated = run_trials_with(c.setup, 9, indices, workspace, build(c.setup));
+      PlantRecording recording;
+      const auto recorded =
+          run_trials_with(c.setup, 9, indices, workspace, build(c.setup), &recording);
+      ASSERT_TRUE(recording.complete) << c.name;
+      ASSERT_FALSE(recording.states.empty()) << c.name;
+      const auto replayed =
+          run_trials_with(c.setup, 9, indices, workspace, build(c.setup), &recording);
+      ASSERT_EQ(simulated.size(), indices.size());
+      for (std::size_t i = 0; i < indices.size(); ++i) {
+        for (const auto* other : {&recorded, &replayed}) {
+          const BatchTrial& a = simulated[i];
+          const BatchTrial& b = (*other)[i];
+          EXPECT_EQ(a.plant_failure, b.plant_failure) << c.name;
+          failures += a.failed();
+          std::string where;
+          if (!a.failed()) {
+            EXPECT_TRUE(same_result(a.result, b.result, where)) << c.name << ": " << where;
+          }
+        }
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(failures, 0) << "no case exercised a plant failure";
+  std::printf("%d trials replayed bit for bit, %d of them plant failures\n", compared,
+              failures / 2);
 }
 
 }  // namespace

@@ -528,7 +528,7 @@ TEST(MarginVerdict, MatchesAnIndependentTostAndRatioInterval) {
   // TOST below 0.025 exactly when the 95 % CI is inside the margin.
   for (const Pinned& p : pinned) {
     const statistics::RatioComparison r = statistics::compare_ratio(*p.a, b, 0.05);
-    EXPECT_EQ(r.tost_p<0.025, r.lo> 0.95 && r.hi < 1.05);
+    EXPECT_EQ(r.tost_p<0.025, r.lo> 1 / 1.05 && r.hi < 1.05);
   }
   // Identical values: a zero-width interval at 1, equivalent; a value <= 0 drops its pair.
   const statistics::RatioComparison same = statistics::compare_ratio(b, b, 0.05);

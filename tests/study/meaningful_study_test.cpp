@@ -329,7 +329,7 @@ TEST_F(StudyCli, VerdictsUseTheMarginInSummaryJsonAndTheFindings) {
     EXPECT_NEAR(p["ratio_ci95"][0].get<double>(), lo, 1e-10 * lo);
     EXPECT_NEAR(p["ratio_ci95"][1].get<double>(), hi, 1e-10 * hi);
     const double tost =
-        std::max(boost::math::cdf(boost::math::complement(t, (mean - std::log(0.95)) / se)),
+        std::max(boost::math::cdf(boost::math::complement(t, (mean + std::log(1.05)) / se)),
                  boost::math::cdf(t, (mean - std::log(1.05)) / se));
     // On the log scale: the export's 17 digits leave a relative error of ~1e-8 in a p-value
     // of 1e-120, far out in the t tail.
@@ -337,9 +337,9 @@ TEST_F(StudyCli, VerdictsUseTheMarginInSummaryJsonAndTheFindings) {
                 1e-6 * std::abs(std::log(tost)) + 1e-9);
     const double holm = p["holm_p"].get<double>(), win = p["win_rate"].get<double>();
     std::string expected = "inconclusive";
-    if (lo > 0.95 && hi < 1.05)
+    if (lo > 1 / 1.05 && hi < 1.05)
       expected = "equivalent";
-    else if (hi < 0.95 && holm < 0.05 && win > 0.5)
+    else if (hi < 1 / 1.05 && holm < 0.05 && win > 0.5)
       expected = "better";
     else if (lo > 1.05 && holm < 0.05 && win < 0.5)
       expected = "worse";
@@ -348,7 +348,7 @@ TEST_F(StudyCli, VerdictsUseTheMarginInSummaryJsonAndTheFindings) {
   }
   EXPECT_EQ(checked, 3 * 4);  // ekf–ukf, ekf–direct, ukf–direct per state
   // margin = 0.5: no verdict moves from equivalent to a difference, and every difference
-  // whose CI lies within [0.5, 1.5] becomes equivalent.
+  // whose CI lies within [1/1.5, 1.5] becomes equivalent.
   const testing::CliRun wide =
       run_hinfmc("run " + write("w.toml", config + "[metrics]\nmargin = 0.5\n") + " --out " +
                  path("w") + " --threads 2");
@@ -363,7 +363,7 @@ TEST_F(StudyCli, VerdictsUseTheMarginInSummaryJsonAndTheFindings) {
       EXPECT_EQ(broad["verdict"], "equivalent");
     }
     const double lo = broad["ratio_ci95"][0].get<double>(), hi = broad["ratio_ci95"][1];
-    EXPECT_EQ(broad["verdict"] == "equivalent", lo > 0.5 && hi < 1.5) << broad.dump();
+    EXPECT_EQ(broad["verdict"] == "equivalent", lo > 1 / 1.5 && hi < 1.5) << broad.dump();
   }
 }
 
