@@ -285,20 +285,13 @@ void summarize_groups(const CaseCells& cells, const vocabulary::Case& where,
       }
 }
 
-/// The trials of `where` in which `estimator` diverged (summary.diverged holds the case's).
-std::int64_t diverged_in(const vocabulary::CampaignSummary& summary, const vocabulary::Case& where,
-                         vocabulary::EstimatorId estimator) {
-  std::int64_t trials = 0;
-  for (const vocabulary::DivergenceCount& d : summary.diverged)
-    if (d.where == where && d.estimator == estimator) trials += d.trials;
-  return trials;
-}
-
 /// The paired comparisons of one case, with Holm's adjustment over its family, and on the
 /// headline metric the paired ratio and the verdict with the campaign's margin.
+/// `diverged`: the case's diverged trials per estimator.
 void summarize_paired(
     const CaseCells& cells, const vocabulary::Case& where,
     const std::vector<std::pair<vocabulary::EstimatorId, vocabulary::EstimatorId>>& comparisons,
+    const std::map<vocabulary::EstimatorId, std::int64_t>& diverged_trials,
     vocabulary::CampaignSummary& summary) {
   // Holm's family: every comparison × state of this case on the headline metric.
   const std::size_t family_start = summary.paired.size();
@@ -326,8 +319,8 @@ void summarize_paired(
     cell.holm_p = adjusted[k];
     // A diverged trial has no metric and drops out of the pairs: an estimator that diverged
     // where the other did not loses there, whatever its remaining trials say.
-    const bool diverged = diverged_in(summary, where, cell.estimator) > 0;
-    const bool reference_diverged = diverged_in(summary, where, cell.reference) > 0;
+    const bool diverged = diverged_trials.at(cell.estimator) > 0;
+    const bool reference_diverged = diverged_trials.at(cell.reference) > 0;
     if (diverged != reference_diverged)
       cell.verdict =
           diverged ? statistics::MarginVerdict::Worse : statistics::MarginVerdict::Better;
@@ -387,10 +380,13 @@ vocabulary::CampaignSummary summarize_campaign(const ResultReader& results) {
   for (std::size_t i = 0; i < cases.size(); ++i) {
     vocabulary::CoverageCount& count = summary.coverage[i];
     const CaseCells cells(results, cases[i], count.trials * estimators * sim::kStates);
-    for (vocabulary::EstimatorId e : summary.campaign.estimators)
-      summary.diverged.push_back({cases[i], e, cells.diverged_trials(e)});
+    std::map<vocabulary::EstimatorId, std::int64_t> diverged;
+    for (vocabulary::EstimatorId e : summary.campaign.estimators) {
+      diverged[e] = cells.diverged_trials(e);
+      summary.diverged.push_back({cases[i], e, diverged[e]});
+    }
     summarize_groups(cells, cases[i], summary);
-    summarize_paired(cells, cases[i], comparisons, summary);
+    summarize_paired(cells, cases[i], comparisons, diverged, summary);
     judge_coverage(designs.covered_L_phi, summary.design, count);
     summarize_coverage_split(cells, count, summary);
   }
