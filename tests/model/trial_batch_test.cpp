@@ -166,9 +166,8 @@ TEST(NormalLanes, EachLaneDrawsExactlyWhatItsStreamDrawsAlone) {
 TEST(PlantReplay, AReplayedBatchEqualsASimulatedOneBitForBit) {
   std::vector<Case> all = cases();
   Config config = default_config();
-  all.push_back({"multibody",
-                 make_trial_setup(config, paper_scenario(1), PlantKind::Multibody,
-                                  design_observer(config, Measurement::Full, 0.5))});
+  all.push_back({"multibody", make_trial_setup(config, paper_scenario(1), PlantKind::Multibody,
+                                               design_observer(config, Measurement::Full, 0.5))});
   Case leaving{"plant leaves the envelope", all.front().setup};
   leaving.setup.divergence_threshold = 0.5;  // the arm swings past it within the horizon
   all.push_back(std::move(leaving));
