@@ -302,9 +302,10 @@ sim::State criterion_weights(const CalibrationSettings& settings, const TrialSet
 /// adding each trial's criterion to its criterion_sum or marking it diverged. Returns the
 /// number of trials skipped because the plant left its envelope; InputError when that is
 /// every one.
-/// `recordings` holds each batch's plant states: recorded on the first call, replayed after.
+/// `weights` are the criterion's (criterion_weights()); `recordings` holds each batch's plant
+/// states: recorded on the first call, replayed after.
 std::int64_t run_calibration_trials(const Config& config, const TrialSetup& setup,
-                                    std::vector<Candidate>& candidates,
+                                    const sim::State& weights, std::vector<Candidate>& candidates,
                                     std::vector<PlantRecording>& recordings) {
   const CalibrationSettings& settings = config.calibration;
   TrialSetup calibration_setup = setup;
@@ -312,7 +313,6 @@ std::int64_t run_calibration_trials(const Config& config, const TrialSetup& setu
   std::vector<std::unique_ptr<sim::BatchEstimator>> instances;
   for (Candidate& c : candidates) instances.push_back(std::move(c.instance));
   TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
-  const sim::State weights = criterion_weights(settings, setup);
   // A calibration trial whose plant leaves its envelope tells nothing of the candidates: it
   // is skipped for all of them alike (counted in the record).
   std::int64_t plant_failures = 0;
@@ -509,8 +509,9 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   for (const Candidate& c : grid.candidates) extensions.at(c.estimator).add(c.settings);
   for (const nlohmann::json& point : grid.infeasible) extensions.at(EstimatorId::Hinf).add(point);
   std::vector<PlantRecording> recordings;  // the plant steps once per calibration trial
+  const sim::State weights = criterion_weights(config_.calibration, setup);
   const std::int64_t plant_failures =
-      run_calibration_trials(config_, setup, grid.candidates, recordings);
+      run_calibration_trials(config_, setup, weights, grid.candidates, recordings);
 
   // Grids without edges: while an estimator's best candidate sits on an edge of what was
   // tried, or has an untried one-step neighbour, next_points() are tried on the same trials.
@@ -539,15 +540,14 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
     }
     if (!tried_any) break;
     if (added.empty()) continue;
-    run_calibration_trials(config_, setup, added, recordings);
+    run_calibration_trials(config_, setup, weights, added, recordings);
     for (Candidate& c : added) {
       ++grid.extended[c.estimator];
       grid.candidates.push_back(std::move(c));
     }
   }
   CalibrationOutcome outcome =
-      choose_and_record(config_.calibration, setup, criterion_weights(config_.calibration, setup),
-                        grid, extensions, plant_failures);
+      choose_and_record(config_.calibration, setup, weights, grid, extensions, plant_failures);
   outcome.record["search_rounds"] = rounds;
   return outcome;
 }

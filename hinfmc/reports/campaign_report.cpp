@@ -504,43 +504,27 @@ void baseline_section(Document& doc, const vocabulary::CampaignSummary& summary,
       for (const vocabulary::DivergenceCount& d : summary.diverged)
         if (d.where == c.id() && d.estimator == estimator) diverged += d.trials;
       for (int state = 1; state <= 4; ++state) {
-        // The pair is stored as (estimator, baseline), or as (baseline, estimator) when the
-        // baseline is the campaign's first estimator: then the difference changes sign.
-        double orientation = 1;
-        const vocabulary::PairedCell* p =
-            summary.pair(c.id(), estimator, baseline, state, metric.id);
-        if (!p) {
-          p = summary.pair(c.id(), baseline, estimator, state, metric.id);
-          orientation = -1;
-        }
         if (diverged > 0) {
           ++judged;
           ++lost;
           row.push_back("LOSES (diverged in " + std::to_string(diverged) + " trials)");
           continue;
         }
-        if (!p || p->verdict == statistics::MarginVerdict::Undefined) {
+        // Oriented estimator/baseline whichever way round the summary stores the pair.
+        const StateJudgement j = judge_state(summary, c.id(), estimator, baseline, state);
+        if (j.verdict == Verdict::Undefined) {
           row.push_back("n/a");
           continue;
         }
         ++judged;
-        // The stored verdict is of the pair's estimator against its reference.
-        using statistics::MarginVerdict;
-        MarginVerdict verdict = p->verdict;
-        if (orientation < 0 && verdict == MarginVerdict::Better)
-          verdict = MarginVerdict::Worse;
-        else if (orientation < 0 && verdict == MarginVerdict::Worse)
-          verdict = MarginVerdict::Better;
-        const char* word = verdict == MarginVerdict::Worse    ? "LOSES"
-                           : verdict == MarginVerdict::Better ? "beats"
-                                                              : vocabulary::to_string(verdict);
-        lost += verdict == MarginVerdict::Worse;
-        won += verdict == MarginVerdict::Better;
-        const double ratio = orientation > 0 ? p->ratio.ratio : 1 / p->ratio.ratio;
-        const double lo = orientation > 0 ? p->ratio.lo : 1 / p->ratio.hi;
-        const double hi = orientation > 0 ? p->ratio.hi : 1 / p->ratio.lo;
-        row.push_back(std::string(word) + " (" + significant(ratio, 3) + " [" + significant(lo, 3) +
-                      ", " + significant(hi, 3) + "])");
+        lost += j.verdict == Verdict::SecondBetter;
+        won += j.verdict == Verdict::FirstBetter;
+        const char* word = j.verdict == Verdict::SecondBetter  ? "LOSES"
+                           : j.verdict == Verdict::FirstBetter ? "beats"
+                           : j.verdict == Verdict::Equivalent  ? "equivalent"
+                                                               : "inconclusive";
+        row.push_back(std::string(word) + " (" + significant(j.ratio, 3) + " [" +
+                      significant(j.lo, 3) + ", " + significant(j.hi, 3) + "])");
       }
       t.rows.push_back(std::move(row));
     }

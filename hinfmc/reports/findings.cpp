@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 
 namespace hinfmc::reports {
 
@@ -12,19 +13,16 @@ namespace {
 using vocabulary::EstimatorId;
 using vocabulary::info;
 
-std::string short_number(double value) {
+/// `value` to `digits` significant digits, shortest form ("0.003", "2.5e-05"); "n/a" for NaN.
+std::string number_text(double value, int digits) {
   if (std::isnan(value)) return "n/a";
   char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.3g", value);
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
   return buffer;
 }
 
-/// A CI half-width to two significant digits: a ranking line of four estimators then fits a
-/// 100-column terminal.
-std::string two_digits(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.2g", value);
-  return buffer;
+std::string short_number(double value) {
+  return number_text(value, 3);
 }
 
 std::string names(const std::vector<EstimatorId>& estimators) {
@@ -45,18 +43,15 @@ std::int64_t diverged_in(const vocabulary::CampaignSummary& summary, const vocab
   return trials;
 }
 
-/// The verdict of `first` against `second` on one state, from the stored pair, which may
-/// be either way round (the summary holds the verdict of its estimator against its reference).
-struct StateJudgement {
-  Verdict verdict = Verdict::Undefined;
-  double holm_p = std::numeric_limits<double>::quiet_NaN();
-  double win_rate = std::numeric_limits<double>::quiet_NaN();
-  double mean_diff = std::numeric_limits<double>::quiet_NaN();
-  double ratio = std::numeric_limits<double>::quiet_NaN(), lo = ratio, hi = ratio;
-};
+/// "±5 %" for δ = 0.05.
+std::string margin_text(double margin) {
+  return "±" + short_number(100 * margin) + " %";
+}
 
-StateJudgement judge(const vocabulary::CampaignSummary& summary, const vocabulary::Case& c,
-                     EstimatorId first, EstimatorId second, int state) {
+}  // namespace
+
+StateJudgement judge_state(const vocabulary::CampaignSummary& summary, const vocabulary::Case& c,
+                           EstimatorId first, EstimatorId second, int state) {
   const vocabulary::MetricId metric = vocabulary::kHeadlineMetric;
   bool reversed = false;
   const vocabulary::PairedCell* p = summary.pair(c, first, second, state, metric);
@@ -93,13 +88,6 @@ StateJudgement judge(const vocabulary::CampaignSummary& summary, const vocabular
   return j;
 }
 
-/// "±5 %" for δ = 0.05.
-std::string margin_text(double margin) {
-  return "±" + short_number(100 * margin) + " %";
-}
-
-}  // namespace
-
 std::string state_list(const std::vector<int>& states) {
   std::string text;
   for (int s : states) text += (text.empty() ? "x" : ", x") + std::to_string(s);
@@ -130,6 +118,8 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
 
     // Ranking per state by the mean; a diverged estimator ranks last (its mean leaves out the
     // trials it diverged in, so it cannot be compared on equal terms).
+    std::map<EstimatorId, bool> diverged;  // once per case, not per comparison of the sort
+    for (EstimatorId e : estimators) diverged[e] = diverged_in(summary, c, e) > 0;
     std::string best;
     for (int state = 1; state <= 4; ++state) {
       StateRanking ranking{state, {}};
@@ -139,15 +129,14 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
                                   g ? g->stats.ci95 : std::nan(""), g ? g->stats.n : 0});
       }
       const bool lower_better = metric.better == statistics::Better::Lower;
-      std::stable_sort(
-          ranking.ranked.begin(), ranking.ranked.end(),
-          [&](const RankedEstimator& a, const RankedEstimator& b) {
-            const bool a_out = std::isnan(a.mean) || diverged_in(summary, c, a.estimator);
-            const bool b_out = std::isnan(b.mean) || diverged_in(summary, c, b.estimator);
-            if (a_out != b_out) return b_out;
-            if (a_out) return false;
-            return lower_better ? a.mean < b.mean : a.mean > b.mean;
-          });
+      std::stable_sort(ranking.ranked.begin(), ranking.ranked.end(),
+                       [&](const RankedEstimator& a, const RankedEstimator& b) {
+                         const bool a_out = std::isnan(a.mean) || diverged.at(a.estimator);
+                         const bool b_out = std::isnan(b.mean) || diverged.at(b.estimator);
+                         if (a_out != b_out) return b_out;
+                         if (a_out) return false;
+                         return lower_better ? a.mean < b.mean : a.mean > b.mean;
+                       });
       if (!ranking.ranked.empty() && !std::isnan(ranking.ranked.front().mean))
         best += std::string(best.empty() ? "" : ", ") + "x" + std::to_string(state) + " " +
                 info(ranking.ranked.front().estimator).label;
@@ -160,7 +149,7 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
       PairVerdict v{first, second, {}, {}, {}, {}, {}, {}, {}, {}};
       std::vector<int> first_better, second_better, equivalent, inconclusive, undefined;
       for (int state = 1; state <= 4; ++state) {
-        const StateJudgement j = judge(summary, c, first, second, state);
+        const StateJudgement j = judge_state(summary, c, first, second, state);
         v.states.push_back(j.verdict);
         v.holm_p.push_back(j.holm_p);
         v.win_rate.push_back(j.win_rate);
@@ -202,7 +191,7 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
         if (e == baseline) continue;
         std::vector<int> lost;
         for (int state = 1; state <= 4; ++state) {
-          if (judge(summary, c, e, baseline, state).verdict == Verdict::SecondBetter)
+          if (judge_state(summary, c, e, baseline, state).verdict == Verdict::SecondBetter)
             lost.push_back(state);
         }
         if (lost.empty())
@@ -261,7 +250,8 @@ std::string findings_text(const Findings& findings) {
       for (std::size_t i = 0; i < r.ranked.size(); ++i)
         out += std::string(i ? " <" : "") + " " + info(r.ranked[i].estimator).label + " " +
                short_number(r.ranked[i].mean) + " ±" +
-               (std::isnan(r.ranked[i].ci95) ? std::string("n/a") : two_digits(r.ranked[i].ci95));
+               // A CI to two digits: a ranking line of four estimators then fits 100 columns.
+               number_text(r.ranked[i].ci95, 2);
       out += "\n";
     }
     for (const PairVerdict& v : c.verdicts) out += "  " + v.sentence + "\n";

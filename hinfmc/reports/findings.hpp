@@ -50,6 +50,21 @@ struct PairVerdict {
   std::string sentence;  ///< "H∞ vs EKF: EKF better on x2, x4; equivalent on x1; …"
 };
 
+/// The verdict of `first` against `second` on one state of case `c`, read from the stored
+/// pair whichever way round the summary holds it, with its numbers oriented first/second
+/// (win rate of first, mean difference first − second, ratio first/second with its CI).
+struct StateJudgement {
+  Verdict verdict = Verdict::Undefined;
+  double holm_p = std::numeric_limits<double>::quiet_NaN();
+  double win_rate = std::numeric_limits<double>::quiet_NaN();
+  double mean_diff = std::numeric_limits<double>::quiet_NaN();
+  double ratio = std::numeric_limits<double>::quiet_NaN(), lo = ratio, hi = ratio;
+};
+
+StateJudgement judge_state(const vocabulary::CampaignSummary& summary, const vocabulary::Case& c,
+                           vocabulary::EstimatorId first, vocabulary::EstimatorId second,
+                           int state);
+
 struct CaseFindings {
   vocabulary::Case where;
   std::vector<StateRanking> ranking;
