@@ -16,6 +16,10 @@ namespace hinfmc::study {
 
 namespace {
 
+// The stored forms of settings shared by several tables (defined with to_json() below).
+nlohmann::json uncertainty_json(const UncertaintyModel& u);
+nlohmann::json conditions_json(const TuningConditions& tuning);
+
 constexpr double kPi = 3.14159265358979323846;
 
 void read_arm(TomlReader& reader, sim::ArmParameters& arm) {
@@ -249,7 +253,42 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
   reader.validated([&] { s.validate(); });
 }
 
-void read_calibration(TomlReader& reader, CalibrationSettings& c) {
+void read_uncertainty(TomlReader& reader, UncertaintyModel& u);
+
+/// [calibration] conditions: "test", "nominal", or a table of [uncertainty]'s keys.
+void read_tuning_conditions(TomlReader& reader, const UncertaintyModel& test,
+                            TuningConditions& tuning) {
+  if (!reader.has("conditions")) return;
+  if (reader.is_string("conditions")) {
+    tuning = TuningConditions{};
+    tuning.kind = read_choice(reader, "conditions", kTuningConditionNames, tuning.kind);
+    return;
+  }
+  const toml::table* table = reader.table("conditions");
+  tuning.kind = TuningConditions::Kind::Declared;
+  tuning.declared = test;
+  TomlReader declared(*table, reader.where() + " conditions");
+  const std::string noise = declared.string("noise", "test");
+  if (noise != "test" && noise != "gaussian")
+    declared.fail("noise", "expected \"test\" (the trials' noise classes) or \"gaussian\"");
+  tuning.gaussian_noise = noise == "gaussian";
+  read_uncertainty(declared, tuning.declared);
+}
+
+void read_noise(TomlReader& reader, NoiseSettings& n) {
+  n.process = read_choice(reader, "process", kNoiseClassNames, n.process);
+  n.measurement = read_choice(reader, "measurement", kNoiseClassNames, n.measurement);
+  n.nu = reader.number("nu", n.nu);
+  n.outlier_rate = reader.number("outlier_rate", n.outlier_rate);
+  n.outlier_scale = reader.number("outlier_scale", n.outlier_scale);
+  n.bound = reader.number("bound", n.bound);
+  reader.reject_unknown_keys();
+  reader.validated([&] { n.validate(); });
+}
+
+void read_calibration(TomlReader& reader, Config& config) {
+  CalibrationSettings& c = config.calibration;
+  read_tuning_conditions(reader, config.uncertainty, config.tuning);
   c.trials = reader.integer("trials", c.trials);
   c.from = reader.number("from", c.from);
   c.criterion = read_choice(reader, "criterion", kCalibrationCriterionNames, c.criterion);
@@ -306,7 +345,7 @@ sim::State read_state(TomlReader& reader, const std::string& key, const sim::Sta
   return sim::State(values[0], values[1], values[2], values[3]);
 }
 
-Scenario read_scenario(TomlReader& reader, const std::string& name) {
+Scenario read_scenario(TomlReader& reader, const std::string& name, const UncertaintyModel& test) {
   const std::string base = reader.string("base", "paper-1");
   if (base != "paper-1" && base != "paper-2") reader.fail("base", "expected paper-1 or paper-2");
   Scenario s = paper_scenario(base == "paper-1" ? 1 : 2);
@@ -335,6 +374,11 @@ Scenario read_scenario(TomlReader& reader, const std::string& name) {
   s.rho_amplitude = reader.number("rho_amplitude", s.rho_amplitude);
   s.rho_frequency = reader.number("rho_frequency", s.rho_frequency);
   s.input_model = read_choice(reader, "input", kInputModelNames, s.input_model);
+  if (reader.has("conditions")) {
+    TuningConditions conditions;
+    read_tuning_conditions(reader, test, conditions);
+    s.conditions = conditions;
+  }
   reader.reject_unknown_keys();
   reader.validated([&] { s.validate(); });
   return s;
@@ -609,7 +653,33 @@ void Config::validate() const {
                              "only 1 with [synthesis] formulation = \"paper\" (it has no noise "
                              "channel to weigh)");
   validate_part("uncertainty", [&] { uncertainty.validate(); });
+  validate_part("noise", [&] { noise.validate(); });
   validate_sampled_arms(*this);
+  // Declared tuning conditions sample arms too: each must be one the arm model accepts.
+  auto validate_declared = [&](const TuningConditions& conditions, const std::string& where) {
+    if (conditions.kind != TuningConditions::Kind::Declared) return;
+    validate_part(where, [&] { conditions.declared.validate(); });
+    Config tuned = *this;
+    tuned.uncertainty = conditions.declared;
+    try {
+      validate_sampled_arms(tuned);
+    } catch (const InvalidSetting& e) {
+      throw InvalidSetting(where + "." + e.field.substr(e.field.find('.') + 1), e.value,
+                           e.expected);
+    }
+  };
+  validate_declared(tuning, "calibration.conditions");
+  for (const Scenario& s : scenarios)
+    if (s.conditions) {
+      validate_declared(*s.conditions, "scenario." + s.name + ".conditions");
+      // One L_phi = "payload" design serves every scenario of a measurement: it covers the
+      // campaign's tuning conditions, so a scenario cannot declare others.
+      if (synthesis.L_phi_from_payload)
+        throw InvalidSetting("scenario." + s.name + ".conditions",
+                             conditions_json(*s.conditions).dump(),
+                             "no conditions of its own with [synthesis] L_phi = \"payload\" (one "
+                             "design covers every scenario: set [calibration] conditions)");
+    }
   validate_part("simulation", [&] { validate_simulation(*this); });
   for (const Scenario& s : scenarios) {
     validate_part("scenario." + s.name, [&] { s.validate(); });
@@ -745,13 +815,18 @@ Config parse_config_table(const toml::table& root, const std::string& text,
         TomlReader reader(*table, name + ": [" + d.table + "]");
         config.estimator_settings.at(d.id).read(reader);
       }
-  if (const toml::table* table = top.table("calibration")) {
-    TomlReader reader(*table, name + ": [calibration]");
-    read_calibration(reader, config.calibration);
-  }
+  // [uncertainty] first: declared tuning conditions start from it.
   if (const toml::table* table = top.table("uncertainty")) {
     TomlReader reader(*table, name + ": [uncertainty]");
     read_uncertainty(reader, config.uncertainty);
+  }
+  if (const toml::table* table = top.table("noise")) {
+    TomlReader reader(*table, name + ": [noise]");
+    read_noise(reader, config.noise);
+  }
+  if (const toml::table* table = top.table("calibration")) {
+    TomlReader reader(*table, name + ": [calibration]");
+    read_calibration(reader, config);
   }
   if (const toml::table* table = top.table("simulation")) {
     TomlReader reader(*table, name + ": [simulation]");
@@ -768,7 +843,7 @@ Config parse_config_table(const toml::table& root, const std::string& text,
         scenarios.fail(scenario_name, "the paper's scenarios are built in; choose another name");
       const toml::table* body = scenarios.table(scenario_name);
       TomlReader reader(*body, name + ": [scenario." + scenario_name + "]");
-      config.scenarios.push_back(read_scenario(reader, scenario_name));
+      config.scenarios.push_back(read_scenario(reader, scenario_name, config.uncertainty));
     }
   }
   if (const toml::table* table = top.table("sweep")) {
@@ -832,10 +907,45 @@ nlohmann::json scenario_json(const Scenario& s) {
           {"rho_offset", s.rho_offset},
           {"rho_amplitude", s.rho_amplitude},
           {"rho_frequency", s.rho_frequency},
-          {"input", kInputModelNames.name(s.input_model)}};
+          {"input", kInputModelNames.name(s.input_model)},
+          {"conditions", s.conditions ? conditions_json(*s.conditions) : "calibration"}};
+}
+
+nlohmann::json noise_json(const NoiseSettings& n) {
+  return {{"process", kNoiseClassNames.name(n.process)},
+          {"measurement", kNoiseClassNames.name(n.measurement)},
+          {"nu", n.nu},
+          {"outlier_rate", n.outlier_rate},
+          {"outlier_scale", n.outlier_scale},
+          {"bound", n.bound}};
+}
+
+nlohmann::json uncertainty_json(const UncertaintyModel& u) {
+  return {{"payload", kPayloadNames.name(u.payload)},
+          {"payload_min", u.payload_min},
+          {"payload_max", u.payload_max},
+          {"payload_mean", u.payload_mean},
+          {"payload_std", u.payload_std},
+          {"delta_a_bound", u.delta_a_bound},
+          {"delta_a", kDeltaAKindNames.name(u.delta_a_time_varying)},
+          {"delta_a_frequency", u.delta_a_frequency},
+          {"link_mass_percent", u.link_mass_percent},
+          {"link_length_percent", u.link_length_percent}};
+}
+
+nlohmann::json conditions_json(const TuningConditions& tuning) {
+  if (tuning.kind != TuningConditions::Kind::Declared)
+    return kTuningConditionNames.name(tuning.kind);
+  nlohmann::json declared = uncertainty_json(tuning.declared);
+  declared["noise"] = tuning.gaussian_noise ? "gaussian" : "test";
+  return declared;
 }
 
 }  // namespace
+
+nlohmann::json to_json(const TuningConditions& tuning) {
+  return conditions_json(tuning);
+}
 
 nlohmann::json to_json(const Config& config) {
   nlohmann::json j;
@@ -906,17 +1016,9 @@ nlohmann::json to_json(const Config& config) {
                       {"q_min", cal.q_min},
                       {"q_max", cal.q_max},
                       {"q_points", cal.q_points}};
-  const UncertaintyModel& u = config.uncertainty;
-  j["uncertainty"] = {{"payload", kPayloadNames.name(u.payload)},
-                      {"payload_min", u.payload_min},
-                      {"payload_max", u.payload_max},
-                      {"payload_mean", u.payload_mean},
-                      {"payload_std", u.payload_std},
-                      {"delta_a_bound", u.delta_a_bound},
-                      {"delta_a", kDeltaAKindNames.name(u.delta_a_time_varying)},
-                      {"delta_a_frequency", u.delta_a_frequency},
-                      {"link_mass_percent", u.link_mass_percent},
-                      {"link_length_percent", u.link_length_percent}};
+  j["calibration"]["conditions"] = conditions_json(config.tuning);
+  j["uncertainty"] = uncertainty_json(config.uncertainty);
+  j["noise"] = noise_json(config.noise);
   j["simulation"] = {{"nlpv_integrator", kPlantIntegratorNames.name(config.nlpv_integrator)},
                      {"multibody_integrator", sim::to_string(config.multibody.integrator)},
                      {"multibody_accuracy", config.multibody.accuracy},
@@ -968,6 +1070,21 @@ nlohmann::json comparable_config(nlohmann::json stored) {
     stored["calibration"]["criterion"] =
         calibrated ? "sum (before the lattice search)"
                    : kCalibrationCriterionNames.name(CalibrationSettings{}.criterion);
+  // Before `conditions`, every calibration tuned on the test conditions.
+  if (stored.contains("calibration") && stored["calibration"].is_object() &&
+      !stored["calibration"].contains("conditions"))
+    stored["calibration"]["conditions"] = kTuningConditionNames.name(TuningConditions::Kind::Test);
+  // Before a scenario could declare its tuning conditions, [calibration]'s were every one's.
+  if (stored.contains("scenario") && stored["scenario"].is_object())
+    for (auto& [name, scenario] : stored["scenario"].items())
+      if (scenario.is_object() && !scenario.contains("conditions"))
+        scenario["conditions"] = "calibration";
+  // An estimator table an earlier hinfmc did not have: its defaults (a campaign that ran the
+  // estimator stored its table).
+  for (const EstimatorDescriptor& d : estimator_descriptors())
+    if (d.table && !stored.contains(d.table)) stored[d.table] = d.defaults()->to_json();
+  // Before [noise], every noise was Gaussian.
+  if (!stored.contains("noise")) stored["noise"] = noise_json(NoiseSettings{});
   // The margin judges the stored results; it changes no trial, so its default is theirs too.
   if (stored.contains("metrics") && stored["metrics"].is_object() &&
       !stored["metrics"].contains("margin"))

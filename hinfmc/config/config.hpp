@@ -8,9 +8,11 @@
 //   [synthesis]    the observer LMI problem (SynthesisSettings)
 //   [hinf] [ekf] [ukf]  each estimator's table, read by its settings (estimators/: the
 //                  H∞ observer's tuning, the EKF's variant and noise model, the UKF's)
-//   [calibration]  the trials "tuned" and "calibrated" choose on (CalibrationSettings)
+//   [calibration]  the trials "tuned" and "calibrated" choose on (CalibrationSettings) and
+//                  the conditions they are drawn under (TuningConditions)
 //   [metrics]      the steady-state window and the convergence band (MetricSettings)
 //   [uncertainty]  per-trial payload, ΔA and link perturbations (UncertaintyModel)
+//   [noise]        the classes of the process and measurement noise (NoiseSettings)
 //   [simulation]   plant integrators and divergence threshold
 //   [scenario.NAME] user scenarios; each starts from `base` (paper-1 or paper-2)
 //   [sweep]        x (and y): a configuration key run over a list of values (SweepSettings)
@@ -74,7 +76,7 @@ struct CampaignSettings {
   std::vector<Measurement> measurements;
   /// The estimators every trial runs, in this order (vocabulary/estimator_table.hpp); the first
   /// is compared with each of the others.
-  std::vector<vocabulary::EstimatorId> estimators = vocabulary::all_estimators();
+  std::vector<vocabulary::EstimatorId> estimators = vocabulary::default_estimators();
   std::int64_t block_size = 8;  ///< trial indices per database transaction
   /// InvalidSetting naming the field (e.g. "trials") when a value is impossible.
   /// Whether the campaign runs `estimator`.
@@ -124,7 +126,10 @@ struct Config {
   /// not: settings<EkfSettings>() is [ekf].
   EstimatorSettingsSet estimator_settings = default_estimator_settings();
   CalibrationSettings calibration;
-  UncertaintyModel uncertainty;
+  /// [calibration] conditions: what calibration tunes on (the trials test on `uncertainty`).
+  TuningConditions tuning;
+  UncertaintyModel uncertainty;  ///< the test conditions
+  NoiseSettings noise;           ///< [noise]: the trials' noise classes
   sim::PlantIntegrator nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
   sim::SimulationOptions multibody;
   double divergence_threshold = 1e3;
@@ -150,6 +155,23 @@ struct Config {
   const S& settings() const {
     return estimator_settings.get<S>();
   }
+  /// The uncertainty the calibration trials and an `L_phi = "payload"` design see (the
+  /// campaign's [calibration] conditions).
+  UncertaintyModel tuning_uncertainty() const {
+    return study::tuning_uncertainty(tuning, uncertainty, arm.payload);
+  }
+  /// The noise the calibration trials draw.
+  NoiseSettings tuning_noise() const { return study::tuning_noise(tuning, noise); }
+  /// The tuning conditions of `scenario`'s cases: its own, or [calibration]'s.
+  const TuningConditions& tuning_of(const Scenario& scenario) const {
+    return scenario.conditions ? *scenario.conditions : tuning;
+  }
+  UncertaintyModel tuning_uncertainty(const Scenario& scenario) const {
+    return study::tuning_uncertainty(tuning_of(scenario), uncertainty, arm.payload);
+  }
+  NoiseSettings tuning_noise(const Scenario& scenario) const {
+    return study::tuning_noise(tuning_of(scenario), noise);
+  }
   std::vector<Measurement> campaign_measurements() const {
     return campaign.measurements.empty() ? std::vector<Measurement>{synthesis.measurement}
                                          : campaign.measurements;
@@ -159,6 +181,9 @@ struct Config {
 /// Every effective setting as canonical JSON (sorted keys, full precision): stored with a
 /// campaign, compared on --resume and shown in reports.
 nlohmann::json to_json(const Config& config);
+
+/// Tuning conditions as stored: "test", "nominal", or the declared table's keys.
+nlohmann::json to_json(const TuningConditions& tuning);
 
 /// A stored configuration (a campaign's config_json, a baseline's "config") with the keys
 /// an earlier hinfmc did not write filled in by the value that meant its behaviour

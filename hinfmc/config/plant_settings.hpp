@@ -32,6 +32,64 @@ struct UncertaintyModel {
   void validate() const;
 };
 
+/// [noise]: the distribution of the process noise ω and of the measurement noise v. A draw
+/// is σ·ξ with the scenario's σ (process_noise, measurement_noise) and ξ of the class:
+///   gaussian   ξ ~ N(0, 1)
+///   student-t  ξ = t_ν·√((ν − 2)/ν): Student's t with ν > 2 degrees of freedom, scaled to
+///              unit variance (heavy tails at the variance the filters' R and Q assume)
+///   outliers   ξ = z with probability 1 − ε and κ·z with probability ε, z ~ N(0, 1)
+///              (ε-contaminated normal: σ is the clean part, variance 1 − ε + εκ²)
+///   bounded    ξ ~ U(−b, b) (b = √3: unit variance), the amplitude-bounded disturbance
+enum class NoiseClass { Gaussian, StudentT, Outliers, Bounded };
+
+inline constexpr NameTable<NoiseClass, 4> kNoiseClassNames{{{{NoiseClass::Gaussian, "gaussian"},
+                                                             {NoiseClass::StudentT, "student-t"},
+                                                             {NoiseClass::Outliers, "outliers"},
+                                                             {NoiseClass::Bounded, "bounded"}}}};
+
+struct NoiseSettings {
+  NoiseClass process = NoiseClass::Gaussian;
+  NoiseClass measurement = NoiseClass::Gaussian;
+  double nu = 4;                      ///< student-t: degrees of freedom ν > 2
+  double outlier_rate = 0.05;         ///< outliers: ε in [0, 1]
+  double outlier_scale = 10;          ///< outliers: κ >= 1
+  double bound = 1.7320508075688772;  ///< bounded: b > 0 (√3)
+  /// The variance of ξ for `kind` (1 for gaussian, student-t and bounded with b = √3).
+  double variance(NoiseClass kind) const;
+  /// InvalidSetting naming the field (e.g. "nu") when a value is impossible.
+  void validate() const;
+};
+
+/// [calibration] conditions: the plant the estimators are tuned on, apart from the plant
+/// their trials test them on ([uncertainty]). Every calibration (a tuned filter's Q, a
+/// calibrated H∞ observer's r, α, w) and an `L_phi = "payload"` design see the tuning
+/// conditions; the campaign's trials see the test conditions. So a study can ask the
+/// robustness question: how an estimator tuned for one plant fares on another.
+///   test      tuned on the test conditions (each estimator at its best where it is tested)
+///   nominal   tuned on the nominal model the estimators carry: the arm's own payload,
+///             no ΔA, no link perturbation
+///   declared  tuned on a declared uncertainty: the table's keys (those of [uncertainty]),
+///             the keys it does not give as [uncertainty] has them
+///             and `noise = "test" | "gaussian"`: the trials' noise classes (the default) or
+///             Gaussian noise at the same σ (a filter tuned as if the noise were Gaussian)
+/// The nominal conditions have Gaussian noise.
+struct TuningConditions {
+  enum class Kind { Test, Nominal, Declared };
+  Kind kind = Kind::Test;
+  UncertaintyModel declared;    ///< the declared conditions (Declared only)
+  bool gaussian_noise = false;  ///< Declared: tuned on Gaussian noise (noise = "gaussian")
+};
+
+/// The uncertainty the calibration trials sample under `tuning`, for test conditions `test`
+/// on an arm whose nominal payload is `nominal_payload` (kg).
+UncertaintyModel tuning_uncertainty(const TuningConditions& tuning, const UncertaintyModel& test,
+                                    double nominal_payload);
+/// The noise the calibration trials draw under `tuning`, for test noise `test`.
+NoiseSettings tuning_noise(const TuningConditions& tuning, const NoiseSettings& test);
+
+inline constexpr NameTable<TuningConditions::Kind, 2> kTuningConditionNames{
+    {{{TuningConditions::Kind::Test, "test"}, {TuningConditions::Kind::Nominal, "nominal"}}}};
+
 inline constexpr NameTable<PlantKind, 2> kPlantNames{
     {{{PlantKind::Nlpv, "nlpv"}, {PlantKind::Multibody, "multibody"}}}};
 inline constexpr NameTable<UncertaintyModel::Payload, 3> kPayloadNames{

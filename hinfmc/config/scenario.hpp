@@ -11,10 +11,12 @@
 // acceleration rows only.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "hinfmc/base/name_table.hpp"
+#include "hinfmc/config/plant_settings.hpp"
 #include "hinfmc/estimators/estimator_descriptor.hpp"
 #include "hinfmc/sim/nlpv_model.hpp"
 
@@ -69,6 +71,10 @@ struct Scenario {
   /// How Bu, Φ, ΔA·x and ω enter the nlpv plant and every estimator's model: on every row
   /// (paper, as printed) or on the acceleration rows only (torque, as on the multibody arm).
   sim::InputModel input_model = sim::InputModel::Paper;
+  /// What the estimators of this scenario's cases are tuned on, in place of [calibration]
+  /// conditions (a scenario `conditions` key); empty: the campaign's. Two scenarios alike but
+  /// for this make the mistuning axis of a study: tuned here, tested there, side by side.
+  std::optional<TuningConditions> conditions;
 
   int steps() const;  ///< N = round(T / Δt); samples k = 0..N
   sim::Input input(double t) const;

@@ -2,10 +2,12 @@
 # resolve for a scenario into a plan, and the plan's batch kernel and reference class — and
 # the registry the configuration, the design step, calibration and the trial loop iterate.
 add_library(hinfmc_estimators STATIC
+  adaptive_ekf.cpp
   calibration_settings.cpp
   direct.cpp
   ekf.cpp
   hinf_observer.cpp
+  imm.cpp
   kalman_noise.cpp
   registry.cpp
   ukf.cpp

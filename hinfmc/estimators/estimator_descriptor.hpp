@@ -20,6 +20,7 @@
 // Thread safety: settings and plans are plain values; make_* build new objects.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -85,6 +86,11 @@ struct EstimatorCase {
   sim::OutputMatrix C;
   double dt = 0.01;
   sim::GainMatrix L1, L2;  ///< the certified observer gains of the case's design
+  /// The nominal model with the arm's payload set to a hypothesis (kg), for estimators that
+  /// carry several models (the IMM); empty: `model` for every payload.
+  std::function<sim::NlpvModel(double)> model_at_payload;
+  /// The payload range the tuning conditions declare, kg (what a designer was told).
+  double payload_lo = 0, payload_hi = 0;
 };
 
 class EstimatorPlan;

@@ -3,9 +3,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "hinfmc/estimators/adaptive_ekf.hpp"
 #include "hinfmc/estimators/direct.hpp"
 #include "hinfmc/estimators/ekf.hpp"
 #include "hinfmc/estimators/hinf_observer.hpp"
+#include "hinfmc/estimators/imm.hpp"
 #include "hinfmc/estimators/ukf.hpp"
 
 namespace hinfmc::study {
@@ -19,6 +21,8 @@ std::array<EstimatorDescriptor, vocabulary::kEstimatorCount> registered() {
       ekf_descriptor(),
       ukf_descriptor(),
       direct_descriptor(),
+      adaptive_ekf_descriptor(),
+      imm_descriptor(),
   }};
   for (std::size_t i = 0; i < descriptors.size(); ++i)
     if (vocabulary::index_of(descriptors[i].id) != i)

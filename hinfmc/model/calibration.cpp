@@ -310,6 +310,8 @@ std::int64_t run_calibration_trials(const Config& config, const TrialSetup& setu
   const CalibrationSettings& settings = config.calibration;
   TrialSetup calibration_setup = setup;
   calibration_setup.metrics.steady_from = settings.from;
+  calibration_setup.uncertainty = config.tuning_uncertainty(setup.scenario);
+  calibration_setup.noise = config.tuning_noise(setup.scenario);
   std::vector<std::unique_ptr<sim::BatchEstimator>> instances;
   for (Candidate& c : candidates) instances.push_back(std::move(c.instance));
   TrialWorkspace workspace{sim::Arm(setup.nominal_arm)};
@@ -549,6 +551,7 @@ CalibrationOutcome Calibrator::calibrate(TrialSetup& setup, double phi_gain) {
   CalibrationOutcome outcome =
       choose_and_record(config_.calibration, setup, weights, grid, extensions, plant_failures);
   outcome.record["search_rounds"] = rounds;
+  outcome.record["conditions"] = to_json(config_.tuning_of(setup.scenario));
   return outcome;
 }
 

@@ -341,6 +341,9 @@ TrialSetup make_trial_setup(const Config& config, const Scenario& scenario, Plan
   setup.nlpv_integrator = config.nlpv_integrator;
   setup.multibody = config.multibody;
   setup.uncertainty = config.uncertainty;
+  setup.noise = config.noise;
+  std::tie(setup.tuning_payload_lo, setup.tuning_payload_hi) =
+      payload_range(config.tuning_uncertainty(scenario));
   setup.divergence_threshold = config.divergence_threshold;
   setup.metrics = config.metrics;
   if (!same_step(scenario.dt, config.synthesis.dt)) {

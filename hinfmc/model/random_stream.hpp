@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 
+#include "hinfmc/config/plant_settings.hpp"
 #include "hinfmc/sim/batch.hpp"
 
 namespace hinfmc::study {
@@ -69,6 +70,31 @@ class NormalLanes {
   std::array<int, sim::kLaneWidth> source_{};
   bool has_spare_ = false;
   sim::Lanes spare_{};
+};
+
+/// One unit draw ξ of a noise class (config/plant_settings.hpp: a noise sample is σ·ξ) from
+/// `stream`: gaussian one normal(); student-t a normal over √(χ²_ν/ν), the χ² by
+/// Marsaglia–Tsang's gamma sampler; outliers a uniform (is it an outlier?) then a normal;
+/// bounded one uniform. Every operation is exact or SLEEF's, so the draws replay bit for bit
+/// on every machine. `outlier`, when given, says whether an outliers draw was contaminated.
+double draw_noise(NoiseClass kind, const NoiseSettings& settings, RandomStream& stream,
+                  bool* outlier = nullptr);
+
+/// kLaneWidth streams drawing one noise class in lock step: lane l gives exactly the sequence
+/// draw_noise(kind, settings, RandomStream(seed, trials[l], stream)) gives. Gaussian draws
+/// are NormalLanes' (vectorized); the other classes draw lane by lane.
+class NoiseLanes {
+ public:
+  NoiseLanes(std::uint64_t seed, const std::array<std::uint64_t, sim::kLaneWidth>& trials,
+             Stream stream, NoiseClass kind, const NoiseSettings& settings);
+  /// The next unit draw ξ of every lane.
+  sim::Lanes next();
+
+ private:
+  NoiseClass kind_;
+  NoiseSettings settings_;
+  NormalLanes normal_;
+  std::array<RandomStream, sim::kLaneWidth> streams_;
 };
 
 }  // namespace hinfmc::study

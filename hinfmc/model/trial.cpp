@@ -119,7 +119,29 @@ sim::NlpvModel TrialSetup::nominal_model() const {
 }
 
 EstimatorCase TrialSetup::estimator_case() const {
-  return {nominal_model(), output_matrix(scenario.measurement), scenario.dt, L1, L2};
+  EstimatorCase c;
+  c.model = nominal_model();
+  c.C = output_matrix(scenario.measurement);
+  c.dt = scenario.dt;
+  c.L1 = L1;
+  c.L2 = L2;
+  // A payload hypothesis moves the vertices as a trial's payload moves the true ones (the
+  // closed-form linearization of the arm at rest); the nominal payload keeps the nominal
+  // vertices bit for bit, and user-given vertices do not move.
+  c.model_at_payload = [nominal = c.model, arm = nominal_arm, points = operating_points,
+                        from_arm = vertices_from_arm](double payload) {
+    sim::NlpvModel model = nominal;
+    if (!from_arm || payload == arm.payload) return model;
+    sim::ArmParameters moved = arm;
+    moved.payload = payload;
+    const sim::ClosedFormArm closed_form(moved);
+    model.A1 = closed_form.linearize_at_rest(points[0]).A;
+    model.A2 = closed_form.linearize_at_rest(points[1]).A;
+    return model;
+  };
+  c.payload_lo = tuning_payload_lo;
+  c.payload_hi = tuning_payload_hi;
+  return c;
 }
 
 std::unique_ptr<sim::BatchEstimator> make_estimator(const TrialSetup& setup,
@@ -320,8 +342,10 @@ class TrialLoop {
         count_(checked_trial_count(request)),
         estimator_count_(request.estimators.size()),
         drawn_(draw_batch(request, count_)),
-        process_noise_(request.seed, drawn_.index, Stream::ProcessNoise),
-        measurement_noise_(request.seed, drawn_.index, Stream::MeasurementNoise),
+        process_noise_(request.seed, drawn_.index, Stream::ProcessNoise,
+                       request.setup.noise.process, request.setup.noise),
+        measurement_noise_(request.seed, drawn_.index, Stream::MeasurementNoise,
+                           request.setup.noise.measurement, request.setup.noise),
         plant_(setup_, drawn_.lanes, workspace),
         nominal_(setup_.nominal_model()),
         C_(output_matrix(scenario_.measurement)),
@@ -372,7 +396,7 @@ class TrialLoop {
   sim::LaneSchedule interval_schedule(double t, const sim::Lanes& rho) const;
   /// Measures sample k (t, ρ_k) of every live lane and hands lane 0's to the sink.
   void record_sample(double t, const sim::Lanes& rho);
-  /// ω_k = σ_ω N(0, I) on every lane.
+  /// ω_k = σ_ω ξ (ξ of the process noise class) on every lane.
   sim::BatchState draw_process_noise();
   /// Adds step k to the tracked lanes' ‖e‖² and ‖w̃‖² + ‖v/w‖² sums (none tracked: nothing).
   void accumulate_l2_energy(const sim::Lanes& rho, const sim::Input& u,
@@ -390,7 +414,7 @@ class TrialLoop {
   std::size_t at(int lane, std::size_t i) const {
     return static_cast<std::size_t>(lane) * estimator_count_ + i;
   }
-  /// v = σ_v N(0, I) and y = C x + v on every lane.
+  /// v = σ_v ξ (ξ of the measurement noise class) and y = C x + v on every lane.
   void measure();
   sim::Output lane_output(const sim::BatchOutput& batch, int lane) const {
     sim::Output out(p_);
@@ -405,8 +429,8 @@ class TrialLoop {
   const int count_;  ///< lanes of real trials
   const std::size_t estimator_count_;
   BatchDraws drawn_;  ///< its results receive the outcomes
-  NormalLanes process_noise_;
-  NormalLanes measurement_noise_;
+  NoiseLanes process_noise_;
+  NoiseLanes measurement_noise_;
   BatchPlant plant_;
   const sim::NlpvModel nominal_;
   const sim::OutputMatrix C_;

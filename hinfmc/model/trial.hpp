@@ -9,7 +9,8 @@
 //                         multibody → the perturbed Simbody arm itself
 //   x₀, x̂₀ from the scenario;  y₀ = C x₀ + v₀
 //   for k = 0 .. N−1, t = kΔt:
-//     u_k = u(t), ρ_k = ρ(t) (or from the measured angles), ω_k ~ σ_ω N(0, I)
+//     u_k = u(t), ρ_k = ρ(t) (or from the measured angles), ω_k = σ_ω ξ (ξ of the
+//     [noise] process class; N(0, I) by default), v_k likewise
 //     x_{k+1} = plant.step(u_k, ω_k);  y_{k+1} = C x_{k+1} + v_{k+1}
 //     every estimator of the setup: x̂_{k+1} from x̂_k, ρ_k, u_k and y_{k+1} (the one
 //     information pattern of sim/estimators.hpp: x̂_k uses y_0..y_k)
@@ -67,7 +68,7 @@ struct TrialSetup {
   /// move (only ΔA perturbs them).
   bool vertices_from_arm = true;
   /// The estimators the trial runs, in the campaign's order (each at most once).
-  std::vector<vocabulary::EstimatorId> estimators = vocabulary::all_estimators();
+  std::vector<vocabulary::EstimatorId> estimators = vocabulary::default_estimators();
   /// Certified observer gains for the scenario's C (4 × p each).
   sim::GainMatrix L1, L2;
   double gamma = 0;
@@ -80,6 +81,9 @@ struct TrialSetup {
   sim::PlantIntegrator nlpv_integrator = sim::PlantIntegrator::RungeKutta4;
   sim::SimulationOptions multibody;
   UncertaintyModel uncertainty;
+  /// The payload range of the tuning conditions (kg): an IMM's default hypotheses span it.
+  double tuning_payload_lo = 0, tuning_payload_hi = 0;
+  NoiseSettings noise;                ///< the classes ω and v are drawn from
   double divergence_threshold = 1e3;  ///< |x̂_j| beyond this is divergence
   MetricSettings metrics;             ///< the steady-state window and the convergence band
   /// The ‖ΔA‖₂ bound of the design (its problem's L_φ): a trial is covered when its

@@ -262,6 +262,33 @@ void design_section(Document& doc, const ReportInput& input) {
   }
 }
 
+/// What the calibration trials were drawn under (a record's "conditions").
+std::string tuning_conditions_text(const OrderedJson& conditions) {
+  if (conditions.is_object()) {
+    const std::string payload =
+        member(conditions, "payload") == "fixed"
+            ? "a fixed payload of " + design_number(member(conditions, "payload_mean")) + " kg"
+            : text_or(member(conditions, "payload"), "") + " payloads in [" +
+                  design_number(member(conditions, "payload_min")) + ", " +
+                  design_number(member(conditions, "payload_max")) + "] kg";
+    return "Tuned here, tested there: the calibration trials were drawn under declared "
+           "conditions — " +
+           payload + ", ‖ΔA‖₂ ≤ " + design_number(member(conditions, "delta_a_bound")) + ", " +
+           (member(conditions, "noise") == "gaussian" ? "Gaussian noise"
+                                                      : "the trials' noise classes") +
+           " (conditions) — and the campaign's trials under [uncertainty].";
+  }
+  if (conditions == "nominal")
+    return "Tuned here, tested there: the calibration trials were drawn under the nominal "
+           "model the estimators carry (the arm's own payload, no ΔA, no link perturbation, "
+           "Gaussian noise), the campaign's trials under [uncertainty] ("
+           "conditions = \"nominal\"): every number below measures robustness to the model "
+           "error between the two.";
+  return "The calibration trials were drawn under the test conditions ([uncertainty] and "
+         "[noise], conditions = \"test\"): each estimator is tuned where it is "
+         "tested, so the campaign measures accuracy, not robustness to a wrong model.";
+}
+
 void calibration_section(Document& doc, const ReportInput& input) {
   std::vector<OrderedJson> records;
   std::vector<std::string> points;  // "point k: " in a sweep, else empty
@@ -294,6 +321,29 @@ void calibration_section(Document& doc, const ReportInput& input) {
                 "criteria within 0.1 % tie (the first tried wins). Past the initial grid each "
                 "parameter was searched on its lattice until the choice was a lattice minimum or "
                 "at a hard limit; the counts below give each estimator's evaluations.");
+  // The tuning conditions, once for all cases or per group of cases that share them (a
+  // scenario may declare its own: the study's mistuning axis).
+  std::vector<OrderedJson> conditions;             // distinct, in order of first appearance
+  std::vector<std::vector<std::string>> cases_of;  // the cases of each
+  for (std::size_t r = 0; r < records.size(); ++r) {
+    const OrderedJson& c = member(records[r], "conditions");
+    std::size_t k = 0;
+    while (k < conditions.size() && conditions[k] != c) ++k;
+    if (k == conditions.size()) {
+      conditions.push_back(c);
+      cases_of.emplace_back();
+    }
+    cases_of[k].push_back(points[r] + text_or(member(records[r], "plant"), "") + " " +
+                          text_or(member(records[r], "scenario"), "") + " " +
+                          text_or(member(records[r], "measurement"), ""));
+  }
+  for (std::size_t k = 0; k < conditions.size(); ++k) {
+    std::string which;
+    if (conditions.size() > 1)
+      for (const std::string& label : cases_of[k])
+        which += (which.empty() ? " Cases: " : ", ") + label;
+    doc.paragraph(tuning_conditions_text(conditions[k]) + (which.empty() ? "" : which + "."));
+  }
   for (std::size_t r = 0; r < records.size(); ++r)
     for (const vocabulary::EstimatorInfo& e : vocabulary::kEstimators) {
       const OrderedJson& record = records[r];

@@ -4,7 +4,9 @@ add_library(hinfmc_sim STATIC
   arm.cpp
   arm_closed_form.cpp
   batch.cpp
+  deterministic_math.cpp
   estimators.cpp
+  lane_by_lane.cpp
   plants.cpp
   prediction.cpp
 )

@@ -74,6 +74,14 @@ std::unique_ptr<BatchEstimator> make_batch_discrete_ekf(const NlpvModel& model,
 std::unique_ptr<BatchEstimator> make_batch_ukf(const NlpvModel& model, const OutputMatrix& C,
                                                double dt, const UnscentedOptions& options);
 std::unique_ptr<BatchEstimator> make_batch_direct(const OutputMatrix& C, double dt);
+/// The adaptive EKF, one reference filter per lane (sim/lane_by_lane.cpp): its windowed
+/// innovation covariance gains nothing from lock step.
+std::unique_ptr<BatchEstimator> make_batch_adaptive_ekf(const NlpvModel& model,
+                                                        const OutputMatrix& C, double dt,
+                                                        const AdaptiveFilterOptions& options);
+/// The IMM filter, one reference filter per lane (its modes' mixing is per-lane work).
+std::unique_ptr<BatchEstimator> make_batch_imm(const OutputMatrix& C, double dt,
+                                               const ImmOptions& options);
 
 /// The nlpv plant of sim/plants.hpp (NlpvPlant) on a batch. Each lane has its own true
 /// vertices A₁, A₂ and ΔA₀ (and phase); B, a, the input model, ΔA's time variation and the

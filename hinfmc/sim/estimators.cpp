@@ -1,10 +1,13 @@
 #include "hinfmc/sim/estimators.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
+
+#include "hinfmc/sim/deterministic_math.hpp"
 
 namespace hinfmc::sim {
 
@@ -224,6 +227,154 @@ void DiscreteExtendedKalmanFilter::step(const IntervalSchedule& rho, const Input
   }
   joseph_update(x_hat_, P_, C_, options_.noise.r, y_next);
   if (options_.wrap_angles) wrap_angles(x_hat_);
+}
+
+// --- adaptive EKF ---------------------------------------------------------------------
+
+AdaptiveExtendedKalmanFilter::AdaptiveExtendedKalmanFilter(NlpvModel model, OutputMatrix C,
+                                                           double dt, AdaptiveFilterOptions options)
+    : model_(std::move(model)), C_(std::move(C)), dt_(dt), options_(options) {
+  validate(options_.filter, "the adaptive EKF");
+  require_selector(C_, "the adaptive EKF");
+  if (options_.window < 2) throw std::invalid_argument("the adaptive EKF: window >= 2 required");
+}
+
+void AdaptiveExtendedKalmanFilter::reset(const State& x_hat0, const Output& /*y0*/) {
+  x_hat_ = x_hat0;
+  P_ = options_.filter.p0 * StateMatrix::Identity();
+  Q_ = options_.filter.noise.Q_d();
+  adapted_ = false;
+  corrections_.clear();
+  next_ = 0;
+}
+
+void AdaptiveExtendedKalmanFilter::step(const IntervalSchedule& rho, const Input& u,
+                                        const Output& y_next) {
+  const LinearizedPrediction map =
+      linearize_prediction(model_, options_.filter.prediction, dt_, rho, x_hat_, u);
+  const KalmanNoise& noise = options_.filter.noise;
+  // The initial Q is the options' (with its held part); the estimate Q̂ replaces all of it.
+  const StateMatrix Q =
+      adapted_ ? Q_ : step_covariance(noise.Q_d(), noise.held_variance, map.noise_input);
+  const StateMatrix propagated = map.transition * P_ * map.transition.transpose();  // ΦP_{k−1}Φᵀ
+  x_hat_ = map.x;
+  P_ = propagated + Q;
+  const GainMatrix K = kalman_gain(P_, C_, noise.r);
+  const State correction = K * (y_next - C_ * x_hat_);
+  x_hat_ += correction;
+  const StateMatrix I_KC = StateMatrix::Identity() - K * C_;
+  P_ = I_KC * P_ * I_KC.transpose() + noise.r * (K * K.transpose());
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  if (options_.filter.wrap_angles) wrap_angles(x_hat_);
+  // The window: the last N corrections, summed in ring order from the oldest, so the
+  // estimate is the same bits however many steps came before.
+  const auto window = static_cast<std::size_t>(options_.window);
+  if (corrections_.size() < window) {
+    corrections_.push_back(correction);
+  } else {
+    corrections_[next_] = correction;
+  }
+  next_ = (next_ + 1) % window;
+  if (corrections_.size() < window) return;
+  StateMatrix C_dx = StateMatrix::Zero();
+  for (std::size_t i = 0; i < window; ++i) {
+    const State& dx = corrections_[(next_ + i) % window];
+    C_dx += dx * dx.transpose();
+  }
+  C_dx /= static_cast<double>(window);
+  StateMatrix Q_hat = C_dx + P_ - propagated;
+  Q_hat = 0.5 * (Q_hat + Q_hat.transpose()).eval();
+  const Eigen::SelfAdjointEigenSolver<StateMatrix> eigen(Q_hat);
+  Q_ = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).asDiagonal() *
+       eigen.eigenvectors().transpose();
+  adapted_ = true;
+}
+
+// --- IMM ------------------------------------------------------------------------------
+
+InteractingMultipleModelFilter::InteractingMultipleModelFilter(OutputMatrix C, double dt,
+                                                               ImmOptions options)
+    : C_(std::move(C)), dt_(dt), options_(std::move(options)) {
+  validate(options_.filter, "the IMM filter");
+  require_selector(C_, "the IMM filter");
+  const auto m = static_cast<Eigen::Index>(options_.models.size());
+  if (m < 1 || options_.transition.rows() != m || options_.transition.cols() != m ||
+      options_.initial.size() != m || (options_.transition.array() < 0).any() ||
+      (options_.initial.array() < 0).any() ||
+      ((options_.transition.rowwise().sum().array() - 1).abs() > 1e-12).any() ||
+      std::abs(options_.initial.sum() - 1) > 1e-12)
+    throw std::invalid_argument(
+        "the IMM filter: M >= 1 models, an M x M stochastic transition matrix and initial "
+        "mode probabilities summing to 1 required");
+}
+
+void InteractingMultipleModelFilter::reset(const State& x_hat0, const Output& /*y0*/) {
+  const std::size_t m = options_.models.size();
+  x_.assign(m, x_hat0);
+  P_.assign(m, options_.filter.p0 * StateMatrix::Identity());
+  mu_ = options_.initial;
+  x_hat_ = x_hat0;
+}
+
+void InteractingMultipleModelFilter::step(const IntervalSchedule& rho, const Input& u,
+                                          const Output& y_next) {
+  const std::size_t m = options_.models.size();
+  const KalmanNoise& noise = options_.filter.noise;
+  // Mixing.
+  const Eigen::VectorXd c_bar = options_.transition.transpose() * mu_;
+  std::vector<State> x0(m);
+  std::vector<StateMatrix> P0(m);
+  for (std::size_t j = 0; j < m; ++j) {
+    const auto jj = static_cast<Eigen::Index>(j);
+    x0[j] = State::Zero();
+    std::vector<double> weight(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      weight[i] = c_bar[jj] > 0 ? options_.transition(static_cast<Eigen::Index>(i), jj) *
+                                      mu_[static_cast<Eigen::Index>(i)] / c_bar[jj]
+                                : (i == j ? 1.0 : 0.0);
+      x0[j] += weight[i] * x_[i];
+    }
+    P0[j] = StateMatrix::Zero();
+    for (std::size_t i = 0; i < m; ++i) {
+      const State d = x_[i] - x0[j];
+      P0[j] += weight[i] * (P_[i] + d * d.transpose());
+    }
+  }
+  // Each mode's EKF step, and its innovation's log-likelihood.
+  Eigen::VectorXd log_likelihood(static_cast<Eigen::Index>(m));
+  const Eigen::Index p = C_.rows();
+  for (std::size_t j = 0; j < m; ++j) {
+    const LinearizedPrediction map =
+        linearize_prediction(options_.models[j], options_.filter.prediction, dt_, rho, x0[j], u);
+    State x = map.x;
+    StateMatrix P = propagate_covariance(
+        P0[j], map.transition, step_covariance(noise.Q_d(), noise.held_variance, map.noise_input));
+    const Eigen::MatrixXd S =
+        Eigen::MatrixXd(C_ * P * C_.transpose()) + noise.r * Eigen::MatrixXd::Identity(p, p);
+    const Eigen::VectorXd innovation = y_next - C_ * x;
+    const Eigen::LLT<Eigen::MatrixXd> llt(S);
+    const Eigen::VectorXd whitened = llt.matrixL().solve(innovation);
+    double log_det = 0;
+    for (Eigen::Index i = 0; i < p; ++i) log_det += 2 * deterministic_log(llt.matrixLLT()(i, i));
+    log_likelihood[static_cast<Eigen::Index>(j)] =
+        -0.5 *
+        (whitened.squaredNorm() + log_det + static_cast<double>(p) * deterministic_log(2 * kPi));
+    joseph_update(x, P, C_, noise.r, y_next);
+    if (options_.filter.wrap_angles) wrap_angles(x);
+    x_[j] = x;
+    P_[j] = P;
+  }
+  // Mode probabilities: μ_j ∝ Λ_j c̄_j, scaled by the largest likelihood first.
+  const double largest = log_likelihood.maxCoeff();
+  double total = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    const auto jj = static_cast<Eigen::Index>(j);
+    mu_[jj] = c_bar[jj] * deterministic_exp(log_likelihood[jj] - largest);
+    total += mu_[jj];
+  }
+  mu_ /= total;
+  x_hat_ = State::Zero();
+  for (std::size_t j = 0; j < m; ++j) x_hat_ += mu_[static_cast<Eigen::Index>(j)] * x_[j];
 }
 
 // --- UKF ------------------------------------------------------------------------------

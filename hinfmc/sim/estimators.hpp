@@ -19,6 +19,7 @@
 //
 // Thread safety: an estimator holds its own mutable state; use one per thread.
 #include <Eigen/Cholesky>
+#include <vector>
 
 #include "hinfmc/sim/nlpv_model.hpp"
 #include "hinfmc/sim/prediction.hpp"
@@ -169,6 +170,90 @@ class DiscreteExtendedKalmanFilter final : public Estimator {
   StateMatrix Q_d_;
   State x_hat_ = State::Zero();
   StateMatrix P_ = StateMatrix::Identity();
+};
+
+/// The adaptive EKF's options: the discrete EKF's, whose Q is only the initial one, and the
+/// window of innovations its Q is estimated from.
+struct AdaptiveFilterOptions {
+  DiscreteFilterOptions filter;
+  int window = 50;  ///< N >= 2 innovations
+};
+
+/// Innovation-based adaptive estimation (Mehra 1970; Mohamed & Schwarz 1999, "Adaptive Kalman
+/// filtering for INS/GPS", J. Geodesy 73, sec. 3): the discrete EKF above, whose process
+/// noise covariance is re-estimated at every step by matching the covariance of its own
+/// corrections Δx_j = K_j ν_j (ν_j = y_j − Cx̄_j the innovations) over a sliding window of the
+/// last N steps. From P⁻_k = Φ_k P_{k−1} Φ_kᵀ + Q and P⁻_k − P_k = K_k S_k K_kᵀ,
+///   Q̂_k = Ĉ_Δx + P_k − Φ_k P_{k−1} Φ_kᵀ,   Ĉ_Δx = (1/N) Σ_{j=k−N+1..k} Δx_j Δx_jᵀ,
+/// which is Q in expectation for a filter whose innovations have the covariance it predicts,
+/// and larger (smaller) where they exceed (fall short of) it. Q̂_k, symmetrized and with its
+/// negative eigenvalues set to 0 (a window's estimate can be indefinite), replaces Q in the
+/// next prediction once N corrections exist; before, the options' Q (the initial guess). R
+/// stays r I. (The shorter Q̂ = K Ĉ_ν Kᵀ drops P_k − ΦP_{k−1}Φᵀ, which is small only where
+/// Φ ≈ I; on an arm's fast modes it is not, and that estimate decays to 0.)
+class AdaptiveExtendedKalmanFilter final : public Estimator {
+ public:
+  AdaptiveExtendedKalmanFilter(NlpvModel model, OutputMatrix C, double dt,
+                               AdaptiveFilterOptions options = {});
+  void reset(const State& x_hat0, const Output& y0) override;
+  void step(const IntervalSchedule& rho, const Input& u, const Output& y_next) override;
+  const State& estimate() const override { return x_hat_; }
+  const StateMatrix& covariance() const { return P_; }
+  /// The Q the next prediction uses: the initial Q_d, or Q̂ once the window is full.
+  const StateMatrix& process_covariance() const { return Q_; }
+  /// Whether Q̂ has replaced the initial Q.
+  bool adapted() const { return adapted_; }
+
+ private:
+  NlpvModel model_;
+  OutputMatrix C_;
+  double dt_;
+  AdaptiveFilterOptions options_;
+  State x_hat_ = State::Zero();
+  StateMatrix P_ = StateMatrix::Identity();
+  StateMatrix Q_;
+  bool adapted_ = false;
+  std::vector<State> corrections_;  ///< a ring of the last N Δx = Kν
+  std::size_t next_ = 0;            ///< where the next correction goes
+};
+
+/// The IMM's options: one model per mode, every mode's discrete EKF options, the Markov
+/// switching matrix and the initial mode probabilities.
+struct ImmOptions {
+  DiscreteFilterOptions filter;   ///< every mode's (P₀, Q, R, prediction, wrapping)
+  std::vector<NlpvModel> models;  ///< M >= 1 modes
+  Eigen::MatrixXd transition;     ///< π_ij = P(mode j at k+1 | mode i at k); rows sum to 1
+  Eigen::VectorXd initial;        ///< μ₀; sums to 1
+};
+
+/// The interacting multiple-model filter (Blom & Bar-Shalom 1988; Bar-Shalom, Li &
+/// Kirubarajan, "Estimation with Applications to Tracking and Navigation", §11.6.6), with one
+/// discrete EKF (above) per mode, each on its own model. Per step, from the modes' (x_i, P_i)
+/// and probabilities μ_i:
+///   mixing      c̄_j = Σ_i π_ij μ_i,  μ_{i|j} = π_ij μ_i / c̄_j,
+///               x0_j = Σ_i μ_{i|j} x_i,  P0_j = Σ_i μ_{i|j} (P_i + (x_i − x0_j)(x_i − x0_j)ᵀ)
+///   filtering   each mode's EKF step from (x0_j, P0_j): innovation ν_j, its covariance S_j
+///   update      Λ_j = N(ν_j; 0, S_j),  μ_j = Λ_j c̄_j / Σ_l Λ_l c̄_l (in logarithms, SLEEF's
+///               exp and log: the same bits on every machine)
+///   output      x̂ = Σ_j μ_j x_j
+/// With M = 1 it is the discrete EKF (the mixing is the identity).
+class InteractingMultipleModelFilter final : public Estimator {
+ public:
+  InteractingMultipleModelFilter(OutputMatrix C, double dt, ImmOptions options);
+  void reset(const State& x_hat0, const Output& y0) override;
+  void step(const IntervalSchedule& rho, const Input& u, const Output& y_next) override;
+  const State& estimate() const override { return x_hat_; }
+  /// μ_j after the last step (μ₀ after reset).
+  const Eigen::VectorXd& mode_probabilities() const { return mu_; }
+
+ private:
+  OutputMatrix C_;
+  double dt_;
+  ImmOptions options_;
+  std::vector<State> x_;
+  std::vector<StateMatrix> P_;
+  Eigen::VectorXd mu_;
+  State x_hat_ = State::Zero();
 };
 
 /// Wan & van der Merwe's scaled sigma-point set (n = 4 states):

@@ -116,20 +116,24 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
   // campaign without the H∞ observer solves no LMI (its trials need only the vertices); a
   // calibrated observer is designed per case by the calibration instead. L_phi = "payload"
   // is resolved first: the L_φ covering the payload range, or the largest certifiable part.
+  // The payload range a design covers is the tuning conditions' (what the designer was told),
+  // as for every other tuned choice; the trials then test it on the test conditions.
   const std::vector<Measurement> measurements = config.campaign_measurements();
+  Config designer = config;
+  designer.uncertainty = config.tuning_uncertainty();
   Config effective = config;
   std::optional<PayloadCertificate> payload_certificate;
   if (config.synthesis.L_phi_from_payload) {
-    const auto [lo, hi] = payload_range(config.uncertainty);
+    const auto [lo, hi] = payload_range(designer.uncertainty);
     effective.synthesis.L_phi_from_payload = false;
-    effective.synthesis.L_phi = payload_L_phi(config, lo, hi);
+    effective.synthesis.L_phi = payload_L_phi(designer, lo, hi);
   }
   std::map<std::pair<double, Measurement>, DesignedObserver> designs;
   const DesignedObserver no_gains = vertices_only(config);
   // What a design depends on: the arm and its polytope, the synthesis settings, the Φ gain
   // and C (and the payload range when L_φ covers it). Sweep points that share them share
   // the design instead of solving the same LMI again.
-  const nlohmann::json settings = to_json(config);
+  const nlohmann::json settings = to_json(designer);
   auto cached = [&](double phi_gain, Measurement measurement, auto&& design) {
     if (!cache) return design();
     nlohmann::json key = {settings["arm"], settings["polytope"], settings["synthesis"], phi_gain,
@@ -160,7 +164,8 @@ void design_cases(const Config& config, std::int64_t sweep_point, PreparedCases&
         if (config.synthesis.L_phi_from_payload) {
           const CachedDesign design = cached(scenario.phi_gain, measurement, [&] {
             CachedDesign d;
-            d.observer = design_for_payload(config, measurement, scenario.phi_gain, d.certificate);
+            d.observer =
+                design_for_payload(designer, measurement, scenario.phi_gain, d.certificate);
             return d;
           });
           const PayloadCertificate& certificate = design.certificate;

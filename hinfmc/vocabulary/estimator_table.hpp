@@ -14,7 +14,7 @@
 
 namespace hinfmc::vocabulary {
 
-enum class EstimatorId { Hinf, Ekf, Ukf, Direct };
+enum class EstimatorId { Hinf, Ekf, Ukf, Direct, AdaptiveEkf, Imm };
 
 struct EstimatorInfo {
   EstimatorId id;
@@ -29,7 +29,7 @@ struct EstimatorInfo {
   const char* description;  ///< one line for help texts and reports
 };
 
-inline constexpr std::array<EstimatorInfo, 4> kEstimators{{
+inline constexpr std::array<EstimatorInfo, 6> kEstimators{{
     {EstimatorId::Hinf, "hinf", "H∞", "$H_\\infty$", "H_∞", "#c0392b", "red",
      "polytopic H∞ observer with certified LMI gains (paper eq. 4, 30; settings in [hinf])"},
     {EstimatorId::Ekf, "ekf", "EKF", "EKF", "EKF", "#27ae60", "green",
@@ -38,6 +38,10 @@ inline constexpr std::array<EstimatorInfo, 4> kEstimators{{
      "unscented Kalman filter, scaled sigma points of Wan & van der Merwe ([ukf])"},
     {EstimatorId::Direct, "direct", "direct", "direct", "direct", "#7f8c8d", "grey",
      "the trivial baseline: measured states read from y, rates by backward differences"},
+    {EstimatorId::AdaptiveEkf, "aekf", "adaptive EKF", "AEKF", "AEKF", "#8e44ad", "purple",
+     "EKF whose Q is estimated from a window of its innovations (Mohamed-Schwarz; [aekf])"},
+    {EstimatorId::Imm, "imm", "IMM", "IMM", "IMM", "#d35400", "orange",
+     "interacting multiple-model filter: an EKF per payload hypothesis, Markov switching ([imm])"},
 }};
 /// The baseline every other estimator is also compared with when a campaign runs it.
 inline constexpr EstimatorId kBaselineEstimator = EstimatorId::Direct;
@@ -54,6 +58,8 @@ std::optional<EstimatorId> find_estimator(const std::string& name);
 std::string estimator_names();
 /// Every estimator in table order.
 std::vector<EstimatorId> all_estimators();
+/// What a campaign runs when it names none: H∞, EKF, UKF and direct.
+std::vector<EstimatorId> default_estimators();
 /// The stored spellings of `estimators`, in their order.
 std::vector<std::string> names_of(const std::vector<EstimatorId>& estimators);
 

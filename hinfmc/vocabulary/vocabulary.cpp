@@ -34,6 +34,10 @@ std::vector<EstimatorId> all_estimators() {
   return ids;
 }
 
+std::vector<EstimatorId> default_estimators() {
+  return {EstimatorId::Hinf, EstimatorId::Ekf, EstimatorId::Ukf, EstimatorId::Direct};
+}
+
 std::vector<std::string> names_of(const std::vector<EstimatorId>& estimators) {
   std::vector<std::string> names;
   for (EstimatorId e : estimators) names.push_back(info(e).name);

@@ -18,6 +18,13 @@
 namespace hinfmc::study {
 namespace {
 
+/// [uncertainty]'s stored form of `u`, through a configuration that holds it.
+nlohmann::json uncertainty_json_of(const UncertaintyModel& u) {
+  Config c = default_config();
+  c.uncertainty = u;
+  return to_json(c)["uncertainty"];
+}
+
 std::string message_of(const std::string& text) {
   try {
     parse_config(text, "test.toml");
@@ -454,6 +461,114 @@ TEST(Config, TheSmallestAcceptedLipschitzConstantIsCertifiedAsZeroIs) {
     }
     EXPECT_NEAR(gamma[1], gamma[0], 1e-4 * gamma[0]) << to_string(measurement);
   }
+}
+
+TEST(Config, TuningConditionsAreTheTestsTheNominalModelsOrDeclared) {
+  const char* test_conditions =
+      "[uncertainty]\npayload_max = 3\ndelta_a_bound = 0.2\nlink_mass_percent = 5\n";
+  // Default: tuned on the test conditions, exactly [uncertainty].
+  const Config test = parse_config(test_conditions, "t.toml");
+  EXPECT_EQ(test.tuning.kind, TuningConditions::Kind::Test);
+  EXPECT_EQ(to_json(test)["calibration"]["conditions"], "test");
+  EXPECT_EQ(uncertainty_json_of(test.tuning_uncertainty()), to_json(test)["uncertainty"]);
+  // Nominal: the arm's own payload, no ΔA, no link perturbation; Gaussian noise.
+  const Config nominal = parse_config(std::string(test_conditions) +
+                                          "[noise]\nmeasurement = 'outliers'\n"
+                                          "[calibration]\nconditions = 'nominal'\n",
+                                      "t.toml");
+  const UncertaintyModel u = nominal.tuning_uncertainty();
+  EXPECT_EQ(u.payload, UncertaintyModel::Payload::Fixed);
+  EXPECT_EQ(u.payload_mean, nominal.arm.payload);
+  EXPECT_EQ(u.delta_a_bound, 0.0);
+  EXPECT_EQ(u.link_mass_percent, 0.0);
+  EXPECT_EQ(nominal.uncertainty.payload_max, 3.0);  // the trials still test on [uncertainty]
+  EXPECT_EQ(nominal.tuning_noise().measurement, NoiseClass::Gaussian);
+  EXPECT_EQ(nominal.noise.measurement, NoiseClass::Outliers);
+  // Declared: the table's keys over [uncertainty]'s, the others as [uncertainty] has them.
+  const Config declared =
+      parse_config(std::string(test_conditions) +
+                       "[noise]\nprocess = 'student-t'\n"
+                       "[calibration]\nconditions = { payload_max = 1, noise = 'gaussian' }\n",
+                   "t.toml");
+  EXPECT_EQ(declared.tuning_uncertainty().payload_max, 1.0);
+  EXPECT_EQ(declared.tuning_uncertainty().delta_a_bound, 0.2);
+  EXPECT_EQ(declared.tuning_noise().process, NoiseClass::Gaussian);
+  EXPECT_EQ(to_json(declared)["calibration"]["conditions"]["payload_max"], 1.0);
+  EXPECT_EQ(to_json(declared)["calibration"]["conditions"]["noise"], "gaussian");
+  const Config same_noise = parse_config(
+      "[noise]\nprocess = 'bounded'\n[calibration]\nconditions = { payload_max = 2 }\n", "t.toml");
+  EXPECT_EQ(same_noise.tuning_noise().process, NoiseClass::Bounded);
+  // Refused by name.
+  EXPECT_EQ(message_of("[calibration]\nconditions = 'typical'\n"),
+            "test.toml: [calibration] conditions = 'typical': expected test or nominal");
+  EXPECT_EQ(message_of("[calibration]\nconditions = { payload_max = -1 }\n")
+                .find("test.toml: [calibration] conditions payload_max = -1"),
+            0u)
+      << message_of("[calibration]\nconditions = { payload_max = -1 }\n");
+  EXPECT_EQ(message_of("[calibration]\nconditions = { payloda = 1 }\n"),
+            "test.toml: [calibration] conditions payloda: unknown key");
+  EXPECT_EQ(message_of("[calibration]\nconditions = { noise = 'cauchy' }\n")
+                .find("test.toml: [calibration] conditions noise = 'cauchy': expected"),
+            0u);
+  // A stored configuration from before the key tuned on the test conditions.
+  nlohmann::json stored = to_json(test);
+  stored["calibration"].erase("conditions");
+  stored.erase("noise");
+  EXPECT_EQ(config_difference(comparable_config(stored), to_json(test), "stored", "this run"), "");
+}
+
+TEST(Config, AScenarioMayDeclareItsOwnTuningConditions) {
+  const Config config = parse_config(
+      "[uncertainty]\npayload_max = 2\n[scenario.a]\nbase = 'paper-1'\n"
+      "[scenario.b]\nbase = 'paper-1'\nconditions = 'nominal'\n"
+      "[scenario.c]\nbase = 'paper-1'\nconditions = { payload_max = 1 }\n",
+      "t.toml");
+  const Scenario& a = config.scenarios[0];
+  const Scenario& b = config.scenarios[1];
+  const Scenario& c = config.scenarios[2];
+  EXPECT_EQ(config.tuning_of(a).kind, TuningConditions::Kind::Test);
+  EXPECT_EQ(config.tuning_of(b).kind, TuningConditions::Kind::Nominal);
+  EXPECT_EQ(config.tuning_uncertainty(b).payload, UncertaintyModel::Payload::Fixed);
+  EXPECT_EQ(config.tuning_uncertainty(c).payload_max, 1.0);
+  EXPECT_EQ(config.tuning_uncertainty(a).payload_max, 2.0);
+  const nlohmann::json stored = to_json(config);
+  EXPECT_EQ(stored["scenario"]["a"]["conditions"], "calibration");
+  EXPECT_EQ(stored["scenario"]["b"]["conditions"], "nominal");
+  EXPECT_EQ(stored["scenario"]["c"]["conditions"]["payload_max"], 1.0);
+  // One L_phi = "payload" design serves every scenario: a scenario's own conditions are refused.
+  EXPECT_EQ(message_of("[synthesis]\nL_phi = 'payload'\n[scenario.b]\nbase = 'paper-1'\n"
+                       "conditions = 'nominal'\n")
+                .find("test.toml: [scenario.b] conditions = \"nominal\": expected no conditions"),
+            0u);
+  EXPECT_EQ(message_of("[scenario.b]\nbase = 'paper-1'\nconditions = 'sometimes'\n"),
+            "test.toml: [scenario.b] conditions = 'sometimes': expected test or nominal");
+  // A stored scenario from before the key had the campaign's conditions.
+  nlohmann::json old = stored;
+  old["scenario"]["a"].erase("conditions");
+  EXPECT_EQ(comparable_config(old)["scenario"]["a"]["conditions"], "calibration");
+}
+
+TEST(Config, NoiseClassesAreReadValidatedAndStored) {
+  const Config config = parse_config(
+      "[noise]\nprocess = 'student-t'\nmeasurement = 'outliers'\nnu = 3\noutlier_rate = 0.1\n"
+      "outlier_scale = 20\nbound = 2\n",
+      "t.toml");
+  EXPECT_EQ(config.noise.process, NoiseClass::StudentT);
+  EXPECT_EQ(config.noise.measurement, NoiseClass::Outliers);
+  EXPECT_EQ(config.noise.nu, 3.0);
+  EXPECT_EQ(config.noise.outlier_rate, 0.1);
+  EXPECT_EQ(config.noise.outlier_scale, 20.0);
+  EXPECT_EQ(config.noise.bound, 2.0);
+  EXPECT_EQ(to_json(config)["noise"]["process"], "student-t");
+  EXPECT_EQ(to_json(default_config())["noise"]["measurement"], "gaussian");
+  EXPECT_EQ(message_of("[noise]\nprocess = 'cauchy'\n"),
+            "test.toml: [noise] process = 'cauchy': expected gaussian, student-t, outliers or "
+            "bounded");
+  for (const char* bad : {"nu = 2", "nu = 1e7", "outlier_rate = 1.5", "outlier_rate = -0.1",
+                          "outlier_scale = 0.5", "bound = 0", "bound = -1"})
+    EXPECT_EQ(message_of(std::string("[noise]\n") + bad + "\n").find("test.toml: [noise] "), 0u)
+        << bad << ": " << message_of(std::string("[noise]\n") + bad + "\n");
+  EXPECT_EQ(message_of("[noise]\nvariance = 2\n"), "test.toml: [noise] variance: unknown key");
 }
 
 TEST(Config, MissingFileIsAnInputError) {

@@ -102,14 +102,33 @@ TEST(EstimatorRegistry, EveryPlansBatchKernelFollowsItsReferenceClass) {
   const ScenarioNoise noise{0.01, 5e-3, 3e-3, ProcessNoiseEntry::EveryState};
   for (const sim::OutputMatrix& C : {testing::full(), testing::angles()})
     for (const EstimatorDescriptor& d : estimator_descriptors()) {
-      const EstimatorCase c{testing::test_model(), C, noise.dt, testing::gains(C, 20),
-                            testing::gains(C, 30)};
+      EstimatorCase c;
+      c.model = testing::test_model();
+      c.C = C;
+      c.dt = noise.dt;
+      c.L1 = testing::gains(C, 20);
+      c.L2 = testing::gains(C, 30);
+      // Payload hypotheses (the IMM's modes) that move the vertices, over [0, 2] kg.
+      c.model_at_payload = [](double payload) {
+        sim::NlpvModel m = testing::test_model();
+        m.A1 *= 1 + 0.2 * payload;
+        m.A2 *= 1 + 0.1 * payload;
+        return m;
+      };
+      c.payload_lo = 0;
+      c.payload_hi = 2;
       for (Tuning tuned : {Tuning::None, Tuning::Candidates}) {
         std::unique_ptr<EstimatorSettings> settings = d.defaults();
+        // The adaptive EKF tunes its window (by default), not its noise.
+        const bool adaptive = d.id == vocabulary::EstimatorId::AdaptiveEkf;
+        if (tuned == Tuning::None && adaptive)
+          settings =
+              parse_config("[aekf]\nwindow = 50\n", "t.toml").estimator_settings.at(d.id).clone();
         if (tuned == Tuning::Candidates) {
           // Tuned noise, where the estimator has it (every Kalman-type filter does).
           if (!settings->to_json().contains("noise")) continue;
-          const std::string text = std::string("[") + d.table + "]\nnoise = \"tuned\"\n";
+          const std::string text = std::string("[") + d.table + "]\n" +
+                                   (adaptive ? "window" : "noise") + " = \"tuned\"\n";
           settings = parse_config(text, "t.toml").estimator_settings.at(d.id).clone();
           ASSERT_EQ(settings->tuning(), Tuning::Candidates) << name_of(d);
         }

@@ -225,6 +225,164 @@ TEST(EkfDiscrete, LinearGaussianCovarianceConvergesToTheRiccatiSolution) {
   }
 }
 
+// The adaptive EKF on a linear-Gaussian plant that is exactly the filters' model (the Euler
+// map of a damped arm-like A, Φ = 0): x_{k+1} = (I + ΔtA)x_k + ΔtBu_k + w_k, w ~ N(0, Q),
+// y = x + v, v ~ N(0, rI). The matched Kalman filter knows Q; the adaptive one starts from
+// Q/100 and must estimate it from its innovations. Its steady MSE (after the window and the
+// transient) must come within 20 % of the matched filter's, on the same noise; the filter
+// that keeps Q/100 is the control (it must be clearly worse, or the test proves nothing).
+TEST(AdaptiveEkf, FromAHundredfoldTooSmallQItsSteadyErrorComesWithinTwentyPercentOfMatched) {
+  StateMatrix A = test_model().A1;
+  A(1, 1) = -5;
+  A(3, 3) = -8;
+  const NlpvModel model = linear_model(A);
+  DiscreteFilterOptions matched;
+  matched.noise.q_d = 1e-6;
+  matched.noise.r = 1e-4;
+  matched.prediction = Prediction::Euler;
+  DiscreteFilterOptions small = matched;
+  small.noise.q_d = matched.noise.q_d / 100;
+  AdaptiveFilterOptions adaptive;
+  adaptive.filter = small;
+  adaptive.window = 100;
+  DiscreteExtendedKalmanFilter kf(model, full_output(), kDt, matched);
+  DiscreteExtendedKalmanFilter mistuned(model, full_output(), kDt, small);
+  AdaptiveExtendedKalmanFilter aekf(model, full_output(), kDt, adaptive);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  State x = State::Zero();
+  const Output y0 = x + std::sqrt(matched.noise.r) * Output::Zero(4);
+  kf.reset(x, y0);
+  mistuned.reset(x, y0);
+  aekf.reset(x, y0);
+  const int steps = 40000, burn_in = 2000;
+  double mse_kf = 0, mse_mistuned = 0, mse_aekf = 0;
+  for (int k = 0; k < steps; ++k) {
+    const Input u = Input::Constant(4, std::sin(0.02 * k));
+    State w;
+    for (int j = 0; j < kStates; ++j) w[j] = std::sqrt(matched.noise.q_d) * normal(rng);
+    x = x + kDt * (A * x + model.B * u) + w;
+    Output y(4);
+    for (int j = 0; j < kStates; ++j) y[j] = x[j] + std::sqrt(matched.noise.r) * normal(rng);
+    kf.step(0.3, u, y);
+    mistuned.step(0.3, u, y);
+    aekf.step(0.3, u, y);
+    if (k < burn_in) continue;
+    mse_kf += (x - kf.estimate()).squaredNorm();
+    mse_mistuned += (x - mistuned.estimate()).squaredNorm();
+    mse_aekf += (x - aekf.estimate()).squaredNorm();
+  }
+  ASSERT_TRUE(aekf.adapted());
+  std::printf(
+      "steady MSE: matched %.4e, adaptive %.4e (%.3f x), Q/100 kept %.4e (%.3f x); "
+      "diag(Q_hat)/q = %.2f %.2f %.2f %.2f\n",
+      mse_kf, mse_aekf, mse_aekf / mse_kf, mse_mistuned, mse_mistuned / mse_kf,
+      aekf.process_covariance()(0, 0) / matched.noise.q_d,
+      aekf.process_covariance()(1, 1) / matched.noise.q_d,
+      aekf.process_covariance()(2, 2) / matched.noise.q_d,
+      aekf.process_covariance()(3, 3) / matched.noise.q_d);
+  EXPECT_LE(mse_aekf, 1.2 * mse_kf);
+  EXPECT_GT(mse_mistuned, 1.5 * mse_kf);
+  // Q̂ is a covariance.
+  EXPECT_GE(min_eigenvalue(aekf.process_covariance()), -1e-18);
+}
+
+// The window: Q̂ = Ĉ_Δx + P_k − Φ P_{k−1} Φᵀ with Ĉ_Δx the mean of the last N corrections'
+// outer products (negative eigenvalues set to 0), recomputed here by a second, plain
+// implementation of the same filter (dynamic-size Eigen, an explicit inverse).
+TEST(AdaptiveEkf, ItsQMatchesTheCovarianceOfItsWindowedCorrections) {
+  const NlpvModel model = linear_model(test_model().A2);
+  AdaptiveFilterOptions options;
+  options.filter.noise.q_d = 1e-7;
+  options.filter.noise.r = 1e-4;
+  options.filter.prediction = Prediction::Euler;
+  options.window = 5;
+  for (const OutputMatrix& C : {full_output(), angles_output()}) {
+    const int p = static_cast<int>(C.rows());
+    AdaptiveExtendedKalmanFilter aekf(model, C, kDt, options);
+    aekf.reset(State::Ones(), Output::Zero(p));
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> normal;
+    std::vector<Eigen::VectorXd> corrections;
+    Eigen::VectorXd x_hat = Eigen::VectorXd::Ones(4);
+    Eigen::MatrixXd P = options.filter.p0 * Eigen::MatrixXd::Identity(4, 4);
+    Eigen::MatrixXd Q = options.filter.noise.Q_d();
+    const Eigen::MatrixXd Cd = C;
+    const Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(4, 4) + kDt * model.A(0.3);
+    for (int k = 0; k < 30; ++k) {
+      const Input u = Input::Constant(4, std::sin(0.1 * k));
+      Eigen::VectorXd y(p);
+      for (int i = 0; i < p; ++i) y[i] = 0.1 * normal(rng);
+      const Eigen::MatrixXd propagated = Phi * P * Phi.transpose();
+      x_hat = Phi * x_hat + kDt * (model.B * u);
+      P = propagated + Q;
+      const Eigen::MatrixXd S =
+          Cd * P * Cd.transpose() + options.filter.noise.r * Eigen::MatrixXd::Identity(p, p);
+      const Eigen::MatrixXd K = P * Cd.transpose() * S.inverse();
+      const Eigen::VectorXd dx = K * (y - Cd * x_hat);
+      x_hat += dx;
+      const Eigen::MatrixXd I_KC = Eigen::MatrixXd::Identity(4, 4) - K * Cd;
+      P = I_KC * P * I_KC.transpose() + options.filter.noise.r * K * K.transpose();
+      corrections.push_back(dx);
+      aekf.step(0.3, u, Output(y));
+      // The two differ in rounding only (an explicit inverse against a fixed-size one).
+      ASSERT_LE((Eigen::VectorXd(aekf.estimate()) - x_hat).cwiseAbs().maxCoeff(), 1e-10)
+          << "step " << k;
+      ASSERT_EQ(aekf.adapted(), corrections.size() >= 5u) << "step " << k;
+      if (corrections.size() < 5u) continue;
+      Eigen::MatrixXd C_dx = Eigen::MatrixXd::Zero(4, 4);
+      for (std::size_t i = corrections.size() - 5; i < corrections.size(); ++i)
+        C_dx += corrections[i] * corrections[i].transpose() / 5.0;
+      const Eigen::MatrixXd raw = C_dx + P - propagated;
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (raw + raw.transpose()));
+      Q = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).asDiagonal() *
+          eigen.eigenvectors().transpose();
+      EXPECT_LE((Eigen::MatrixXd(aekf.process_covariance()) - Q).cwiseAbs().maxCoeff(),
+                1e-9 * Q.cwiseAbs().maxCoeff() + 1e-22)
+          << "step " << k;
+      EXPECT_GE(min_eigenvalue(aekf.process_covariance()), -1e-18);
+    }
+  }
+}
+
+// With one mode the IMM's mixing is the identity and its estimate the mode's: the discrete
+// EKF, on the nonlinear model, for every prediction and both output patterns.
+TEST(Imm, WithOneModeItIsTheDiscreteEkf) {
+  for (Prediction prediction : {Prediction::Euler, Prediction::Rk4, Prediction::Exact})
+    for (const OutputMatrix& C : {full_output(), angles_output()}) {
+      const int p = static_cast<int>(C.rows());
+      DiscreteFilterOptions filter;
+      filter.noise.q_d = 1e-6;
+      filter.noise.r = 1e-4;
+      filter.prediction = prediction;
+      ImmOptions imm_options;
+      imm_options.filter = filter;
+      imm_options.models = {test_model()};
+      imm_options.transition = Eigen::MatrixXd::Ones(1, 1);
+      imm_options.initial = Eigen::VectorXd::Ones(1);
+      InteractingMultipleModelFilter imm(C, kDt, imm_options);
+      DiscreteExtendedKalmanFilter ekf(test_model(), C, kDt, filter);
+      imm.reset(State::Constant(0.3), Output::Zero(p));
+      ekf.reset(State::Constant(0.3), Output::Zero(p));
+      std::mt19937_64 rng(5);
+      std::normal_distribution<double> normal;
+      double worst = 0;
+      for (int k = 0; k < 1000; ++k) {
+        Output y(p);
+        for (int i = 0; i < p; ++i) y[i] = std::sin(0.01 * k * (i + 1)) + 0.01 * normal(rng);
+        const Input u = Input::Constant(4, std::sin(0.02 * k));
+        const IntervalSchedule rho(0.5 + 0.5 * std::sin(kDt * k),
+                                   0.5 + 0.5 * std::sin(kDt * (k + 0.5)),
+                                   0.5 + 0.5 * std::sin(kDt * (k + 1)));
+        imm.step(rho, u, y);
+        ekf.step(rho, u, y);
+        worst = std::max(worst, (imm.estimate() - ekf.estimate()).cwiseAbs().maxCoeff());
+        ASSERT_EQ(imm.mode_probabilities()[0], 1.0);
+      }
+      EXPECT_LE(worst, 1e-12) << "p = " << p;
+    }
+}
+
 TEST(Ukf, EqualsTheDiscreteEkfOnALinearModel) {
   // For a linear map F(x) = Φx + c the sigma-point mean and covariance are exactly Φx̂ + c and
   // ΦPΦᵀ whatever α, β, κ, and the update is the same Joseph update: the UKF and the

@@ -7,8 +7,10 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "hinfmc/base/errors.hpp"
@@ -308,6 +310,118 @@ TEST_F(SweepCli, PointsSharingADesignShareItsFailureToo) {
   for (const auto& g : summary["groups"])
     if (g["estimator"] == "hinf" && g["metric"] == "steady_rmse" && g["n"] == 6) ++hinf_cells;
   EXPECT_EQ(hinf_cells, 8);  // 2 feasible points × 4 states
+}
+
+}  // namespace
+}  // namespace hinfmc::study
+
+namespace hinfmc::study {
+namespace {
+
+/// Tuned here, tested there: a payload sweep of arms heavier than the nominal 0.5 kg, every
+/// estimator tuned on calibration trials of {CONDITIONS}.
+const char* const kMistuning =
+    "[campaign]\nseed = 5\ntrials = 12\nplants = [\"nlpv\"]\nscenarios = [\"torque-1\"]\n"
+    "measurements = [\"full\"]\nestimators = [\"hinf\", \"ekf\"]\n"
+    "[ekf]\nvariant = \"discrete\"\nnoise = \"tuned\"\n"
+    "[calibration]\nconditions = \"{CONDITIONS}\"\ntrials = 4\nq_max = 1.0\nq_points = 21\n"
+    "[uncertainty]\npayload = \"fixed\"\npayload_mean = 0.5\ndelta_a_bound = 0.0\n"
+    "[scenario.torque-1]\nbase = \"paper-1\"\nduration = 5.0\ninput = \"torque\"\n"
+    "[sweep]\nx = { key = \"uncertainty.payload_mean\", values = [0.5, 0.53, 0.6, 1.0] }\n";
+
+/// The H∞-versus-EKF crossovers of a mistuning run: (state, at, better_above).
+std::vector<std::tuple<int, double, std::string>> hinf_ekf_crossovers(const nlohmann::json& s) {
+  std::vector<std::tuple<int, double, std::string>> found;
+  for (const auto& c : s["sweep"]["crossovers"])
+    if (c["estimator"] == "hinf" && c["reference"] == "ekf")
+      found.emplace_back(c["state"].get<int>(), c["at"].get<double>(),
+                         c["better_above"].get<std::string>());
+  return found;
+}
+
+// An EKF tuned at the nominal model (tiny Q: the model is exact there) degrades fast as the
+// payload grows; the H∞ observer, designed for a polytope, barely moves. Tuned at nominal,
+// the curves cross inside the swept range (EKF better at the nominal payload, H∞ beyond);
+// re-tuned at every payload ("test"), the EKF stays ahead over the whole range.
+TEST_F(SweepCli, TunedAtNominalTheHinfCurveCrossesTheEkfsAndTunedOnTheTestItDoesNot) {
+  std::string nominal = kMistuning;
+  nominal.replace(nominal.find("{CONDITIONS}"), 12, "nominal");
+  std::string test = kMistuning;
+  test.replace(test.find("{CONDITIONS}"), 12, "test");
+  for (const auto& [name, text] : {std::pair{"nominal", nominal}, std::pair{"test", test}}) {
+    const testing::CliRun run = run_hinfmc("run " + write(std::string(name) + ".toml", text) +
+                                           " --out " + path(name) + " --quiet --threads 2");
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+  }
+  const auto tuned_nominal = nlohmann::json::parse(slurp(path("nominal/summary.json")));
+  const auto tuned_test = nlohmann::json::parse(slurp(path("test/summary.json")));
+  // At the nominal payload the two runs are the same experiment: the same numbers.
+  auto point_zero = [](const nlohmann::json& s) {
+    std::vector<double> means;
+    for (const auto& g : s["groups"])
+      if (g["sweep_point"] == 0) means.push_back(g["mean"].get<double>());
+    return means;
+  };
+  EXPECT_EQ(point_zero(tuned_nominal), point_zero(tuned_test));
+  // Tuned at nominal: on every state, EKF better below and H∞ above, inside (0.5, 1.0).
+  const auto crossings = hinf_ekf_crossovers(tuned_nominal);
+  std::set<int> crossed;
+  for (const auto& [state, at, better_above] : crossings) {
+    EXPECT_EQ(better_above, "hinf") << state;
+    EXPECT_GT(at, 0.5);
+    EXPECT_LT(at, 1.0);
+    crossed.insert(state);
+  }
+  EXPECT_EQ(crossed, (std::set<int>{1, 2, 3, 4})) << tuned_nominal["sweep"].dump();
+  // The report says what the tuning saw.
+  EXPECT_NE(slurp(path("nominal/report.md")).find("Tuned here, tested there"), std::string::npos);
+  EXPECT_NE(slurp(path("test/report.md")).find("each estimator is tuned where it is tested"),
+            std::string::npos);
+  // Tuned on the test conditions: no crossover at all.
+  EXPECT_TRUE(hinf_ekf_crossovers(tuned_test).empty()) << tuned_test["sweep"].dump();
+}
+
+// A scenario's own conditions are the mistuning axis inside one campaign: its cases equal
+// those of a campaign tuned on the same conditions campaign-wide, number for number, and the
+// other scenario's cases stay tuned on the test conditions.
+TEST_F(SweepCli, AScenariosOwnConditionsEqualTheSameConditionsCampaignWide) {
+  // {SCENARIOS}, {CAMPAIGN} ([calibration] conditions) and {SCENARIO} (short-nominal's).
+  const std::string common =
+      "[campaign]\nseed = 2\ntrials = 6\nplants = [\"nlpv\"]\nscenarios = {SCENARIOS}\n"
+      "estimators = [\"hinf\", \"ekf\"]\n[ekf]\nvariant = \"discrete\"\nnoise = \"tuned\"\n"
+      "[calibration]\ntrials = 4\n{CAMPAIGN}\n"
+      "[scenario.short]\nbase = \"paper-1\"\nduration = 3.0\ninput = \"torque\"\n"
+      "[scenario.short-nominal]\nbase = \"paper-1\"\nduration = 3.0\ninput = \"torque\"\n"
+      "{SCENARIO}\n";
+  auto text = [&](const std::string& scenarios, const std::string& campaign_conditions,
+                  const std::string& scenario_conditions) {
+    std::string t = common;
+    t.replace(t.find("{SCENARIOS}"), 11, scenarios);
+    t.replace(t.find("{CAMPAIGN}"), 10, campaign_conditions);
+    t.replace(t.find("{SCENARIO}"), 10, scenario_conditions);
+    return t;
+  };
+  const std::string axis = text("[\"short\", \"short-nominal\"]", "", "conditions = \"nominal\"");
+  const std::string wide = text("[\"short-nominal\"]", "conditions = \"nominal\"", "");
+  for (const auto& [name, file] : {std::pair{"axis", axis}, std::pair{"wide", wide}}) {
+    const testing::CliRun run = run_hinfmc("run " + write(std::string(name) + ".toml", file) +
+                                           " --out " + path(name) + " --quiet");
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+  }
+  auto means = [](const nlohmann::json& s, const std::string& scenario) {
+    std::vector<double> out;
+    for (const auto& g : s["groups"])
+      if (g["scenario"] == scenario) out.push_back(g["mean"].get<double>());
+    return out;
+  };
+  const auto on_axis = nlohmann::json::parse(slurp(path("axis/summary.json")));
+  const auto campaign_wide = nlohmann::json::parse(slurp(path("wide/summary.json")));
+  ASSERT_FALSE(means(on_axis, "short-nominal").empty());
+  EXPECT_EQ(means(on_axis, "short-nominal"), means(campaign_wide, "short-nominal"));
+  EXPECT_NE(means(on_axis, "short-nominal"), means(on_axis, "short"));
+  const std::string report = slurp(path("axis/report.md"));
+  EXPECT_NE(report.find("Cases: nlpv short-nominal full"), std::string::npos);
+  EXPECT_NE(report.find("Cases: nlpv short full"), std::string::npos);
 }
 
 }  // namespace
