@@ -181,6 +181,35 @@ void BM_BatchUkfStep(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchUkfStep)->ArgsProduct({{0, 1}, {0, 1, 2}});
 
+// The robust competitors run one reference filter per lane (sim/lane_by_lane.cpp): compare
+// with BM_BatchDiscreteEkfStep at the same C and prediction (range 1).
+void BM_BatchAdaptiveEkfStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  batch_step(state, [&](const sim::OutputMatrix& C) {
+    sim::AdaptiveFilterOptions options;
+    options.filter = filter_options(state.range(1));
+    options.window = 64;
+    return sim::make_batch_adaptive_ekf(setup.nominal_model(), C, 0.01, options);
+  });
+}
+BENCHMARK(BM_BatchAdaptiveEkfStep)->ArgsProduct({{0, 1}, {0, 1}});
+
+/// An IMM over three payload hypotheses (the default study's 0, 0.5, 1 kg).
+void BM_BatchImmStep(benchmark::State& state) {
+  const study::TrialSetup setup = setup_for(study::PlantKind::Nlpv);
+  const study::EstimatorCase c = setup.estimator_case();
+  batch_step(state, [&](const sim::OutputMatrix& C) {
+    sim::ImmOptions options;
+    options.filter = filter_options(state.range(1));
+    for (double payload : {0.0, 0.5, 1.0}) options.models.push_back(c.model_at_payload(payload));
+    options.transition = Eigen::MatrixXd::Constant(3, 3, 0.0005);
+    options.transition.diagonal().setConstant(0.999);
+    options.initial = Eigen::VectorXd::Constant(3, 1.0 / 3);
+    return sim::make_batch_imm(C, 0.01, options);
+  });
+}
+BENCHMARK(BM_BatchImmStep)->ArgsProduct({{0, 1}, {0, 1}});
+
 void BM_BatchDirectStep(benchmark::State& state) {
   batch_step(state, [&](const sim::OutputMatrix& C) { return sim::make_batch_direct(C, 0.01); });
 }

@@ -392,6 +392,7 @@ void findings_section(Document& doc, const ReportInput& input,
   const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
   const OrderedJson& metrics = member(summary.campaign.config, "metrics");
   doc.heading(2, "Findings", "findings");
+  if (!findings.answer.empty()) doc.paragraph("The answer. " + findings.answer);
   doc.paragraph(
       std::string("Verdicts on the ") + metric.label +
       " over [T_s, T], T_s = " + text_or(member(metrics, "steady_from"), "1 s") +
@@ -913,6 +914,8 @@ void write_campaign_report(const ReportInput& input, const std::string& dir) {
                     std::to_string(input.summary.sweep_curves().size()) +
                     " plant × scenario × measurement cases. Every number below is read from the "
                     "campaign's stored results; the settings are in the appendix.");
+      if (const std::string answer = find_findings(input.summary).answer; !answer.empty())
+        doc.paragraph("The answer. " + answer);
       sweep_section(doc, input, figures);
       design_section(doc, input);
       calibration_section(doc, input);

@@ -5,10 +5,15 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <optional>
 
 namespace hinfmc::reports {
 
 namespace {
+
+constexpr std::size_t kTerminalWidth = 100;
+/// Stands for a space the terminal text must not break at.
+constexpr char kGlue = '\x01';
 
 using vocabulary::EstimatorId;
 using vocabulary::info;
@@ -86,6 +91,145 @@ StateJudgement judge_state(const vocabulary::CampaignSummary& summary, const voc
       break;
   }
   return j;
+}
+
+namespace {
+
+/// The tuning conditions of case `c` as stored: its scenario's own, else [calibration]'s.
+vocabulary::OrderedJson conditions_of(const vocabulary::CampaignSummary& summary,
+                                      const vocabulary::Case& c) {
+  const vocabulary::OrderedJson& config = summary.campaign.config;
+  if (config.contains("scenario") && config["scenario"].contains(c.scenario)) {
+    const auto& scenario = config["scenario"][c.scenario];
+    if (scenario.contains("conditions") && scenario["conditions"] != "calibration")
+      return scenario["conditions"];
+  }
+  if (config.contains("calibration") && config["calibration"].contains("conditions"))
+    return config["calibration"]["conditions"];
+  return "test";
+}
+
+std::string conditions_phrase(const vocabulary::OrderedJson& conditions) {
+  if (conditions == "test") return "Tuned on the test conditions";
+  if (conditions == "nominal") return "Tuned at the nominal model";
+  return "Tuned on declared conditions";
+}
+
+/// "28 of 32 case-states" counts of one group.
+struct VerdictCounts {
+  int better = 0, worse = 0, equivalent = 0, inconclusive = 0, undefined = 0;
+  double lowest = std::numeric_limits<double>::infinity();
+  double highest = -std::numeric_limits<double>::infinity();
+  std::vector<EstimatorId> against;  ///< the competitors met, in order of first meeting
+  int total() const { return better + worse + equivalent + inconclusive + undefined; }
+};
+
+}  // namespace
+
+std::string answer_paragraph(const vocabulary::CampaignSummary& summary,
+                             const std::vector<CaseFindings>& cases) {
+  const std::vector<EstimatorId>& estimators = summary.campaign.estimators;
+  if (estimators.size() < 2) return "";
+  const EstimatorId first = estimators.front();
+  const EstimatorId baseline = vocabulary::kBaselineEstimator;
+  std::vector<vocabulary::OrderedJson> groups;
+  std::vector<VerdictCounts> counts;
+  for (const CaseFindings& f : cases) {
+    const vocabulary::OrderedJson conditions = conditions_of(summary, f.where);
+    std::size_t g = 0;
+    while (g < groups.size() && groups[g] != conditions) ++g;
+    if (g == groups.size()) {
+      groups.push_back(conditions);
+      counts.emplace_back();
+    }
+    VerdictCounts& n = counts[g];
+    for (const StateRanking& r : f.ranking) {
+      // The best other model-based estimator of the state (direct when it is the only other).
+      std::optional<EstimatorId> competitor;
+      for (const RankedEstimator& e : r.ranked)
+        if (e.estimator != first && e.estimator != baseline && !std::isnan(e.mean)) {
+          competitor = e.estimator;
+          break;
+        }
+      if (!competitor)
+        for (const RankedEstimator& e : r.ranked)
+          if (e.estimator != first) competitor = e.estimator;
+      if (!competitor) continue;
+      if (std::find(n.against.begin(), n.against.end(), *competitor) == n.against.end())
+        n.against.push_back(*competitor);
+      const StateJudgement j = judge_state(summary, f.where, first, *competitor, r.state);
+      switch (j.verdict) {
+        case Verdict::FirstBetter:
+          ++n.better;
+          break;
+        case Verdict::SecondBetter:
+          ++n.worse;
+          break;
+        case Verdict::Equivalent:
+          ++n.equivalent;
+          break;
+        case Verdict::Inconclusive:
+          ++n.inconclusive;
+          break;
+        case Verdict::Undefined:
+          ++n.undefined;
+          break;
+      }
+      if (std::isfinite(j.ratio)) {
+        n.lowest = std::min(n.lowest, j.ratio);
+        n.highest = std::max(n.highest, j.ratio);
+      }
+    }
+  }
+  const std::string name = info(first).label;
+  std::string text;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const VerdictCounts& n = counts[g];
+    if (n.total() == 0) continue;
+    std::string against;
+    for (std::size_t i = 0; i < n.against.size(); ++i)
+      against += std::string(i == 0                      ? ""
+                             : i + 1 == n.against.size() ? " or "
+                                                         : ", ") +
+                 info(n.against[i]).label;
+    std::string parts;
+    auto add = [&](int count, const char* what) {
+      if (count == 0) return;
+      parts += (parts.empty() ? "" : ", ") + std::string(what) + " on " + std::to_string(count);
+    };
+    add(n.better, "better");
+    add(n.worse, "worse");
+    add(n.equivalent, "equivalent");
+    add(n.inconclusive, "inconclusive");
+    add(n.undefined, "undecided");
+    const std::size_t points = summary.sweep.points.size();
+    text += (text.empty() ? "" : " ") + conditions_phrase(groups[g]) + ": " + name +
+            " against the best of " + against + ": " + parts + " of " + std::to_string(n.total()) +
+            " case-states (";
+    if (points > 1) text += "over the " + std::to_string(points) + " sweep points; ";
+    if (std::isfinite(n.lowest))
+      text += name + "/best " + number_text(n.lowest, 2) + "–" + number_text(n.highest, 2);
+    if (text.back() == ' ') text.resize(text.size() - 2);
+    text += ").";
+  }
+  // Along a 1-D sweep: where the first estimator's ranking against each other one flips.
+  if (summary.sweep.axes.size() == 1) {
+    std::map<std::pair<EstimatorId, bool>, std::string> flips;  // (other, overtakes)
+    for (const vocabulary::Crossover& x : summary.sweep.crossovers) {
+      if (x.estimator != first && x.reference != first) continue;
+      const EstimatorId other = x.estimator == first ? x.reference : x.estimator;
+      if (other == baseline) continue;
+      std::string& where = flips[{other, x.better_above == first}];
+      where += (where.empty() ? "" : ", ") + std::string("x") + std::to_string(x.state) + " at " +
+               number_text(x.at, 3) + " [" + number_text(x.lo, 3) + ", " + number_text(x.hi, 3) +
+               "]";
+    }
+    for (const auto& [key, where] : flips)
+      text += " Along " + summary.sweep.axes[0].key + ", " + name +
+              (key.second ? " overtakes " : " falls behind ") + info(key.first).label + " on " +
+              where + ".";
+  }
+  return text;
 }
 
 std::string state_list(const std::vector<int>& states) {
@@ -211,6 +355,7 @@ Findings find_findings(const vocabulary::CampaignSummary& summary) {
     }
     findings.cases.push_back(std::move(f));
   }
+  findings.answer = answer_paragraph(summary, findings.cases);
   return findings;
 }
 
@@ -238,20 +383,75 @@ std::string certificate_sentence(const CaseFindings& c) {
          short_number(c.current_form_bound) + " ≥ 1).";
 }
 
+namespace {
+
+/// `text` (one line) wrapped at `width` columns (counted in code points) on spaces, its
+/// continuation lines indented by its own indent plus `hanging` spaces.
+std::string wrapped_text(const std::string& text, std::size_t width, std::size_t hanging = 0) {
+  const auto columns = [](const std::string& s) {
+    std::size_t n = 0;
+    for (unsigned char ch : s) n += (ch & 0xC0) != 0x80;
+    return n;
+  };
+  const std::size_t indent = text.find_first_not_of(' ');
+  if (indent == std::string::npos) return text + "\n";
+  const std::string lead(indent, ' '), continuation(indent + hanging, ' ');
+  std::string out, line = lead, word;
+  auto flush_word = [&] {
+    if (word.empty()) return;
+    const bool fresh = line.size() == lead.size() || line == continuation;
+    if (!fresh && columns(line) + 1 + columns(word) > width) {
+      out += line + "\n";
+      line = continuation;
+    }
+    line += (line.size() == lead.size() && out.empty()) || line == continuation ? word : " " + word;
+    word.clear();
+  };
+  for (std::size_t i = indent; i < text.size(); ++i) {
+    if (text[i] == ' ') {
+      flush_word();
+    } else {
+      word += text[i];
+    }
+  }
+  flush_word();
+  return out + line + "\n";
+}
+
+/// Every line of `text` wrapped so (wrapped_text()).
+std::string wrapped_lines(const std::string& text, std::size_t width, std::size_t hanging) {
+  std::string out;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    const std::string line = text.substr(start, end == std::string::npos ? end : end - start);
+    out += line.empty() ? "\n" : wrapped_text(line, width, hanging);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string findings_text(const Findings& findings) {
   const vocabulary::MetricInfo& metric = info(vocabulary::kHeadlineMetric);
   std::string out = "Findings (" + std::string(metric.label) +
                     " mean ± 95 % CI; verdicts: paired ratio, margin " +
                     margin_text(findings.margin) + ", Holm, alpha 0.05)\n";
+  if (!findings.answer.empty()) out += "\n" + wrapped_text(findings.answer, kTerminalWidth);
   for (const CaseFindings& c : findings.cases) {
     out += "\n" + c.where.label() + ": " + c.best + "\n";
     for (const StateRanking& r : c.ranking) {
       out += "  x" + std::to_string(r.state) + ":";
-      for (std::size_t i = 0; i < r.ranked.size(); ++i)
-        out += std::string(i ? " <" : "") + " " + info(r.ranked[i].estimator).label + " " +
-               short_number(r.ranked[i].mean) + " ±" +
-               // A CI to two digits: a ranking line of four estimators then fits 100 columns.
-               number_text(r.ranked[i].ci95, 2);
+      for (std::size_t i = 0; i < r.ranked.size(); ++i) {
+        // One estimator's entry does not break across lines (kGlue joins its words).
+        std::string entry = std::string(info(r.ranked[i].estimator).label) + " " +
+                            short_number(r.ranked[i].mean) + " ±" +
+                            number_text(r.ranked[i].ci95, 2);  // a CI to two digits
+        std::replace(entry.begin(), entry.end(), ' ', kGlue);
+        out += std::string(i ? " <" : "") + " " + entry;
+      }
       out += "\n";
     }
     for (const PairVerdict& v : c.verdicts) out += "  " + v.sentence + "\n";
@@ -260,6 +460,10 @@ std::string findings_text(const Findings& findings) {
     if (const std::string s = certificate_sentence(c); !s.empty())
       out += "  certificate: " + s + "\n";
   }
+  // A terminal is 100 columns: a longer line (six estimators' ranking, a long case name)
+  // continues under itself, indented.
+  out = wrapped_lines(out, kTerminalWidth, 4);
+  std::replace(out.begin(), out.end(), kGlue, ' ');
   return out;
 }
 

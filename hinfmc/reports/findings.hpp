@@ -2,7 +2,8 @@
 // The findings of a campaign: what a reader needs first, derived from the typed summary only
 // (one rule, shared by report.md/.html and `hinfmc run`'s stdout).
 //
-// Per plant × scenario × measurement case, on the headline metric (steady-state RMSE):
+// First the answer (answer_paragraph()); then per plant × scenario × measurement case, on
+// the headline metric (steady-state RMSE):
 //   ranking   per state, the estimators by mean (with the 95 % CI), best first;
 //   verdicts  per compared pair and state, with the campaign's margin δ on the paired ratio
 //             of steady RMSE (statistics::margin_verdict, computed with the summary):
@@ -81,12 +82,23 @@ struct CaseFindings {
 };
 
 struct Findings {
+  /// The campaign's answer in one paragraph (answer_paragraph()).
+  std::string answer;
   std::vector<CaseFindings> cases;
   bool baseline_runs = false;
   double margin = 0.05;  ///< δ of the verdicts
 };
 
 Findings find_findings(const vocabulary::CampaignSummary& summary);
+
+/// The answer a reader looks for first, in one paragraph: per group of cases tuned on the
+/// same conditions (the campaign's [calibration] conditions, or a scenario's own), how the
+/// first estimator fares against the best other model-based estimator of each case-state
+/// (the lowest mean; `direct` only when nothing else runs) — verdict counts and the range of
+/// the paired ratio — and, along a 1-D sweep, where its ranking against each flips, with the
+/// interval the 95 % CIs leave. `cases` are find_findings()'s.
+std::string answer_paragraph(const vocabulary::CampaignSummary& summary,
+                             const std::vector<CaseFindings>& cases);
 
 /// "x1, x3" for states {1, 3}.
 std::string state_list(const std::vector<int>& states);

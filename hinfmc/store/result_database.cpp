@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -81,12 +82,19 @@ void validate_database(Database& db) {
   }
   if (check != "ok") throw InputError(path + ": corrupt database (" + check + ")");
   // The result columns follow the vocabulary: a database written by a build with other
-  // metrics or estimators is refused here, before any read or write relies on them.
+  // metrics or estimators is refused here, before any read or write relies on them. New
+  // estimators join the vocabulary at its end, so an earlier build's series table is a
+  // leading part of today's (with at least the time and the true state), and is read so.
   for (const char* table : {"metrics", "series"}) {
     Statement info(db, (std::string("PRAGMA table_info(") + table + ")").c_str());
     std::vector<std::string> stored;
     while (info.step()) stored.push_back(info.text(1));
-    const std::vector<std::string> expected = expected_columns(table);
+    std::vector<std::string> expected = expected_columns(table);
+    constexpr auto kSeriesKeyAndTruth = static_cast<std::size_t>(6 + 1 + vocabulary::kSeriesStates);
+    if (std::string(table) == "series" && stored.size() >= kSeriesKeyAndTruth &&
+        stored.size() < expected.size() &&
+        std::equal(stored.begin(), stored.end(), expected.begin()))
+      expected.resize(stored.size());
     if (stored != expected)
       throw InputError(path + ": its " + table + " table has the columns (" + joined(stored) +
                        "), this build of hinfmc expects (" + joined(expected) +
@@ -177,6 +185,13 @@ std::string results_schema_sql() {
          "  trials_checksum INTEGER NOT NULL, metrics_rows INTEGER NOT NULL,\n"
          "  metrics_checksum INTEGER NOT NULL, series_rows INTEGER NOT NULL,\n"
          "  series_checksum INTEGER NOT NULL) WITHOUT ROWID;\n";
+}
+
+std::size_t stored_series_width(Database& db) {
+  Statement info(db, "PRAGMA table_info(series)");
+  std::size_t columns = 0;
+  while (info.step()) ++columns;
+  return columns > 6 ? std::min(columns - 6, vocabulary::kSeriesWidth) : 0;
 }
 
 std::unique_ptr<Database> create_results_database(const std::string& path) {

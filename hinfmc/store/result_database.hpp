@@ -112,6 +112,10 @@ class Statement {
 
 /// The SQL that creates the tables of the header comment.
 std::string results_schema_sql();
+/// The series values (columns after plant … k) the database's series table holds: every one
+/// of vocabulary::series_columns(), or a leading part of them in a database written before
+/// the estimators at the vocabulary's end existed (which that campaign cannot have run).
+std::size_t stored_series_width(Database& db);
 /// Creates a new hinfmc database at `path` (which must not exist) with the schema.
 std::unique_ptr<Database> create_results_database(const std::string& path);
 /// Opens an existing hinfmc database for writing; InputError (and the file untouched) when

@@ -1,6 +1,7 @@
 #include "hinfmc/store/result_reader.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "hinfmc/store/integrity.hpp"
@@ -355,8 +356,10 @@ std::vector<vocabulary::TrialRow> ResultReader::trial_metric_rows(std::int64_t t
 }
 
 std::vector<vocabulary::RepresentativeTrial> ResultReader::representative_series() const {
+  // An earlier build's table holds a leading part of the columns; the rest read as NaN.
+  const std::size_t width = stored_series_width(*db_);
   std::string columns;
-  for (const std::string& column : vocabulary::series_columns()) columns += ", " + column;
+  for (std::size_t c = 0; c < width; ++c) columns += ", " + vocabulary::series_columns()[c];
   Statement s(*db_, ("SELECT plant, scenario, measurement, sweep_point, trial" + columns +
                      " FROM series ORDER BY plant, scenario, measurement, sweep_point, k")
                         .c_str());
@@ -368,9 +371,9 @@ std::vector<vocabulary::RepresentativeTrial> ResultReader::representative_series
       list.push_back(
           {where.plant, where.scenario, where.measurement, s.integer(4), {}, where.sweep_point});
     }
-    vocabulary::SeriesRow row{};
-    for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
-      row[c] = s.real(static_cast<int>(5 + c));
+    vocabulary::SeriesRow row;
+    row.fill(std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t c = 0; c < width; ++c) row[c] = s.real(static_cast<int>(5 + c));
     list.back().rows.push_back(row);
   }
   return list;

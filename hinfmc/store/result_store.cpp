@@ -61,7 +61,10 @@ void ResultStore::write_block(const std::vector<TrialRecord>& records) {
   try {
     Statement trial(*db_, insert_sql("trials", 13).c_str());
     Statement metric(*db_, insert_sql("metrics", 9 + vocabulary::kMetricCount).c_str());
-    Statement series(*db_, insert_sql("series", 6 + vocabulary::kSeriesWidth).c_str());
+    // An earlier build's database holds fewer series columns: those of the estimators it
+    // knew, the only ones its campaign runs (the others' values are NaN here).
+    const std::size_t width = stored_series_width(*db_);
+    Statement series(*db_, insert_sql("series", 6 + width).c_str());
     for (const TrialRecord& r : records) {
       for (std::size_t k = 0; k < r.series.size(); ++k) {
         series.bind(1, r.plant);
@@ -70,7 +73,7 @@ void ResultStore::write_block(const std::vector<TrialRecord>& records) {
         series.bind(4, r.sweep_point);
         series.bind(5, r.trial);
         series.bind(6, static_cast<std::int64_t>(k));
-        for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c)
+        for (std::size_t c = 0; c < width; ++c)
           series.bind(static_cast<int>(7 + c), r.series[k][c]);
         series.step();
         series.reset();
@@ -131,6 +134,15 @@ void ResultStore::write_block(const std::vector<TrialRecord>& records) {
 }
 
 void ResultStore::append_from(const std::string& path) {
+  {
+    // A shard written before the estimators at the vocabulary's end existed holds fewer
+    // series columns, and its checksums are over those: it merges only into its like.
+    const std::unique_ptr<Database> shard = open_results_read_only(path);
+    if (stored_series_width(*shard) != stored_series_width(*db_))
+      throw InputError(path +
+                       ": written by an hinfmc with fewer estimators (its series table "
+                       "has fewer columns); merge its shards with that build");
+  }
   Statement attach(*db_, "ATTACH DATABASE ? AS shard");
   attach.bind(1, path);
   attach.step();

@@ -6,6 +6,7 @@
 // exactly the rows of the same trials written to one database, and a merge that would not
 // cover the campaign once is refused with nothing written.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +23,7 @@
 #include <vector>
 
 #include "hinfmc/base/errors.hpp"
+#include "hinfmc/store/integrity.hpp"
 #include "hinfmc/store/result_database.hpp"
 #include "hinfmc/store/result_reader.hpp"
 #include "hinfmc/store/result_store.hpp"
@@ -357,6 +359,55 @@ TEST_F(StoreTest, RecordsReadBackBitForBitInTheDocumentedOrder) {
   }
   EXPECT_EQ(series.size(), with_series);
   EXPECT_GT(with_series, 0u);
+}
+
+// A database written before the last estimators joined the vocabulary holds fewer series
+// columns (a leading part of today's). It stays readable: its rows read back bit for bit, the
+// columns it never had as NaN; and a merge refuses to mix it with today's.
+TEST_F(StoreTest, AnEarlierBuildsNarrowerSeriesTableReadsBackWithTheMissingColumnsNaN) {
+  const std::string path = results_database_path((dir_ / "campaign").string());
+  const std::vector<std::string>& columns = vocabulary::series_columns();
+  const std::size_t dropped = 2 * vocabulary::kSeriesStates;  // the two newest estimators'
+  {
+    // Make it what an earlier build wrote: the trailing columns gone, checksums over the rest.
+    Database db(path, SQLITE_OPEN_READWRITE);
+    db.exec("BEGIN");
+    for (std::size_t c = columns.size() - dropped; c < columns.size(); ++c)
+      db.exec("ALTER TABLE series DROP COLUMN " + columns[c]);
+    db.exec("DELETE FROM trial_checksums");
+    std::vector<std::int64_t> trials, with_series;
+    for (const TrialRecord& r : all_) {
+      trials.push_back(r.trial);
+      if (!r.series.empty()) with_series.push_back(r.trial);
+    }
+    std::sort(trials.begin(), trials.end());
+    trials.erase(std::unique(trials.begin(), trials.end()), trials.end());
+    record_trial_checksums(db, trials, with_series);
+    db.exec("COMMIT");
+    EXPECT_EQ(stored_series_width(db), vocabulary::kSeriesWidth - dropped);
+  }
+  const ResultReader results = reader();
+  const std::vector<vocabulary::RepresentativeTrial> series = results.representative_series();
+  std::size_t compared = 0;
+  for (const TrialRecord& r : all_) {
+    if (r.series.empty()) continue;
+    const auto stored = std::find_if(series.begin(), series.end(), [&](const auto& s) {
+      return s.plant == r.plant && s.scenario == r.scenario && s.measurement == r.measurement;
+    });
+    ASSERT_NE(stored, series.end());
+    ASSERT_EQ(stored->rows.size(), r.series.size());
+    for (std::size_t k = 0; k < r.series.size(); ++k)
+      for (std::size_t c = 0; c < vocabulary::kSeriesWidth; ++c) {
+        if (c < vocabulary::kSeriesWidth - dropped) {
+          EXPECT_TRUE(same_bits(stored->rows[k][c], r.series[k][c])) << "k " << k << " c " << c;
+        } else {
+          EXPECT_TRUE(std::isnan(stored->rows[k][c])) << "k " << k << " c " << c;
+        }
+        ++compared;
+      }
+  }
+  EXPECT_GT(compared, 0u);
+  expect_same_rows(results.export_rows(), expected_rows(all_));
 }
 
 TEST_F(StoreTest, CasesTrialsAndCampaignAreWhatWasWritten) {

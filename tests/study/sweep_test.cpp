@@ -424,5 +424,69 @@ TEST_F(SweepCli, AScenariosOwnConditionsEqualTheSameConditionsCampaignWide) {
   EXPECT_NE(report.find("Cases: nlpv short full"), std::string::npos);
 }
 
+// The answer paragraph, recounted from summary.json's own cells: per tuning condition, the
+// first estimator against the lowest-mean other model-based estimator of each case-state.
+TEST_F(SweepCli, TheAnswerCountsTheFirstEstimatorsVerdictsAgainstTheBestOtherPerCondition) {
+  const std::string file =
+      write("answer.toml",
+            "[campaign]\nseed = 4\ntrials = 8\nplants = [\"nlpv\"]\n"
+            "scenarios = [\"short\", \"short-nominal\"]\nmeasurements = [\"full\", \"angles\"]\n"
+            "estimators = [\"hinf\", \"ekf\", \"imm\", \"direct\"]\n"
+            "[ekf]\nvariant = \"discrete\"\nnoise = \"tuned\"\n[imm]\npayloads = [0.0, 1.0]\n"
+            "[calibration]\ntrials = 4\n"
+            "[scenario.short]\nbase = \"paper-1\"\nduration = 3.0\ninput = \"torque\"\n"
+            "[scenario.short-nominal]\nbase = \"paper-1\"\nduration = 3.0\ninput = \"torque\"\n"
+            "conditions = \"nominal\"\n");
+  const testing::CliRun run = run_hinfmc("run " + file + " --out " + path("a") + " --threads 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto summary = nlohmann::json::parse(slurp(path("a/summary.json")));
+  // (scenario, measurement, state) → estimator → mean steady RMSE; and hinf's verdicts.
+  std::map<std::tuple<std::string, std::string, int>, std::map<std::string, double>> means;
+  for (const auto& g : summary["groups"])
+    if (g["metric"] == "steady_rmse")
+      means[{g["scenario"], g["measurement"], g["state"]}][g["estimator"]] =
+          g["mean"].get<double>();
+  std::map<std::string, std::map<std::string, int>> counts;  // scenario → verdict → count
+  for (const auto& [where, by_estimator] : means) {
+    const auto& [scenario, measurement, state] = where;
+    const std::string best = by_estimator.at("ekf") <= by_estimator.at("imm") ? "ekf" : "imm";
+    for (const auto& p : summary["paired"])
+      if (p["metric"] == "steady_rmse" && p["scenario"] == scenario &&
+          p["measurement"] == measurement && p["state"] == state && p["estimator"] == "hinf" &&
+          p["reference"] == best)
+        ++counts[scenario][p["verdict"].get<std::string>()];
+  }
+  auto expected = [&](const std::string& scenario) {
+    std::string parts;
+    int total = 0;
+    for (const auto& [word, stored] :
+         std::vector<std::pair<std::string, std::string>>{{"better", "better"},
+                                                          {"worse", "worse"},
+                                                          {"equivalent", "equivalent"},
+                                                          {"inconclusive", "inconclusive"}}) {
+      const int n = counts[scenario][stored];
+      total += n;
+      if (n) parts += (parts.empty() ? "" : ", ") + word + " on " + std::to_string(n);
+    }
+    return parts + " of " + std::to_string(total) + " case-states";
+  };
+  const std::string report = slurp(path("a/report.md"));
+  const std::size_t answer = report.find("The answer. ");
+  ASSERT_NE(answer, std::string::npos);
+  const std::string paragraph = report.substr(answer, report.find('\n', answer) - answer);
+  EXPECT_NE(paragraph.find("Tuned on the test conditions: H∞ against the best of"),
+            std::string::npos)
+      << paragraph;
+  EXPECT_NE(paragraph.find(expected("short")), std::string::npos)
+      << paragraph << "\nexpected " << expected("short");
+  EXPECT_NE(paragraph.find("Tuned at the nominal model: H∞ against the best of"), std::string::npos)
+      << paragraph;
+  EXPECT_NE(paragraph.find(expected("short-nominal")), std::string::npos)
+      << paragraph << "\nexpected " << expected("short-nominal");
+  // stdout opens with the same answer, wrapped to 100 columns.
+  EXPECT_NE(run.out.find("Tuned on the test conditions: H∞ against the best of"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace hinfmc::study
