@@ -488,5 +488,27 @@ TEST_F(SweepCli, TheAnswerCountsTheFirstEstimatorsVerdictsAgainstTheBestOtherPer
             std::string::npos);
 }
 
+// An L_phi = "payload" design covers the payload range of the tuning conditions (what the
+// designer was told), not the test's: tuned on [0, 0.6] kg and tested on [0, 2] kg, the design
+// covers [0, 0.6] and the report says so.
+TEST_F(SweepCli, APayloadDesignCoversTheTuningConditionsRange) {
+  const std::string common =
+      "[campaign]\nseed = 1\ntrials = 2\nplants = [\"nlpv\"]\nscenarios = [\"paper-1\"]\n"
+      "estimators = [\"hinf\", \"direct\"]\n[synthesis]\nL_phi = \"payload\"\n"
+      "[uncertainty]\npayload_max = 2.0\n";
+  const testing::CliRun tuned = run_hinfmc(
+      "run " + write("tuned.toml", common + "[calibration]\nconditions = { payload_max = 0.6 }\n") +
+      " --out " + path("tuned") + " --quiet");
+  ASSERT_EQ(tuned.exit_code, 0) << tuned.err;
+  EXPECT_NE(slurp(path("tuned/report.md")).find("the payload range \\[0.000, 0.6000\\] kg"),
+            std::string::npos)
+      << slurp(path("tuned/report.md")).substr(0, 4000);
+  const testing::CliRun test =
+      run_hinfmc("run " + write("test.toml", common) + " --out " + path("test") + " --quiet");
+  ASSERT_EQ(test.exit_code, 0) << test.err;
+  EXPECT_NE(slurp(path("test/report.md")).find("the payload range \\[0.000, 2.000\\] kg"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace hinfmc::study
