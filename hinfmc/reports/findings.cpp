@@ -441,7 +441,16 @@ std::string findings_text(const Findings& findings) {
                     margin_text(findings.margin) + ", Holm, alpha 0.05)\n";
   if (!findings.answer.empty()) out += "\n" + wrapped_text(findings.answer, kTerminalWidth);
   for (const CaseFindings& c : findings.cases) {
-    out += "\n" + c.where.label() + ": " + c.best + "\n";
+    // "x4 adaptive EKF" stays on one line.
+    std::string best = c.best;
+    for (std::size_t at = best.find(" x"); at != std::string::npos; at = best.find(" x", at + 1)) {
+      const std::size_t end = best.find(',', at);
+      std::replace(
+          best.begin() + static_cast<std::ptrdiff_t>(at) + 1,
+          end == std::string::npos ? best.end() : best.begin() + static_cast<std::ptrdiff_t>(end),
+          ' ', kGlue);
+    }
+    out += "\n" + c.where.label() + ": " + best + "\n";
     for (const StateRanking& r : c.ranking) {
       out += "  x" + std::to_string(r.state) + ":";
       for (std::size_t i = 0; i < r.ranked.size(); ++i) {
