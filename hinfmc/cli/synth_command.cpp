@@ -90,6 +90,9 @@ void run_certified_region(const Config& config, const SynthOptions& options) {
 
 void run_synth(const SynthOptions& options) {
   Config config = options.config_path.empty() ? default_config() : load_config(options.config_path);
+  // A campaign designs for its tuning conditions ([calibration] conditions: what the designer
+  // was told); so does synth, whose payload range and certified region are then the campaign's.
+  config.uncertainty = config.tuning_uncertainty();
   SynthesisSettings& s = config.synthesis;
   if (!options.formulation.empty()) {
     try {

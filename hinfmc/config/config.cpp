@@ -766,6 +766,12 @@ Config sweep_point_config(const Config& config, std::int64_t point) {
   }
   point_config.source =
       config.source + " at sweep point " + std::to_string(point) + " (" + at + ")";
+  // A sweep moves the test conditions; declared tuning conditions stay the file's, whose
+  // [uncertainty] fills the keys they leave out (read again at the point, they would follow it).
+  point_config.tuning = config.tuning;
+  for (Scenario& s : point_config.scenarios)
+    for (const Scenario& base : config.scenarios)
+      if (base.name == s.name) s.conditions = base.conditions;
   return point_config;
 }
 

@@ -203,7 +203,9 @@ Config default_config();
 
 /// The configuration at one point of config.sweep: the file's text read again with every axis
 /// key set to the point's value and without [sweep], validated like the file itself
-/// (InputError naming the point when a value is refused). `source` names the point.
+/// (InputError naming the point when a value is refused). `source` names the point. Tuning
+/// conditions ([calibration] and a scenario's `conditions`) stay the file's: a sweep moves
+/// the test, not what the estimators were tuned on.
 Config sweep_point_config(const Config& config, std::int64_t point);
 
 /// Reads and validates a configuration file. Throws InputError.

@@ -99,7 +99,8 @@ inline constexpr NameTable<ScheduleKind, 3> kScheduleNames{
 /// levels, with ω entering as `entry` says, on a plant that `plant_prediction` matches.
 inline ScenarioNoise scenario_noise(const Scenario& scenario, ProcessNoiseEntry entry,
                                     sim::Prediction plant_prediction) {
-  return {scenario.dt, scenario.process_noise, scenario.measurement_noise, entry, plant_prediction};
+  return {scenario.dt, scenario.process_noise, scenario.measurement_noise,
+          entry,       plant_prediction,       scenario.steps()};
 }
 
 }  // namespace hinfmc::study

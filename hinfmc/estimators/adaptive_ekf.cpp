@@ -1,5 +1,6 @@
 #include "hinfmc/estimators/adaptive_ekf.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -49,7 +50,12 @@ std::unique_ptr<EstimatorPlan> AdaptiveEkfSettings::resolve(const ScenarioNoise&
   auto plan = std::make_unique<AdaptiveEkfPlan>();
   plan->options.filter = filter.resolve(noise);
   plan->options.window = window;
-  if (window_tuned) plan->window_grid = window_grid;
+  plan->longest_window =
+      std::max(kMinAdaptiveWindow, std::min(kMaxAdaptiveWindow, noise.steps / 2));
+  if (window_tuned)
+    for (double w : window_grid)
+      if (w <= plan->longest_window) plan->window_grid.push_back(w);
+  if (window_tuned && plan->window_grid.empty()) plan->window_grid.push_back(plan->longest_window);
   return plan;
 }
 
@@ -80,7 +86,7 @@ std::vector<TuningAxis> AdaptiveEkfPlan::tuning_axes(
   axis.name = "window";
   axis.values = window_grid;
   axis.lowest = kMinAdaptiveWindow;
-  axis.highest = kMaxAdaptiveWindow;
+  axis.highest = longest_window;
   axis.step = TuningAxis::Step::Log;
   return {axis};
 }

@@ -4,7 +4,8 @@
 // estimation, Mohamed & Schwarz). The robust counterpart of a tuned EKF: it needs no Q tuned
 // for the plant it meets, only a window. Its initial Q is a Kalman noise model as in [ekf]
 // ("matched" by default; "tuned" is refused: the filter estimates its Q itself); its window is
-// declared (`window = 50`) or chosen by calibration (`window = "tuned"`, the default).
+// declared (`window = 50`) or chosen by calibration (`window = "tuned"`, the default) within
+// half the scenario's steps (a longer window would never fill, and the filter never adapt).
 //
 // Thread safety: plain values.
 #include <memory>
@@ -39,6 +40,9 @@ struct AdaptiveEkfPlan final : EstimatorPlan {
   static constexpr vocabulary::EstimatorId kId = vocabulary::EstimatorId::AdaptiveEkf;
   sim::AdaptiveFilterOptions options;
   std::vector<double> window_grid;
+  /// The longest window the search may reach: half the scenario's steps, so that a chosen
+  /// window fills (and the filter adapts) within the first half of every trial.
+  int longest_window = kMaxAdaptiveWindow;
 
   std::unique_ptr<EstimatorPlan> clone() const override;
   std::unique_ptr<sim::BatchEstimator> make_batch(const EstimatorCase& c) const override;

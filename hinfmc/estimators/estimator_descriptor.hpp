@@ -54,6 +54,7 @@ struct ScenarioNoise {
   /// has no discrete map to copy: rk4 is the closest discretization of the nominal model),
   /// euler for the Euler nlpv plant.
   sim::Prediction plant_prediction = sim::Prediction::Rk4;
+  int steps = 1000;  ///< N = T/Δt, the samples after the first
 };
 
 /// How a model-based estimator predicts ([ekf], [ukf], [hinf] prediction; sim/prediction.hpp):

@@ -19,6 +19,9 @@ void ImmSettings::read(TomlReader& reader) {
     payloads.clear();
   } else if (reader.has("payloads")) {
     payloads = reader.numbers("payloads");
+    if (payloads.empty()) reader.fail("payloads", "expected 1 to 16 payload hypotheses in kg");
+    if (reader.has("modes"))
+      reader.fail("modes", "expected no modes with declared payloads (M is their count)");
   }
   const long long m = reader.integer("modes", modes);
   if (m < 1 || m > kMaxImmModes) reader.fail("modes", "expected 1 <= modes <= 16");
@@ -47,6 +50,10 @@ void ImmSettings::validate() const {
                   "1 <= modes <= 16");
   require_setting(stay > 0 && stay <= 1, "stay", stay,
                   "a probability 0 < stay <= 1 of staying in a mode");
+  // Mixing and the output average the modes' states linearly: wrapped angles near ±π would
+  // average to 0.
+  if (filter.wrap_angles)
+    throw InvalidSetting("wrap_angles", "true", "false (the IMM mixes its modes' angles linearly)");
 }
 
 Tuning ImmSettings::tuning() const {

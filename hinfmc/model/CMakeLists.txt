@@ -9,3 +9,6 @@ add_library(hinfmc_model STATIC
 )
 hinfmc_library(hinfmc_model model)
 target_link_libraries(hinfmc_model PUBLIC hinfmc_config PRIVATE OpenMP::OpenMP_CXX)
+# The noise draws' accept/reject tests (random_stream.cpp) must not change with a fused
+# multiply-add: no contraction, whatever flags a build adds.
+set_source_files_properties(random_stream.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

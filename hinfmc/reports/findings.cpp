@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <tuple>
 
 namespace hinfmc::reports {
 
@@ -151,9 +152,9 @@ std::string answer_paragraph(const vocabulary::CampaignSummary& summary,
           competitor = e.estimator;
           break;
         }
-      if (!competitor)
-        for (const RankedEstimator& e : r.ranked)
-          if (e.estimator != first) competitor = e.estimator;
+      if (!competitor &&
+          std::find(estimators.begin(), estimators.end(), baseline) != estimators.end())
+        competitor = baseline;
       if (!competitor) continue;
       if (std::find(n.against.begin(), n.against.end(), *competitor) == n.against.end())
         n.against.push_back(*competitor);
@@ -203,31 +204,45 @@ std::string answer_paragraph(const vocabulary::CampaignSummary& summary,
     add(n.inconclusive, "inconclusive");
     add(n.undefined, "undecided");
     const std::size_t points = summary.sweep.points.size();
+    std::vector<std::string> notes;
+    if (points > 1) notes.push_back("over the " + std::to_string(points) + " sweep points");
+    if (std::isfinite(n.lowest))
+      notes.push_back(name + "/best " + number_text(n.lowest, 2) + "–" + number_text(n.highest, 2));
+    std::string note;
+    for (const std::string& part : notes) note += (note.empty() ? " (" : "; ") + part;
     text += (text.empty() ? "" : " ") + conditions_phrase(groups[g]) + ": " + name +
             " against the best of " + against + ": " + parts + " of " + std::to_string(n.total()) +
-            " case-states (";
-    if (points > 1) text += "over the " + std::to_string(points) + " sweep points; ";
-    if (std::isfinite(n.lowest))
-      text += name + "/best " + number_text(n.lowest, 2) + "–" + number_text(n.highest, 2);
-    if (text.back() == ' ') text.resize(text.size() - 2);
-    text += ").";
+            " case-states" + (note.empty() ? "" : note + ")") + ".";
   }
   // Along a 1-D sweep: where the first estimator's ranking against each other one flips.
   if (summary.sweep.axes.size() == 1) {
-    std::map<std::pair<EstimatorId, bool>, std::string> flips;  // (other, overtakes)
+    // (curve, other, overtakes) → where, in the order met.
+    std::vector<std::tuple<std::string, EstimatorId, bool>> keys;
+    std::vector<std::string> flips;
+    const bool several_curves = summary.sweep_curves().size() > 1;
     for (const vocabulary::Crossover& x : summary.sweep.crossovers) {
       if (x.estimator != first && x.reference != first) continue;
       const EstimatorId other = x.estimator == first ? x.reference : x.estimator;
       if (other == baseline) continue;
-      std::string& where = flips[{other, x.better_above == first}];
+      const auto key = std::make_tuple(several_curves ? x.where.label() : std::string(), other,
+                                       x.better_above == first);
+      auto found = std::find(keys.begin(), keys.end(), key);
+      if (found == keys.end()) {
+        keys.push_back(key);
+        flips.emplace_back();
+        found = keys.end() - 1;
+      }
+      std::string& where = flips[static_cast<std::size_t>(found - keys.begin())];
       where += (where.empty() ? "" : ", ") + std::string("x") + std::to_string(x.state) + " at " +
                number_text(x.at, 3) + " [" + number_text(x.lo, 3) + ", " + number_text(x.hi, 3) +
                "]";
     }
-    for (const auto& [key, where] : flips)
-      text += " Along " + summary.sweep.axes[0].key + ", " + name +
-              (key.second ? " overtakes " : " falls behind ") + info(key.first).label + " on " +
-              where + ".";
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      const auto& [curve, other, overtakes] = keys[k];
+      text += " Along " + summary.sweep.axes[0].key + (curve.empty() ? "" : " (" + curve + ")") +
+              ", " + name + (overtakes ? " overtakes " : " falls behind ") + info(other).label +
+              " on " + flips[k] + ".";
+    }
   }
   return text;
 }

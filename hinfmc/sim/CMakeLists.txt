@@ -37,6 +37,10 @@ if(simd STREQUAL "avx")
   list(APPEND batch_flags -mavx)
 endif()
 set_source_files_properties(batch.cpp PROPERTIES COMPILE_OPTIONS "${batch_flags}")
+# The adaptive EKF's and the IMM's batch kernels are their reference classes, one per lane
+# (lane_by_lane.cpp): no fused multiply-adds there either, whatever flags a build adds.
+set_source_files_properties(estimators.cpp prediction.cpp lane_by_lane.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # Eigen aligns its fixed-size types to 32 bytes under -mavx and to 16 without: batch.cpp
 # must see the same layout as every file it shares State, NlpvModel, ... with, whatever
 # flags those get (a global -march=native included). So every user of hinfmc::sim, the

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -243,6 +244,7 @@ void AdaptiveExtendedKalmanFilter::reset(const State& x_hat0, const Output& /*y0
   x_hat_ = x_hat0;
   P_ = options_.filter.p0 * StateMatrix::Identity();
   Q_ = options_.filter.noise.Q_d();
+  floor_ = StateMatrix::Zero();
   adapted_ = false;
   corrections_.clear();
   next_ = 0;
@@ -256,6 +258,7 @@ void AdaptiveExtendedKalmanFilter::step(const IntervalSchedule& rho, const Input
   // The initial Q is the options' (with its held part); the estimate Q̂ replaces all of it.
   const StateMatrix Q =
       adapted_ ? Q_ : step_covariance(noise.Q_d(), noise.held_variance, map.noise_input);
+  if (!adapted_) floor_ = kAdaptiveQFloor * Q;
   const StateMatrix propagated = map.transition * P_ * map.transition.transpose();  // ΦP_{k−1}Φᵀ
   x_hat_ = map.x;
   P_ = propagated + Q;
@@ -286,7 +289,8 @@ void AdaptiveExtendedKalmanFilter::step(const IntervalSchedule& rho, const Input
   Q_hat = 0.5 * (Q_hat + Q_hat.transpose()).eval();
   const Eigen::SelfAdjointEigenSolver<StateMatrix> eigen(Q_hat);
   Q_ = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).asDiagonal() *
-       eigen.eigenvectors().transpose();
+           eigen.eigenvectors().transpose() +
+       floor_;
   adapted_ = true;
 }
 
@@ -364,12 +368,21 @@ void InteractingMultipleModelFilter::step(const IntervalSchedule& rho, const Inp
     x_[j] = x;
     P_[j] = P;
   }
-  // Mode probabilities: μ_j ∝ Λ_j c̄_j, scaled by the largest likelihood first.
-  const double largest = log_likelihood.maxCoeff();
+  // Mode probabilities: μ_j ∝ Λ_j c̄_j, in logarithms scaled by the largest log(Λ_j c̄_j) of the
+  // modes with c̄_j > 0 (a mode no transition reaches keeps 0), so the largest term is 1 and
+  // the sum cannot underflow.
+  Eigen::VectorXd log_weight(static_cast<Eigen::Index>(m));
+  double largest = -std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < m; ++j) {
+    const auto jj = static_cast<Eigen::Index>(j);
+    log_weight[jj] = c_bar[jj] > 0 ? log_likelihood[jj] + deterministic_log(c_bar[jj])
+                                   : -std::numeric_limits<double>::infinity();
+    largest = std::max(largest, log_weight[jj]);
+  }
   double total = 0;
   for (std::size_t j = 0; j < m; ++j) {
     const auto jj = static_cast<Eigen::Index>(j);
-    mu_[jj] = c_bar[jj] * deterministic_exp(log_likelihood[jj] - largest);
+    mu_[jj] = std::isfinite(log_weight[jj]) ? deterministic_exp(log_weight[jj] - largest) : 0.0;
     total += mu_[jj];
   }
   mu_ /= total;

@@ -187,10 +187,14 @@ struct AdaptiveFilterOptions {
 ///   Q̂_k = Ĉ_Δx + P_k − Φ_k P_{k−1} Φ_kᵀ,   Ĉ_Δx = (1/N) Σ_{j=k−N+1..k} Δx_j Δx_jᵀ,
 /// which is Q in expectation for a filter whose innovations have the covariance it predicts,
 /// and larger (smaller) where they exceed (fall short of) it. Q̂_k, symmetrized and with its
-/// negative eigenvalues set to 0 (a window's estimate can be indefinite), replaces Q in the
-/// next prediction once N corrections exist; before, the options' Q (the initial guess). R
+/// negative eigenvalues set to 0 (a window's estimate can be indefinite) plus a floor of
+/// kAdaptiveQFloor times the initial Q (without it, a Q̂ near 0 makes K and the corrections
+/// vanish and stays near 0), replaces Q in the next prediction once N corrections exist;
+/// before, the options' Q (the initial guess). R
 /// stays r I. (The shorter Q̂ = K Ĉ_ν Kᵀ drops P_k − ΦP_{k−1}Φᵀ, which is small only where
 /// Φ ≈ I; on an arm's fast modes it is not, and that estimate decays to 0.)
+inline constexpr double kAdaptiveQFloor = 1e-2;
+
 class AdaptiveExtendedKalmanFilter final : public Estimator {
  public:
   AdaptiveExtendedKalmanFilter(NlpvModel model, OutputMatrix C, double dt,
@@ -212,6 +216,7 @@ class AdaptiveExtendedKalmanFilter final : public Estimator {
   State x_hat_ = State::Zero();
   StateMatrix P_ = StateMatrix::Identity();
   StateMatrix Q_;
+  StateMatrix floor_ = StateMatrix::Zero();  ///< kAdaptiveQFloor × the initial Q of a step
   bool adapted_ = false;
   std::vector<State> corrections_;  ///< a ring of the last N Δx = Kν
   std::size_t next_ = 0;            ///< where the next correction goes
@@ -233,8 +238,9 @@ struct ImmOptions {
 ///   mixing      c̄_j = Σ_i π_ij μ_i,  μ_{i|j} = π_ij μ_i / c̄_j,
 ///               x0_j = Σ_i μ_{i|j} x_i,  P0_j = Σ_i μ_{i|j} (P_i + (x_i − x0_j)(x_i − x0_j)ᵀ)
 ///   filtering   each mode's EKF step from (x0_j, P0_j): innovation ν_j, its covariance S_j
-///   update      Λ_j = N(ν_j; 0, S_j),  μ_j = Λ_j c̄_j / Σ_l Λ_l c̄_l (in logarithms, SLEEF's
-///               exp and log: the same bits on every machine)
+///   update      Λ_j = N(ν_j; 0, S_j),  μ_j = Λ_j c̄_j / Σ_l Λ_l c̄_l (in logarithms, with
+///               SLEEF's exp and log; the prediction's sin and cos are the C library's, so
+///               the numbers replay bit for bit on one build and C library)
 ///   output      x̂ = Σ_j μ_j x_j
 /// With M = 1 it is the discrete EKF (the mixing is the identity).
 class InteractingMultipleModelFilter final : public Estimator {

@@ -93,6 +93,7 @@ void validate_database(Database& db) {
     constexpr auto kSeriesKeyAndTruth = static_cast<std::size_t>(6 + 1 + vocabulary::kSeriesStates);
     if (std::string(table) == "series" && stored.size() >= kSeriesKeyAndTruth &&
         stored.size() < expected.size() &&
+        (stored.size() - kSeriesKeyAndTruth) % vocabulary::kSeriesStates == 0 &&
         std::equal(stored.begin(), stored.end(), expected.begin()))
       expected.resize(stored.size());
     if (stored != expected)

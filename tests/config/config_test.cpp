@@ -548,6 +548,38 @@ TEST(Config, AScenarioMayDeclareItsOwnTuningConditions) {
   EXPECT_EQ(comparable_config(old)["scenario"]["a"]["conditions"], "calibration");
 }
 
+// A sweep moves the test conditions only: declared tuning conditions keep the file's values,
+// including the [uncertainty] keys they leave out.
+TEST(Config, SweepPointsKeepTheFilesTuningConditions) {
+  const Config config = parse_config(
+      "[uncertainty]\npayload = 'fixed'\npayload_mean = 0.5\n"
+      "[calibration]\nconditions = { delta_a_bound = 0.0 }\n"
+      "[scenario.s]\nbase = 'paper-1'\nconditions = { payload_max = 0.7 }\n"
+      "[sweep]\nx = { key = 'uncertainty.payload_mean', values = [0.5, 3.0] }\n",
+      "t.toml");
+  const Config point = sweep_point_config(config, 1);
+  EXPECT_EQ(point.uncertainty.payload_mean, 3.0);  // the test moved
+  EXPECT_EQ(point.tuning_uncertainty().payload_mean, 0.5);
+  EXPECT_EQ(point.tuning_uncertainty().payload, UncertaintyModel::Payload::Fixed);
+  ASSERT_EQ(point.scenarios.size(), 1u);
+  EXPECT_EQ(point.tuning_uncertainty(point.scenarios[0]).payload_mean, 0.5);
+  EXPECT_EQ(point.tuning_uncertainty(point.scenarios[0]).payload_max, 0.7);
+}
+
+// The adaptive EKF's tuned window stays within half the scenario's steps, so that it fills.
+TEST(Config, TheAdaptiveWindowIsTunedWithinHalfTheScenario) {
+  const Config config = parse_config("[aekf]\nwindow = 'tuned'\n", "t.toml");
+  Scenario short_scenario = paper_scenario(1);
+  short_scenario.duration = 0.5;  // 50 steps
+  const auto plan = config.estimator_settings.at(vocabulary::EstimatorId::AdaptiveEkf)
+                        .resolve(scenario_noise(short_scenario, ProcessNoiseEntry::EveryState,
+                                                sim::Prediction::Rk4));
+  const std::vector<TuningAxis> axes = plan->tuning_axes(CalibrationSettings{});
+  ASSERT_EQ(axes.size(), 1u);
+  EXPECT_EQ(axes[0].highest, 25.0);
+  EXPECT_EQ(axes[0].values, (std::vector<double>{8, 16}));
+}
+
 TEST(Config, NoiseClassesAreReadValidatedAndStored) {
   const Config config = parse_config(
       "[noise]\nprocess = 'student-t'\nmeasurement = 'outliers'\nnu = 3\noutlier_rate = 0.1\n"

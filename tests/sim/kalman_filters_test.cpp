@@ -288,7 +288,8 @@ TEST(AdaptiveEkf, FromAHundredfoldTooSmallQItsSteadyErrorComesWithinTwentyPercen
 }
 
 // The window: Q̂ = Ĉ_Δx + P_k − Φ P_{k−1} Φᵀ with Ĉ_Δx the mean of the last N corrections'
-// outer products (negative eigenvalues set to 0), recomputed here by a second, plain
+// outer products (negative eigenvalues set to 0, plus the floor kAdaptiveQFloor × the initial
+// Q), recomputed here by a second, plain
 // implementation of the same filter (dynamic-size Eigen, an explicit inverse).
 TEST(AdaptiveEkf, ItsQMatchesTheCovarianceOfItsWindowedCorrections) {
   const NlpvModel model = linear_model(test_model().A2);
@@ -336,7 +337,8 @@ TEST(AdaptiveEkf, ItsQMatchesTheCovarianceOfItsWindowedCorrections) {
       const Eigen::MatrixXd raw = C_dx + P - propagated;
       const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (raw + raw.transpose()));
       Q = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).asDiagonal() *
-          eigen.eigenvectors().transpose();
+              eigen.eigenvectors().transpose() +
+          kAdaptiveQFloor * Eigen::MatrixXd(options.filter.noise.Q_d());
       EXPECT_LE((Eigen::MatrixXd(aekf.process_covariance()) - Q).cwiseAbs().maxCoeff(),
                 1e-9 * Q.cwiseAbs().maxCoeff() + 1e-22)
           << "step " << k;
