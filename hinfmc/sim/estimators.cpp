@@ -262,12 +262,9 @@ void AdaptiveExtendedKalmanFilter::step(const IntervalSchedule& rho, const Input
   const StateMatrix propagated = map.transition * P_ * map.transition.transpose();  // ΦP_{k−1}Φᵀ
   x_hat_ = map.x;
   P_ = propagated + Q;
-  const GainMatrix K = kalman_gain(P_, C_, noise.r);
-  const State correction = K * (y_next - C_ * x_hat_);
-  x_hat_ += correction;
-  const StateMatrix I_KC = StateMatrix::Identity() - K * C_;
-  P_ = I_KC * P_ * I_KC.transpose() + noise.r * (K * K.transpose());
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  const State predicted = x_hat_;
+  joseph_update(x_hat_, P_, C_, noise.r, y_next);
+  const State correction = x_hat_ - predicted;  // Kν
   if (options_.filter.wrap_angles) wrap_angles(x_hat_);
   // The window: the last N corrections, summed in ring order from the oldest, so the
   // estimate is the same bits however many steps came before.
@@ -328,10 +325,10 @@ void InteractingMultipleModelFilter::step(const IntervalSchedule& rho, const Inp
   const Eigen::VectorXd c_bar = options_.transition.transpose() * mu_;
   std::vector<State> x0(m);
   std::vector<StateMatrix> P0(m);
+  std::vector<double> weight(m);  // μ_{i|j} of the mode j being mixed
   for (std::size_t j = 0; j < m; ++j) {
     const auto jj = static_cast<Eigen::Index>(j);
     x0[j] = State::Zero();
-    std::vector<double> weight(m);
     for (std::size_t i = 0; i < m; ++i) {
       weight[i] = c_bar[jj] > 0 ? options_.transition(static_cast<Eigen::Index>(i), jj) *
                                       mu_[static_cast<Eigen::Index>(i)] / c_bar[jj]
