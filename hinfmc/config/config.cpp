@@ -255,6 +255,9 @@ void read_synthesis(TomlReader& reader, SynthesisSettings& s) {
 
 void read_uncertainty(TomlReader& reader, UncertaintyModel& u);
 
+/// A declared tuning table's `noise`: the trials' noise classes, or Gaussian noise.
+constexpr NameTable<bool, 2> kTuningNoiseNames{{{{false, "test"}, {true, "gaussian"}}}};
+
 /// [calibration] conditions: "test", "nominal", or a table of [uncertainty]'s keys.
 void read_tuning_conditions(TomlReader& reader, const UncertaintyModel& test,
                             TuningConditions& tuning) {
@@ -268,10 +271,7 @@ void read_tuning_conditions(TomlReader& reader, const UncertaintyModel& test,
   tuning.kind = TuningConditions::Kind::Declared;
   tuning.declared = test;
   TomlReader declared(*table, reader.where() + " conditions");
-  const std::string noise = declared.string("noise", "test");
-  if (noise != "test" && noise != "gaussian")
-    declared.fail("noise", "expected \"test\" (the trials' noise classes) or \"gaussian\"");
-  tuning.gaussian_noise = noise == "gaussian";
+  tuning.gaussian_noise = read_choice(declared, "noise", kTuningNoiseNames, false);
   read_uncertainty(declared, tuning.declared);
 }
 
@@ -943,7 +943,7 @@ nlohmann::json conditions_json(const TuningConditions& tuning) {
   if (tuning.kind != TuningConditions::Kind::Declared)
     return kTuningConditionNames.name(tuning.kind);
   nlohmann::json declared = uncertainty_json(tuning.declared);
-  declared["noise"] = tuning.gaussian_noise ? "gaussian" : "test";
+  declared["noise"] = kTuningNoiseNames.name(tuning.gaussian_noise);
   return declared;
 }
 
